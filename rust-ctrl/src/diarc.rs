@@ -1,0 +1,327 @@
+//! C3: the desired-compensation DIARC with adaptive dead-zone inverse (Sections II-III).
+//!
+//! ```text
+//! x̃ = x − x_d,   s = ẋ̃ + λ·x̃                                                    (12)
+//! w_da1 = −(λ·ẋ̃ − ẍ_d) − φ_d·θ̂_p,   φ_d = [−ẋ_d, −S_f(ẋ_d)],  θ̂_p = [B̂, Â]          (14)
+//! w_da2 = −d̂_c,   d̂̇_c = Proj(γ·s), |d̂_c| ≤ d_cM                                  (18)
+//! w_ds  = −k_s·s                    (k_s = k_s1 + k_s2, constant, as in Section IV)
+//! w_d   = w_da1 + w_da2 + w_ds
+//! v     = D_I(w_d; θ̂)                                                            (4)-(6)
+//! θ̂ = [B, A, m_r, m_r b_r, m_l, m_l b_l] by filtered LS with monitoring (30)-(31), in Ω (38)
+//! ```
+//!
+//! Inputs: reference `(x_d, ẋ_d, ẍ_d)`, measured `(x, ẋ)`. Output: `v` (V). State: θ̂, Γ,
+//! `d̂_c`, the estimator's filter, the previous `v` (for the tie rule of (5)-(6)).
+//!
+//! Order within a tick `k`: (1) the new position `q_k` completes the regression sample at
+//! `t_{k−1}`, which updates θ̂ if the monitor allows; (2) the control law uses that θ̂;
+//! (3) `d̂_c` integrates `γ·s_k` (explicit Euler), for use from the next tick on.
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+use crate::deadzone::inverse_products;
+use crate::error::{ParamError, check};
+use crate::estimator::{Differences, FilteredLs, LsParams, Sample};
+use crate::interface::{Breakdown, Controller, Input, Output, Update};
+use crate::projection::{BoxSet, dc_step};
+use crate::s_f;
+
+/// Names of C3's six estimates, in the paper's order.
+pub const THETA_NAMES: [&str; 6] = ["B", "A", "m_r", "m_r*b_r", "m_l", "m_l*b_l"];
+
+/// C3's parameters; the defaults are Section IV's values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DiarcParams {
+    /// Sample period Ts (s).
+    pub ts: f64,
+    /// λ of (12) (1/s).
+    pub lambda: f64,
+    /// k_s of w_ds = −k_s·s.
+    pub k_s: f64,
+    /// γ of (18).
+    pub gamma: f64,
+    /// d_cM of (18).
+    pub d_cm: f64,
+    /// H of Lemma 2.
+    pub h: f64,
+    /// θ̂(0) (= θ_N in the paper).
+    pub theta0: [f64; 6],
+    /// Ω (38).
+    pub theta_min: [f64; 6],
+    pub theta_max: [f64; 6],
+    /// Diagonal of Γ(0).
+    pub gamma0: [f64; 6],
+    /// The estimator's settings the paper leaves open.
+    pub ls: LsParams,
+}
+
+impl Default for DiarcParams {
+    fn default() -> Self {
+        Self {
+            ts: crate::TS_PAPER,
+            lambda: 200.0,
+            k_s: 200.0,
+            gamma: 1000.0,
+            d_cm: 2.0,
+            h: 0.7,
+            theta0: [0.8, 0.23, 1.6, 1.8, 1.8, -1.4],
+            theta_min: [0.7, 0.1, 1.2, 1.4, 1.2, -1.8],
+            theta_max: [1.0, 0.4, 1.7, 1.9, 1.9, -1.2],
+            gamma0: [1000.0; 6],
+            ls: LsParams::default(),
+        }
+    }
+}
+
+/// Parameters validated once: what `Diarc::new` keeps.
+#[derive(Clone, Debug, PartialEq)]
+struct Validated {
+    p: DiarcParams,
+    omega: BoxSet<6>,
+}
+
+impl DiarcParams {
+    fn validate(self, prefix: &str) -> Result<Validated, ParamError> {
+        let p = self;
+        check::positive(&format!("{prefix}.ts"), p.ts)?;
+        check::positive(&format!("{prefix}.lambda"), p.lambda)?;
+        check::non_negative(&format!("{prefix}.k_s"), p.k_s)?;
+        check::non_negative(&format!("{prefix}.gamma"), p.gamma)?;
+        check::non_negative(&format!("{prefix}.d_cm"), p.d_cm)?;
+        check::positive(&format!("{prefix}.h"), p.h)?;
+        p.ls.validate(&format!("{prefix}.ls"))?;
+        let omega = BoxSet::new(p.theta_min, p.theta_max, &THETA_NAMES, prefix)?;
+        // Assumption 2: slopes and m_r·b_r strictly positive, m_l·b_l strictly negative, over Ω.
+        for (i, field) in [(2usize, "theta_min[m_r]"), (3, "theta_min[m_r*b_r]"), (4, "theta_min[m_l]")] {
+            check::positive(&format!("{prefix}.{field}"), p.theta_min[i])?;
+        }
+        check::negative(&format!("{prefix}.theta_max[m_l*b_l]"), p.theta_max[5])?;
+        omega.check_inside(&p.theta0, &THETA_NAMES, &format!("{prefix}.theta0"))?;
+        for (i, &g) in p.gamma0.iter().enumerate() {
+            check::finite(&format!("{prefix}.gamma0[{i}]"), g)?;
+            if g <= 0.0 {
+                return Err(ParamError::NotPositiveDefinite { field: format!("{prefix}.gamma0 (Γ(0))") });
+            }
+        }
+        Ok(Validated { p, omega })
+    }
+
+    /// Whether Lemma 2 holds for a true dead-zone `dz` (E folded in) with these bounds and
+    /// H: `|w_d| ≥ H` must put `v = D_I(w_d)` outside `(b_l, b_r)` for every θ̂ in Ω, i.e.
+    /// `(H + (m_r b_r)_min)/m_r,max ≥ b_r` and `(−H + (m_l b_l)_max)/m_l,max ≤ b_l`.
+    ///
+    /// The paper's proof (Appendix C) bounds `(m_r b_r)_max/m̂_r ≥ b_r`, which needs the true
+    /// slope in the denominator; stated with the estimate it holds only under this condition.
+    /// For (37) and (39) with (38) and H = 0.7 it holds (the left side exactly: −1.9/1.9 = −1).
+    pub fn lemma2_holds_for(&self, dz: &crate::deadzone::DeadZone) -> bool {
+        let tol = 1e-12;
+        (self.h + self.theta_min[3]) / self.theta_max[2] >= dz.b_r - tol
+            && (-self.h + self.theta_max[5]) / self.theta_max[4] <= dz.b_l + tol
+    }
+
+    /// Lemma 2's smallest valid H for these bounds: `max{Δ(m_r b_r), Δ(m_l b_l)}`.
+    pub fn lemma2_h(&self) -> f64 {
+        (self.theta_max[3] - self.theta_min[3]).max(self.theta_max[5] - self.theta_min[5])
+    }
+}
+
+/// C3 (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Diarc {
+    name: String,
+    p: DiarcParams,
+    diff: Differences,
+    ls: FilteredLs<6>,
+    d_c: f64,
+    v_prev: f64,
+}
+
+impl Diarc {
+    pub fn new(params: DiarcParams) -> Result<Self, ParamError> {
+        Self::named("C3", params)
+    }
+
+    /// As [`Diarc::new`] with a display name (errors name fields under it).
+    pub fn named(name: &str, params: DiarcParams) -> Result<Self, ParamError> {
+        let Validated { p, omega } = params.validate(name)?;
+        let ls = FilteredLs::new(p.ts, p.ls, omega, SVector::from(p.theta0), SVector::from(p.gamma0));
+        Ok(Self { name: name.into(), diff: Differences::new(p.ts), p, ls, d_c: 0.0, v_prev: 0.0 })
+    }
+
+    pub fn params(&self) -> &DiarcParams {
+        &self.p
+    }
+
+    pub fn theta(&self) -> [f64; 6] {
+        (*self.ls.theta()).into()
+    }
+
+    /// The zero-padded 6-parameter regression of one sample (see [`crate::estimator`]).
+    #[inline]
+    fn regression(s: &Sample) -> (SVector<f64, 6>, Update) {
+        let mut phi = SVector::<f64, 6>::zeros();
+        phi[0] = -s.xdot;
+        phi[1] = -s_f(s.xdot);
+        let mut sides = 0u8;
+        for &u in &s.u {
+            let col = if u >= 0.0 {
+                sides |= 1;
+                2
+            } else {
+                sides |= 2;
+                4
+            };
+            phi[col] += 0.5 * u;
+            phi[col + 1] -= 0.5;
+        }
+        let update = match sides {
+            1 => Update::Right,
+            2 => Update::Left,
+            _ => Update::Both,
+        };
+        (phi, update)
+    }
+}
+
+impl Controller for Diarc {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn theta_names(&self) -> &'static [&'static str] {
+        &THETA_NAMES
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        let p = &self.p;
+        // (1) Estimation with the sample completed by this position.
+        let mut update = Update::None;
+        if let Some(sample) = self.diff.push_position(input.measured.x) {
+            let (phi, side) = Self::regression(&sample);
+            let sure = sample.sure[0] && sample.sure[1];
+            if self.ls.push(&phi, sample.xddot, sure) {
+                update = side;
+            }
+        }
+        let th = *self.ls.theta();
+
+        // (2) The control law (12), (14) and the inverse (4)-(6).
+        let r = &input.reference;
+        let e = input.measured.x - r.x;
+        let edot = input.measured.v - r.v;
+        let s = edot + p.lambda * e;
+        let w_da1 = -(p.lambda * edot - r.a) + th[0] * r.v + th[1] * s_f(r.v);
+        let w_da2 = -self.d_c;
+        let w_ds = -p.k_s * s;
+        let w_d = w_da1 + w_da2 + w_ds;
+        let v = inverse_products(th[2], th[3], th[4], th[5], w_d, self.v_prev);
+
+        // (3) Fast adaptation (18), and the history the next tick needs.
+        let d_c_used = self.d_c;
+        self.d_c = dc_step(self.d_c, p.gamma, s, p.ts, p.d_cm);
+        self.diff.push_input(v, w_d.abs() >= p.h);
+        self.v_prev = v;
+
+        Output {
+            v,
+            breakdown: Breakdown {
+                w_da1,
+                w_da2,
+                w_ds,
+                w_d,
+                s,
+                theta: th.into(),
+                n_theta: 6,
+                d_c: d_c_used,
+                update,
+                cov_bound: self.ls.cov_bound(),
+            },
+        }
+    }
+
+    fn reset(&mut self) {
+        self.diff.reset();
+        self.ls.reset();
+        self.d_c = 0.0;
+        self.v_prev = 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::deadzone::DeadZone;
+    use proptest::prelude::*;
+
+    #[test]
+    fn paper_h_satisfies_lemma_2_for_its_bounds() {
+        // H = max{1.9 − 1.4, −1.2 − (−1.8)} = 0.6 ≤ 0.7.
+        let p = DiarcParams::default();
+        assert!((p.lemma2_h() - 0.6).abs() < 1e-12);
+        assert!(p.h >= p.lemma2_h());
+    }
+
+    fn bad(f: impl FnOnce(&mut DiarcParams)) -> ParamError {
+        let mut p = DiarcParams::default();
+        f(&mut p);
+        Diarc::new(p).unwrap_err()
+    }
+
+    #[test]
+    fn invalid_parameters_are_named() {
+        assert!(matches!(bad(|p| p.theta_min[0] = 1.5), ParamError::BoundsOrder { field, .. } if field == "C3.B"));
+        assert!(matches!(bad(|p| p.theta0[2] = 1.8), ParamError::OutsideBounds { field, .. } if field == "C3.theta0[m_r]"));
+        assert!(matches!(bad(|p| { p.theta_min[2] = -0.1; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r]"));
+        assert!(matches!(bad(|p| { p.theta_min[3] = 0.0; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r*b_r]"));
+        assert!(matches!(bad(|p| { p.theta_max[5] = 0.1; }), ParamError::NotNegative { field, .. } if field == "C3.theta_max[m_l*b_l]"));
+        assert!(matches!(bad(|p| p.gamma0[3] = 0.0), ParamError::NotPositiveDefinite { .. }));
+        assert!(matches!(bad(|p| p.ls.alpha = -0.1), ParamError::Negative { field, .. } if field == "C3.ls.alpha"));
+        assert!(matches!(bad(|p| p.h = 0.0), ParamError::NotPositive { field, .. } if field == "C3.h"));
+        assert!(matches!(bad(|p| p.ts = 0.0), ParamError::NotPositive { field, .. } if field == "C3.ts"));
+        assert!(matches!(bad(|p| p.lambda = f64::INFINITY), ParamError::NonFinite { field, .. } if field == "C3.lambda"));
+        assert!(matches!(bad(|p| p.theta_max[1] = f64::NAN), ParamError::NonFinite { .. }));
+    }
+
+    #[test]
+    fn params_load_from_toml_with_paper_defaults() {
+        let p: DiarcParams = toml::from_str("k_s = 150.0\n[ls]\ntau_f = 0.02\n").unwrap();
+        assert_eq!(p.k_s, 150.0);
+        assert_eq!(p.lambda, 200.0);
+        assert_eq!(p.ls.tau_f, 0.02);
+        assert!(toml::from_str::<DiarcParams>("k_z = 1.0").is_err());
+    }
+
+    proptest! {
+        /// Lemma 2: |w_d| ≥ H puts v outside the true dead band for every θ̂ in Ω, for the
+        /// experiments' true dead-zones (37) and (39).
+        #[test]
+        fn lemma_2_holds_over_omega(
+            est in proptest::array::uniform4(0.0f64..=1.0),
+            w_mag in 0.7f64..20.0, right in any::<bool>(), exp2 in any::<bool>(),
+        ) {
+            let p = DiarcParams::default();
+            let mut e = [0.0; 4];
+            for i in 0..4 {
+                e[i] = p.theta_min[i + 2] + est[i] * (p.theta_max[i + 2] - p.theta_min[i + 2]);
+            }
+            let t = if exp2 { DeadZone::EXP2 } else { DeadZone::EXP1 }.scaled(1.55);
+            prop_assert!(p.lemma2_holds_for(&t));
+            let w_d = if right { w_mag } else { -w_mag };
+            let v = inverse_products(e[0], e[1], e[2], e[3], w_d, 0.0);
+            // The left case of (37) is tight: (−0.7 − 1.2)/1.9 = −1 = b_l exactly.
+            prop_assert!(v >= t.b_r - 1e-12 || v <= t.b_l + 1e-12, "v = {} inside ({}, {})", v, t.b_l, t.b_r);
+        }
+    }
+
+    #[test]
+    fn lemma_2_needs_the_true_break_points_inside_its_margin() {
+        // The proof of Lemma 2 divides by m̂ where b = (m b)/m has the true slope; for a true
+        // dead-zone with a slope much smaller than m̂ it fails, and the check says so.
+        let p = DiarcParams::default();
+        let wide = DeadZone::from_products([1.2, 1.9, 1.2, -1.8]);
+        assert!(!p.lemma2_holds_for(&wide));
+        let v = inverse_products(1.7, 1.4, 1.9, -1.2, 0.7, 0.0);
+        assert!(v < wide.b_r);
+    }
+}

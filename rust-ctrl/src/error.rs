@@ -1,0 +1,57 @@
+//! Parameter errors, each naming the field and the offending value.
+use thiserror::Error;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    #[error("{field} = {value} is not a finite number")]
+    NonFinite { field: String, value: f64 },
+    #[error("{field} = {value} must be > 0")]
+    NotPositive { field: String, value: f64 },
+    #[error("{field} = {value} must be < 0")]
+    NotNegative { field: String, value: f64 },
+    #[error("{field} = {value} must be >= 0")]
+    Negative { field: String, value: f64 },
+    #[error("bounds of {field}: min {min} > max {max}")]
+    BoundsOrder { field: String, min: f64, max: f64 },
+    #[error("{field} = {value} lies outside its bounds [{min}, {max}]")]
+    OutsideBounds { field: String, value: f64, min: f64, max: f64 },
+    #[error("{field} is not positive definite")]
+    NotPositiveDefinite { field: String },
+    #[error("{field} has length {len}, expected {expected}")]
+    WrongLength { field: String, len: usize, expected: usize },
+}
+
+/// Small validation helpers shared by the parameter types.
+pub(crate) mod check {
+    use super::ParamError;
+
+    pub fn finite(field: &str, value: f64) -> Result<f64, ParamError> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(ParamError::NonFinite { field: field.into(), value })
+        }
+    }
+
+    pub fn positive(field: &str, value: f64) -> Result<f64, ParamError> {
+        finite(field, value)?;
+        if value > 0.0 { Ok(value) } else { Err(ParamError::NotPositive { field: field.into(), value }) }
+    }
+
+    pub fn non_negative(field: &str, value: f64) -> Result<f64, ParamError> {
+        finite(field, value)?;
+        if value >= 0.0 { Ok(value) } else { Err(ParamError::Negative { field: field.into(), value }) }
+    }
+
+    pub fn negative(field: &str, value: f64) -> Result<f64, ParamError> {
+        finite(field, value)?;
+        if value < 0.0 { Ok(value) } else { Err(ParamError::NotNegative { field: field.into(), value }) }
+    }
+
+    pub fn all_finite(field: &str, values: &[f64]) -> Result<(), ParamError> {
+        for (i, &v) in values.iter().enumerate() {
+            finite(&format!("{field}[{i}]"), v)?;
+        }
+        Ok(())
+    }
+}

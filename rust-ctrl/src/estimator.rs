@@ -1,0 +1,334 @@
+//! Filtered least squares with forgetting, covariance limiting and online condition
+//! monitoring: the indirect part of the DIARC, eqs. (26)-(34) with (30)-(31).
+//!
+//! ## The estimation model, and how it is built from quantized positions
+//! The plant (1) in its linear regions reads `ẍ = φᵀθ` with
+//!
+//! ```text
+//! C3 (N = 6): φ = [−ẋ, −S_f(ẋ), v·χ_r, −χ_r, v·χ_l, −χ_l],   θ = [B, A, m_r, m_r b_r, m_l, m_l b_l]
+//! C1/2/4 (N = 4): φ = [−ẋ, −S_f(ẋ), u, 1],                    θ = [B, A, E, f_N]
+//! ```
+//!
+//! where `χ_r = 1` when the sample's `v` is on the right side (`v ≥ 0`), `χ_l = 1 − χ_r`:
+//! the θ_r regression (27) and the θ_l regression (33) zero-padded into one 6-vector, so
+//! that one least squares serves both cases and the filter may mix samples of both sides.
+//!
+//! **How ẍ is obtained** ([`Differences`]): from three consecutive encoder positions,
+//! `ẍ(t_{k−1}) ≈ (q_k − 2q_{k−1} + q_{k−2})/Ts²`, paired with the *central* velocity
+//! `(q_k − q_{k−2})/(2Ts)` of the same instant and with the mean of the two inputs
+//! `v_{k−1}, v_{k−2}` that act across it (each half in its own side). The central velocity is
+//! uncorrelated with the quantization noise of the second difference (their noise weights
+//! `[1, 0, −1]` and `[1, −2, 1]` are orthogonal), which is what keeps the estimates unbiased
+//! at 0.5 µm resolution; the backward velocity the controller uses would bias them.
+//!
+//! **The filter** `H_f(s) = 1/(τ_f s + 1)` (relative degree one, as (29) asks), discretised
+//! exactly for a piecewise-constant input, is applied to every entry of φ and to `ẍ`. It is
+//! applied to the *raw* regression, not to `χ·(1)` as a literal reading of (26)-(29) would:
+//! multiplying by χ before filtering ties the data selection to the noisy measurements and
+//! biases the estimates into the projection bounds.
+//!
+//! **Condition monitoring** (Lemma 2): a sample is *sure* when `|w_d| ≥ H` at both inputs
+//! it involves. The monitor gates only the *update*: the filter also filters the unsure
+//! indicator, which equals the weight that unsure samples carry in the filtered data, and
+//! the estimator updates only when the current sample is sure and that weight is below
+//! `unsure_tol`. Otherwise θ̂ and Γ are held ("the parameter estimation would stop
+//! updating until v(t) changes back to these regions").
+//!
+//! ## The least-squares law, discretised
+//! (30)-(31) with `ς = φ_fᵀθ̂ − y_f`, `n = 1 + ν·φ_fᵀΓφ_f`, are integrated over one period in
+//! the information form `Γ⁻¹ ← (1 − αTs)·Γ⁻¹ + (Ts/n)·φ_fφ_fᵀ` (forgetting `α`), which by the
+//! matrix-inversion lemma is
+//!
+//! ```text
+//! Γ ← Γ/(1 − αTs);   g = Γφ_f;   Γ ← Γ − c·g gᵀ/(1 + c·φ_fᵀg);   c = Ts/n
+//! θ̂ ← Proj_Ω(θ̂ − c·Γφ_f·ς)           (the updated Γ: the exact recursive LS step)
+//! ```
+//!
+//! This keeps Γ symmetric (re-symmetrised each step) and positive definite for every step
+//! size, where an explicit Euler step of (31) would not. **Covariance limiting**: (31) sets
+//! `Γ̇ = 0` once `λ_max(Γ) > ρ_M`; here the forgetting factor (the only term that can grow
+//! Γ) is suspended while the Gershgorin bound of Γ (≥ λ_max, cheap and conservative)
+//! exceeds ρ_M. The information term only shrinks Γ, so keeping it cannot break the bound.
+//! `ρ_M` must lie well above Γ(0): with `ρ_M = Γ(0)` the covariance freezes at once and
+//! the law degrades to a high-gain gradient law that does not converge.
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check};
+use crate::projection::BoxSet;
+
+/// Settings of the filtered least squares (30)-(31) that the paper leaves open.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LsParams {
+    /// Forgetting factor `α` (1/s), Section IV: 0.1.
+    pub alpha: f64,
+    /// Covariance limit `ρ_M` on the Gershgorin bound of Γ. Open in the paper; 1e4 sits an
+    /// order above Γ(0) = 1000 so that forgetting acts for ~23 s of idle data before it stops.
+    pub rho_m: f64,
+    /// Normalisation `ν` of (30)-(31); `0` is the unnormalised law. Open in the paper;
+    /// 0 because the information-form update above is stable without it, and ν = 1 slows
+    /// convergence several-fold (φᵀΓφ ≈ 6000 at Γ(0)).
+    pub nu: f64,
+    /// Time constant `τ_f` (s) of `H_f(s) = 1/(τ_f s + 1)`. Open in the paper; 10 ms
+    /// averages the second difference's quantization noise (≈ 9 m/s² raw) over 50 samples
+    /// while keeping the regression responsive; 2 ms leaves estimates 2-18 % off.
+    pub tau_f: f64,
+    /// Largest weight that unsure samples may hold in the filtered data for an update.
+    pub unsure_tol: f64,
+}
+
+impl Default for LsParams {
+    fn default() -> Self {
+        Self { alpha: 0.1, rho_m: 1e4, nu: 0.0, tau_f: 0.01, unsure_tol: 1e-3 }
+    }
+}
+
+impl LsParams {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        check::non_negative(&format!("{prefix}.alpha"), self.alpha)?;
+        check::positive(&format!("{prefix}.rho_m"), self.rho_m)?;
+        check::non_negative(&format!("{prefix}.nu"), self.nu)?;
+        check::positive(&format!("{prefix}.tau_f"), self.tau_f)?;
+        check::positive(&format!("{prefix}.unsure_tol"), self.unsure_tol)?;
+        Ok(())
+    }
+}
+
+/// The sample that three encoder positions and two inputs give for instant `t_{k−1}`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Central-difference velocity at `t_{k−1}`.
+    pub xdot: f64,
+    /// Second-difference acceleration at `t_{k−1}`.
+    pub xddot: f64,
+    /// The inputs acting before and after `t_{k−1}`: `u_{k−1}` and `u_{k−2}`.
+    pub u: [f64; 2],
+    /// Whether each of those inputs was sure (`|w_d| ≥ H`).
+    pub sure: [bool; 2],
+}
+
+/// Rolling history of positions and inputs that yields one [`Sample`] per tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Differences {
+    /// `q_{k−1}`, `q_{k−2}`.
+    q: [f64; 2],
+    /// `u_{k−1}`, `u_{k−2}` and their sure flags.
+    u: [f64; 2],
+    sure: [bool; 2],
+    /// Number of positions pushed (saturating at 3).
+    n: u8,
+    inv_ts: f64,
+}
+
+impl Differences {
+    pub fn new(ts: f64) -> Self {
+        Self { inv_ts: 1.0 / ts, ..Default::default() }
+    }
+
+    pub fn reset(&mut self) {
+        *self = Self::new(1.0 / self.inv_ts);
+    }
+
+    /// Takes `q_k`; returns the sample at `t_{k−1}` once two earlier positions and inputs exist.
+    #[inline]
+    pub fn push_position(&mut self, q_k: f64) -> Option<Sample> {
+        let out = (self.n >= 2).then(|| Sample {
+            xdot: 0.5 * (q_k - self.q[1]) * self.inv_ts,
+            xddot: (q_k - 2.0 * self.q[0] + self.q[1]) * self.inv_ts * self.inv_ts,
+            u: self.u,
+            sure: self.sure,
+        });
+        self.q = [q_k, self.q[0]];
+        self.n = (self.n + 1).min(3);
+        out
+    }
+
+    /// Records the input `u_k` chosen at this tick and whether it was sure.
+    #[inline]
+    pub fn push_input(&mut self, u_k: f64, sure: bool) {
+        self.u = [u_k, self.u[0]];
+        self.sure = [sure, self.sure[0]];
+    }
+}
+
+/// Filtered least squares over `N` parameters, with projection onto a box Ω.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilteredLs<const N: usize> {
+    ts: f64,
+    /// Filter pole `a = exp(−Ts/τ_f)`.
+    a: f64,
+    ls: LsParams,
+    omega: BoxSet<N>,
+    theta0: SVector<f64, N>,
+    gamma0: SMatrix<f64, N, N>,
+    // state
+    theta: SVector<f64, N>,
+    gamma: SMatrix<f64, N, N>,
+    phi_f: SVector<f64, N>,
+    y_f: f64,
+    unsure_f: f64,
+}
+
+impl<const N: usize> FilteredLs<N> {
+    /// `theta0` must lie in `omega` and `gamma0_diag` be positive (Γ(0) positive definite).
+    pub fn new(
+        ts: f64,
+        ls: LsParams,
+        omega: BoxSet<N>,
+        theta0: SVector<f64, N>,
+        gamma0_diag: SVector<f64, N>,
+    ) -> Self {
+        let gamma0 = SMatrix::from_diagonal(&gamma0_diag);
+        let mut s = Self {
+            ts,
+            a: (-ts / ls.tau_f).exp(),
+            ls,
+            omega,
+            theta0,
+            gamma0,
+            theta: theta0,
+            gamma: gamma0,
+            phi_f: SVector::zeros(),
+            y_f: 0.0,
+            unsure_f: 1.0,
+        };
+        s.reset();
+        s
+    }
+
+    /// Estimates back to θ(0), Γ back to Γ(0); the filter memory starts empty (all unsure).
+    pub fn reset(&mut self) {
+        self.theta = self.theta0;
+        self.gamma = self.gamma0;
+        self.phi_f = SVector::zeros();
+        self.y_f = 0.0;
+        self.unsure_f = 1.0;
+    }
+
+    #[inline]
+    pub fn theta(&self) -> &SVector<f64, N> {
+        &self.theta
+    }
+
+    #[inline]
+    pub fn gamma(&self) -> &SMatrix<f64, N, N> {
+        &self.gamma
+    }
+
+    /// Gershgorin bound of Γ: `max_i Σ_j |Γ_ij|` ≥ `λ_max(Γ)`.
+    #[inline]
+    pub fn cov_bound(&self) -> f64 {
+        let mut best = 0.0f64;
+        for i in 0..N {
+            let mut row = 0.0;
+            for j in 0..N {
+                row += self.gamma[(i, j)].abs();
+            }
+            best = best.max(row);
+        }
+        best
+    }
+
+    /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
+    /// `sure` says whether this sample is surely in a linear region. Returns whether it updated.
+    #[inline]
+    pub fn push(&mut self, phi: &SVector<f64, N>, y: f64, sure: bool) -> bool {
+        let b = 1.0 - self.a;
+        self.phi_f = self.phi_f * self.a + phi * b;
+        self.y_f = self.y_f * self.a + y * b;
+        self.unsure_f = self.unsure_f * self.a + if sure { 0.0 } else { b };
+        if !sure || self.unsure_f > self.ls.unsure_tol {
+            return false;
+        }
+        self.update();
+        true
+    }
+
+    #[inline]
+    fn update(&mut self) {
+        let phi = self.phi_f;
+        if self.cov_bound() <= self.ls.rho_m {
+            self.gamma /= 1.0 - self.ls.alpha * self.ts;
+        }
+        let g = self.gamma * phi;
+        let phig = phi.dot(&g);
+        let n = 1.0 + self.ls.nu * phig;
+        let c = self.ts / n;
+        let denom = 1.0 + c * phig;
+        // Γφ with the updated Γ is g/denom.
+        let err = self.y_f - phi.dot(&self.theta);
+        self.theta += g * (c * err / denom);
+        self.omega.project(&mut self.theta);
+        self.gamma -= (g * g.transpose()) * (c / denom);
+        // Re-symmetrise: rounding in the rank-one update breaks symmetry slowly.
+        self.gamma = (self.gamma + self.gamma.transpose()) * 0.5;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// A synthetic regression `y = φᵀθ + noise` with a rich φ: the estimator must find θ.
+    #[test]
+    fn recovers_known_theta_from_noisy_regression() {
+        let names = ["a", "b", "c", "d"];
+        let omega = BoxSet::new([-5.0; 4], [5.0; 4], &names, "t").unwrap();
+        let truth = SVector::<f64, 4>::new(0.8, 0.23, 1.55, -0.3);
+        let mut ls = FilteredLs::new(
+            1e-3,
+            LsParams { tau_f: 0.005, ..LsParams::default() },
+            omega,
+            SVector::from([0.0; 4]),
+            SVector::from([1000.0; 4]),
+        );
+        // A deterministic pseudo-random noise (LCG), uniform in ±0.5.
+        let mut state: u64 = 12345;
+        let mut noise = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for k in 0..200_000 {
+            let t = k as f64 * 1e-3;
+            let phi = SVector::<f64, 4>::new((1.3 * t).sin(), (0.7 * t).cos().signum(), 2.0 * (0.37 * t).sin(), 1.0);
+            let y = phi.dot(&truth) + 0.2 * noise();
+            ls.push(&phi, y, true);
+        }
+        for i in 0..4 {
+            assert_relative_eq!(ls.theta()[i], truth[i], epsilon = 0.01);
+        }
+        // Γ stays symmetric positive definite.
+        let g = *ls.gamma();
+        assert_relative_eq!(g, g.transpose(), epsilon = 1e-12);
+        assert!(g.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
+    }
+
+    #[test]
+    fn unsure_samples_hold_the_estimate() {
+        let names = ["a", "b"];
+        let omega = BoxSet::new([-5.0; 2], [5.0; 2], &names, "t").unwrap();
+        let mut ls = FilteredLs::new(1e-3, LsParams::default(), omega, SVector::from([0.5, 0.5]), SVector::from([1000.0; 2]));
+        for _ in 0..1000 {
+            assert!(!ls.push(&SVector::from([1.0, 2.0]), 7.0, false));
+        }
+        assert_eq!(ls.theta(), &SVector::from([0.5, 0.5]));
+    }
+
+    #[test]
+    fn differences_give_central_velocity_and_second_difference() {
+        let ts = 0.5;
+        let mut d = Differences::new(ts);
+        // q = t²: velocity 2t, acceleration 2.
+        assert!(d.push_position(0.0).is_none());
+        d.push_input(1.0, true);
+        assert!(d.push_position(0.25).is_none());
+        d.push_input(2.0, false);
+        let s = d.push_position(1.0).unwrap();
+        assert_relative_eq!(s.xdot, 1.0);
+        assert_relative_eq!(s.xddot, 2.0);
+        assert_eq!(s.u, [2.0, 1.0]);
+        assert_eq!(s.sure, [false, true]);
+    }
+}

@@ -1,0 +1,95 @@
+//! The per-tick interface between the harness and a controller.
+//!
+//! Each control tick `k` (time `t = k·Ts`) the harness hands the controller the reference
+//! `r(t) = (x_d, ẋ_d, ẍ_d)` and the *measured* state (quantized position, backward-difference
+//! velocity), never the true state or the true parameters. The controller returns the
+//! command `v` (the input of the dead-zone, volts) with a [`Breakdown`] of how it got there,
+//! which logs and metrics read directly.
+
+/// Desired trajectory at the control instant: position (m), velocity (m/s), acceleration (m/s²).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Reference {
+    pub x: f64,
+    pub v: f64,
+    pub a: f64,
+}
+
+/// What the sensors report: encoder position (m) and the velocity computed from it (m/s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurement {
+    pub x: f64,
+    pub v: f64,
+}
+
+/// The controller's input at one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Input {
+    /// Time of the control instant (s).
+    pub t: f64,
+    pub reference: Reference,
+    pub measured: Measurement,
+}
+
+/// Which regression the parameter estimator used at this tick (Lemma 2's monitor).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Update {
+    /// No update: the monitor found the data unsure, or the law has no estimator.
+    #[default]
+    None = 0,
+    /// The θ_r regression (27): the samples were in `v ≥ b_r` (`w_d ≥ H`).
+    Right = 1,
+    /// The θ_l regression (33): the samples were in `v ≤ b_l` (`w_d ≤ −H`).
+    Left = 2,
+    /// A sample pair straddling both sides (a fast reversal), each half in its own region.
+    Both = 3,
+    /// An estimator without dead-zone sides (C1, C2, C4) updated.
+    Lumped = 4,
+}
+
+/// Maximum number of estimated parameters any controller reports.
+pub const MAX_THETA: usize = 6;
+
+/// What a controller did at one tick, term by term (zeros where a law has no such term).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Breakdown {
+    /// Adjustable model compensation `w_da1` (14).
+    pub w_da1: f64,
+    /// Fast adaptive compensation `w_da2 = −d̂_c` (14).
+    pub w_da2: f64,
+    /// Robust feedback `w_ds = −k_s·s` (14).
+    pub w_ds: f64,
+    /// Desired dead-zone output `w_d` (the sum), in the E-folded units of (14).
+    pub w_d: f64,
+    /// Sliding variable `s = ẋ̃ + λ·x̃` (12) (for C5: `z₂`).
+    pub s: f64,
+    /// Parameter estimates; the first `n_theta` entries are meaningful.
+    pub theta: [f64; MAX_THETA],
+    pub n_theta: u8,
+    /// Fast-adaptation estimate `d̂_c` (18) (for C5: `D̂`).
+    pub d_c: f64,
+    /// Which regression updated at this tick.
+    pub update: Update,
+    /// Gershgorin bound of the covariance Γ (≥ its largest eigenvalue), 0 without one.
+    pub cov_bound: f64,
+}
+
+/// The controller's output at one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Output {
+    /// Command `v` (V): the input of the (unknown) dead-zone.
+    pub v: f64,
+    pub breakdown: Breakdown,
+}
+
+/// A sampled-data motion controller for one axis.
+pub trait Controller: Send {
+    /// Short name, for example `"C3"`.
+    fn name(&self) -> &str;
+    /// Names of the estimates in [`Breakdown::theta`], in order.
+    fn theta_names(&self) -> &'static [&'static str];
+    /// One control tick. Allocates nothing.
+    fn step(&mut self, input: &Input) -> Output;
+    /// Back to the state at construction (estimates at their initial values).
+    fn reset(&mut self);
+}

@@ -1,0 +1,70 @@
+//! A PD law with acceleration feedforward, for holding an axis still and for plumbing tests:
+//!
+//! ```text
+//! v = (k_ff·ẍ_d − k_p·x̃ − k_d·ẋ̃) / e_n,   x̃ = x − x_d
+//! ```
+//!
+//! with `e_n` the nominal input gain (m/s²/V). No dead-zone compensation, no adaptation.
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check};
+use crate::interface::{Breakdown, Controller, Input, Output};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PdParams {
+    /// Proportional gain (1/s²).
+    pub k_p: f64,
+    /// Derivative gain (1/s).
+    pub k_d: f64,
+    /// Feedforward gain on ẍ_d (1 = full).
+    pub k_ff: f64,
+    /// Nominal input gain e_n (m/s²/V).
+    pub e_n: f64,
+}
+
+impl Default for PdParams {
+    fn default() -> Self {
+        // A critically damped pair at 100 rad/s.
+        Self { k_p: 1e4, k_d: 200.0, k_ff: 1.0, e_n: 1.55 }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Pd {
+    name: String,
+    p: PdParams,
+}
+
+impl Pd {
+    pub fn new(name: &str, p: PdParams) -> Result<Self, ParamError> {
+        check::non_negative(&format!("{name}.k_p"), p.k_p)?;
+        check::non_negative(&format!("{name}.k_d"), p.k_d)?;
+        check::finite(&format!("{name}.k_ff"), p.k_ff)?;
+        check::positive(&format!("{name}.e_n"), p.e_n)?;
+        Ok(Self { name: name.into(), p })
+    }
+}
+
+impl Controller for Pd {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn theta_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        let r = &input.reference;
+        let e = input.measured.x - r.x;
+        let edot = input.measured.v - r.v;
+        let w_d = self.p.k_ff * r.a - self.p.k_p * e - self.p.k_d * edot;
+        Output {
+            v: w_d / self.p.e_n,
+            breakdown: Breakdown { w_da1: self.p.k_ff * r.a, w_ds: w_d - self.p.k_ff * r.a, w_d, s: edot, ..Default::default() },
+        }
+    }
+
+    fn reset(&mut self) {}
+}

@@ -1,0 +1,165 @@
+//! C5: the robust adaptive law (40) of the paper's reference [18], for a symmetric dead-zone
+//! modelled as `D(v) = m·v + d(v)` with a bounded `d`.
+//!
+//! ```text
+//! z₁ = x̃ = x − x_d,   z₂ = ż₁ + c₁·z₁
+//! w_d = ẍ_d − c₁·ż₁ − φ·θ̂_p − c₂·z₂ − z₁ − sgn(z₂)·D̂,   φ = [−ẋ, −S_f(ẋ)]             (40)
+//! v = ê·w_d
+//! ê̇ = −β·w_d·z₂,   θ̂̇_p = Γ·φᵀ·z₂,   D̂̇ = μ·|z₂|
+//! ```
+//!
+//! Section IV: c₁ = 100, c₂ = 120, μ = 1000, Γ = 10·I₂, β = 10, ê(0) = 1/1.4, D̂(0) = 0,
+//! θ̂_p(0) = [0.8, 0.23], v(0) = 0 (the first tick outputs 0). The adaptation is integrated
+//! by explicit Euler at Ts, after the output of the tick is formed.
+//!
+//! **Deviation, selectable**: read literally, `ê` is free, and in a sampled loop it drifts
+//! upward until the loop goes unstable (about 10 s into trajectory (35)). The default
+//! (`e_bounds = Some([1/1.9, 1/1.2])`) projects ê onto the bounds that (38) implies for the
+//! inverse slope `1/m` (m ∈ [1.2, 1.9], E folded in), which keeps it stable; `e_bounds =
+//! None` is the literal law. `D̂` is left literal: it only grows, so C5's error grows with
+//! run length.
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check};
+use crate::interface::{Breakdown, Controller, Input, Output, Update};
+use crate::s_f;
+
+pub const THETA_NAMES: [&str; 4] = ["B", "A", "e", "D"];
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustParams {
+    pub ts: f64,
+    pub c1: f64,
+    pub c2: f64,
+    pub mu: f64,
+    /// Diagonal of Γ.
+    pub gamma: [f64; 2],
+    pub beta: f64,
+    pub e0: f64,
+    pub d0: f64,
+    pub theta_p0: [f64; 2],
+    /// Projection bounds for ê; `None` is the literal law (see the module documentation).
+    pub e_bounds: Option<[f64; 2]>,
+}
+
+impl Default for RobustParams {
+    fn default() -> Self {
+        Self {
+            ts: crate::TS_PAPER,
+            c1: 100.0,
+            c2: 120.0,
+            mu: 1000.0,
+            gamma: [10.0, 10.0],
+            beta: 10.0,
+            e0: 1.0 / 1.4,
+            d0: 0.0,
+            theta_p0: [0.8, 0.23],
+            e_bounds: Some([1.0 / 1.9, 1.0 / 1.2]),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RobustAdaptive {
+    name: String,
+    p: RobustParams,
+    gamma: SMatrix<f64, 2, 2>,
+    e_hat: f64,
+    d_hat: f64,
+    theta_p: SVector<f64, 2>,
+    first: bool,
+}
+
+impl RobustAdaptive {
+    pub fn new(params: RobustParams) -> Result<Self, ParamError> {
+        let n = "C5";
+        check::positive(&format!("{n}.ts"), params.ts)?;
+        check::positive(&format!("{n}.c1"), params.c1)?;
+        check::positive(&format!("{n}.c2"), params.c2)?;
+        check::non_negative(&format!("{n}.mu"), params.mu)?;
+        check::non_negative(&format!("{n}.beta"), params.beta)?;
+        check::finite(&format!("{n}.e0"), params.e0)?;
+        check::non_negative(&format!("{n}.d0"), params.d0)?;
+        crate::error::check::all_finite(&format!("{n}.theta_p0"), &params.theta_p0)?;
+        for (i, &g) in params.gamma.iter().enumerate() {
+            check::finite(&format!("{n}.gamma[{i}]"), g)?;
+            if g <= 0.0 {
+                return Err(ParamError::NotPositiveDefinite { field: format!("{n}.gamma (Γ)") });
+            }
+        }
+        if let Some([lo, hi]) = params.e_bounds {
+            check::positive(&format!("{n}.e_bounds[0]"), lo)?;
+            check::finite(&format!("{n}.e_bounds[1]"), hi)?;
+            if lo > hi {
+                return Err(ParamError::BoundsOrder { field: format!("{n}.e_bounds"), min: lo, max: hi });
+            }
+            if params.e0 < lo || params.e0 > hi {
+                return Err(ParamError::OutsideBounds { field: format!("{n}.e0"), value: params.e0, min: lo, max: hi });
+            }
+        }
+        let gamma = SMatrix::from_diagonal(&SVector::from(params.gamma));
+        let mut c = Self { name: n.into(), p: params, gamma, e_hat: 0.0, d_hat: 0.0, theta_p: SVector::zeros(), first: true };
+        c.reset();
+        Ok(c)
+    }
+}
+
+impl Controller for RobustAdaptive {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn theta_names(&self) -> &'static [&'static str] {
+        &THETA_NAMES
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        let p = &self.p;
+        let r = &input.reference;
+        let (x, xdot) = (input.measured.x, input.measured.v);
+        let z1 = x - r.x;
+        let z1dot = xdot - r.v;
+        let z2 = z1dot + p.c1 * z1;
+        let phi = SVector::<f64, 2>::new(-xdot, -s_f(xdot));
+        let sgn = if z2 > 0.0 { 1.0 } else if z2 < 0.0 { -1.0 } else { 0.0 };
+        let w_da1 = r.a - p.c1 * z1dot - phi.dot(&self.theta_p);
+        let w_ds = -p.c2 * z2 - z1;
+        let w_da2 = -sgn * self.d_hat;
+        let w_d = w_da1 + w_ds + w_da2;
+        let v = if self.first { 0.0 } else { self.e_hat * w_d };
+        self.first = false;
+
+        let (e_used, d_used, th_used) = (self.e_hat, self.d_hat, self.theta_p);
+        self.e_hat += p.ts * (-p.beta * w_d * z2);
+        if let Some([lo, hi]) = p.e_bounds {
+            self.e_hat = self.e_hat.clamp(lo, hi);
+        }
+        self.theta_p += self.gamma * phi * (z2 * p.ts);
+        self.d_hat += p.ts * p.mu * z2.abs();
+
+        Output {
+            v,
+            breakdown: Breakdown {
+                w_da1,
+                w_da2,
+                w_ds,
+                w_d,
+                s: z2,
+                theta: [th_used[0], th_used[1], e_used, d_used, 0.0, 0.0],
+                n_theta: 4,
+                d_c: d_used,
+                update: Update::None,
+                cov_bound: 0.0,
+            },
+        }
+    }
+
+    fn reset(&mut self) {
+        self.e_hat = self.p.e0;
+        self.d_hat = self.p.d0;
+        self.theta_p = SVector::from(self.p.theta_p0);
+        self.first = true;
+    }
+}

@@ -1,0 +1,58 @@
+//! Each controller closes the loop on the plain plant of (1) (no MuJoCo) and tracks
+//! trajectory (35) with bounded error; C3 and C4 learn what they should.
+use rust_ctrl::plant::{PlantParams, run_closed_loop};
+use rust_ctrl::reference::Sinusoids;
+use rust_ctrl::*;
+
+const TS: f64 = 2e-4;
+
+fn run(ctrl: &mut dyn Controller, plant: PlantParams, duration: f64) -> plant::LoopResult {
+    run_closed_loop(ctrl, plant, &Sinusoids::paper(), TS, duration, 10.0)
+}
+
+#[test]
+fn c3_tracks_to_a_micrometre_and_learns_theta() {
+    let plant = PlantParams::default();
+    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let r = run(&mut c3, plant, 20.0);
+    assert!(r.rms < 1.0e-6, "C3 rms {} m", r.rms);
+    assert!(r.max < 3.0e-6, "C3 max {} m", r.max);
+    let truth = plant.theta();
+    for i in 0..6 {
+        let est = r.last.breakdown.theta[i];
+        assert!(((est - truth[i]) / truth[i]).abs() < 0.03, "θ[{i}] = {est}, truth {}", truth[i]);
+    }
+}
+
+#[test]
+fn c4_with_true_inverse_tracks_and_learns_e() {
+    let plant = PlantParams::default();
+    let mut c4 = LumpedDiarc::new("C4", LumpedParams::c4(DeadZone::EXP1)).unwrap();
+    let r = run(&mut c4, plant, 20.0);
+    assert!(r.rms < 1.0e-6, "C4 rms {} m", r.rms);
+    let th = r.last.breakdown.theta;
+    assert!((th[2] - 1.55).abs() / 1.55 < 0.03, "Ê = {}", th[2]);
+}
+
+#[test]
+fn c1_c2_c5_track_with_bounded_error() {
+    let plant = PlantParams::default();
+    let mut c1 = LumpedDiarc::new("C1", LumpedParams::c1()).unwrap();
+    let mut c2 = LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap();
+    let mut c5 = RobustAdaptive::new(RobustParams::default()).unwrap();
+    for (c, bound) in [(&mut c1 as &mut dyn Controller, 200e-6), (&mut c2, 100e-6), (&mut c5, 300e-6)] {
+        let r = run(c, plant, 20.0);
+        assert!(r.rms.is_finite() && r.max < bound, "{} max {} m", c.name(), r.max);
+    }
+}
+
+#[test]
+fn reset_restores_the_initial_state() {
+    let plant = PlantParams::default();
+    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let a = run(&mut c3, plant, 2.0);
+    c3.reset();
+    let b = run(&mut c3, plant, 2.0);
+    assert_eq!(a, b);
+}
+
