@@ -1,0 +1,34 @@
+//! # harness: the MuJoCo side of the gantry suite
+//!
+//! One control tick (Ts = 0.2 ms), as in the paper's experiments:
+//!
+//! ```text
+//! r(t) = (x_d, ẋ_d, ẍ_d)            MuJoCo qpos ──► encoder: round to 0.5 µm, ẋ = Δq/Ts
+//!      └──────► controller.step(r, measurement) ──► v
+//!               dead-zone D(v) (2), simulated, unknown to the controller ──► w = ctrl (V)
+//!               mj_step × substeps (physics dt = Ts/substeps), warnings checked
+//!               record {t, r, true state, measured, v, w, breakdown}
+//! ```
+//!
+//! | module       | what it holds                                                        |
+//! |--------------|----------------------------------------------------------------------|
+//! | [`model`]    | loading the MJCF, resolving names once, the ground truth θ            |
+//! | [`sensor`]   | the encoder with optional seeded noise                                |
+//! | [`sim`]      | the closed loop, its trace, divergence checks                         |
+//! | [`metrics`]  | the paper's ‖e‖₂ and ‖e‖∞ over the last period                        |
+//! | [`cli`]      | the command line (`compare`, …)                                       |
+//! | [`error`]    | typed errors that name file, key and value                            |
+
+pub mod cli;
+pub mod error;
+pub mod metrics;
+pub mod model;
+pub mod sensor;
+pub mod sim;
+
+pub use error::HarnessError;
+
+/// Path of the repository's default model, `models/gantry.xml`.
+pub fn default_model_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("models").join("gantry.xml")
+}

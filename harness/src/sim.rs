@@ -1,0 +1,292 @@
+//! The closed loop of one axis (the Y axis of the paper), stepping MuJoCo.
+//!
+//! Tick `k` at `t_k = k·Ts`:
+//! 1. read the true position `x(t_k)` (MuJoCo `qpos`), record the tracking error there;
+//! 2. the sensor turns it into `(q_k, v_k)` (0.5 µm rounding, backward difference, optional noise);
+//! 3. `v_k = controller.step(t_k, r(t_k), q_k, v_k)`;
+//! 4. `w_k = D(v_k)` (the simulated dead-zone), `ctrl = w_k`; `qfrc_applied = M·f_u(t_k)`;
+//! 5. `mj_step` × substeps, then MuJoCo's warnings and the state are checked: a bad
+//!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
+//!    with [`HarnessError::Diverged`] naming the step, the time and the quantity.
+//!
+//! The trace is allocated before the loop (`Vec::with_capacity`), so the loop allocates nothing.
+use std::sync::Once;
+
+use mujoco_rs::mujoco_c::mjtWarning;
+use mujoco_rs::prelude::*;
+use rust_ctrl::interface::{Breakdown, Controller, Input, Measurement, Reference};
+use rust_ctrl::reference::Sinusoids;
+use rust_ctrl::DeadZone;
+use serde::{Deserialize, Serialize};
+
+use crate::HarnessError;
+use crate::metrics::Norms;
+use crate::model::Gantry;
+use crate::sensor::Sensor;
+
+/// Routes MuJoCo's messages to stderr (instead of stdout and a MUJOCO_LOG.TXT file in the
+/// working directory). Installed once, before the first model is loaded.
+pub fn install_mujoco_log_handler() {
+    static ONCE: Once = Once::new();
+    fn handler(msg: &MjLogMessage) {
+        eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
+    }
+    ONCE.call_once(|| {
+        // SAFETY: called once, before any model exists, so no other thread uses MuJoCo yet
+        // (the harness loads every model through `Gantry`, which calls this first).
+        #[allow(unsafe_code)]
+        unsafe {
+            set_log_handler(handler)
+        };
+    });
+}
+
+/// A lumped disturbance `f_u(t) = constant + amplitude·sin(omega·t + phase)` (m/s²),
+/// applied as the generalized force `M·f_u` on the axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Disturbance {
+    pub constant: f64,
+    pub amplitude: f64,
+    pub omega: f64,
+    pub phase: f64,
+}
+
+impl Disturbance {
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.constant + self.amplitude * (self.omega * t + self.phase).sin()
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.constant == 0.0 && self.amplitude == 0.0
+    }
+}
+
+/// Everything about one closed-loop run besides the model and the controller.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopSpec {
+    /// Control period Ts (s).
+    pub ts: f64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// The metrics are taken over the last `metric_period` seconds (trajectory (35): 10 s).
+    pub metric_period: f64,
+    /// Encoder resolution (m) and measurement noise (m, standard deviation) with its seed.
+    pub resolution: f64,
+    pub noise_std: f64,
+    pub seed: u64,
+    /// The simulated dead-zone in front of the motor (volts, without E).
+    pub dead_zone: DeadZone,
+    pub trajectory: Sinusoids,
+    pub disturbance: Disturbance,
+}
+
+impl LoopSpec {
+    /// The paper's Experiment I settings: 20 s of trajectory (35), dead-zone (36).
+    pub fn paper() -> Self {
+        Self {
+            ts: rust_ctrl::TS_PAPER,
+            duration: 20.0,
+            metric_period: 10.0,
+            resolution: 0.5e-6,
+            noise_std: 0.0,
+            seed: 0,
+            dead_zone: DeadZone::EXP1,
+            trajectory: Sinusoids::paper(),
+            disturbance: Disturbance::default(),
+        }
+    }
+
+    /// Number of control ticks.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.ts).round() as usize
+    }
+
+    pub fn validate(&self, g: &Gantry) -> Result<(), HarnessError> {
+        let pos = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(HarnessError::setting(key, v, "must be a positive number")) }
+        };
+        pos("control.ts", self.ts)?;
+        pos("duration", self.duration)?;
+        pos("metric_period", self.metric_period)?;
+        if self.duration < self.ts {
+            return Err(HarnessError::setting("duration", self.duration, "shorter than one control period"));
+        }
+        if self.metric_period > self.duration {
+            return Err(HarnessError::setting("metric_period", self.metric_period, "longer than the run's duration"));
+        }
+        self.dead_zone.validate("dead_zone")?;
+        self.trajectory.validate("trajectory")?;
+        for (k, v) in [
+            ("disturbance.constant", self.disturbance.constant),
+            ("disturbance.amplitude", self.disturbance.amplitude),
+            ("disturbance.omega", self.disturbance.omega),
+            ("disturbance.phase", self.disturbance.phase),
+        ] {
+            if !v.is_finite() {
+                return Err(HarnessError::setting(k, v, "must be a finite number"));
+            }
+        }
+        if let Some([lo, hi]) = g.y.range {
+            let (a, o) = (self.trajectory.amplitude_bound(), self.trajectory.offset);
+            if o - a < lo || o + a > hi {
+                return Err(HarnessError::setting(
+                    "trajectory",
+                    format!("[{:.4}, {:.4}] m", o - a, o + a),
+                    format!("may leave the Y travel [{lo}, {hi}] m of {}", g.path.display()),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One tick's record.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tick {
+    pub t: f64,
+    pub reference: Reference,
+    /// True position and velocity (MuJoCo) at the control instant.
+    pub x: f64,
+    pub xdot: f64,
+    /// Measured position and velocity.
+    pub q: f64,
+    pub qv: f64,
+    /// Controller output v and the dead-zone output w (= ctrl).
+    pub v: f64,
+    pub w: f64,
+    /// Disturbance f_u applied over this period (m/s²).
+    pub f_u: f64,
+    pub breakdown: Breakdown,
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub trace: Vec<Tick>,
+    /// ‖e‖ over the last period from MuJoCo's true position (m).
+    pub truth: Norms,
+    /// The same from the measured position (m).
+    pub measured: Norms,
+}
+
+impl RunResult {
+    /// The last tick's breakdown (final estimates).
+    pub fn last(&self) -> Breakdown {
+        self.trace.last().map(|t| t.breakdown).unwrap_or_default()
+    }
+}
+
+/// The Y-axis closed loop over a MuJoCo model. Keeps its `MjData` between runs.
+#[derive(Debug)]
+pub struct AxisLoop<'g> {
+    pub gantry: &'g Gantry,
+    data: MjData<std::sync::Arc<MjModel>>,
+}
+
+const BAD_WARNINGS: [(mjtWarning, &str); 4] = [
+    (mjtWarning::mjWARN_BADQPOS, "MuJoCo reported a bad qpos (NaN, Inf or huge)"),
+    (mjtWarning::mjWARN_BADQVEL, "MuJoCo reported a bad qvel (NaN, Inf or huge)"),
+    (mjtWarning::mjWARN_BADQACC, "MuJoCo reported a bad qacc (NaN, Inf or huge)"),
+    (mjtWarning::mjWARN_BADCTRL, "MuJoCo reported a bad ctrl (NaN, Inf or huge)"),
+];
+
+impl<'g> AxisLoop<'g> {
+    pub fn new(gantry: &'g Gantry) -> Self {
+        Self { gantry, data: MjData::new(gantry.model.clone()) }
+    }
+
+    /// Runs `ctrl` from the model's initial state (X(0) = [0, 0]) for `spec.duration`.
+    pub fn run(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller) -> Result<RunResult, HarnessError> {
+        spec.validate(self.gantry)?;
+        let g = self.gantry;
+        let n = spec.steps();
+        let n_metric = ((spec.metric_period / spec.ts).round() as usize).min(n);
+        let mut sensor = Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed)?;
+        let mut trace = Vec::with_capacity(n);
+        self.data.reset();
+        ctrl.reset();
+        let (iq, idof, ia) = (g.y.qpos, g.y.dof, g.y.actuator);
+        let range = g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        let force_per_accel = g.truth_y.mass;
+        let has_fu = !spec.disturbance.is_zero();
+
+        for k in 0..n {
+            let t = k as f64 * spec.ts;
+            let r = spec.trajectory.at(t);
+            let x = self.data.qpos()[iq];
+            let xdot = self.data.qvel()[idof];
+            let (q, qv) = sensor.read(x);
+            let out = ctrl.step(&Input { t, reference: r, measured: Measurement { x: q, v: qv } });
+            if !out.v.is_finite() {
+                return Err(HarnessError::Diverged { step: k, t, what: format!("controller {} output v = {}", ctrl.name(), out.v) });
+            }
+            let w = spec.dead_zone.apply(out.v);
+            self.data.ctrl_mut()[ia] = w;
+            let f_u = if has_fu { spec.disturbance.at(t) } else { 0.0 };
+            if has_fu {
+                self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
+            }
+            for _ in 0..g.substeps {
+                self.data.step();
+            }
+            self.check(k, t + spec.ts, iq, range)?;
+            trace.push(Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown });
+        }
+        let last = &trace[n - n_metric..];
+        let truth = Norms::of(last.iter().map(|tk| tk.x - tk.reference.x));
+        let measured = Norms::of(last.iter().map(|tk| tk.q - tk.reference.x));
+        Ok(RunResult { trace, truth, measured })
+    }
+
+    #[inline]
+    fn check(&self, step: usize, t: f64, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
+        let warnings = self.data.warning();
+        for (w, what) in BAD_WARNINGS {
+            if warnings[w as usize].number > 0 {
+                return Err(HarnessError::Diverged { step, t, what: what.into() });
+            }
+        }
+        let x = self.data.qpos()[iq];
+        if !x.is_finite() {
+            return Err(HarnessError::Diverged { step, t, what: format!("y position = {x}") });
+        }
+        if x < range[0] || x > range[1] {
+            return Err(HarnessError::Diverged {
+                step,
+                t,
+                what: format!("y position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
+            });
+        }
+        Ok(())
+    }
+
+    /// Bare stepping of the same model for `n` ticks (for the benchmark's baseline).
+    pub fn bare_steps(&mut self, n: usize) {
+        self.data.reset();
+        for _ in 0..n {
+            for _ in 0..self.gantry.substeps {
+                self.data.step();
+            }
+        }
+    }
+
+    /// Open loop: drive the Y motor with voltage `w(t)` (no dead-zone, no controller) and
+    /// return the true `(t, x, ẋ)` at each control instant.
+    pub fn open_loop(&mut self, ts: f64, duration: f64, w: impl Fn(f64) -> f64) -> Vec<(f64, f64, f64)> {
+        let g = self.gantry;
+        let n = (duration / ts).round() as usize;
+        let mut out = Vec::with_capacity(n);
+        self.data.reset();
+        for k in 0..n {
+            let t = k as f64 * ts;
+            out.push((t, self.data.qpos()[g.y.qpos], self.data.qvel()[g.y.dof]));
+            self.data.ctrl_mut()[g.y.actuator] = w(t);
+            for _ in 0..g.substeps {
+                self.data.step();
+            }
+        }
+        out
+    }
+}
