@@ -24,8 +24,11 @@ enum Command {
         #[arg(long)]
         model: Option<std::path::PathBuf>,
         /// Physics substeps per control period.
-        #[arg(long, default_value_t = 1)]
-        substeps: usize,
+        #[arg(long, conflicts_with = "timestep")]
+        substeps: Option<usize>,
+        /// Physics timestep (s); must divide the control period exactly.
+        #[arg(long)]
+        timestep: Option<f64>,
     },
 }
 
@@ -48,11 +51,16 @@ pub fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        Command::Compare { model, substeps } => {
+        Command::Compare { model, substeps, timestep } => {
+            let substeps = match (substeps, timestep) {
+                (Some(n), _) => Substeps::Count(n),
+                (None, Some(dt)) => Substeps::Timestep(dt),
+                (None, None) => Substeps::FromModel,
+            };
             let start = Instant::now();
             let path = model.unwrap_or_else(crate::default_model_path);
             let spec = LoopSpec::paper();
-            let g = Gantry::load(&path, spec.ts, Substeps::Count(substeps))?;
+            let g = Gantry::load(&path, spec.ts, substeps)?;
             let truth = g.truth_y.theta(&spec.dead_zone);
             let mut ctrl = Diarc::new(DiarcParams::default())?;
             println!("model {} ({} substep(s), dt = {} s)", path.display(), g.substeps, g.timestep());

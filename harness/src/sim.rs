@@ -262,10 +262,14 @@ impl<'g> AxisLoop<'g> {
         Ok(())
     }
 
-    /// Bare stepping of the same model for `n` ticks (for the benchmark's baseline).
-    pub fn bare_steps(&mut self, n: usize) {
+    /// Bare stepping of the same model, replaying a recorded voltage sequence `w` (one
+    /// value per control period): the benchmark's baseline, the same physics work as the
+    /// closed loop (a carriage at rest is cheaper to step than one that slides).
+    pub fn bare_replay(&mut self, w: &[f64]) {
         self.data.reset();
-        for _ in 0..n {
+        let a = self.gantry.y.actuator;
+        for &wk in w {
+            self.data.ctrl_mut()[a] = wk;
             for _ in 0..self.gantry.substeps {
                 self.data.step();
             }
@@ -274,11 +278,13 @@ impl<'g> AxisLoop<'g> {
 
     /// Open loop: drive the Y motor with voltage `w(t)` (no dead-zone, no controller) and
     /// return the true `(t, x, ẋ)` at each control instant.
-    pub fn open_loop(&mut self, ts: f64, duration: f64, w: impl Fn(f64) -> f64) -> Vec<(f64, f64, f64)> {
+    /// The run starts at rest at `x0`.
+    pub fn open_loop(&mut self, ts: f64, duration: f64, x0: f64, w: impl Fn(f64) -> f64) -> Vec<(f64, f64, f64)> {
         let g = self.gantry;
         let n = (duration / ts).round() as usize;
         let mut out = Vec::with_capacity(n);
         self.data.reset();
+        self.data.qpos_mut()[g.y.qpos] = x0;
         for k in 0..n {
             let t = k as f64 * ts;
             out.push((t, self.data.qpos()[g.y.qpos], self.data.qvel()[g.y.dof]));

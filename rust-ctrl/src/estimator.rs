@@ -168,6 +168,8 @@ pub struct FilteredLs<const N: usize> {
     phi_f: SVector<f64, N>,
     y_f: f64,
     unsure_f: f64,
+    /// Gershgorin bound of Γ, kept up to date by every change of Γ.
+    cov_bound: f64,
 }
 
 impl<const N: usize> FilteredLs<N> {
@@ -192,6 +194,7 @@ impl<const N: usize> FilteredLs<N> {
             phi_f: SVector::zeros(),
             y_f: 0.0,
             unsure_f: 1.0,
+            cov_bound: 0.0,
         };
         s.reset();
         s
@@ -204,6 +207,7 @@ impl<const N: usize> FilteredLs<N> {
         self.phi_f = SVector::zeros();
         self.y_f = 0.0;
         self.unsure_f = 1.0;
+        self.cov_bound = gershgorin(&self.gamma);
     }
 
     #[inline]
@@ -219,15 +223,7 @@ impl<const N: usize> FilteredLs<N> {
     /// Gershgorin bound of Γ: `max_i Σ_j |Γ_ij|` ≥ `λ_max(Γ)`.
     #[inline]
     pub fn cov_bound(&self) -> f64 {
-        let mut best = 0.0f64;
-        for i in 0..N {
-            let mut row = 0.0;
-            for j in 0..N {
-                row += self.gamma[(i, j)].abs();
-            }
-            best = best.max(row);
-        }
-        best
+        self.cov_bound
     }
 
     /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
@@ -236,6 +232,13 @@ impl<const N: usize> FilteredLs<N> {
     pub fn push(&mut self, phi: &SVector<f64, N>, y: f64, sure: bool) -> bool {
         let b = 1.0 - self.a;
         self.phi_f = self.phi_f * self.a + phi * b;
+        // A regressor column that stays zero (one dead-zone side unused for seconds) decays
+        // geometrically into subnormal numbers, which cost ~100× per operation; flush them.
+        for v in self.phi_f.iter_mut() {
+            if v.abs() < 1e-150 {
+                *v = 0.0;
+            }
+        }
         self.y_f = self.y_f * self.a + y * b;
         self.unsure_f = self.unsure_f * self.a + if sure { 0.0 } else { b };
         if !sure || self.unsure_f > self.ls.unsure_tol {
@@ -245,25 +248,42 @@ impl<const N: usize> FilteredLs<N> {
         true
     }
 
+    /// One least-squares step (see the module documentation), written out over the upper
+    /// triangle so that Γ stays exactly symmetric and the Gershgorin bound comes for free:
+    /// `Γ ← f·Γ − (c·f²/(1 + c·f·φᵀΓφ))·(Γφ)(Γφ)ᵀ` with `f = 1/(1 − αTs)` (or 1 while the
+    /// bound exceeds ρ_M), which is forgetting followed by the rank-one information update.
     #[inline]
     fn update(&mut self) {
         let phi = self.phi_f;
-        if self.cov_bound() <= self.ls.rho_m {
-            self.gamma /= 1.0 - self.ls.alpha * self.ts;
-        }
-        let g = self.gamma * phi;
-        let phig = phi.dot(&g);
-        let n = 1.0 + self.ls.nu * phig;
-        let c = self.ts / n;
-        let denom = 1.0 + c * phig;
-        // Γφ with the updated Γ is g/denom.
+        let f = if self.cov_bound <= self.ls.rho_m { 1.0 / (1.0 - self.ls.alpha * self.ts) } else { 1.0 };
+        let g0 = self.gamma * phi; // Γφ before forgetting
+        let phig0 = phi.dot(&g0);
+        let c = self.ts / (1.0 + self.ls.nu * f * phig0);
+        let denom = 1.0 + c * f * phig0;
+        // θ̂ step uses the updated Γ: Γ_new·φ = f·g0/denom.
         let err = self.y_f - phi.dot(&self.theta);
-        self.theta += g * (c * err / denom);
+        self.theta += g0 * (c * f * err / denom);
         self.omega.project(&mut self.theta);
-        self.gamma -= (g * g.transpose()) * (c / denom);
-        // Re-symmetrise: rounding in the rank-one update breaks symmetry slowly.
-        self.gamma = (self.gamma + self.gamma.transpose()) * 0.5;
+        let k = c * f * f / denom;
+        let mut rows = [0.0f64; N];
+        for i in 0..N {
+            for j in i..N {
+                let v = f * self.gamma[(i, j)] - k * g0[i] * g0[j];
+                self.gamma[(i, j)] = v;
+                self.gamma[(j, i)] = v;
+                rows[i] += v.abs();
+                if j != i {
+                    rows[j] += v.abs();
+                }
+            }
+        }
+        self.cov_bound = rows.iter().fold(0.0f64, |m, &r| m.max(r));
     }
+}
+
+/// `max_i Σ_j |M_ij|`, an upper bound of the largest eigenvalue of a symmetric matrix.
+pub fn gershgorin<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    (0..N).map(|i| (0..N).map(|j| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -299,8 +319,10 @@ mod tests {
         for i in 0..4 {
             assert_relative_eq!(ls.theta()[i], truth[i], epsilon = 0.01);
         }
-        // Γ stays symmetric positive definite.
+        // Γ stays symmetric positive definite, and the cached bound is the Gershgorin bound.
         let g = *ls.gamma();
+        assert_relative_eq!(ls.cov_bound(), gershgorin(&g), max_relative = 1e-12);
+        assert!(ls.cov_bound() >= g.symmetric_eigenvalues().max());
         assert_relative_eq!(g, g.transpose(), epsilon = 1e-12);
         assert!(g.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
     }

@@ -1,0 +1,71 @@
+//! `step()` of every controller allocates nothing: a counting global allocator (per thread,
+//! so that parallel tests do not disturb each other) sees zero allocations across many steps.
+#![allow(unsafe_code)]
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use rust_ctrl::reference::Sinusoids;
+use rust_ctrl::*;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a plain thread-local Cell.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCS.with(|c| c.get());
+    f();
+    ALLOCS.with(|c| c.get()) - before
+}
+
+#[test]
+fn no_controller_allocates_in_step() {
+    let mut ctrls: Vec<Box<dyn Controller>> = vec![
+        Box::new(LumpedDiarc::new("C1", LumpedParams::c1()).unwrap()),
+        Box::new(LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap()),
+        Box::new(Diarc::new(DiarcParams::default()).unwrap()),
+        Box::new(LumpedDiarc::new("C4", LumpedParams::c4(DeadZone::EXP1)).unwrap()),
+        Box::new(RobustAdaptive::new(RobustParams::default()).unwrap()),
+        Box::new(Pd::new("PD", PdParams::default()).unwrap()),
+    ];
+    let traj = Sinusoids::paper();
+    let inputs: Vec<Input> = (0..20_000)
+        .map(|k| {
+            let t = k as f64 * 2e-4;
+            let r = traj.at(t);
+            let q = ((r.x + 2e-6 * (9.0 * t).sin()) / 0.5e-6).round() * 0.5e-6;
+            Input { t, reference: r, measured: Measurement { x: q, v: r.v } }
+        })
+        .collect();
+    for c in ctrls.iter_mut() {
+        let mut acc = 0.0;
+        let n = allocations_in(|| {
+            for i in &inputs {
+                acc += c.step(i).v;
+            }
+        });
+        assert!(acc.is_finite());
+        assert_eq!(n, 0, "{} allocated {n} times in {} steps", c.name(), inputs.len());
+    }
+    // The counter works: a Vec allocates.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 10]))) > 0);
+}
