@@ -20,12 +20,16 @@ pub enum HarnessError {
     NotMotor { path: PathBuf, name: String },
     #[error("model {path}: joint '{name}': {what} = {value} must be {must}")]
     BadJointParameter { path: PathBuf, name: String, what: &'static str, value: f64, must: &'static str },
+    #[error("{path}: key `{key}`: {msg}")]
+    Scenario { path: PathBuf, key: String, msg: String },
     #[error("{key} = {value}: {reason}")]
     BadSetting { key: String, value: String, reason: String },
     #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
     Diverged { step: usize, t: f64, what: String },
     #[error(transparent)]
     Param(#[from] rust_ctrl::ParamError),
+    #[error("cannot write {path}: {msg}")]
+    Output { path: PathBuf, msg: String },
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
 }

@@ -15,6 +15,10 @@
 //! | [`model`]    | loading the MJCF, resolving names once, the ground truth θ            |
 //! | [`sensor`]   | the encoder with optional seeded noise                                |
 //! | [`sim`]      | the closed loop, its trace, divergence checks                         |
+//! | [`scenario`] | TOML scenario files: model, dead-zone, trajectory, controllers      |
+//! | [`runner`]   | runs every (scenario, controller) pair in parallel; summaries        |
+//! | [`plots`]    | PNG/SVG figures (the paper's Figs. 4-9 and per-scenario ones)         |
+//! | [`report`]   | Table I, the estimates, summary.json and the HTML report              |
 //! | [`metrics`]  | the paper's ‖e‖₂ and ‖e‖∞ over the last period                        |
 //! | [`cli`]      | the command line (`compare`, …)                                       |
 //! | [`error`]    | typed errors that name file, key and value                            |
@@ -23,6 +27,10 @@ pub mod cli;
 pub mod error;
 pub mod metrics;
 pub mod model;
+pub mod plots;
+pub mod report;
+pub mod runner;
+pub mod scenario;
 pub mod sensor;
 pub mod sim;
 

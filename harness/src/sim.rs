@@ -15,7 +15,7 @@ use std::sync::Once;
 use mujoco_rs::mujoco_c::mjtWarning;
 use mujoco_rs::prelude::*;
 use rust_ctrl::interface::{Breakdown, Controller, Input, Measurement, Reference};
-use rust_ctrl::reference::Sinusoids;
+use rust_ctrl::reference::Trajectory;
 use rust_ctrl::DeadZone;
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +29,10 @@ use crate::sensor::Sensor;
 pub fn install_mujoco_log_handler() {
     static ONCE: Once = Once::new();
     fn handler(msg: &MjLogMessage) {
-        eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
+        // Warnings and errors only: MuJoCo 3.17 also logs compile timings at INFO level.
+        if (msg.level() as u32) >= (mujoco_rs::mujoco_c::mjtLogLevel::mjLOG_WARNING as u32) {
+            eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
+        }
     }
     ONCE.call_once(|| {
         // SAFETY: called once, before any model exists, so no other thread uses MuJoCo yet
@@ -78,7 +81,7 @@ pub struct LoopSpec {
     pub seed: u64,
     /// The simulated dead-zone in front of the motor (volts, without E).
     pub dead_zone: DeadZone,
-    pub trajectory: Sinusoids,
+    pub trajectory: Trajectory,
     pub disturbance: Disturbance,
 }
 
@@ -93,7 +96,7 @@ impl LoopSpec {
             noise_std: 0.0,
             seed: 0,
             dead_zone: DeadZone::EXP1,
-            trajectory: Sinusoids::paper(),
+            trajectory: Trajectory::paper(),
             disturbance: Disturbance::default(),
         }
     }
@@ -129,11 +132,11 @@ impl LoopSpec {
             }
         }
         if let Some([lo, hi]) = g.y.range {
-            let (a, o) = (self.trajectory.amplitude_bound(), self.trajectory.offset);
-            if o - a < lo || o + a > hi {
+            let (min, max) = self.trajectory.range();
+            if min < lo || max > hi {
                 return Err(HarnessError::setting(
                     "trajectory",
-                    format!("[{:.4}, {:.4}] m", o - a, o + a),
+                    format!("[{min:.4}, {max:.4}] m"),
                     format!("may leave the Y travel [{lo}, {hi}] m of {}", g.path.display()),
                 ));
             }

@@ -199,7 +199,7 @@ impl Controller for Diarc {
         let mut update = Update::None;
         if let Some(sample) = self.diff.push_position(input.measured.x) {
             let (phi, side) = Self::regression(&sample);
-            let sure = sample.sure[0] && sample.sure[1];
+            let sure = sample.sure[0] && sample.sure[1] && self.ls.speed_ok(sample.xdot);
             if self.ls.push(&phi, sample.xddot, sure) {
                 update = side;
             }

@@ -31,7 +31,8 @@
 //! it involves. The monitor gates only the *update*: the filter also filters the unsure
 //! indicator, which equals the weight that unsure samples carry in the filtered data, and
 //! the estimator updates only when the current sample is sure and that weight is below
-//! `unsure_tol`. Otherwise θ̂ and Γ are held ("the parameter estimation would stop
+//! `unsure_tol` (0.1: see its documentation for why, and how much the results depend on
+//! it). Otherwise θ̂ and Γ are held ("the parameter estimation would stop
 //! updating until v(t) changes back to these regions").
 //!
 //! ## The least-squares law, discretised
@@ -75,12 +76,26 @@ pub struct LsParams {
     /// while keeping the regression responsive; 2 ms leaves estimates 2-18 % off.
     pub tau_f: f64,
     /// Largest weight that unsure samples may hold in the filtered data for an update.
+    ///
+    /// Open in the paper (which gates single samples). 0.1, because of what the encoder
+    /// does to `w_d`: one count of velocity (0.0025 m/s) moves `w_d` by `k_s·0.0025 = 0.5`,
+    /// so near `|w_d| ≈ H` the sure flag flickers tick by tick (in Exp. I the median run of
+    /// sure ticks is one tick). A strict gate then starves the estimator (only ~10 % of
+    /// ticks update at 1e-3), while most unsure samples are still valid (v outside the true
+    /// band); a loose one lets dead-band samples bias it. Worst final C3 estimate error
+    /// against MuJoCo's ground truth, Exp. I / Exp. II (`compare`, 1 substep), by value:
+    /// 1e-3: 2.6 / 5.2 %, 1e-2: 2.0 / 3.9 %, 0.03: 2.0 / 2.9 %, **0.1: 1.5 / 2.2 %**,
+    /// 0.2: 1.3 / 1.7 %, 0.4: 4.4 / 3.6 %, 1 (only the current samples gated): 7.1 / 7.1 %.
     pub unsure_tol: f64,
+    /// Samples with |ẋ| below this speed (m/s) count as unsure too: near zero velocity any
+    /// real friction (MuJoCo's constraint, stiction, Stribeck) differs from the assumed
+    /// `S_f`, so the regression (1) does not hold there. 0 disables the gate.
+    pub v_min: f64,
 }
 
 impl Default for LsParams {
     fn default() -> Self {
-        Self { alpha: 0.1, rho_m: 1e4, nu: 0.0, tau_f: 0.01, unsure_tol: 1e-3 }
+        Self { alpha: 0.1, rho_m: 1e4, nu: 0.0, tau_f: 0.01, unsure_tol: 0.1, v_min: 0.0 }
     }
 }
 
@@ -91,6 +106,7 @@ impl LsParams {
         check::non_negative(&format!("{prefix}.nu"), self.nu)?;
         check::positive(&format!("{prefix}.tau_f"), self.tau_f)?;
         check::positive(&format!("{prefix}.unsure_tol"), self.unsure_tol)?;
+        check::non_negative(&format!("{prefix}.v_min"), self.v_min)?;
         Ok(())
     }
 }
@@ -228,6 +244,12 @@ impl<const N: usize> FilteredLs<N> {
 
     /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
     /// `sure` says whether this sample is surely in a linear region. Returns whether it updated.
+    /// Whether a sample at speed `xdot` is usable by the friction model (`|ẋ| ≥ v_min`).
+    #[inline]
+    pub fn speed_ok(&self, xdot: f64) -> bool {
+        xdot.abs() >= self.ls.v_min
+    }
+
     #[inline]
     pub fn push(&mut self, phi: &SVector<f64, N>, y: f64, sure: bool) -> bool {
         let b = 1.0 - self.a;

@@ -167,7 +167,8 @@ impl Controller for LumpedDiarc {
         if let Some(sample) = self.diff.push_position(input.measured.x) {
             let u_mean = 0.5 * (sample.u[0] + sample.u[1]);
             let phi = SVector::<f64, 4>::new(-sample.xdot, -s_f(sample.xdot), u_mean, 1.0);
-            if self.ls.push(&phi, sample.xddot, true) {
+            let sure = self.ls.speed_ok(sample.xdot);
+            if self.ls.push(&phi, sample.xddot, sure) {
                 update = Update::Lumped;
             }
         }

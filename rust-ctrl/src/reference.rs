@@ -8,6 +8,9 @@
 //!
 //! starts at rest at `x_d(0) = 0` and repeats every 10 s (frequencies 0.5, 0.4, 0.6 Hz).
 //! A [`Sinusoids`] is `offset + Σ aᵢ·sin(ωᵢt + φᵢ)`; its derivatives are analytic.
+//! A [`PointToPoint`] moves through a list of positions with minimum-jerk (quintic) moves
+//! `x = x₀ + Δ·(10τ³ − 15τ⁴ + 6τ⁵)`, `τ = (t − t₀)/T_move`, each followed by a dwell: it
+//! starts and ends each move at rest with zero acceleration, and never overshoots.
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, check};
@@ -67,6 +70,114 @@ impl Sinusoids {
     }
 }
 
+/// Rest-to-rest moves through `points` (m), each taking `move_time` s and followed by
+/// `dwell` s at rest; before the first move it rests at `start`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointToPoint {
+    pub start: f64,
+    pub points: Vec<f64>,
+    pub move_time: f64,
+    #[serde(default)]
+    pub dwell: f64,
+    /// Repeat the cycle start → points… → start forever.
+    #[serde(default)]
+    pub repeat: bool,
+}
+
+impl PointToPoint {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        check::finite(&format!("{prefix}.start"), self.start)?;
+        for (i, &p) in self.points.iter().enumerate() {
+            check::finite(&format!("{prefix}.points[{i}]"), p)?;
+        }
+        check::positive(&format!("{prefix}.move_time"), self.move_time)?;
+        check::non_negative(&format!("{prefix}.dwell"), self.dwell)?;
+        Ok(())
+    }
+
+    /// Duration of one pass (all moves and dwells; with `repeat`, including the move back).
+    pub fn period(&self) -> f64 {
+        let moves = self.points.len() + usize::from(self.repeat);
+        moves as f64 * (self.move_time + self.dwell)
+    }
+
+    #[inline]
+    pub fn at(&self, t: f64) -> Reference {
+        let n = self.points.len();
+        if n == 0 || t <= 0.0 {
+            return Reference { x: self.start, v: 0.0, a: 0.0 };
+        }
+        let seg = self.move_time + self.dwell;
+        let mut t = t;
+        if self.repeat {
+            t %= self.period();
+        }
+        let i = (t / seg).floor() as usize;
+        let moves = n + usize::from(self.repeat);
+        if i >= moves {
+            return Reference { x: if self.repeat { self.start } else { self.points[n - 1] }, v: 0.0, a: 0.0 };
+        }
+        let from = if i == 0 { self.start } else { self.points[i - 1] };
+        let to = if i < n { self.points[i] } else { self.start };
+        let tau_t = t - i as f64 * seg;
+        if tau_t >= self.move_time {
+            return Reference { x: to, v: 0.0, a: 0.0 };
+        }
+        let (d, tm) = (to - from, self.move_time);
+        let u = tau_t / tm;
+        let (u2, u3) = (u * u, u * u * u);
+        Reference {
+            x: from + d * (10.0 * u3 - 15.0 * u3 * u + 6.0 * u3 * u2),
+            v: d / tm * (30.0 * u2 - 60.0 * u3 + 30.0 * u3 * u),
+            a: d / (tm * tm) * (60.0 * u - 180.0 * u2 + 120.0 * u3),
+        }
+    }
+
+    /// `(min, max)` of the positions it visits.
+    pub fn range(&self) -> (f64, f64) {
+        self.points.iter().fold((self.start, self.start), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+    }
+}
+
+/// Any reference the suite can follow.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Trajectory {
+    Sinusoids(Sinusoids),
+    PointToPoint(PointToPoint),
+}
+
+impl Trajectory {
+    /// Trajectory (35).
+    pub fn paper() -> Self {
+        Self::Sinusoids(Sinusoids::paper())
+    }
+
+    #[inline]
+    pub fn at(&self, t: f64) -> Reference {
+        match self {
+            Self::Sinusoids(s) => s.at(t),
+            Self::PointToPoint(p) => p.at(t),
+        }
+    }
+
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        match self {
+            Self::Sinusoids(s) => s.validate(prefix),
+            Self::PointToPoint(p) => p.validate(prefix),
+        }
+    }
+
+    /// `(min, max)` bounds of `x_d` over all time.
+    pub fn range(&self) -> (f64, f64) {
+        match self {
+            Self::Sinusoids(s) => (s.offset - s.amplitude_bound(), s.offset + s.amplitude_bound()),
+            Self::PointToPoint(p) => p.range(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,6 +194,22 @@ mod tests {
             assert_relative_eq!(a.x, b.x, epsilon = 1e-12);
             assert_relative_eq!(a.v, b.v, epsilon = 1e-12);
         }
+    }
+
+    #[test]
+    fn point_to_point_rests_at_its_points_and_has_consistent_derivatives() {
+        let p = PointToPoint { start: 0.0, points: vec![0.2, 0.05], move_time: 1.0, dwell: 0.5, repeat: false };
+        assert_eq!(p.at(1.2).x, 0.2);
+        assert_eq!(p.at(1.2).v, 0.0);
+        assert_relative_eq!(p.at(2.5).x, 0.05, epsilon = 1e-15);
+        assert_relative_eq!(p.at(0.5).x, 0.1, epsilon = 1e-12);
+        let h = 1e-6;
+        for t in [0.3, 1.7, 2.1] {
+            let r = p.at(t);
+            assert_relative_eq!(r.v, (p.at(t + h).x - p.at(t - h).x) / (2.0 * h), epsilon = 1e-6);
+            assert_relative_eq!(r.a, (p.at(t + h).v - p.at(t - h).v) / (2.0 * h), epsilon = 1e-5);
+        }
+        assert_eq!(p.range(), (0.0, 0.2));
     }
 
     #[test]

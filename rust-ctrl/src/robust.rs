@@ -14,9 +14,9 @@
 //!
 //! **Deviation, selectable**: read literally, `ê` is free, and in a sampled loop it drifts
 //! upward until the loop goes unstable (about 10 s into trajectory (35)). The default
-//! (`e_bounds = Some([1/1.9, 1/1.2])`) projects ê onto the bounds that (38) implies for the
-//! inverse slope `1/m` (m ∈ [1.2, 1.9], E folded in), which keeps it stable; `e_bounds =
-//! None` is the literal law. `D̂` is left literal: it only grows, so C5's error grows with
+//! (`e_projection = true`, `[e_min, e_max] = [1/1.9, 1/1.2]`) projects ê onto the bounds
+//! that (38) implies for the inverse slope `1/m` (m ∈ [1.2, 1.9], E folded in), which keeps
+//! it stable; `e_projection = false` is the literal law. `D̂` is left literal: it only grows, so C5's error grows with
 //! run length.
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -40,8 +40,10 @@ pub struct RobustParams {
     pub e0: f64,
     pub d0: f64,
     pub theta_p0: [f64; 2],
-    /// Projection bounds for ê; `None` is the literal law (see the module documentation).
-    pub e_bounds: Option<[f64; 2]>,
+    /// Project ê onto `[e_min, e_max]` (the safeguard); `false` is the literal law (40).
+    pub e_projection: bool,
+    pub e_min: f64,
+    pub e_max: f64,
 }
 
 impl Default for RobustParams {
@@ -56,7 +58,9 @@ impl Default for RobustParams {
             e0: 1.0 / 1.4,
             d0: 0.0,
             theta_p0: [0.8, 0.23],
-            e_bounds: Some([1.0 / 1.9, 1.0 / 1.2]),
+            e_projection: true,
+            e_min: 1.0 / 1.9,
+            e_max: 1.0 / 1.2,
         }
     }
 }
@@ -89,11 +93,12 @@ impl RobustAdaptive {
                 return Err(ParamError::NotPositiveDefinite { field: format!("{n}.gamma (Γ)") });
             }
         }
-        if let Some([lo, hi]) = params.e_bounds {
-            check::positive(&format!("{n}.e_bounds[0]"), lo)?;
-            check::finite(&format!("{n}.e_bounds[1]"), hi)?;
+        if params.e_projection {
+            let (lo, hi) = (params.e_min, params.e_max);
+            check::positive(&format!("{n}.e_min"), lo)?;
+            check::finite(&format!("{n}.e_max"), hi)?;
             if lo > hi {
-                return Err(ParamError::BoundsOrder { field: format!("{n}.e_bounds"), min: lo, max: hi });
+                return Err(ParamError::BoundsOrder { field: format!("{n}.e"), min: lo, max: hi });
             }
             if params.e0 < lo || params.e0 > hi {
                 return Err(ParamError::OutsideBounds { field: format!("{n}.e0"), value: params.e0, min: lo, max: hi });
@@ -103,6 +108,13 @@ impl RobustAdaptive {
         let mut c = Self { name: n.into(), p: params, gamma, e_hat: 0.0, d_hat: 0.0, theta_p: SVector::zeros(), first: true };
         c.reset();
         Ok(c)
+    }
+}
+
+impl RobustAdaptive {
+    /// Sets the display name.
+    pub fn set_name(&mut self, name: &str) {
+        self.name = name.into();
     }
 }
 
@@ -133,8 +145,8 @@ impl Controller for RobustAdaptive {
 
         let (e_used, d_used, th_used) = (self.e_hat, self.d_hat, self.theta_p);
         self.e_hat += p.ts * (-p.beta * w_d * z2);
-        if let Some([lo, hi]) = p.e_bounds {
-            self.e_hat = self.e_hat.clamp(lo, hi);
+        if p.e_projection {
+            self.e_hat = self.e_hat.clamp(p.e_min, p.e_max);
         }
         self.theta_p += self.gamma * phi * (z2 * p.ts);
         self.d_hat += p.ts * p.mu * z2.abs();

@@ -1,0 +1,199 @@
+//! Figures as PNG and SVG (plotters): stacked panels of time series, each series decimated
+//! to a min/max envelope of 1500 buckets so that peaks survive and drawing stays fast.
+//!
+//! Text is rendered with the DejaVu Sans font embedded in the binary (the `dejavu` crate),
+//! so PNGs need no system fonts. Each file is drawn under a temporary name and renamed into
+//! place: a file that exists is complete.
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+pub use plotters::style::RGBColor;
+
+use crate::HarnessError;
+
+/// One line of a panel.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    pub dashed: bool,
+}
+
+impl Series {
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self { label: label.into(), points: decimate(&points, 1500), color, dashed: false }
+    }
+
+    /// A horizontal reference line from `t0` to `t1` at `y` (for example a true value).
+    pub fn level(label: impl Into<String>, t0: f64, t1: f64, y: f64, color: RGBColor) -> Self {
+        Self { label: label.into(), points: vec![(t0, y), (t1, y)], color, dashed: true }
+    }
+}
+
+/// A panel: a title, a y-axis label, and its series.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    pub title: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+pub const TRUTH: RGBColor = RGBColor(200, 0, 0);
+
+/// Keeps the first and last point and, per bucket, the minimum and maximum (in time order).
+pub fn decimate(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
+    if points.len() <= 2 * buckets {
+        return points.to_vec();
+    }
+    let per = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets + 2);
+    for chunk in points.chunks(per) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[lo].1 {
+                lo = i;
+            }
+            if p.1 > chunk[hi].1 {
+                hi = i;
+            }
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    if out.last() != points.last() {
+        out.push(*points.last().unwrap());
+    }
+    out
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for s in &panel.series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if !x0.is_finite() {
+        return (0.0, 1.0, -1.0, 1.0);
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    let pad = if y1 > y0 { 0.05 * (y1 - y0) } else { 0.5 * y0.abs().max(1e-9) };
+    (x0, x1, y0 - pad, y1 + pad)
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[Panel]) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(e)?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (area, p) in areas.iter().zip(panels) {
+        let (x0, x1, y0, y1) = bounds(p);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&p.title, ("sans-serif", 15))
+            .margin(6)
+            .x_label_area_size(28)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(p.y_label.as_str())
+            .label_style(("sans-serif", 12))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        for s in &p.series {
+            let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 2 } else { 1 });
+            let anno = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)).map_err(e)?
+            } else {
+                chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(e)?
+            };
+            anno.label(s.label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+fn tmp_path(final_path: &Path) -> PathBuf {
+    let name = final_path.file_name().unwrap().to_string_lossy();
+    final_path.with_file_name(format!(".partial-{}-{name}", std::process::id()))
+}
+
+/// Writes `<stem>.png` and `<stem>.svg` in `dir`; returns the two file names.
+pub fn figure(dir: &Path, stem: &str, title: &str, panels: &[Panel]) -> Result<[String; 2], HarnessError> {
+    register_font();
+    let height = (190 * panels.len() as u32).clamp(320, 1400) + 40;
+    let size = (1100u32, height);
+    let mut names = [String::new(), String::new()];
+    for (i, ext) in ["png", "svg"].iter().enumerate() {
+        let path = dir.join(format!("{stem}.{ext}"));
+        let tmp = tmp_path(&path);
+        let res = if *ext == "png" {
+            draw(BitMapBackend::new(&tmp, size).into_drawing_area(), title, panels)
+        } else {
+            draw(SVGBackend::new(&tmp, size).into_drawing_area(), title, panels)
+        };
+        if let Err(msg) = res {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(HarnessError::Output { path, msg });
+        }
+        std::fs::rename(&tmp, &path).map_err(|e| HarnessError::Output { path: path.clone(), msg: e.to_string() })?;
+        names[i] = format!("{stem}.{ext}");
+    }
+    Ok(names)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_extremes_and_ends() {
+        let pts: Vec<(f64, f64)> = (0..100_000).map(|i| (i as f64, if i == 51_234 { 9.0 } else { (i as f64 * 0.01).sin() })).collect();
+        let d = decimate(&pts, 1000);
+        assert!(d.len() <= 2002);
+        assert_eq!(d.first(), pts.first());
+        assert_eq!(d.last(), pts.last());
+        assert!(d.iter().any(|p| p.1 == 9.0));
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+    }
+}

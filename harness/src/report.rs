@@ -1,0 +1,307 @@
+//! What a run leaves behind: Table I beside the paper's, the findings the paper draws (as
+//! ratios against bars), the estimates beside the ground truth, the figures, `summary.json`
+//! and `report.html`.
+//!
+//! Writing order: figures, then the report, then `summary.json` last, each through a
+//! temporary name renamed into place, so that a folder with a summary is complete and no
+//! file is ever half written.
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::HarnessError;
+use crate::plots::{self, PALETTE, Panel, Series, TRUTH};
+use crate::runner::{PAPER_FIG5, RunOutcome, RunSummary, paper_table};
+use crate::scenario::{Kind, Scenario};
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".partial-{}-{name}", std::process::id()));
+    let err = |e: std::io::Error| HarnessError::Output { path: path.to_path_buf(), msg: e.to_string() };
+    std::fs::write(&tmp, bytes).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e)
+    })?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
+/// Creates the output folder and checks that it is writable, before any run starts.
+pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
+    let err = |e: std::io::Error| HarnessError::Output { path: dir.to_path_buf(), msg: e.to_string() };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    let probe = dir.join(format!(".write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(err)?;
+    std::fs::remove_file(&probe).map_err(err)
+}
+
+fn find<'a>(outs: &'a [RunOutcome], exp: &str, ctrl: &str) -> Option<&'a RunOutcome> {
+    outs.iter().find(|o| o.scenario == exp && o.controller == ctrl)
+}
+
+/// One of the paper's findings, measured.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Finding {
+    pub what: String,
+    pub measured: f64,
+    pub bar: String,
+    pub paper: Option<f64>,
+    pub pass: bool,
+}
+
+/// The paper's conclusions as bars (issue: "What it must show"), measured on `outs`.
+pub fn findings(outs: &[RunOutcome]) -> Vec<Finding> {
+    let mut f = vec![];
+    let rms = |e, c| find(outs, e, c).map(|o| o.result.truth.rms * 1e6);
+    let paper = |e, c| paper_table(e, c).map(|p| p.rms_um);
+    let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
+    if let (Some(c3), Some(c4)) = (rms("exp1", "C3"), rms("exp1", "C4")) {
+        let r = c3 / c4;
+        f.push(Finding {
+            what: "Exp. I: C3 / C4 in ‖e‖₂".into(),
+            measured: r,
+            bar: "within 20 % of 1".into(),
+            paper: ratio(paper("exp1", "C3"), paper("exp1", "C4")),
+            pass: (r - 1.0).abs() <= 0.2,
+        });
+    }
+    for (what, num, bar) in [("C2", "exp1", 1.8), ("C1", "exp1", 5.0), ("C5", "exp2", 5.0)] {
+        if let Some(r) = ratio(rms(num, what), rms(num, "C3")) {
+            f.push(Finding {
+                what: format!("Exp. {}: {what} / C3 in ‖e‖₂", if num == "exp1" { "I" } else { "II" }),
+                measured: r,
+                bar: format!(">= {bar}"),
+                paper: ratio(paper(num, what), paper(num, "C3")),
+                pass: r >= bar,
+            });
+        }
+    }
+    for exp in ["exp1", "exp2"] {
+        if let Some(o) = find(outs, exp, "C3") {
+            let (r, m) = (o.result.truth.rms * 1e6, o.result.truth.max * 1e6);
+            let tag = if exp == "exp1" { "I" } else { "II" };
+            f.push(Finding { what: format!("Exp. {tag}: C3 ‖e‖₂ (µm)"), measured: r, bar: "<= 1.0".into(), paper: paper(exp, "C3"), pass: r <= 1.0 });
+            f.push(Finding {
+                what: format!("Exp. {tag}: C3 ‖e‖∞ (µm)"),
+                measured: m,
+                bar: "<= 3.0".into(),
+                paper: paper_table(exp, "C3").map(|p| p.max_um),
+                pass: m <= 3.0,
+            });
+            let worst = estimate_errors(o).into_iter().flatten().fold(0.0f64, |a, e| a.max(e.abs()));
+            f.push(Finding {
+                what: format!("Exp. {tag}: C3 largest estimate error vs truth (%)"),
+                measured: worst,
+                bar: "<= 3".into(),
+                paper: None,
+                pass: worst <= 3.0,
+            });
+        }
+    }
+    f
+}
+
+/// Relative error of each final estimate against its truth, in % (None without a truth).
+pub fn estimate_errors(o: &RunOutcome) -> Vec<Option<f64>> {
+    o.final_estimates()
+        .iter()
+        .zip(&o.truth)
+        .map(|(e, t)| t.filter(|t| *t != 0.0).map(|t| 100.0 * (e - t) / t.abs()))
+        .collect()
+}
+
+/// Table I with the suite's figures beside the paper's.
+pub fn table_one(outs: &[RunOutcome]) -> String {
+    let cols = [("exp1", "C1"), ("exp1", "C2"), ("exp1", "C3"), ("exp1", "C4"), ("exp2", "C5"), ("exp2", "C3")];
+    let mut s = String::new();
+    let _ = writeln!(s, "Table I: performance indexes over the last period (µm)");
+    let _ = writeln!(s, "{:<26}{:>9}{:>9}{:>9}{:>9} |{:>9}{:>9}", "", "Exp. I", "", "", "", "Exp. II", "");
+    let _ = write!(s, "{:<26}", "");
+    for (_, c) in cols {
+        let sep = if c == "C5" { " |" } else { "" };
+        let _ = write!(s, "{sep}{c:>9}");
+    }
+    let _ = writeln!(s);
+    let cell = |e: &str, c: &str, f: &dyn Fn(&RunOutcome) -> f64| find(outs, e, c).map(|o| format!("{:>9.2}", f(o))).unwrap_or(format!("{:>9}", "-"));
+    let rows: [(&str, &dyn Fn(&RunOutcome) -> f64); 4] = [
+        ("‖e‖₂ suite (true x)", &|o| o.result.truth.rms * 1e6),
+        ("‖e‖₂ suite (measured)", &|o| o.result.measured.rms * 1e6),
+        ("‖e‖∞ suite (true x)", &|o| o.result.truth.max * 1e6),
+        ("‖e‖∞ suite (measured)", &|o| o.result.measured.max * 1e6),
+    ];
+    for (i, (label, f)) in rows.iter().enumerate() {
+        let _ = write!(s, "{label:<26}");
+        for (e, c) in cols {
+            let sep = if c == "C5" && e == "exp2" { " |" } else { "" };
+            let _ = write!(s, "{sep}{}", cell(e, c, f));
+        }
+        let _ = writeln!(s);
+        if i == 1 || i == 3 {
+            let _ = write!(s, "{:<26}", if i == 1 { "‖e‖₂ paper (hardware)" } else { "‖e‖∞ paper (hardware)" });
+            for (e, c) in cols {
+                let sep = if c == "C5" && e == "exp2" { " |" } else { "" };
+                let v = paper_table(e, c).map(|p| if i == 1 { p.rms_um } else { p.max_um }).unwrap_or(f64::NAN);
+                let _ = write!(s, "{sep}{v:>9.2}");
+            }
+            let _ = writeln!(s);
+        }
+    }
+    s
+}
+
+/// Final estimates of one run beside the truth (and the paper's Fig. 5 for C3 in Exp. I).
+pub fn estimates_table(o: &RunOutcome) -> String {
+    let mut s = String::new();
+    let with_fig5 = o.kind == Kind::C3 && o.scenario == "exp1";
+    let _ = writeln!(s, "{} final estimates ({}):", o.controller, o.scenario);
+    let _ = writeln!(s, "  {:<9}{:>10}{:>14}{:>9}{}", "param", "suite", "truth(model)", "error", if with_fig5 { "   paper Fig. 5" } else { "" });
+    let errs = estimate_errors(o);
+    for (i, (name, est)) in o.theta_names.iter().zip(o.final_estimates()).enumerate() {
+        let truth = o.truth.get(i).copied().flatten().map(|t| format!("{t:>14.4}")).unwrap_or(format!("{:>14}", "-"));
+        let err = errs.get(i).copied().flatten().map(|e| format!("{e:>8.2}%")).unwrap_or(format!("{:>9}", "-"));
+        let fig5 = if with_fig5 { format!("{:>15.3}", PAPER_FIG5[i]) } else { String::new() };
+        let _ = writeln!(s, "  {name:<9}{est:>10.4}{truth}{err}{fig5}");
+    }
+    s
+}
+
+/// Findings as text lines.
+pub fn findings_text(f: &[Finding]) -> String {
+    let mut s = String::from("The paper's findings, measured:\n");
+    for x in f {
+        let paper = x.paper.map(|p| format!("paper {p:.2}")).unwrap_or_default();
+        let _ = writeln!(s, "  {} {:<48} {:>8.3}  (bar {}; {paper})", if x.pass { "PASS" } else { "FAIL" }, x.what, x.measured, x.bar);
+    }
+    s
+}
+
+fn error_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
+    Series::line(o.controller.clone(), o.result.trace.iter().map(|t| (t.t, (t.x - t.reference.x) * 1e6)).collect(), color)
+}
+
+fn input_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
+    Series::line(format!("{} v", o.controller), o.result.trace.iter().map(|t| (t.t, t.v)).collect(), color)
+}
+
+fn panels_of(outs: &[&RunOutcome], f: fn(&RunOutcome, plots::RGBColor) -> Series, y_label: &str, what: &str) -> Vec<Panel> {
+    outs.iter()
+        .enumerate()
+        .map(|(i, o)| Panel { title: format!("{} {what}", o.controller), y_label: y_label.into(), series: vec![f(o, PALETTE[i % 6])] })
+        .collect()
+}
+
+/// One panel per estimate, with the truth as a dashed line.
+fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
+    let t_end = o.result.trace.last().map_or(0.0, |t| t.t);
+    o.theta_names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let mut series = vec![Series::line(format!("{name} estimate"), o.result.trace.iter().map(|t| (t.t, t.breakdown.theta[i])).collect(), PALETTE[0])];
+            if let Some(Some(truth)) = o.truth.get(i) {
+                series.push(Series::level(format!("{name} truth (model)"), 0.0, t_end, *truth, TRUTH));
+            }
+            Panel { title: format!("{} {name}", o.controller), y_label: name.clone(), series }
+        })
+        .collect()
+}
+
+/// A figure to write: file stem, title, caption, panels.
+struct Fig {
+    stem: String,
+    title: String,
+    caption: String,
+    panels: Vec<Panel>,
+}
+
+fn compare_figures(outs: &[RunOutcome]) -> Vec<Fig> {
+    let e1: Vec<&RunOutcome> = ["C1", "C2", "C3", "C4"].iter().filter_map(|c| find(outs, "exp1", c)).collect();
+    let e2: Vec<&RunOutcome> = ["C5", "C3"].iter().filter_map(|c| find(outs, "exp2", c)).collect();
+    let mut figs = vec![
+        Fig { stem: "fig4_errors".into(), title: "Fig. 4: tracking errors, Exp. I".into(), caption: "Tracking error x − x_d (µm) of C1-C4 (MuJoCo true position)".into(), panels: panels_of(&e1, error_series, "e (µm)", "tracking error") },
+    ];
+    if let Some(c3) = find(outs, "exp1", "C3") {
+        figs.push(Fig { stem: "fig5_c3_estimates".into(), title: "Fig. 5: C3 parameter estimates, Exp. I".into(), caption: "C3's θ̂(t) with the ground truth read from the model (dashed)".into(), panels: estimate_panels(c3) });
+    }
+    if let Some(c4) = find(outs, "exp1", "C4") {
+        figs.push(Fig { stem: "fig6_c4_estimates".into(), title: "Fig. 6: C4 parameter estimates, Exp. I".into(), caption: "C4's [B, A, E, f_N](t) with the ground truth (dashed)".into(), panels: estimate_panels(c4) });
+    }
+    figs.push(Fig { stem: "fig7_inputs".into(), title: "Fig. 7: control inputs, Exp. I".into(), caption: "Controller output v (V), the input of the dead-zone".into(), panels: panels_of(&e1, input_series, "v (V)", "control input") });
+    figs.push(Fig { stem: "fig8_exp2_errors".into(), title: "Fig. 8: tracking errors, Exp. II".into(), caption: "Tracking error (µm) of C5 and C3 with the equal-slope dead-zone (39)".into(), panels: panels_of(&e2, error_series, "e (µm)", "tracking error") });
+    figs.push(Fig { stem: "fig9_exp2_inputs".into(), title: "Fig. 9: control inputs, Exp. II".into(), caption: "Control input v (V) of C5 and C3".into(), panels: panels_of(&e2, input_series, "v (V)", "control input") });
+    figs
+}
+
+fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
+    let mut figs = vec![];
+    let mut names: Vec<&str> = outs.iter().map(|o| o.scenario.as_str()).collect();
+    names.dedup();
+    for sc in names {
+        let runs: Vec<&RunOutcome> = outs.iter().filter(|o| o.scenario == sc).collect();
+        figs.push(Fig { stem: format!("{sc}_errors"), title: format!("{sc}: tracking errors"), caption: "Tracking error x − x_d (µm)".into(), panels: panels_of(&runs, error_series, "e (µm)", "tracking error") });
+        figs.push(Fig { stem: format!("{sc}_inputs"), title: format!("{sc}: control inputs"), caption: "Controller output v (V)".into(), panels: panels_of(&runs, input_series, "v (V)", "control input") });
+        for o in runs.iter().filter(|o| !o.theta_names.is_empty()) {
+            figs.push(Fig { stem: format!("{sc}_{}_estimates", o.controller), title: format!("{sc}: {} estimates", o.controller), caption: "Estimates with the ground truth (dashed)".into(), panels: estimate_panels(o) });
+        }
+    }
+    figs
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// Everything `compare` / `run` write into `dir`. Returns the written file names.
+pub fn write_outputs(
+    dir: &Path,
+    title: &str,
+    scenarios: &[Scenario],
+    outs: &[RunOutcome],
+    paper_figures: bool,
+    text_summary: &str,
+    extra: serde_json::Value,
+) -> Result<Vec<PathBuf>, HarnessError> {
+    use rayon::prelude::*;
+    let figs = if paper_figures { compare_figures(outs) } else { scenario_figures(outs) };
+    let written: Vec<[String; 2]> = figs.par_iter().map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels)).collect::<Result<_, _>>()?;
+
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1150px;margin:2em auto;color:#222}}pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{color:#555;margin-bottom:2em}}</style></head><body>\n<h1>{t}</h1>\n<pre>{s}</pre>\n",
+        t = html_escape(title),
+        s = html_escape(text_summary)
+    );
+    for (f, names) in figs.iter().zip(&written) {
+        let _ = writeln!(html, "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} (<a href=\"{}\">SVG</a>)</figcaption></figure>", names[0], html_escape(&f.title), html_escape(&f.caption), names[1]);
+    }
+    html.push_str("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p></body></html>\n");
+    write_atomic(&dir.join("report.html"), html.as_bytes())?;
+
+    let runs: Vec<RunSummary> = outs
+        .iter()
+        .map(|o| {
+            let sc = scenarios.iter().find(|s| s.file.name == o.scenario).expect("outcome of a known scenario");
+            RunSummary::new(o, sc)
+        })
+        .collect();
+    let mut summary = serde_json::json!({
+        "schema": "gantry-suite/summary/1",
+        "suite_version": env!("CARGO_PKG_VERSION"),
+        "mujoco_version": "3.17.0",
+        "mujoco_rs_version": "7.0.0",
+        "runs": runs,
+        "findings": findings(outs),
+    });
+    if let (Some(obj), serde_json::Value::Object(more)) = (summary.as_object_mut(), extra) {
+        obj.extend(more);
+    }
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| HarnessError::Output { path: dir.join("summary.json"), msg: e.to_string() })?;
+    write_atomic(&dir.join("summary.json"), text.as_bytes())?;
+
+    let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();
+    files.push(dir.join("report.html"));
+    files.push(dir.join("summary.json"));
+    Ok(files)
+}

@@ -1,0 +1,187 @@
+//! Runs scenarios: every (scenario, controller) pair is one independent closed-loop run with
+//! its own `MjData`, spread over the cores with rayon. Each run is deterministic by itself,
+//! so the results do not depend on how many threads ran them; they come back in the order
+//! of the scenario files and their `[[controllers]]` entries.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+
+use crate::HarnessError;
+use crate::model::{Gantry, Substeps};
+use crate::scenario::{Kind, Scenario};
+use crate::sim::{AxisLoop, RunResult};
+
+/// One finished run.
+#[derive(Debug)]
+pub struct RunOutcome {
+    pub scenario: String,
+    pub scenario_path: PathBuf,
+    pub controller: String,
+    pub kind: Kind,
+    pub theta_names: Vec<String>,
+    /// Ground truth of the estimates (see [`Scenario::truth_for`]).
+    pub truth: Vec<Option<f64>>,
+    pub result: RunResult,
+    pub substeps: usize,
+    pub timestep: f64,
+    pub model_path: PathBuf,
+    pub model_sha256: String,
+    pub wall_s: f64,
+}
+
+impl RunOutcome {
+    /// Final estimates (as many as the controller has).
+    pub fn final_estimates(&self) -> Vec<f64> {
+        let b = self.result.last();
+        b.theta[..b.n_theta as usize].to_vec()
+    }
+}
+
+/// SHA-256 of a file, hex.
+pub fn sha256_file(path: &std::path::Path) -> Result<String, HarnessError> {
+    let bytes = std::fs::read(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// Runs every controller of every scenario. `substeps` overrides the scenarios' own.
+/// `progress` receives one line per finished run.
+pub fn run_all(
+    scenarios: &[Scenario],
+    substeps: Option<Substeps>,
+    progress: &(dyn Fn(&RunOutcome) + Sync),
+) -> Result<Vec<RunOutcome>, HarnessError> {
+    // Build everything that can fail on input first, so a bad scenario stops before any run.
+    let mut models = Vec::with_capacity(scenarios.len());
+    for s in scenarios {
+        let g = s.gantry(substeps)?;
+        s.loop_spec().validate(&g).map_err(|e| match e {
+            HarnessError::BadSetting { key, value, reason } => {
+                HarnessError::Scenario { path: s.path.clone(), key, msg: format!("{value}: {reason}") }
+            }
+            other => other,
+        })?;
+        for i in 0..s.file.controllers.len() {
+            s.controller(i)?;
+        }
+        let sha = sha256_file(&s.model_path)?;
+        models.push((g, sha));
+    }
+    let jobs: Vec<(usize, usize)> =
+        scenarios.iter().enumerate().flat_map(|(si, s)| (0..s.file.controllers.len()).map(move |ci| (si, ci))).collect();
+    jobs.par_iter()
+        .map(|&(si, ci)| {
+            let s = &scenarios[si];
+            let (g, sha): &(Gantry, String) = &models[si];
+            let start = Instant::now();
+            let mut ctrl = s.controller(ci)?;
+            let spec = s.loop_spec();
+            let result = AxisLoop::new(g).run(&spec, ctrl.as_mut())?;
+            let kind = s.file.controllers[ci].kind;
+            let out = RunOutcome {
+                scenario: s.file.name.clone(),
+                scenario_path: s.path.clone(),
+                controller: ctrl.name().to_string(),
+                kind,
+                theta_names: ctrl.theta_names().iter().map(|n| n.to_string()).collect(),
+                truth: s.truth_for(kind, &g.truth_y),
+                result,
+                substeps: g.substeps,
+                timestep: g.timestep(),
+                model_path: s.model_path.clone(),
+                model_sha256: sha.clone(),
+                wall_s: start.elapsed().as_secs_f64(),
+            };
+            progress(&out);
+            Ok(out)
+        })
+        .collect()
+}
+
+/// The summary of one run, as written to summary.json (schema in the README).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    pub experiment: String,
+    pub scenario_file: String,
+    pub controller: String,
+    pub kind: Kind,
+    /// ‖e‖₂ and ‖e‖∞ over the last period from MuJoCo's true position (µm).
+    pub rms_um: f64,
+    pub max_um: f64,
+    /// The same from the measured (quantized) position (µm).
+    pub rms_measured_um: f64,
+    pub max_measured_um: f64,
+    pub theta_names: Vec<String>,
+    pub final_estimates: Vec<f64>,
+    pub true_theta: Vec<Option<f64>>,
+    /// The paper's Table I figures for this run, where it has them.
+    pub paper: Option<PaperFigures>,
+    pub settings: serde_json::Value,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct PaperFigures {
+    pub rms_um: f64,
+    pub max_um: f64,
+}
+
+/// Table I of the paper: (experiment, controller) → figures.
+pub fn paper_table(experiment: &str, controller: &str) -> Option<PaperFigures> {
+    let f = |rms_um, max_um| Some(PaperFigures { rms_um, max_um });
+    match (experiment, controller) {
+        ("exp1", "C1") => f(23.41, 84.04),
+        ("exp1", "C2") => f(8.25, 29.55),
+        ("exp1", "C3") => f(2.70, 9.95),
+        ("exp1", "C4") => f(2.64, 9.96),
+        ("exp2", "C5") => f(31.19, 65.16),
+        ("exp2", "C3") => f(2.77, 10.00),
+        _ => None,
+    }
+}
+
+/// The paper's final C3 estimates of Fig. 5.
+pub const PAPER_FIG5: [f64; 6] = [0.82, 0.225, 1.42, 1.66, 1.5, -1.49];
+
+impl RunSummary {
+    pub fn new(o: &RunOutcome, scenario: &Scenario) -> Self {
+        let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
+        let entry = scenario
+            .file
+            .controllers
+            .iter()
+            .enumerate()
+            .find(|(i, _)| scenario.controller_name(*i) == o.controller)
+            .map(|(_, e)| e.clone());
+        let settings = serde_json::json!({
+            "model": o.model_path.display().to_string(),
+            "model_sha256": o.model_sha256,
+            "ts": scenario.file.control.ts,
+            "substeps": o.substeps,
+            "timestep": o.timestep,
+            "duration": scenario.file.duration,
+            "metric_period": scenario.file.metric_period,
+            "sensor": scenario.file.sensor,
+            "dead_zone": scenario.file.dead_zone,
+            "trajectory": scenario.file.trajectory,
+            "disturbance": scenario.file.disturbance,
+            "controller": entry,
+        });
+        Self {
+            experiment: o.scenario.clone(),
+            scenario_file: o.scenario_path.display().to_string(),
+            controller: o.controller.clone(),
+            kind: o.kind,
+            rms_um: t.rms,
+            max_um: t.max,
+            rms_measured_um: m.rms,
+            max_measured_um: m.max,
+            theta_names: o.theta_names.clone(),
+            final_estimates: o.final_estimates(),
+            true_theta: o.truth.clone(),
+            paper: paper_table(&o.scenario, &o.controller),
+            settings,
+        }
+    }
+}

@@ -1,0 +1,384 @@
+//! Scenario files: a TOML file defines one experiment (model, dead-zone, trajectory,
+//! sensor, disturbance, duration, physics substeps) and the controllers that run in it.
+//!
+//! Every key is documented in the README ("Scenario files"). Unknown keys, wrong types and
+//! out-of-range values are errors that name the file and the key. Controller `params`
+//! overlay the controller's defaults (Section IV's values): only the keys you give change,
+//! and an unknown key is an error.
+//!
+//! ```toml
+//! name = "exp1"
+//! model = "../models/gantry.xml"     # relative to this file
+//! duration = 20.0
+//! [dead_zone]                        # volts, E not folded in: eq. (36)
+//! m_r = 0.9
+//! b_r = 1.2
+//! m_l = 1.0
+//! b_l = -1.0
+//! [[controllers]]
+//! kind = "c3"                        # c1 | c2 | c3 | c4 | c5 | pd
+//! params = { k_s = 200.0 }
+//! ```
+use std::path::{Path, PathBuf};
+
+use rust_ctrl::reference::Trajectory;
+use rust_ctrl::{Controller, DeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams, RobustAdaptive, RobustParams};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::HarnessError;
+use crate::model::{AxisTruth, Gantry, Substeps};
+use crate::sim::{Disturbance, LoopSpec};
+
+/// The kinds of controller a scenario can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    C1,
+    C2,
+    C3,
+    C4,
+    C5,
+    Pd,
+}
+
+impl Kind {
+    pub fn default_name(self) -> &'static str {
+        match self {
+            Kind::C1 => "C1",
+            Kind::C2 => "C2",
+            Kind::C3 => "C3",
+            Kind::C4 => "C4",
+            Kind::C5 => "C5",
+            Kind::Pd => "PD",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerEntry {
+    pub kind: Kind,
+    /// Display name (default: the kind, upper case).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Overrides of the controller's parameters (see rust-ctrl's `*Params` types).
+    #[serde(default)]
+    pub params: Option<toml::Table>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Control {
+    /// Control period Ts (s).
+    pub ts: f64,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Self { ts: rust_ctrl::TS_PAPER }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Physics {
+    /// Physics substeps per control period (default: from the model's timestep).
+    pub substeps: Option<usize>,
+    /// Or the physics timestep (s), which must divide Ts.
+    pub timestep: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    /// Encoder resolution (m).
+    pub resolution: f64,
+    /// Standard deviation of Gaussian position noise added before quantization (m).
+    pub noise_std: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self { resolution: 0.5e-6, noise_std: 0.0, seed: 0 }
+    }
+}
+
+fn default_model() -> String {
+    "default".into()
+}
+fn default_duration() -> f64 {
+    20.0
+}
+fn default_period() -> f64 {
+    10.0
+}
+fn default_dead_zone() -> DeadZone {
+    DeadZone::EXP1
+}
+
+/// A scenario file as written (defaults filled in).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Short identifier, used in file names.
+    pub name: String,
+    #[serde(default)]
+    pub title: String,
+    /// MJCF path relative to the scenario file, or "default" for models/gantry.xml.
+    #[serde(default = "default_model")]
+    pub model: String,
+    /// Simulated time (s).
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+    /// The metrics are taken over the last `metric_period` s.
+    #[serde(default = "default_period")]
+    pub metric_period: f64,
+    #[serde(default)]
+    pub control: Control,
+    #[serde(default)]
+    pub physics: Physics,
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    /// The simulated dead-zone, volts, without E (eq. (36) by default).
+    #[serde(default = "default_dead_zone")]
+    pub dead_zone: DeadZone,
+    #[serde(default = "Trajectory::paper")]
+    pub trajectory: Trajectory,
+    /// Lumped disturbance f_u (m/s²) beyond MuJoCo's own friction.
+    #[serde(default)]
+    pub disturbance: Disturbance,
+    pub controllers: Vec<ControllerEntry>,
+}
+
+/// A loaded scenario: the file, where it came from, and its resolved model path.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub file: ScenarioFile,
+    pub path: PathBuf,
+    pub model_path: PathBuf,
+    /// The file's text as run (recorded in logs and summaries).
+    pub text: String,
+}
+
+fn key_error(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError {
+    HarnessError::Scenario { path: path.to_path_buf(), key: key.to_string(), msg: msg.to_string() }
+}
+
+/// Deserializes with the failing key's path in the error.
+fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, HarnessError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| key_error(file, "(syntax)", e.message()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        key_error(file, if key == "." { "(top level)" } else { &key }, e.into_inner().message())
+    })
+}
+
+impl Scenario {
+    pub fn load(path: &Path) -> Result<Self, HarnessError> {
+        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses scenario text; `path` labels errors and anchors the relative model path.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, HarnessError> {
+        let file: ScenarioFile = from_toml(text, path)?;
+        let model_path = if file.model == "default" {
+            crate::default_model_path()
+        } else {
+            path.parent().unwrap_or(Path::new(".")).join(&file.model)
+        };
+        let s = Self { file, path: path.to_path_buf(), model_path, text: text.to_string() };
+        s.check_keys()?;
+        Ok(s)
+    }
+
+    /// Range checks that serde cannot express, each naming its key.
+    fn check_keys(&self) -> Result<(), HarnessError> {
+        let f = &self.file;
+        let p = &self.path;
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(key_error(p, key, format!("{v} must be a positive number"))) }
+        };
+        if f.name.is_empty() || !f.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            return Err(key_error(p, "name", format!("'{}' must be non-empty letters, digits, '_' or '-'", f.name)));
+        }
+        positive("duration", f.duration)?;
+        positive("metric_period", f.metric_period)?;
+        positive("control.ts", f.control.ts)?;
+        if f.metric_period > f.duration {
+            return Err(key_error(p, "metric_period", format!("{} is longer than duration = {}", f.metric_period, f.duration)));
+        }
+        if f.physics.substeps.is_some() && f.physics.timestep.is_some() {
+            return Err(key_error(p, "physics", "give substeps or timestep, not both"));
+        }
+        if !(f.sensor.resolution.is_finite() && f.sensor.resolution >= 0.0) {
+            return Err(key_error(p, "sensor.resolution", format!("{} must be >= 0 (m)", f.sensor.resolution)));
+        }
+        if !(f.sensor.noise_std.is_finite() && f.sensor.noise_std >= 0.0) {
+            return Err(key_error(p, "sensor.noise_std", format!("{} must be >= 0 (m)", f.sensor.noise_std)));
+        }
+        f.dead_zone.validate("dead_zone").map_err(|e| key_error(p, "dead_zone", e))?;
+        f.trajectory.validate("trajectory").map_err(|e| key_error(p, "trajectory", e))?;
+        if f.controllers.is_empty() {
+            return Err(key_error(p, "controllers", "at least one [[controllers]] entry is needed"));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for i in 0..f.controllers.len() {
+            let name = self.controller_name(i);
+            if !names.insert(name.clone()) {
+                return Err(key_error(p, &format!("controllers[{i}].name"), format!("'{name}' is used twice")));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn controller_name(&self, i: usize) -> String {
+        let c = &self.file.controllers[i];
+        c.name.clone().unwrap_or_else(|| c.kind.default_name().to_string())
+    }
+
+    pub fn substeps(&self) -> Substeps {
+        match (self.file.physics.substeps, self.file.physics.timestep) {
+            (Some(n), _) => Substeps::Count(n),
+            (None, Some(dt)) => Substeps::Timestep(dt),
+            (None, None) => Substeps::FromModel,
+        }
+    }
+
+    pub fn loop_spec(&self) -> LoopSpec {
+        let f = &self.file;
+        LoopSpec {
+            ts: f.control.ts,
+            duration: f.duration,
+            metric_period: f.metric_period,
+            resolution: f.sensor.resolution,
+            noise_std: f.sensor.noise_std,
+            seed: f.sensor.seed,
+            dead_zone: f.dead_zone,
+            trajectory: f.trajectory.clone(),
+            disturbance: f.disturbance,
+        }
+    }
+
+    /// Loads and configures the scenario's model.
+    pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
+        Gantry::load(&self.model_path, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
+    }
+
+    /// Builds controller `i`. C4's inverse defaults to the scenario's true dead-zone.
+    pub fn controller(&self, i: usize) -> Result<Box<dyn Controller>, HarnessError> {
+        let c = &self.file.controllers[i];
+        let name = self.controller_name(i);
+        let ts = self.file.control.ts;
+        let key = format!("controllers[{i}].params");
+        let p = &self.path;
+        let map_err = |e: rust_ctrl::ParamError| key_error(p, &key, e);
+        Ok(match c.kind {
+            Kind::C1 => Box::new(LumpedDiarc::new(&name, self.params(i, LumpedParams { ts, ..LumpedParams::c1() })?).map_err(map_err)?),
+            Kind::C2 => {
+                let nominal = DiarcParams::default().theta0;
+                let base = LumpedParams { ts, ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]]) };
+                Box::new(LumpedDiarc::new(&name, self.params(i, base)?).map_err(map_err)?)
+            }
+            Kind::C3 => Box::new(Diarc::named(&name, self.params(i, DiarcParams { ts, ..DiarcParams::default() })?).map_err(map_err)?),
+            Kind::C4 => {
+                let base = LumpedParams { ts, ..LumpedParams::c4(self.file.dead_zone) };
+                Box::new(LumpedDiarc::new(&name, self.params(i, base)?).map_err(map_err)?)
+            }
+            Kind::C5 => {
+                let mut r = RobustAdaptive::new(self.params(i, RobustParams { ts, ..RobustParams::default() })?).map_err(map_err)?;
+                r.set_name(&name);
+                Box::new(r)
+            }
+            Kind::Pd => Box::new(Pd::new(&name, self.params(i, PdParams::default())?).map_err(map_err)?),
+        })
+    }
+
+    /// The default parameters overlaid with entry `i`'s `params` table.
+    fn params<T: Serialize + DeserializeOwned>(&self, i: usize, base: T) -> Result<T, HarnessError> {
+        let Some(over) = &self.file.controllers[i].params else { return Ok(base) };
+        let mut table = toml::Table::try_from(&base).map_err(|e| key_error(&self.path, "controllers", e))?;
+        overlay(&mut table, over);
+        let value = toml::Value::Table(table);
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            key_error(&self.path, &format!("controllers[{i}].params.{}", e.path()), e.into_inner().message())
+        })
+    }
+
+    /// The ground truth of controller `i`'s estimates, in its own parameterisation
+    /// (`None` where an estimate has no physical counterpart, for example C5's D̂).
+    pub fn truth_for(&self, kind: Kind, truth: &AxisTruth) -> Vec<Option<f64>> {
+        match kind {
+            Kind::C3 => truth.theta(&self.file.dead_zone).iter().map(|&v| Some(v)).collect(),
+            Kind::C1 | Kind::C2 | Kind::C4 => vec![Some(truth.b), Some(truth.a), Some(truth.e), Some(0.0)],
+            // C5's ê estimates the inverse slope 1/(E·m) of the (symmetric) dead-zone.
+            Kind::C5 => vec![Some(truth.b), Some(truth.a), Some(1.0 / (truth.e * self.file.dead_zone.m_r)), None],
+            Kind::Pd => vec![],
+        }
+    }
+}
+
+/// Recursively overlays `over` onto `base` (tables merge, other values replace).
+fn overlay(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => overlay(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scenario, HarnessError> {
+        Scenario::parse(text, Path::new("scenarios/test.toml"))
+    }
+
+    const MIN: &str = "name = \"t\"\n[[controllers]]\nkind = \"c3\"\n";
+
+    #[test]
+    fn minimal_scenario_takes_the_paper_defaults() {
+        let s = parse(MIN).unwrap();
+        assert_eq!(s.file.duration, 20.0);
+        assert_eq!(s.file.dead_zone, DeadZone::EXP1);
+        assert_eq!(s.loop_spec(), LoopSpec::paper());
+        assert_eq!(s.controller(0).unwrap().name(), "C3");
+    }
+
+    #[test]
+    fn unknown_keys_and_wrong_types_name_the_key() {
+        let e = parse(&format!("{MIN}durration = 3.0\n")).unwrap_err().to_string();
+        assert!(e.contains("durration") && e.contains("test.toml"), "{e}");
+        let e = parse("name = \"t\"\nduration = \"long\"\n[[controllers]]\nkind = \"c3\"\n").unwrap_err().to_string();
+        assert!(e.contains("duration"), "{e}");
+        let e = parse("name = \"t\"\n[dead_zone]\nm_r = 0.9\nb_r = 1.2\nm_l = 1.0\nb_l = 1.0\n[[controllers]]\nkind = \"c3\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("dead_zone.b_l"), "{e}");
+        let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_z = 1.0 }\n").unwrap();
+        let e = s.controller(0).err().unwrap().to_string();
+        assert!(e.contains("controllers[0].params") && e.contains("k_z"), "{e}");
+        let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { theta_min = [0.7, 0.1, 1.2, 1.4, 1.2, -1.8, 3.0] }\n").unwrap();
+        assert!(s.controller(0).is_err());
+        let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { lambda = -1.0 }\n").unwrap();
+        let e = s.controller(0).err().unwrap().to_string();
+        assert!(e.contains("lambda"), "{e}");
+    }
+
+    #[test]
+    fn params_overlay_only_changes_the_given_keys() {
+        let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = 150.0, ls = { tau_f = 0.02 } }\n").unwrap();
+        let p: DiarcParams = s.params(0, DiarcParams::default()).unwrap();
+        assert_eq!(p.k_s, 150.0);
+        assert_eq!(p.ls.tau_f, 0.02);
+        assert_eq!(p.ls.alpha, 0.1);
+        assert_eq!(p.lambda, 200.0);
+    }
+}
