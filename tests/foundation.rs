@@ -147,3 +147,25 @@ fn cli_reports_bad_input_with_exit_code_2() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// C5's law (40) read literally (ê unprojected) drifts until the sampled loop goes unstable
+/// about 10 s into Experiment II; the loop stops with an error naming step, time and quantity
+/// (here the carriage leaving its travel), instead of running on or resetting silently.
+#[test]
+fn literal_c5_diverges_and_the_loop_says_where() {
+    use harness::scenario::Scenario;
+    let path = harness::cli::default_scenarios_dir().join("exp2.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace("kind = \"c5\"", "kind = \"c5\"\nparams = { e_projection = false }");
+    let s = Scenario::parse(&text, &path).unwrap();
+    let g = s.gantry(None).unwrap();
+    let mut c5 = s.controller(0).unwrap();
+    assert_eq!(c5.name(), "C5");
+    let e = AxisLoop::new(&g).run(&s.loop_spec(), c5.as_mut()).unwrap_err();
+    let HarnessError::Diverged { step, t, what } = &e else { panic!("expected divergence, got {e}") };
+    assert!((5.0..20.0).contains(t), "{e}");
+    assert_eq!(*step, (t / TS).round() as usize - 1, "{e}");
+    assert!(what.contains("y position") || what.contains("MuJoCo"), "{e}");
+    // The safeguarded law (the default) runs the same scenario to the end.
+    let mut safe = Scenario::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap().controller(0).unwrap();
+    assert!(AxisLoop::new(&g).run(&s.loop_spec(), safe.as_mut()).is_ok());
+}
