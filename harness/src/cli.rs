@@ -37,9 +37,28 @@ struct Common {
     /// Worker threads (default: one per core).
     #[arg(long)]
     jobs: Option<usize>,
+    /// Do not write an MCAP log per run.
+    #[arg(long)]
+    no_mcap: bool,
+    /// Log every N-th control tick only (1 = all, 5 kHz).
+    #[arg(long, default_value_t = 1)]
+    mcap_decimate: usize,
 }
 
 impl Common {
+    fn logging(&self) -> anyhow::Result<Option<runner::Logging>> {
+        if self.no_mcap {
+            return Ok(None);
+        }
+        if self.mcap_decimate == 0 {
+            anyhow::bail!("--mcap-decimate = 0: must be at least 1");
+        }
+        Ok(Some(runner::Logging {
+            dir: self.out.clone(),
+            options: crate::mcaplog::LogOptions { decimate: self.mcap_decimate, ..Default::default() },
+        }))
+    }
+
     fn substeps(&self) -> Option<Substeps> {
         match (self.substeps, self.timestep) {
             (Some(n), _) => Some(Substeps::Count(n)),
@@ -69,6 +88,18 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
+    /// the file is complete, and can regenerate the run's figures.
+    Review {
+        /// The log (.mcap).
+        file: PathBuf,
+        /// Write the run's figures into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+        /// Print the recomputed figures as JSON (the fields of summary.json).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 pub fn main() -> ExitCode {
@@ -79,9 +110,18 @@ pub fn main() -> ExitCode {
             return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
         }
     };
+    // Ctrl-C: every running loop stops at its next tick and finishes its log.
+    let _ = ctrlc::set_handler(|| {
+        eprintln!("\ninterrupt: stopping the runs and finishing their logs ...");
+        crate::sim::request_stop();
+    });
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
+            if let Some(crate::HarnessError::Interrupted { .. }) = e.downcast_ref::<crate::HarnessError>() {
+                eprintln!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
+                return ExitCode::from(130);
+            }
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
@@ -129,7 +169,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 list[0].file.duration,
                 rayon::current_num_threads()
             );
-            let outs = runner::run_all(&list, common.substeps(), &progress_line)?;
+            let outs = runner::run_all_logged(&list, common.substeps(), common.logging()?.as_ref(), &progress_line)?;
             let mut text = String::new();
             text.push_str(&format!(
                 "model {} ({} physics substep(s) per Ts, dt = {} s)\n\n",
@@ -159,7 +199,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             report::prepare_out_dir(&common.out)?;
             println!("run {}: {} controller(s), {} s", file.display(), sc.file.controllers.len(), sc.file.duration);
             let list = vec![sc];
-            let outs = runner::run_all(&list, common.substeps(), &progress_line)?;
+            let outs = runner::run_all_logged(&list, common.substeps(), common.logging()?.as_ref(), &progress_line)?;
             let mut text = String::new();
             for o in &outs {
                 let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
@@ -180,5 +220,58 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
+        Command::Review { file, plots, json } => review(&file, plots.as_deref(), json),
     }
+}
+
+fn review(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Result<ExitCode> {
+    let log = crate::mcaplog::read_log(file)?;
+    let h = &log.header;
+    let (t, m) = log.metrics();
+    let (t, m) = (t.scaled(1e6), m.scaled(1e6));
+    let last_t = log.ticks.last().map_or(0.0, |(k, _)| *k as f64 * h.ts);
+    let complete = log.is_complete();
+    if json {
+        let last = log.ticks.last().map(|(_, t)| t.breakdown).unwrap_or_default();
+        let v = serde_json::json!({
+            "file": file.display().to_string(),
+            "complete": complete,
+            "experiment": h.scenario_name,
+            "controller": h.controller,
+            "rms_um": t.rms, "max_um": t.max,
+            "rms_measured_um": m.rms, "max_measured_um": m.max,
+            "theta_names": h.theta_names,
+            "final_estimates": &last.theta[..last.n_theta as usize],
+            "ticks": log.ticks.len(),
+            "reaches_t": last_t,
+            "counts": log.counts,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("{}: {} / {} (model {}, sha256 {}…)", file.display(), h.scenario_name, h.controller, h.model_path, &h.model_sha256[..12.min(h.model_sha256.len())]);
+        for (topic, n) in &log.counts {
+            println!("  {topic:<14} {n} messages");
+        }
+        let status = log.end.as_ref().and_then(|e| e.get("status")).map_or("none (the run did not end)", |s| s.as_str());
+        println!("  run_end status: {status}{}", log.end.as_ref().and_then(|e| e.get("message")).filter(|m| !m.is_empty()).map(|m| format!(": {m}")).unwrap_or_default());
+        if complete {
+            println!("  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s", log.ticks.len(), h.steps, h.decimate);
+        } else {
+            println!(
+                "  INCOMPLETE: {}{}; the data reaches t = {last_t:.4} s ({} ticks of {} planned)",
+                if log.has_summary { "finished" } else { "no summary section (the file was cut short)" },
+                log.read_error.as_ref().map(|e| format!(", reading stopped: {e}")).unwrap_or_default(),
+                log.ticks.len(),
+                h.steps
+            );
+        }
+        let approx = if h.decimate > 1 { " (decimated log: approximate)" } else { "" };
+        println!("  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}", h.metric_period, t.rms, t.max, m.rms, m.max);
+    }
+    if let Some(dir) = plots {
+        report::prepare_out_dir(dir)?;
+        let files = report::log_figures(dir, &log)?;
+        println!("wrote {} figure files into {}", files.len(), dir.display());
+    }
+    Ok(if complete { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -26,6 +26,8 @@ pub enum HarnessError {
     BadSetting { key: String, value: String, reason: String },
     #[error("simulation diverged at step {step} (t = {t:.6} s): {what}")]
     Diverged { step: usize, t: f64, what: String },
+    #[error("interrupted at step {step} (t = {t:.6} s)")]
+    Interrupted { step: usize, t: f64 },
     #[error(transparent)]
     Param(#[from] rust_ctrl::ParamError),
     #[error("cannot write {path}: {msg}")]

@@ -19,6 +19,9 @@
 //! | [`runner`]   | runs every (scenario, controller) pair in parallel; summaries        |
 //! | [`plots`]    | PNG/SVG figures (the paper's Figs. 4-9 and per-scenario ones)         |
 //! | [`report`]   | Table I, the estimates, summary.json and the HTML report              |
+//! | [`mcaplog`]  | MCAP logs: writing during a run, reading back for `review`          |
+//! | [`mcapw`]    | the minimal MCAP writer behind it (compression on a background thread) |
+//! | [`proto`]    | protobuf schemas and encoders of the log's messages                 |
 //! | [`metrics`]  | the paper's ‖e‖₂ and ‖e‖∞ over the last period                        |
 //! | [`cli`]      | the command line (`compare`, …)                                       |
 //! | [`error`]    | typed errors that name file, key and value                            |
@@ -26,8 +29,11 @@
 pub mod cli;
 pub mod error;
 pub mod metrics;
+pub mod mcaplog;
+pub mod mcapw;
 pub mod model;
 pub mod plots;
+pub mod proto;
 pub mod report;
 pub mod runner;
 pub mod scenario;

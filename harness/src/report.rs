@@ -305,3 +305,31 @@ pub fn write_outputs(
     files.push(dir.join("summary.json"));
     Ok(files)
 }
+
+/// The figures of one run read back from its MCAP log (`review --plots`).
+pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<PathBuf>, HarnessError> {
+    let h = &log.header;
+    let o = RunOutcome {
+        scenario: h.scenario_name.clone(),
+        scenario_path: PathBuf::from(&h.scenario_path),
+        controller: h.controller.clone(),
+        kind: serde_json::from_value(serde_json::Value::String(h.kind.clone())).unwrap_or(Kind::Pd),
+        theta_names: h.theta_names.clone(),
+        truth: h.true_theta.clone(),
+        result: crate::sim::RunResult { trace: log.ticks.iter().map(|(_, t)| *t).collect(), truth: log.metrics().0, measured: log.metrics().1 },
+        substeps: h.substeps,
+        timestep: h.timestep,
+        model_path: PathBuf::from(&h.model_path),
+        model_sha256: h.model_sha256.clone(),
+        wall_s: 0.0,
+        log: None,
+    };
+    let figs = scenario_figures(std::slice::from_ref(&o));
+    let mut files = vec![];
+    for f in &figs {
+        for n in plots::figure(dir, &f.stem, &f.title, &f.panels)? {
+            files.push(dir.join(n));
+        }
+    }
+    Ok(files)
+}

@@ -10,6 +10,7 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 
 use crate::HarnessError;
+use crate::mcaplog::{LogHeader, LogOptions, McapSink};
 use crate::model::{Gantry, Substeps};
 use crate::scenario::{Kind, Scenario};
 use crate::sim::{AxisLoop, RunResult};
@@ -30,6 +31,8 @@ pub struct RunOutcome {
     pub model_path: PathBuf,
     pub model_sha256: String,
     pub wall_s: f64,
+    /// The run's MCAP log, if it wrote one.
+    pub log: Option<PathBuf>,
 }
 
 impl RunOutcome {
@@ -46,11 +49,29 @@ pub fn sha256_file(path: &std::path::Path) -> Result<String, HarnessError> {
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
+/// Where and how runs write their MCAP logs: `<dir>/<scenario>_<controller>.mcap`.
+#[derive(Clone, Debug)]
+pub struct Logging {
+    pub dir: PathBuf,
+    pub options: LogOptions,
+}
+
 /// Runs every controller of every scenario. `substeps` overrides the scenarios' own.
 /// `progress` receives one line per finished run.
 pub fn run_all(
     scenarios: &[Scenario],
     substeps: Option<Substeps>,
+    progress: &(dyn Fn(&RunOutcome) + Sync),
+) -> Result<Vec<RunOutcome>, HarnessError> {
+    run_all_logged(scenarios, substeps, None, progress)
+}
+
+/// As [`run_all`], writing one MCAP log per run when `logging` is given. A run that fails
+/// (diverges, is interrupted) still finishes its log, marked with how it ended.
+pub fn run_all_logged(
+    scenarios: &[Scenario],
+    substeps: Option<Substeps>,
+    logging: Option<&Logging>,
     progress: &(dyn Fn(&RunOutcome) + Sync),
 ) -> Result<Vec<RunOutcome>, HarnessError> {
     // Build everything that can fail on input first, so a bad scenario stops before any run.
@@ -78,21 +99,55 @@ pub fn run_all(
             let start = Instant::now();
             let mut ctrl = s.controller(ci)?;
             let spec = s.loop_spec();
-            let result = AxisLoop::new(g).run(&spec, ctrl.as_mut())?;
             let kind = s.file.controllers[ci].kind;
+            let truth = s.truth_for(kind, &g.truth_y);
+            let (result, log) = match logging {
+                None => (AxisLoop::new(g).run(&spec, ctrl.as_mut())?, None),
+                Some(l) => {
+                    let path = l.dir.join(format!("{}_{}.mcap", s.file.name, ctrl.name()));
+                    let header = LogHeader {
+                        scenario_name: s.file.name.clone(),
+                        scenario_path: s.path.display().to_string(),
+                        scenario_text: s.text.clone(),
+                        model_path: s.model_path.display().to_string(),
+                        model_sha256: sha.clone(),
+                        controller: ctrl.name().to_string(),
+                        kind: format!("{kind:?}").to_lowercase(),
+                        theta_names: ctrl.theta_names().iter().map(|n| n.to_string()).collect(),
+                        true_theta: truth.clone(),
+                        ts: spec.ts,
+                        duration: spec.duration,
+                        metric_period: spec.metric_period,
+                        substeps: g.substeps,
+                        timestep: g.timestep(),
+                        steps: spec.steps(),
+                        decimate: l.options.decimate,
+                    };
+                    let mut sink = McapSink::create(&path, &header, l.options)?;
+                    let r = AxisLoop::new(g).run_with(&spec, ctrl.as_mut(), &mut sink);
+                    let (status, msg) = match &r {
+                        Ok(_) => ("complete", String::new()),
+                        Err(e @ HarnessError::Interrupted { .. }) => ("interrupted", e.to_string()),
+                        Err(e) => ("error", e.to_string()),
+                    };
+                    sink.finish(status, &msg)?;
+                    (r?, Some(path))
+                }
+            };
             let out = RunOutcome {
                 scenario: s.file.name.clone(),
                 scenario_path: s.path.clone(),
                 controller: ctrl.name().to_string(),
                 kind,
                 theta_names: ctrl.theta_names().iter().map(|n| n.to_string()).collect(),
-                truth: s.truth_for(kind, &g.truth_y),
+                truth,
                 result,
                 substeps: g.substeps,
                 timestep: g.timestep(),
                 model_path: s.model_path.clone(),
                 model_sha256: sha.clone(),
                 wall_s: start.elapsed().as_secs_f64(),
+                log,
             };
             progress(&out);
             Ok(out)
@@ -118,6 +173,8 @@ pub struct RunSummary {
     pub true_theta: Vec<Option<f64>>,
     /// The paper's Table I figures for this run, where it has them.
     pub paper: Option<PaperFigures>,
+    /// The run's MCAP log (file name in the same folder), if written.
+    pub mcap: Option<String>,
     pub settings: serde_json::Value,
 }
 
@@ -181,6 +238,7 @@ impl RunSummary {
             final_estimates: o.final_estimates(),
             true_theta: o.truth.clone(),
             paper: paper_table(&o.scenario, &o.controller),
+            mcap: o.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
             settings,
         }
     }

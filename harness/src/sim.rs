@@ -11,6 +11,7 @@
 //!
 //! The trace is allocated before the loop (`Vec::with_capacity`), so the loop allocates nothing.
 use std::sync::Once;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use mujoco_rs::mujoco_c::mjtWarning;
 use mujoco_rs::prelude::*;
@@ -181,6 +182,35 @@ impl RunResult {
     }
 }
 
+/// Receives each tick as it happens (for example an MCAP log). An error stops the run.
+pub trait TickSink {
+    fn tick(&mut self, k: usize, tick: &Tick) -> Result<(), HarnessError>;
+}
+
+/// A sink that keeps nothing.
+#[derive(Debug, Default)]
+pub struct NoSink;
+
+impl TickSink for NoSink {
+    #[inline]
+    fn tick(&mut self, _k: usize, _tick: &Tick) -> Result<(), HarnessError> {
+        Ok(())
+    }
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Asks every running loop to stop at its next tick (Ctrl-C): each returns
+/// [`HarnessError::Interrupted`], so its log can be finished properly.
+pub fn request_stop() {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// Whether a stop was requested.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
+
 /// The Y-axis closed loop over a MuJoCo model. Keeps its `MjData` between runs.
 #[derive(Debug)]
 pub struct AxisLoop<'g> {
@@ -202,6 +232,11 @@ impl<'g> AxisLoop<'g> {
 
     /// Runs `ctrl` from the model's initial state (X(0) = [0, 0]) for `spec.duration`.
     pub fn run(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller) -> Result<RunResult, HarnessError> {
+        self.run_with(spec, ctrl, &mut NoSink)
+    }
+
+    /// As [`AxisLoop::run`], handing every tick to `sink` as it happens.
+    pub fn run_with<S: TickSink>(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller, sink: &mut S) -> Result<RunResult, HarnessError> {
         spec.validate(self.gantry)?;
         let g = self.gantry;
         let n = spec.steps();
@@ -235,7 +270,12 @@ impl<'g> AxisLoop<'g> {
                 self.data.step();
             }
             self.check(k, t + spec.ts, iq, range)?;
-            trace.push(Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown });
+            let tick = Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown };
+            sink.tick(k, &tick)?;
+            trace.push(tick);
+            if STOP.load(Ordering::Relaxed) {
+                return Err(HarnessError::Interrupted { step: k, t: t + spec.ts });
+            }
         }
         let last = &trace[n - n_metric..];
         let truth = Norms::of(last.iter().map(|tk| tk.x - tk.reference.x));

@@ -1,0 +1,72 @@
+//! Cost of MCAP logging every signal at the full 5 kHz, against logging off, per closed-loop
+//! step, in one run; and the file size per simulated second.
+//! `cargo bench -p harness --bench logging`. Target: logging adds at most 25 %.
+use std::time::Instant;
+
+use harness::mcaplog::{LogCompression, LogHeader, LogOptions, McapSink};
+use harness::model::{Gantry, Substeps};
+use harness::sim::{AxisLoop, LoopSpec};
+use rust_ctrl::{Controller, Diarc, DiarcParams};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let g = Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap();
+    let spec = LoopSpec::paper();
+    let n = spec.steps();
+    let mut lp = AxisLoop::new(&g);
+    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("gantry-logbench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let header = LogHeader {
+        scenario_name: "bench".into(),
+        scenario_path: "-".into(),
+        scenario_text: String::new(),
+        model_path: g.path.display().to_string(),
+        model_sha256: String::new(),
+        controller: "C3".into(),
+        kind: "c3".into(),
+        theta_names: c3.theta_names().iter().map(|s| s.to_string()).collect(),
+        true_theta: vec![],
+        ts: spec.ts,
+        duration: spec.duration,
+        metric_period: spec.metric_period,
+        substeps: 1,
+        timestep: g.timestep(),
+        steps: n,
+        decimate: 1,
+    };
+    let variants = [("zstd", LogCompression::Zstd), ("none", LogCompression::None)];
+    let mut off = vec![];
+    let mut on: Vec<Vec<f64>> = vec![vec![]; variants.len()];
+    let mut sizes = vec![0u64; variants.len()];
+    for _ in 0..7 {
+        let t0 = Instant::now();
+        std::hint::black_box(lp.run(&spec, &mut c3).unwrap().truth);
+        off.push(t0.elapsed().as_secs_f64() / n as f64);
+        for (i, (name, comp)) in variants.iter().enumerate() {
+            let path = dir.join(format!("{name}.mcap"));
+            let t0 = Instant::now();
+            let mut sink = McapSink::create(&path, &header, LogOptions { compression: *comp, ..Default::default() }).unwrap();
+            std::hint::black_box(lp.run_with(&spec, &mut c3, &mut sink).unwrap().truth);
+            sink.finish("complete", "").unwrap();
+            on[i].push(t0.elapsed().as_secs_f64() / n as f64);
+            sizes[i] = std::fs::metadata(&path).unwrap().len();
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let b = median(off);
+    println!("closed loop, logging off:            {:.3} µs/step (median of 7 × {n} steps)", b * 1e6);
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let m = median(on[i].clone());
+        println!(
+            "closed loop, MCAP every tick ({name:>4}): {:.3} µs/step   +{:.0} % (target ≤ 25 %)   {:.2} MB per simulated second",
+            m * 1e6,
+            (m / b - 1.0) * 100.0,
+            sizes[i] as f64 / spec.duration / 1e6
+        );
+    }
+}

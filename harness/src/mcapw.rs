@@ -1,0 +1,445 @@
+//! A minimal MCAP writer for the 5 kHz hot loop: records are laid out by hand (the MCAP
+//! specification, little-endian) into a chunk buffer, and a background thread compresses
+//! each finished chunk (zstd level 1), writes it with its message indexes, and keeps the
+//! chunk and metadata indexes for the summary section.
+//!
+//! Why not the `mcap` crate's writer: it serialises every message field by field through a
+//! CRC writer and a streaming compressor, with map look-ups per message, which costs about
+//! 0.3 µs per message; five channels at 5 kHz would more than double the cost of a
+//! closed-loop step. Here a message costs a header copy plus its payload, and compression
+//! runs on another core. The files are read back with the `mcap` crate's reader (`review`)
+//! and with the official Python reader (the interop test), which check this writer.
+//!
+//! Layout: magic, Header, Schemas, Channels, Metadata…, Chunks (each followed by its
+//! MessageIndex records), Metadata…, DataEnd, then the summary section (Schemas, Channels,
+//! Statistics, ChunkIndexes, MetadataIndexes, SummaryOffsets) and the Footer, magic. A chunk
+//! goes to disk (and is flushed) as soon as it is compressed, so a crashed run leaves
+//! every chunk but the last readable.
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+use crate::HarnessError;
+
+pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+mod op {
+    pub const HEADER: u8 = 0x01;
+    pub const FOOTER: u8 = 0x02;
+    pub const SCHEMA: u8 = 0x03;
+    pub const CHANNEL: u8 = 0x04;
+    pub const MESSAGE: u8 = 0x05;
+    pub const CHUNK: u8 = 0x06;
+    pub const MESSAGE_INDEX: u8 = 0x07;
+    pub const CHUNK_INDEX: u8 = 0x08;
+    pub const STATISTICS: u8 = 0x0B;
+    pub const METADATA: u8 = 0x0C;
+    pub const METADATA_INDEX: u8 = 0x0D;
+    pub const SUMMARY_OFFSET: u8 = 0x0E;
+    pub const DATA_END: u8 = 0x0F;
+}
+
+fn put_str(b: &mut Vec<u8>, s: &str) {
+    b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+    b.extend_from_slice(s.as_bytes());
+}
+
+fn put_map(b: &mut Vec<u8>, m: &BTreeMap<String, String>) {
+    let mut inner = Vec::new();
+    for (k, v) in m {
+        put_str(&mut inner, k);
+        put_str(&mut inner, v);
+    }
+    b.extend_from_slice(&(inner.len() as u32).to_le_bytes());
+    b.extend_from_slice(&inner);
+}
+
+/// A whole record: opcode, u64 length, content.
+fn record(opcode: u8, content: &[u8]) -> Vec<u8> {
+    let mut r = Vec::with_capacity(content.len() + 9);
+    r.push(opcode);
+    r.extend_from_slice(&(content.len() as u64).to_le_bytes());
+    r.extend_from_slice(content);
+    r
+}
+
+fn schema_record(id: u16, name: &str, encoding: &str, data: &[u8]) -> Vec<u8> {
+    let mut c = Vec::new();
+    c.extend_from_slice(&id.to_le_bytes());
+    put_str(&mut c, name);
+    put_str(&mut c, encoding);
+    c.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    c.extend_from_slice(data);
+    record(op::SCHEMA, &c)
+}
+
+fn channel_record(id: u16, schema: u16, topic: &str, encoding: &str) -> Vec<u8> {
+    let mut c = Vec::new();
+    c.extend_from_slice(&id.to_le_bytes());
+    c.extend_from_slice(&schema.to_le_bytes());
+    put_str(&mut c, topic);
+    put_str(&mut c, encoding);
+    put_map(&mut c, &BTreeMap::new());
+    record(op::CHANNEL, &c)
+}
+
+fn metadata_record(name: &str, m: &BTreeMap<String, String>) -> Vec<u8> {
+    let mut c = Vec::new();
+    put_str(&mut c, name);
+    put_map(&mut c, m);
+    record(op::METADATA, &c)
+}
+
+/// One chunk's worth of messages, built by the loop thread.
+struct Chunk {
+    records: Vec<u8>,
+    /// Per channel (index = channel id − 1): (log_time, offset in `records`).
+    index: Vec<Vec<(u64, u64)>>,
+    start: u64,
+    end: u64,
+    messages: u64,
+}
+
+enum Job {
+    Chunk(Chunk),
+    Metadata(String, Vec<u8>),
+    Finish,
+}
+
+/// What the background thread keeps for the summary.
+struct Back {
+    out: BufWriter<File>,
+    pos: u64,
+    zstd: zstd::bulk::Compressor<'static>,
+    compressed: Vec<u8>,
+    chunk_indexes: Vec<Vec<u8>>,
+    metadata_indexes: Vec<Vec<u8>>,
+    counts: Vec<u64>,
+    time: Option<(u64, u64)>,
+    chunks: u32,
+    returns: SyncSender<Chunk>,
+    compress: bool,
+}
+
+impl Back {
+    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.out.write_all(bytes).map_err(|e| e.to_string())?;
+        self.pos += bytes.len() as u64;
+        Ok(())
+    }
+
+    fn chunk(&mut self, c: Chunk) -> Result<(), String> {
+        let crc = crc32fast::hash(&c.records);
+        let (name, data): (&str, &[u8]) = if self.compress {
+            self.compressed.clear();
+            self.compressed.reserve(zstd::zstd_safe::compress_bound(c.records.len()));
+            self.zstd.compress_to_buffer(&c.records, &mut self.compressed).map_err(|e| e.to_string())?;
+            ("zstd", &self.compressed)
+        } else {
+            ("", &c.records)
+        };
+        let data = data.to_vec();
+        let mut head = Vec::with_capacity(64);
+        head.extend_from_slice(&c.start.to_le_bytes());
+        head.extend_from_slice(&c.end.to_le_bytes());
+        head.extend_from_slice(&(c.records.len() as u64).to_le_bytes());
+        head.extend_from_slice(&crc.to_le_bytes());
+        put_str(&mut head, name);
+        head.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        let chunk_start = self.pos;
+        self.write(&[op::CHUNK])?;
+        self.write(&((head.len() + data.len()) as u64).to_le_bytes())?;
+        self.write(&head)?;
+        self.write(&data)?;
+        let chunk_len = self.pos - chunk_start;
+        // Message indexes, one record per channel that has messages here.
+        let index_start = self.pos;
+        let mut offsets = Vec::new();
+        for (i, entries) in c.index.iter().enumerate() {
+            if entries.is_empty() {
+                continue;
+            }
+            let id = i as u16 + 1;
+            offsets.push((id, self.pos));
+            let mut body = Vec::with_capacity(entries.len() * 16 + 6);
+            body.extend_from_slice(&id.to_le_bytes());
+            body.extend_from_slice(&((entries.len() * 16) as u32).to_le_bytes());
+            for (t, o) in entries {
+                body.extend_from_slice(&t.to_le_bytes());
+                body.extend_from_slice(&o.to_le_bytes());
+            }
+            let r = record(op::MESSAGE_INDEX, &body);
+            self.write(&r)?;
+            self.counts[i] += entries.len() as u64;
+        }
+        let index_len = self.pos - index_start;
+        let mut ci = Vec::new();
+        ci.extend_from_slice(&c.start.to_le_bytes());
+        ci.extend_from_slice(&c.end.to_le_bytes());
+        ci.extend_from_slice(&chunk_start.to_le_bytes());
+        ci.extend_from_slice(&chunk_len.to_le_bytes());
+        ci.extend_from_slice(&((offsets.len() * 10) as u32).to_le_bytes());
+        for (id, off) in &offsets {
+            ci.extend_from_slice(&id.to_le_bytes());
+            ci.extend_from_slice(&off.to_le_bytes());
+        }
+        ci.extend_from_slice(&index_len.to_le_bytes());
+        put_str(&mut ci, name);
+        ci.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        ci.extend_from_slice(&(c.records.len() as u64).to_le_bytes());
+        self.chunk_indexes.push(record(op::CHUNK_INDEX, &ci));
+        self.time = Some(match self.time {
+            None => (c.start, c.end),
+            Some((a, b)) => (a.min(c.start), b.max(c.end)),
+        });
+        self.chunks += 1;
+        self.out.flush().map_err(|e| e.to_string())?;
+        // Hand the buffer back for reuse (the loop thread may have gone: ignore).
+        let _ = self.returns.try_send(c);
+        Ok(())
+    }
+
+    fn metadata(&mut self, name: &str, rec: &[u8]) -> Result<(), String> {
+        let offset = self.pos;
+        self.write(rec)?;
+        let mut mi = Vec::new();
+        mi.extend_from_slice(&offset.to_le_bytes());
+        mi.extend_from_slice(&(rec.len() as u64).to_le_bytes());
+        put_str(&mut mi, name);
+        self.metadata_indexes.push(record(op::METADATA_INDEX, &mi));
+        self.out.flush().map_err(|e| e.to_string())
+    }
+
+    fn finish(&mut self, schemas: &[Vec<u8>], channels: &[Vec<u8>]) -> Result<(), String> {
+        self.write(&record(op::DATA_END, &0u32.to_le_bytes()))?;
+        let summary_start = self.pos;
+        let mut groups: Vec<(u8, u64, u64)> = vec![];
+        let mut group = |me: &mut Self, opcode: u8, recs: &[Vec<u8>]| -> Result<(), String> {
+            if recs.is_empty() {
+                return Ok(());
+            }
+            let start = me.pos;
+            for r in recs {
+                me.write(r)?;
+            }
+            groups.push((opcode, start, me.pos - start));
+            Ok(())
+        };
+        group(self, op::SCHEMA, schemas)?;
+        group(self, op::CHANNEL, channels)?;
+        let mut st = Vec::new();
+        st.extend_from_slice(&self.counts.iter().sum::<u64>().to_le_bytes());
+        st.extend_from_slice(&(schemas.len() as u16).to_le_bytes());
+        st.extend_from_slice(&(channels.len() as u32).to_le_bytes());
+        st.extend_from_slice(&0u32.to_le_bytes());
+        st.extend_from_slice(&(self.metadata_indexes.len() as u32).to_le_bytes());
+        st.extend_from_slice(&self.chunks.to_le_bytes());
+        let (t0, t1) = self.time.unwrap_or((0, 0));
+        st.extend_from_slice(&t0.to_le_bytes());
+        st.extend_from_slice(&t1.to_le_bytes());
+        let used: Vec<(u16, u64)> = self.counts.iter().enumerate().filter(|(_, n)| **n > 0).map(|(i, n)| (i as u16 + 1, *n)).collect();
+        st.extend_from_slice(&((used.len() * 10) as u32).to_le_bytes());
+        for (id, n) in used {
+            st.extend_from_slice(&id.to_le_bytes());
+            st.extend_from_slice(&n.to_le_bytes());
+        }
+        group(self, op::STATISTICS, &[record(op::STATISTICS, &st)])?;
+        let ci = std::mem::take(&mut self.chunk_indexes);
+        group(self, op::CHUNK_INDEX, &ci)?;
+        let mi = std::mem::take(&mut self.metadata_indexes);
+        group(self, op::METADATA_INDEX, &mi)?;
+        let offsets_start = self.pos;
+        for (opcode, start, len) in groups {
+            let mut c = vec![opcode];
+            c.extend_from_slice(&start.to_le_bytes());
+            c.extend_from_slice(&len.to_le_bytes());
+            self.write(&record(op::SUMMARY_OFFSET, &c))?;
+        }
+        let mut f = Vec::new();
+        f.extend_from_slice(&summary_start.to_le_bytes());
+        f.extend_from_slice(&offsets_start.to_le_bytes());
+        f.extend_from_slice(&0u32.to_le_bytes());
+        self.write(&record(op::FOOTER, &f))?;
+        self.write(MAGIC)?;
+        self.out.flush().map_err(|e| e.to_string())?;
+        self.out.get_ref().sync_data().map_err(|e| e.to_string())
+    }
+}
+
+fn back_loop(mut back: Back, jobs: Receiver<Job>, schemas: Vec<Vec<u8>>, channels: Vec<Vec<u8>>) -> Result<(), String> {
+    let mut first_err: Option<String> = None;
+    for job in jobs {
+        if first_err.is_some() && !matches!(job, Job::Finish) {
+            continue;
+        }
+        let r = match job {
+            Job::Chunk(c) => back.chunk(c),
+            Job::Metadata(name, rec) => back.metadata(&name, &rec),
+            Job::Finish => {
+                return match first_err {
+                    Some(e) => Err(e),
+                    None => back.finish(&schemas, &channels),
+                };
+            }
+        };
+        if let Err(e) = r {
+            first_err = Some(e);
+        }
+    }
+    Err(first_err.unwrap_or_else(|| "the log writer stopped without finishing".into()))
+}
+
+/// Streams messages into an MCAP file.
+pub struct Mcap {
+    path: PathBuf,
+    jobs: Option<SyncSender<Job>>,
+    returns: Receiver<Chunk>,
+    thread: Option<JoinHandle<Result<(), String>>>,
+    chunk: Chunk,
+    n_channels: usize,
+}
+
+impl std::fmt::Debug for Mcap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mcap").field("path", &self.path).finish()
+    }
+}
+
+/// A channel to declare: topic, schema name, schema encoding, schema data, message encoding.
+#[derive(Clone, Debug)]
+pub struct ChannelSpec {
+    pub topic: String,
+    pub schema_name: String,
+    pub schema_encoding: String,
+    pub schema_data: Vec<u8>,
+    pub message_encoding: String,
+}
+
+impl Mcap {
+    /// Creates the file, writes the header, schemas and channels (ids 1..=n, in order).
+    pub fn create(path: &Path, channels: &[ChannelSpec], compress: bool) -> Result<Self, HarnessError> {
+        let err = |e: String| HarnessError::Output { path: path.to_path_buf(), msg: e };
+        let file = File::create(path).map_err(|e| err(e.to_string()))?;
+        let mut out = BufWriter::with_capacity(1 << 16, file);
+        let mut head = Vec::new();
+        head.extend_from_slice(MAGIC);
+        let mut h = Vec::new();
+        put_str(&mut h, "");
+        put_str(&mut h, concat!("gantry-suite ", env!("CARGO_PKG_VERSION")));
+        head.extend_from_slice(&record(op::HEADER, &h));
+        let mut schemas = vec![];
+        let mut chans = vec![];
+        for (i, c) in channels.iter().enumerate() {
+            let id = i as u16 + 1;
+            schemas.push(schema_record(id, &c.schema_name, &c.schema_encoding, &c.schema_data));
+            chans.push(channel_record(id, id, &c.topic, &c.message_encoding));
+        }
+        for r in schemas.iter().chain(&chans) {
+            head.extend_from_slice(r);
+        }
+        out.write_all(&head).map_err(|e| err(e.to_string()))?;
+        let (returns_tx, returns) = sync_channel(4);
+        let back = Back {
+            out,
+            pos: head.len() as u64,
+            zstd: zstd::bulk::Compressor::new(1).map_err(|e| err(e.to_string()))?,
+            compressed: Vec::new(),
+            chunk_indexes: vec![],
+            metadata_indexes: vec![],
+            counts: vec![0; channels.len()],
+            time: None,
+            chunks: 0,
+            returns: returns_tx,
+            compress,
+        };
+        let (jobs, rx) = sync_channel(4);
+        let thread = std::thread::Builder::new()
+            .name(format!("mcap {}", path.display()))
+            .spawn(move || back_loop(back, rx, schemas, chans))
+            .map_err(|e| err(e.to_string()))?;
+        let chunk = Chunk { records: Vec::with_capacity(1 << 20), index: vec![Vec::new(); channels.len()], start: 0, end: 0, messages: 0 };
+        Ok(Self { path: path.to_path_buf(), jobs: Some(jobs), returns, thread: Some(thread), chunk, n_channels: channels.len() })
+    }
+
+    /// Appends one message on channel `id` (1-based, as declared). `payload` writes the
+    /// message data into the buffer it is given.
+    #[inline]
+    pub fn message(&mut self, id: u16, sequence: u32, log_time: u64, payload: impl FnOnce(&mut Vec<u8>)) {
+        let c = &mut self.chunk;
+        let offset = c.records.len();
+        c.records.push(op::MESSAGE);
+        c.records.extend_from_slice(&[0u8; 8]);
+        c.records.extend_from_slice(&id.to_le_bytes());
+        c.records.extend_from_slice(&sequence.to_le_bytes());
+        c.records.extend_from_slice(&log_time.to_le_bytes());
+        c.records.extend_from_slice(&log_time.to_le_bytes());
+        payload(&mut c.records);
+        let len = (c.records.len() - offset - 9) as u64;
+        c.records[offset + 1..offset + 9].copy_from_slice(&len.to_le_bytes());
+        c.index[id as usize - 1].push((log_time, offset as u64));
+        if c.messages == 0 {
+            c.start = log_time;
+        }
+        c.start = c.start.min(log_time);
+        c.end = c.end.max(log_time);
+        c.messages += 1;
+    }
+
+    fn send(&mut self, job: Job) -> Result<(), HarnessError> {
+        let jobs = self.jobs.as_ref().expect("writer open");
+        if jobs.send(job).is_err() {
+            return Err(self.join_err());
+        }
+        Ok(())
+    }
+
+    fn join_err(&mut self) -> HarnessError {
+        let msg = match self.thread.take().map(|t| t.join()) {
+            Some(Ok(Err(e))) => e,
+            Some(Err(_)) => "the log writer thread panicked".into(),
+            _ => "the log writer stopped".into(),
+        };
+        HarnessError::Output { path: self.path.clone(), msg }
+    }
+
+    /// Ends the current chunk and hands it to the writer thread (which writes and flushes it).
+    pub fn flush_chunk(&mut self) -> Result<(), HarnessError> {
+        if self.chunk.messages == 0 {
+            return Ok(());
+        }
+        let mut fresh = self.returns.try_recv().unwrap_or_else(|_| Chunk {
+            records: Vec::with_capacity(self.chunk.records.capacity()),
+            index: vec![Vec::new(); self.n_channels],
+            start: 0,
+            end: 0,
+            messages: 0,
+        });
+        fresh.records.clear();
+        fresh.index.iter_mut().for_each(Vec::clear);
+        (fresh.start, fresh.end, fresh.messages) = (0, 0, 0);
+        let full = std::mem::replace(&mut self.chunk, fresh);
+        self.send(Job::Chunk(full))
+    }
+
+    /// Writes a metadata record (after the current chunk).
+    pub fn metadata(&mut self, name: &str, m: &BTreeMap<String, String>) -> Result<(), HarnessError> {
+        self.flush_chunk()?;
+        let rec = metadata_record(name, m);
+        self.send(Job::Metadata(name.to_string(), rec))
+    }
+
+    /// Writes the last chunk, the summary section and the footer; waits for the writer.
+    pub fn finish(mut self) -> Result<(), HarnessError> {
+        self.flush_chunk()?;
+        self.send(Job::Finish)?;
+        self.jobs = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(Ok(()))) => Ok(()),
+            Some(Ok(Err(e))) => Err(HarnessError::Output { path: self.path.clone(), msg: e }),
+            _ => Err(HarnessError::Output { path: self.path.clone(), msg: "the log writer thread panicked".into() }),
+        }
+    }
+}
