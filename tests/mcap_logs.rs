@@ -1,0 +1,139 @@
+//! MCAP logs: `review` recomputes a run's metrics from its log alone, equal to the summary
+//! bit for bit; a file cut short is reported incomplete with how far it reaches; the same
+//! scenario gives byte-identical logs; Ctrl-C finishes the logs properly; and the official
+//! `mcap` Python package reads every message (a reader no one here wrote).
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn suite() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+}
+
+const SHORT: &str = "name = \"short\"\nduration = 2.0\nmetric_period = 1.0\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"c4\"\n";
+
+fn run_short(dir: &Path, out: &str) -> PathBuf {
+    let f = dir.join("short.toml");
+    std::fs::write(&f, SHORT).unwrap();
+    let out = dir.join(out);
+    let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn review_json(file: &Path) -> (Option<i32>, serde_json::Value) {
+    let o = suite().arg("review").arg(file).arg("--json").output().unwrap();
+    let v = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
+    (o.status.code(), v)
+}
+
+#[test]
+fn review_recomputes_the_summary_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_short(dir.path(), "o");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for run in summary["runs"].as_array().unwrap() {
+        let log = out.join(run["mcap"].as_str().unwrap());
+        let (code, r) = review_json(&log);
+        assert_eq!(code, Some(0), "{r}");
+        assert_eq!(r["complete"], true);
+        for key in ["rms_um", "max_um", "rms_measured_um", "max_measured_um"] {
+            let (a, b) = (run[key].as_f64().unwrap(), r[key].as_f64().unwrap());
+            assert_eq!(a.to_bits(), b.to_bits(), "{key}: summary {a} vs review {b}");
+        }
+        assert_eq!(run["final_estimates"], r["final_estimates"]);
+        assert_eq!(r["ticks"], 10_000);
+    }
+    // And the figures can be regenerated from the log alone.
+    let plots = dir.path().join("plots");
+    let o = suite().arg("review").arg(out.join("short_C3.mcap")).arg("--plots").arg(&plots).output().unwrap();
+    assert!(o.status.success());
+    assert!(plots.join("short_errors.png").is_file() && plots.join("short_C3_estimates.svg").is_file());
+}
+
+#[test]
+fn a_log_cut_short_is_reported_incomplete_with_how_far_it_reaches() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_short(dir.path(), "o");
+    let bytes = std::fs::read(out.join("short_C3.mcap")).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let o = suite().arg("review").arg(&cut).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("INCOMPLETE") && text.contains("no summary section") && text.contains("reaches t ="), "{text}");
+    let (_, r) = review_json(&cut);
+    assert_eq!(r["complete"], false);
+    let reach = r["reaches_t"].as_f64().unwrap();
+    assert!(reach > 0.3 && reach < 1.9, "reaches {reach} s of 2 s");
+    // Not an MCAP at all: an error (exit 2) naming the file.
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(&junk, b"hello").unwrap();
+    let o = suite().arg("review").arg(&junk).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("junk.mcap"));
+}
+
+#[test]
+fn the_same_scenario_gives_byte_identical_logs_and_summaries() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (run_short(dir.path(), "a"), run_short(dir.path(), "b"));
+    for f in ["short_C3.mcap", "short_C4.mcap", "summary.json"] {
+        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        assert!(x == y, "{f} differs between two runs of the same scenario");
+    }
+}
+
+#[test]
+fn ctrl_c_finishes_the_logs_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("long.toml");
+    std::fs::write(&f, "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n").unwrap();
+    let out = dir.path().join("o");
+    let child = suite().arg("run").arg(&f).arg("--out").arg(&out).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let log = out.join("long_C3.mcap");
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
+        assert!(start.elapsed().as_secs() < 60, "the run did not start logging");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupt"), "{err}");
+    let text = String::from_utf8_lossy(&suite().arg("review").arg(&log).output().unwrap().stdout).to_string();
+    assert!(text.contains("run_end status: interrupted") && text.contains("finished"), "{text}");
+    assert!(!out.join("summary.json").exists(), "an interrupted run must not leave a summary");
+}
+
+/// The official reader. `cargo test` skips this (saying so) when Python or the package is
+/// missing; under CI (CI=true, where .ci/run installs it into a venv) it never skips.
+#[test]
+fn official_python_mcap_reads_every_message() {
+    let python = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
+    let has = Command::new(&python).args(["-c", "import mcap.reader"]).output().is_ok_and(|o| o.status.success());
+    if !has {
+        assert!(std::env::var("CI").is_err(), "CI must run the interop test: no `mcap` package for {python} (set GANTRY_PYTHON)");
+        eprintln!("SKIPPED official_python_mcap_reads_every_message: `{python}` lacks the `mcap` package (pip install mcap, or set GANTRY_PYTHON)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_short(dir.path(), "o");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/read_mcap.py");
+    for (file, topics) in [("short_C3.mcap", 5), ("short_C4.mcap", 5)] {
+        let o = Command::new(&python).arg(&script).arg(out.join(file)).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let counts = v["counts"].as_object().unwrap();
+        assert_eq!(counts.len(), topics, "{v}");
+        for (topic, n) in counts {
+            assert_eq!(n.as_u64(), Some(10_000), "{file} {topic}: {n} messages for 10000 control steps");
+        }
+        assert_eq!(v["statistics_message_count"].as_u64(), Some(10_000 * topics as u64));
+        assert!(v["metadata"].as_array().unwrap().iter().any(|m| m == "gantry-suite/run_end"));
+        if let Some(fields) = v["decoded_fields"].as_object() {
+            let est: Vec<&str> = fields["/estimates"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+            assert!(est.contains(&"B") && est.contains(&"update"), "{est:?}");
+        }
+    }
+}
