@@ -88,6 +88,20 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Runs a validation spec: exit 0 when every bar passes, 1 when one fails, 2 on an error.
+    Check {
+        /// The spec (TOML); default: specs/paper.toml.
+        spec: Option<PathBuf>,
+        /// JUnit XML report (default: <out>/junit.xml).
+        #[arg(long)]
+        junit: Option<PathBuf>,
+        /// Folder for the reports.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {
@@ -221,6 +235,21 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Review { file, plots, json } => review(&file, plots.as_deref(), json),
+        Command::Check { spec, junit, out, jobs } => {
+            set_jobs(jobs)?;
+            let path = spec.unwrap_or_else(crate::check::default_spec_path);
+            let spec = crate::check::Spec::load(&path)?;
+            report::prepare_out_dir(&out)?;
+            let junit = junit.unwrap_or_else(|| out.join("junit.xml"));
+            println!("check {}: {} scenario(s), {} bar(s)", path.display(), spec.scenarios.len(), spec.file.bars.len());
+            let results = crate::check::evaluate(&spec, &|s: &Scenario, i: usize| s.controller(i), &progress_line)?;
+            let text = crate::check::summary_text(&spec, &results);
+            print!("\n{text}");
+            report::write_atomic(&junit, crate::check::junit_xml(&spec, &results).as_bytes())?;
+            println!("JUnit report: {}", junit.display());
+            println!("wall time {:.2} s", start.elapsed().as_secs_f64());
+            Ok(if results.iter().all(|r| r.pass) { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
     }
 }
 

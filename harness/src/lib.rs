@@ -23,9 +23,11 @@
 //! | [`mcapw`]    | the minimal MCAP writer behind it (compression on a background thread) |
 //! | [`proto`]    | protobuf schemas and encoders of the log's messages                 |
 //! | [`metrics`]  | the paper's ‖e‖₂ and ‖e‖∞ over the last period                        |
+//! | [`check`]    | validation specs: bars, pass/fail, JUnit XML                          |
 //! | [`cli`]      | the command line (`compare`, …)                                       |
 //! | [`error`]    | typed errors that name file, key and value                            |
 
+pub mod check;
 pub mod cli;
 pub mod error;
 pub mod metrics;

@@ -323,6 +323,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         model_sha256: h.model_sha256.clone(),
         wall_s: 0.0,
         log: None,
+        bounds: None,
     };
     let figs = scenario_figures(std::slice::from_ref(&o));
     let mut files = vec![];

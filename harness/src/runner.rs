@@ -33,6 +33,8 @@ pub struct RunOutcome {
     pub wall_s: f64,
     /// The run's MCAP log, if it wrote one.
     pub log: Option<PathBuf>,
+    /// The controller's parameter set Ω, `(min, max)`, if it has one.
+    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl RunOutcome {
@@ -74,6 +76,21 @@ pub fn run_all_logged(
     logging: Option<&Logging>,
     progress: &(dyn Fn(&RunOutcome) + Sync),
 ) -> Result<Vec<RunOutcome>, HarnessError> {
+    run_all_with(scenarios, substeps, logging, &|s: &Scenario, i: usize| s.controller(i), progress)
+}
+
+/// Builds the controller of entry `i` of a scenario.
+pub type Factory<'a> = dyn Fn(&Scenario, usize) -> Result<Box<dyn rust_ctrl::Controller>, HarnessError> + Sync + 'a;
+
+/// As [`run_all_logged`], with the controllers built by `factory` (tests use it to swap in
+/// deliberately broken controllers).
+pub fn run_all_with(
+    scenarios: &[Scenario],
+    substeps: Option<Substeps>,
+    logging: Option<&Logging>,
+    factory: &Factory<'_>,
+    progress: &(dyn Fn(&RunOutcome) + Sync),
+) -> Result<Vec<RunOutcome>, HarnessError> {
     // Build everything that can fail on input first, so a bad scenario stops before any run.
     let mut models = Vec::with_capacity(scenarios.len());
     for s in scenarios {
@@ -85,7 +102,7 @@ pub fn run_all_logged(
             other => other,
         })?;
         for i in 0..s.file.controllers.len() {
-            s.controller(i)?;
+            factory(s, i)?;
         }
         let sha = sha256_file(&s.model_path)?;
         models.push((g, sha));
@@ -97,7 +114,8 @@ pub fn run_all_logged(
             let s = &scenarios[si];
             let (g, sha): &(Gantry, String) = &models[si];
             let start = Instant::now();
-            let mut ctrl = s.controller(ci)?;
+            let mut ctrl = factory(s, ci)?;
+            let bounds = ctrl.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
             let spec = s.loop_spec();
             let kind = s.file.controllers[ci].kind;
             let truth = s.truth_for(kind, &g.truth_y);
@@ -148,6 +166,7 @@ pub fn run_all_logged(
                 model_sha256: sha.clone(),
                 wall_s: start.elapsed().as_secs_f64(),
                 log,
+                bounds,
             };
             progress(&out);
             Ok(out)

@@ -297,6 +297,11 @@ impl Scenario {
         })
     }
 
+    /// C3's parameters of entry `i` (Section IV's overlaid with the entry's `params`).
+    pub fn diarc_params(&self, i: usize) -> Result<DiarcParams, HarnessError> {
+        self.params(i, DiarcParams { ts: self.file.control.ts, ..DiarcParams::default() })
+    }
+
     /// The default parameters overlaid with entry `i`'s `params` table.
     fn params<T: Serialize + DeserializeOwned>(&self, i: usize, base: T) -> Result<T, HarnessError> {
         let Some(over) = &self.file.controllers[i].params else { return Ok(base) };

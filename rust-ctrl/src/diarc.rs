@@ -126,10 +126,29 @@ impl DiarcParams {
     }
 }
 
+/// Deliberate defects of C3, to show that the suite's specs catch broken controllers.
+/// Set only through [`Diarc::with_faults`] (feature `faults`, tests only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Faults {
+    /// (4) with `−(m b)^` in place of `+(m b)^`: a sign error in the dead-zone inverse.
+    pub inverse_sign: bool,
+    /// θ̂ not projected onto Ω.
+    pub no_projection: bool,
+    /// κ₊ and κ₋ exchanged in (4)-(6).
+    pub kappa_swapped: bool,
+    /// No adaptation at all: θ̂ and d̂_c stay at their initial values.
+    pub frozen: bool,
+    /// The condition monitor ignored: every sample updates the estimator.
+    pub monitor_ignored: bool,
+    /// The estimator's velocity regressor `−ẋ` entered as `+ẋ`.
+    pub regressor_sign: bool,
+}
+
 /// C3 (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct Diarc {
     name: String,
+    faults: Faults,
     p: DiarcParams,
     diff: Differences,
     ls: FilteredLs<6>,
@@ -146,7 +165,17 @@ impl Diarc {
     pub fn named(name: &str, params: DiarcParams) -> Result<Self, ParamError> {
         let Validated { p, omega } = params.validate(name)?;
         let ls = FilteredLs::new(p.ts, p.ls, omega, SVector::from(p.theta0), SVector::from(p.gamma0));
-        Ok(Self { name: name.into(), diff: Differences::new(p.ts), p, ls, d_c: 0.0, v_prev: 0.0 })
+        Ok(Self { name: name.into(), faults: Faults::default(), diff: Differences::new(p.ts), p, ls, d_c: 0.0, v_prev: 0.0 })
+    }
+
+    /// The same controller with deliberate defects (tests of the suite only).
+    #[cfg(any(test, feature = "faults"))]
+    pub fn with_faults(mut self, faults: Faults) -> Self {
+        if faults.no_projection {
+            self.ls.disable_projection();
+        }
+        self.faults = faults;
+        self
     }
 
     pub fn params(&self) -> &DiarcParams {
@@ -155,6 +184,13 @@ impl Diarc {
 
     pub fn theta(&self) -> [f64; 6] {
         (*self.ls.theta()).into()
+    }
+
+    #[cold]
+    fn faulty_inverse(th: &SVector<f64, 6>, w_d: f64, v_prev: f64, f: Faults) -> f64 {
+        let sign = if f.inverse_sign { -1.0 } else { 1.0 };
+        let plus = crate::deadzone::kappa_plus(w_d, v_prev, th[3] / th[2], th[5] / th[4]) != f.kappa_swapped;
+        if plus { (w_d + sign * th[3]) / th[2] } else { (w_d + sign * th[5]) / th[4] }
     }
 
     /// The zero-padded 6-parameter regression of one sample (see [`crate::estimator`]).
@@ -197,10 +233,14 @@ impl Controller for Diarc {
         let p = &self.p;
         // (1) Estimation with the sample completed by this position.
         let mut update = Update::None;
+        let faults = self.faults;
         if let Some(sample) = self.diff.push_position(input.measured.x) {
-            let (phi, side) = Self::regression(&sample);
-            let sure = sample.sure[0] && sample.sure[1] && self.ls.speed_ok(sample.xdot);
-            if self.ls.push(&phi, sample.xddot, sure) {
+            let (mut phi, side) = Self::regression(&sample);
+            if faults.regressor_sign {
+                phi[0] = -phi[0];
+            }
+            let sure = faults.monitor_ignored || (sample.sure[0] && sample.sure[1] && self.ls.speed_ok(sample.xdot));
+            if !faults.frozen && self.ls.push(&phi, sample.xddot, sure) {
                 update = side;
             }
         }
@@ -215,11 +255,17 @@ impl Controller for Diarc {
         let w_da2 = -self.d_c;
         let w_ds = -p.k_s * s;
         let w_d = w_da1 + w_da2 + w_ds;
-        let v = inverse_products(th[2], th[3], th[4], th[5], w_d, self.v_prev);
+        let v = if faults.inverse_sign || faults.kappa_swapped {
+            Self::faulty_inverse(&th, w_d, self.v_prev, faults)
+        } else {
+            inverse_products(th[2], th[3], th[4], th[5], w_d, self.v_prev)
+        };
 
         // (3) Fast adaptation (18), and the history the next tick needs.
         let d_c_used = self.d_c;
-        self.d_c = dc_step(self.d_c, p.gamma, s, p.ts, p.d_cm);
+        if !faults.frozen {
+            self.d_c = dc_step(self.d_c, p.gamma, s, p.ts, p.d_cm);
+        }
         self.diff.push_input(v, w_d.abs() >= p.h);
         self.v_prev = v;
 
@@ -245,6 +291,10 @@ impl Controller for Diarc {
         self.ls.reset();
         self.d_c = 0.0;
         self.v_prev = 0.0;
+    }
+
+    fn bounds(&self) -> Option<(&[f64], &[f64])> {
+        Some((&self.p.theta_min, &self.p.theta_max))
     }
 }
 

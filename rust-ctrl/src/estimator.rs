@@ -186,6 +186,8 @@ pub struct FilteredLs<const N: usize> {
     unsure_f: f64,
     /// Gershgorin bound of Γ, kept up to date by every change of Γ.
     cov_bound: f64,
+    /// Projection onto Ω (always on, except to demonstrate a broken controller).
+    project: bool,
 }
 
 impl<const N: usize> FilteredLs<N> {
@@ -211,6 +213,7 @@ impl<const N: usize> FilteredLs<N> {
             y_f: 0.0,
             unsure_f: 1.0,
             cov_bound: 0.0,
+            project: true,
         };
         s.reset();
         s
@@ -224,6 +227,12 @@ impl<const N: usize> FilteredLs<N> {
         self.y_f = 0.0;
         self.unsure_f = 1.0;
         self.cov_bound = gershgorin(&self.gamma);
+    }
+
+    /// Turns the projection off (a deliberate defect; see `Diarc::with_faults`).
+    #[cfg(any(test, feature = "faults"))]
+    pub(crate) fn disable_projection(&mut self) {
+        self.project = false;
     }
 
     #[inline]
@@ -285,7 +294,9 @@ impl<const N: usize> FilteredLs<N> {
         // θ̂ step uses the updated Γ: Γ_new·φ = f·g0/denom.
         let err = self.y_f - phi.dot(&self.theta);
         self.theta += g0 * (c * f * err / denom);
-        self.omega.project(&mut self.theta);
+        if self.project {
+            self.omega.project(&mut self.theta);
+        }
         let k = c * f * f / denom;
         let mut rows = [0.0f64; N];
         for i in 0..N {

@@ -92,4 +92,8 @@ pub trait Controller: Send {
     fn step(&mut self, input: &Input) -> Output;
     /// Back to the state at construction (estimates at their initial values).
     fn reset(&mut self);
+    /// The parameter set Ω the estimates are kept in, as `(min, max)`, if the law has one.
+    fn bounds(&self) -> Option<(&[f64], &[f64])> {
+        None
+    }
 }

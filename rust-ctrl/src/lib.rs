@@ -47,7 +47,7 @@ pub mod robust;
 pub mod sensor;
 
 pub use deadzone::DeadZone;
-pub use diarc::{Diarc, DiarcParams};
+pub use diarc::{Diarc, DiarcParams, Faults};
 pub use error::ParamError;
 pub use interface::{Breakdown, Controller, Input, Measurement, Output, Reference, Update};
 pub use lumped::{InverseMode, LumpedDiarc, LumpedParams};

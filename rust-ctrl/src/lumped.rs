@@ -218,6 +218,10 @@ impl Controller for LumpedDiarc {
         self.d_c = 0.0;
         self.v_prev = 0.0;
     }
+
+    fn bounds(&self) -> Option<(&[f64], &[f64])> {
+        Some((&self.p.theta_min, &self.p.theta_max))
+    }
 }
 
 #[cfg(test)]

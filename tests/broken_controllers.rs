@@ -1,0 +1,70 @@
+//! The suite catches broken controllers: C3 with one deliberate defect each (rust-ctrl's
+//! `faults` feature) fails the default spec (specs/paper.toml), and the failure names the
+//! bar. The spec is used as shipped; nothing here loosens or edits it.
+use harness::HarnessError;
+use harness::check::{self, BarResult, Spec};
+use harness::scenario::{Kind, Scenario};
+use rust_ctrl::{Controller, Diarc, Faults};
+
+fn failed_bars(faults: Faults) -> Vec<BarResult> {
+    let spec = Spec::load(&check::default_spec_path()).unwrap();
+    let factory = move |s: &Scenario, i: usize| -> Result<Box<dyn Controller>, HarnessError> {
+        if s.file.controllers[i].kind == Kind::C3 {
+            Ok(Box::new(Diarc::named(&s.controller_name(i), s.diarc_params(i)?)?.with_faults(faults)))
+        } else {
+            s.controller(i)
+        }
+    };
+    // A broken controller may also make the run diverge: that is a failure too, and the
+    // error must say so; here every fault below still runs to the end.
+    let results = check::evaluate(&spec, &factory, &|_| {}).expect("the spec runs");
+    let text = check::summary_text(&spec, &results);
+    let failed: Vec<BarResult> = results.into_iter().filter(|r| !r.pass).collect();
+    assert!(!failed.is_empty(), "{faults:?} passed the spec:\n{text}");
+    for f in &failed {
+        assert!(text.contains(&format!("{}: measured", f.label())), "the summary names each failed bar:\n{text}");
+    }
+    failed
+}
+
+fn names(f: &[BarResult]) -> Vec<String> {
+    f.iter().map(|r| r.name.clone()).collect()
+}
+
+fn assert_fails(faults: Faults, bar_fragment: &str) {
+    let f = failed_bars(faults);
+    for r in &f {
+        eprintln!("{faults:?}: FAIL {}: measured {:.4}, bar {}", r.label(), r.measured, r.bar_text());
+    }
+    assert!(names(&f).iter().any(|n| n.contains(bar_fragment)), "{faults:?}: expected a failing bar containing '{bar_fragment}', failed: {:?}", names(&f));
+}
+
+#[test]
+fn sign_error_in_the_dead_zone_inverse_fails_tracking() {
+    assert_fails(Faults { inverse_sign: true, ..Default::default() }, "C3 ‖e‖₂ ≤ 1 µm");
+}
+
+#[test]
+fn disabled_projection_lets_estimates_leave_omega() {
+    assert_fails(Faults { no_projection: true, ..Default::default() }, "stay inside Ω");
+}
+
+#[test]
+fn swapped_kappas_fail_tracking() {
+    assert_fails(Faults { kappa_swapped: true, ..Default::default() }, "C3 ‖e‖₂ ≤ 1 µm");
+}
+
+#[test]
+fn frozen_adaptation_fails_convergence() {
+    assert_fails(Faults { frozen: true, ..Default::default() }, "estimate within 3 %");
+}
+
+#[test]
+fn ignored_condition_monitor_fails_convergence() {
+    assert_fails(Faults { monitor_ignored: true, ..Default::default() }, "estimate within 3 %");
+}
+
+#[test]
+fn wrong_regressor_sign_fails_convergence() {
+    assert_fails(Faults { regressor_sign: true, ..Default::default() }, "estimate within 3 %");
+}
