@@ -137,3 +137,23 @@ fn official_python_mcap_reads_every_message() {
         }
     }
 }
+
+/// Destabilizing gains: the run stops with an error naming step, time and quantity, and its
+/// log is finished up to that point and marked as ended by that error.
+#[test]
+fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("unstable.toml");
+    std::fs::write(&f, "name = \"unstable\"\nduration = 5.0\nmetric_period = 1.0\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = 100000.0 }\n").unwrap();
+    let out = dir.path().join("o");
+    let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("diverged at step") && err.contains("t = ") && err.contains("y position"), "{err}");
+    assert!(!out.join("summary.json").exists());
+    let r = suite().arg("review").arg(out.join("unstable_C3.mcap")).output().unwrap();
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(1), "{text}");
+    assert!(text.contains("run_end status: error: simulation diverged at step"), "{text}");
+    assert!(text.contains("INCOMPLETE: finished"), "{text}");
+}

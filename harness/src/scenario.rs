@@ -169,7 +169,7 @@ fn key_error(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessErro
 
 /// Deserializes with the failing key's path in the error.
 fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, HarnessError> {
-    let de = toml::Deserializer::parse(text).map_err(|e| key_error(file, "(syntax)", e.message()))?;
+    let de = toml::Deserializer::parse(text).map_err(|e| key_error(file, "(syntax)", e.to_string().trim_end()))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
         key_error(file, if key == "." { "(top level)" } else { &key }, e.into_inner().message())
@@ -264,8 +264,12 @@ impl Scenario {
     }
 
     /// Loads and configures the scenario's model.
+    /// Settings errors name this scenario file and the key.
     pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
-        Gantry::load(&self.model_path, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
+        Gantry::load(&self.model_path, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps())).map_err(|e| match e {
+            HarnessError::BadSetting { key, value, reason } => key_error(&self.path, &key, format!("{value}: {reason}")),
+            other => other,
+        })
     }
 
     /// Builds controller `i`. C4's inverse defaults to the scenario's true dead-zone.
