@@ -118,6 +118,10 @@ fn substeps_for(ts: f64, spec: Substeps, model_dt: f64) -> Result<usize, Harness
     }
 }
 
+fn install_log() {
+    crate::sim::install_mujoco_log_handler();
+}
+
 fn load_xml(path: &Path) -> Result<MjModel, HarnessError> {
     let err = |msg: String| HarnessError::ModelLoad { path: path.to_path_buf(), msg };
     if !path.is_file() {
@@ -196,8 +200,16 @@ impl Gantry {
     /// automatic reset (a diverging run must stop with an error, not restart silently), and
     /// resolves the X and Y axes.
     pub fn load(path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+        install_log();
         let model = load_xml(path)?;
         Self::from_model(model, path, ts, substeps)
+    }
+
+    /// As [`Gantry::load`], from MJCF text (labelled `label` in errors).
+    pub fn from_xml_str(text: &str, label: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+        install_log();
+        let model = MjModel::from_xml_string(text).map_err(|e| HarnessError::ModelLoad { path: label.to_path_buf(), msg: e.to_string() })?;
+        Self::from_model(model, label, ts, substeps)
     }
 
     /// As [`Gantry::load`], for an already compiled model (for example a variant built by
