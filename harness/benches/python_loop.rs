@@ -1,0 +1,43 @@
+//! Per-step cost of the Python-driven closed loop (official mujoco bindings + gantry_ctrl)
+//! against the native harness, in one run: `cargo bench -p harness --bench python_loop`.
+//! Needs GANTRY_PYTHON (or python3) with gantry_ctrl and mujoco==3.17.0 installed.
+use std::process::Command;
+use std::time::Instant;
+
+use harness::scenario::Scenario;
+use harness::sim::AxisLoop;
+
+fn main() {
+    let path = harness::cli::default_scenarios_dir().join("exp1.toml");
+    let s = Scenario::load(&path).unwrap();
+    let i = (0..s.file.controllers.len()).find(|&i| s.controller_name(i) == "C3").unwrap();
+    let g = s.gantry(None).unwrap();
+    let spec = s.loop_spec();
+    let n = spec.steps() as f64;
+    let mut times = vec![];
+    for _ in 0..5 {
+        let mut c3 = s.controller(i).unwrap();
+        let t0 = Instant::now();
+        std::hint::black_box(AxisLoop::new(&g).run(&spec, c3.as_mut()).unwrap().truth);
+        times.push(t0.elapsed().as_secs_f64() / n);
+    }
+    times.sort_by(f64::total_cmp);
+    let native = times[2];
+    println!("native harness, C3, Exp. I:            {:.3} µs/step (median of 5 × {n} steps)", native * 1e6);
+    let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/cross_check.py");
+    match Command::new(&py).arg(script).arg(&path).output() {
+        Ok(o) if o.status.success() => {
+            let runs: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+            for r in runs {
+                let us = r["wall_s"].as_f64().unwrap() / n * 1e6;
+                println!(
+                    "python + official mujoco ({:<8}):   {us:.3} µs/step   {:.1}× native",
+                    r["mode"].as_str().unwrap(),
+                    us / (native * 1e6)
+                );
+            }
+        }
+        _ => println!("python loop: skipped ({py} lacks gantry_ctrl or mujoco)"),
+    }
+}
