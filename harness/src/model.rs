@@ -205,6 +205,35 @@ impl Gantry {
         Self::from_model(model, path, ts, substeps)
     }
 
+    /// A variant of the model at `path` with payloads added by MuJoCo's own model editing
+    /// (MjSpec): each `(body, mass, offset)` becomes a new body of that mass (kg, a small
+    /// solid's inertia), fixed to `body` at `offset` (m). The file itself is never copied or
+    /// changed; the ground truth then comes from the compiled variant like any model's.
+    pub fn load_with_payloads(path: &Path, payloads: &[(&str, f64, [f64; 3])], ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+        if payloads.is_empty() {
+            return Self::load(path, ts, substeps);
+        }
+        install_log();
+        let err = |msg: String| HarnessError::ModelLoad { path: path.to_path_buf(), msg };
+        if !path.is_file() {
+            return Err(err("no such file".into()));
+        }
+        let mut spec = MjSpec::from_xml(path).map_err(|e| err(e.to_string()))?;
+        for (i, (body, mass, offset)) in payloads.iter().enumerate() {
+            let parent = spec.body_mut(body).ok_or_else(|| err(format!("payloads[{i}]: no body named '{body}' to carry the payload")))?;
+            let b = parent.add_body();
+            b.set_name(&format!("payload_{i}")).map_err(|e| err(e.to_string()))?;
+            *b.pos_mut() = *offset;
+            b.set_mass(*mass);
+            // A 5 cm solid of that mass: the rotational inertia matters to no slide joint.
+            let j = 0.4 * mass * 0.05 * 0.05;
+            *b.inertia_mut() = [j, j, j];
+            b.set_explicitinertial(true);
+        }
+        let model = spec.compile().map_err(|e| err(format!("the variant with payloads does not compile: {e}")))?;
+        Self::from_model(model, path, ts, substeps)
+    }
+
     /// As [`Gantry::load`], from MJCF text (labelled `label` in errors).
     pub fn from_xml_str(text: &str, label: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
         install_log();

@@ -324,6 +324,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         wall_s: 0.0,
         log: None,
         bounds: None,
+        truth_outside_omega: vec![],
     };
     let figs = scenario_figures(std::slice::from_ref(&o));
     let mut files = vec![];

@@ -35,6 +35,19 @@ pub struct RunOutcome {
     pub log: Option<PathBuf>,
     /// The controller's parameter set Ω, `(min, max)`, if it has one.
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// The estimates whose true value lies outside Ω (Assumption 2 violated), by name.
+    pub truth_outside_omega: Vec<String>,
+}
+
+/// Names of the estimates whose truth lies outside `(min, max)`.
+pub fn outside(names: &[String], truth: &[Option<f64>], bounds: &Option<(Vec<f64>, Vec<f64>)>) -> Vec<String> {
+    let Some((lo, hi)) = bounds else { return vec![] };
+    names
+        .iter()
+        .zip(truth)
+        .enumerate()
+        .filter_map(|(i, (n, t))| t.filter(|t| i < lo.len() && (*t < lo[i] || *t > hi[i])).map(|t| format!("{n} = {t:.4} not in [{}, {}]", lo[i], hi[i])))
+        .collect()
 }
 
 impl RunOutcome {
@@ -119,6 +132,16 @@ pub fn run_all_with(
             let spec = s.loop_spec();
             let kind = s.file.controllers[ci].kind;
             let truth = s.truth_for(kind, &g.truth_y);
+            let theta_names: Vec<String> = ctrl.theta_names().iter().map(|n| n.to_string()).collect();
+            let truth_outside_omega = outside(&theta_names, &truth, &bounds);
+            if !truth_outside_omega.is_empty() {
+                eprintln!(
+                    "warning: [{}] {}: the true θ lies outside the Ω it runs with (Assumption 2): {}; widen theta_min/theta_max to contain it",
+                    s.file.name,
+                    ctrl.name(),
+                    truth_outside_omega.join(", ")
+                );
+            }
             let (result, log) = match logging {
                 None => (AxisLoop::new(g).run(&spec, ctrl.as_mut())?, None),
                 Some(l) => {
@@ -167,6 +190,7 @@ pub fn run_all_with(
                 wall_s: start.elapsed().as_secs_f64(),
                 log,
                 bounds,
+                truth_outside_omega,
             };
             progress(&out);
             Ok(out)
@@ -194,6 +218,8 @@ pub struct RunSummary {
     pub paper: Option<PaperFigures>,
     /// The run's MCAP log (file name in the same folder), if written.
     pub mcap: Option<String>,
+    /// Estimates whose truth lies outside the Ω the run used (empty when Assumption 2 holds).
+    pub truth_outside_omega: Vec<String>,
     pub settings: serde_json::Value,
 }
 
@@ -242,6 +268,7 @@ impl RunSummary {
             "dead_zone": scenario.file.dead_zone,
             "trajectory": scenario.file.trajectory,
             "disturbance": scenario.file.disturbance,
+            "payloads": scenario.file.payloads,
             "controller": entry,
         });
         Self {
@@ -257,6 +284,7 @@ impl RunSummary {
             final_estimates: o.final_estimates(),
             true_theta: o.truth.clone(),
             paper: paper_table(&o.scenario, &o.controller),
+            truth_outside_omega: o.truth_outside_omega.clone(),
             mcap: o.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
             settings,
         }

@@ -119,6 +119,36 @@ fn default_dead_zone() -> DeadZone {
     DeadZone::EXP1
 }
 
+/// Which carriage a payload rides on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Carriage {
+    X,
+    Y,
+}
+
+impl Carriage {
+    /// The body in models/gantry.xml.
+    pub fn body(self) -> &'static str {
+        match self {
+            Carriage::X => "x_carriage",
+            Carriage::Y => "y_carriage",
+        }
+    }
+}
+
+/// A payload added to a carriage (model editing; see `Gantry::load_with_payloads`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    pub carriage: Carriage,
+    /// Mass (kg), > 0.
+    pub mass: f64,
+    /// Position on the carriage (m).
+    #[serde(default)]
+    pub offset: [f64; 3],
+}
+
 /// A scenario file as written (defaults filled in).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -150,6 +180,9 @@ pub struct ScenarioFile {
     /// Lumped disturbance f_u (m/s²) beyond MuJoCo's own friction.
     #[serde(default)]
     pub disturbance: Disturbance,
+    /// Payloads added to the carriages (a model variant).
+    #[serde(default)]
+    pub payloads: Vec<Payload>,
     pub controllers: Vec<ControllerEntry>,
 }
 
@@ -222,6 +255,14 @@ impl Scenario {
         }
         f.dead_zone.validate("dead_zone").map_err(|e| key_error(p, "dead_zone", e))?;
         f.trajectory.validate("trajectory").map_err(|e| key_error(p, "trajectory", e))?;
+        for (i, pl) in f.payloads.iter().enumerate() {
+            if !(pl.mass.is_finite() && pl.mass > 0.0) {
+                return Err(key_error(p, &format!("payloads[{i}].mass"), format!("{} must be a positive mass (kg)", pl.mass)));
+            }
+            if !pl.offset.iter().all(|v| v.is_finite()) {
+                return Err(key_error(p, &format!("payloads[{i}].offset"), format!("{:?} must be finite (m)", pl.offset)));
+            }
+        }
         if f.controllers.is_empty() {
             return Err(key_error(p, "controllers", "at least one [[controllers]] entry is needed"));
         }
@@ -266,7 +307,8 @@ impl Scenario {
     /// Loads and configures the scenario's model.
     /// Settings errors name this scenario file and the key.
     pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
-        Gantry::load(&self.model_path, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps())).map_err(|e| match e {
+        let payloads: Vec<(&str, f64, [f64; 3])> = self.file.payloads.iter().map(|p| (p.carriage.body(), p.mass, p.offset)).collect();
+        Gantry::load_with_payloads(&self.model_path, &payloads, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps())).map_err(|e| match e {
             HarnessError::BadSetting { key, value, reason } => key_error(&self.path, &key, format!("{value}: {reason}")),
             other => other,
         })

@@ -1,0 +1,45 @@
+//! Load variants are built from models/gantry.xml by MuJoCo's model editing (MjSpec), never
+//! by a copied file, and their ground truth comes from the compiled variant; a run whose
+//! truth lies outside its Ω warns and records it.
+use harness::model::{Gantry, Substeps};
+use harness::scenario::Scenario;
+
+#[test]
+fn a_payload_changes_the_compiled_mass_and_so_the_truth() {
+    let path = harness::default_model_path();
+    let before = std::fs::read(&path).unwrap();
+    let g = Gantry::load_with_payloads(&path, &[("y_carriage", 5.0, [0.0, 0.0, 0.08])], 2e-4, Substeps::FromModel).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), before, "the model file must not change");
+    approx::assert_relative_eq!(g.truth_y.mass, 25.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(g.truth_x.mass, 50.0, max_relative = 1e-12);
+    let th = g.truth_y.theta(&rust_ctrl::DeadZone::EXP1);
+    let want = [16.0 / 25.0, 4.6 / 25.0, 0.9 * 31.0 / 25.0, 0.9 * 1.2 * 31.0 / 25.0, 31.0 / 25.0, -31.0 / 25.0];
+    for i in 0..6 {
+        approx::assert_relative_eq!(th[i], want[i], max_relative = 1e-12);
+    }
+    let e = Gantry::load_with_payloads(&path, &[("z_carriage", 1.0, [0.0; 3])], 2e-4, Substeps::FromModel).unwrap_err();
+    assert!(e.to_string().contains("z_carriage"), "{e}");
+}
+
+#[test]
+fn truth_outside_omega_is_warned_and_recorded() {
+    // +5 kg with the paper's Ω (38): B = 0.64 < 0.7, m_r = 1.116 < 1.2, m_r·b_r = 1.339 < 1.4.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("heavy.toml");
+    let model = harness::default_model_path();
+    std::fs::write(
+        &f,
+        format!("name = \"heavy\"\nmodel = {:?}\nduration = 1.0\nmetric_period = 0.5\n[[payloads]]\ncarriage = \"y\"\nmass = 5.0\n[[controllers]]\nkind = \"c3\"\n", model.display().to_string()),
+    )
+    .unwrap();
+    let s = Scenario::load(&f).unwrap();
+    let outs = harness::runner::run_all(&[s], None, &|_| {}).unwrap();
+    let bad = &outs[0].truth_outside_omega;
+    assert_eq!(bad.len(), 3, "{bad:?}");
+    assert!(bad[0].starts_with("B = 0.6400"), "{bad:?}");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite")).arg("run").arg(&f).arg("--no-mcap").arg("--out").arg(dir.path().join("o")).output().unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("outside the Ω it runs with"));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["runs"][0]["truth_outside_omega"].as_array().unwrap().len(), 3);
+}
