@@ -43,3 +43,22 @@ fn truth_outside_omega_is_warned_and_recorded() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(summary["runs"][0]["truth_outside_omega"].as_array().unwrap().len(), 3);
 }
+
+/// +0, +2.5 and +5 kg on the Y carriage (scenarios/load_y_*kg.toml, one Ω for the whole
+/// range): C3's final estimates within 5 % of each variant's own truth, and C3 ahead of C2.
+#[test]
+fn c3_learns_each_load_variant_and_stays_ahead_of_c2() {
+    let dir = harness::cli::default_scenarios_dir();
+    let list: Vec<Scenario> = ["load_y_0kg", "load_y_2p5kg", "load_y_5kg"].iter().map(|n| Scenario::load(&dir.join(format!("{n}.toml"))).unwrap()).collect();
+    let outs = harness::runner::run_all(&list, None, &|_| {}).unwrap();
+    for s in &list {
+        let get = |c: &str| outs.iter().find(|o| o.scenario == s.file.name && o.controller == c).unwrap();
+        let (c2, c3) = (get("C2"), get("C3"));
+        assert!(c3.truth_outside_omega.is_empty(), "{}: {:?}", s.file.name, c3.truth_outside_omega);
+        for (i, (e, t)) in c3.final_estimates().iter().zip(&c3.truth).enumerate() {
+            let t = t.unwrap();
+            assert!(((e - t) / t).abs() <= 0.05, "{}: C3 {} = {e}, variant truth {t}", s.file.name, c3.theta_names[i]);
+        }
+        assert!(c3.result.truth.rms < c2.result.truth.rms, "{}: C3 {} ≥ C2 {} m", s.file.name, c3.result.truth.rms, c2.result.truth.rms);
+    }
+}
