@@ -43,7 +43,7 @@ fn main() {
     let mut off = vec![];
     let mut on: Vec<Vec<f64>> = vec![vec![]; variants.len()];
     let mut sizes = vec![0u64; variants.len()];
-    for _ in 0..7 {
+    for _ in 0..11 {
         let t0 = Instant::now();
         std::hint::black_box(lp.run(&spec, &mut c3).unwrap().truth);
         off.push(t0.elapsed().as_secs_f64() / n as f64);
@@ -58,14 +58,17 @@ fn main() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let b = median(off);
-    println!("closed loop, logging off:            {:.3} µs/step (median of 7 × {n} steps)", b * 1e6);
+    let b = median(off.clone());
+    println!("closed loop, logging off:            {:.3} µs/step (median of 11 × {n} steps)", b * 1e6);
     for (i, (name, _)) in variants.iter().enumerate() {
         let m = median(on[i].clone());
+        // The ratio of each round's pair (measured back to back), then the median: robust to
+        // a shared machine's drift between rounds.
+        let ratio = median(on[i].iter().zip(&off).map(|(a, b)| a / b).collect());
         println!(
-            "closed loop, MCAP every tick ({name:>4}): {:.3} µs/step   +{:.0} % (target ≤ 25 %)   {:.2} MB per simulated second",
+            "closed loop, MCAP every tick ({name:>4}): {:.3} µs/step   +{:.0} % (median per-round ratio; target ≤ 25 %)   {:.2} MB per simulated second",
             m * 1e6,
-            (m / b - 1.0) * 100.0,
+            (ratio - 1.0) * 100.0,
             sizes[i] as f64 / spec.duration / 1e6
         );
     }

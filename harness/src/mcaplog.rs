@@ -234,8 +234,7 @@ impl McapSink {
     #[inline]
     fn put(&mut self, ch: usize, k: usize, n: usize, uint: Option<u32>) {
         let t = k as u64 * self.ts_ns;
-        let vals = &self.vals[..n];
-        self.mcap.message(ch as u16 + 1, k as u32, t, |buf| proto::encode_into(buf, vals, uint));
+        self.mcap.message_doubles(ch as u16 + 1, k as u32, t, &self.vals[..n], uint);
     }
 
     /// Ends the file: a `run_end` metadata record with `status` and `message`, then the

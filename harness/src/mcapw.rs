@@ -345,7 +345,7 @@ impl Mcap {
         let back = Back {
             out,
             pos: head.len() as u64,
-            zstd: zstd::bulk::Compressor::new(1).map_err(|e| err(e.to_string()))?,
+            zstd: zstd::bulk::Compressor::new(-5).map_err(|e| err(e.to_string()))?,
             compressed: Vec::new(),
             chunk_indexes: vec![],
             metadata_indexes: vec![],
@@ -364,26 +364,44 @@ impl Mcap {
         Ok(Self { path: path.to_path_buf(), jobs: Some(jobs), returns, thread: Some(thread), chunk, n_channels: channels.len() })
     }
 
-    /// Appends one message on channel `id` (1-based, as declared). `payload` writes the
-    /// message data into the buffer it is given.
+    /// Appends one message on channel `id` (1-based, as declared) whose data is the flat
+    /// protobuf record of `values` (fields 1..=n, doubles) and `uint` (field n+1, varint),
+    /// assembled on the stack and copied once (see [`crate::proto::encode_into`]).
     #[inline]
-    pub fn message(&mut self, id: u16, sequence: u32, log_time: u64, payload: impl FnOnce(&mut Vec<u8>)) {
+    pub fn message_doubles(&mut self, id: u16, sequence: u32, log_time: u64, values: &[f64], uint: Option<u32>) {
+        let mut b = [0u8; 9 + 22 + 9 * 16 + 6];
+        let mut p = 9;
+        b[0] = op::MESSAGE;
+        b[p..p + 2].copy_from_slice(&id.to_le_bytes());
+        b[p + 2..p + 6].copy_from_slice(&sequence.to_le_bytes());
+        b[p + 6..p + 14].copy_from_slice(&log_time.to_le_bytes());
+        b[p + 14..p + 22].copy_from_slice(&log_time.to_le_bytes());
+        p += 22;
+        debug_assert!(values.len() <= 15, "one-byte field keys");
+        for (i, v) in values.iter().enumerate() {
+            b[p] = (((i as u8) + 1) << 3) | 1;
+            b[p + 1..p + 9].copy_from_slice(&v.to_le_bytes());
+            p += 9;
+        }
+        if let Some(mut u) = uint {
+            b[p] = ((values.len() as u8) + 1) << 3;
+            p += 1;
+            while u >= 0x80 {
+                b[p] = (u as u8) | 0x80;
+                u >>= 7;
+                p += 1;
+            }
+            b[p] = u as u8;
+            p += 1;
+        }
+        b[1..9].copy_from_slice(&((p - 9) as u64).to_le_bytes());
         let c = &mut self.chunk;
-        let offset = c.records.len();
-        c.records.push(op::MESSAGE);
-        c.records.extend_from_slice(&[0u8; 8]);
-        c.records.extend_from_slice(&id.to_le_bytes());
-        c.records.extend_from_slice(&sequence.to_le_bytes());
-        c.records.extend_from_slice(&log_time.to_le_bytes());
-        c.records.extend_from_slice(&log_time.to_le_bytes());
-        payload(&mut c.records);
-        let len = (c.records.len() - offset - 9) as u64;
-        c.records[offset + 1..offset + 9].copy_from_slice(&len.to_le_bytes());
-        c.index[id as usize - 1].push((log_time, offset as u64));
+        let offset = c.records.len() as u64;
+        c.records.extend_from_slice(&b[..p]);
+        c.index[id as usize - 1].push((log_time, offset));
         if c.messages == 0 {
             c.start = log_time;
         }
-        c.start = c.start.min(log_time);
         c.end = c.end.max(log_time);
         c.messages += 1;
     }
