@@ -50,6 +50,7 @@ fn open_loop_identification_recovers_b_a_e_within_2_percent() {
     assert!(used > 10_000, "only {used} sliding samples");
     let est = ata.lu().solve(&atb).unwrap();
     let (e, b, a) = (est[0], est[1], est[2]);
+    eprintln!("open-loop fit: E = {e:.5} m/s²/V, B = {b:.5} /s, A = {a:.5} m/s² ({used} sliding samples)");
     for (name, got, want) in [("E", e, 1.55), ("B", b, 0.8), ("A", a, 0.23)] {
         assert!(((got - want) / want).abs() < 0.02, "{name} = {got}, paper {want}");
     }
