@@ -1,4 +1,5 @@
 //! C3: the desired-compensation DIARC with adaptive dead-zone inverse (Sections II-III).
+//! The law (12), (14), (18) itself lives in `law.rs`, shared with C1/C2/C4.
 //!
 //! ```text
 //! x̃ = x − x_d,   s = ẋ̃ + λ·x̃                                                    (12)
@@ -23,7 +24,8 @@ use crate::deadzone::inverse_products;
 use crate::error::{ParamError, check};
 use crate::estimator::{Differences, FilteredLs, LsParams, Sample};
 use crate::interface::{Breakdown, Controller, Input, Output, Update};
-use crate::projection::{BoxSet, dc_step};
+use crate::law::Law;
+use crate::projection::BoxSet;
 use crate::s_f;
 
 /// Names of C3's six estimates, in the paper's order.
@@ -152,7 +154,7 @@ pub struct Diarc {
     p: DiarcParams,
     diff: Differences,
     ls: FilteredLs<6>,
-    d_c: f64,
+    law: Law,
     v_prev: f64,
 }
 
@@ -165,7 +167,8 @@ impl Diarc {
     pub fn named(name: &str, params: DiarcParams) -> Result<Self, ParamError> {
         let Validated { p, omega } = params.validate(name)?;
         let ls = FilteredLs::new(p.ts, p.ls, omega, SVector::from(p.theta0), SVector::from(p.gamma0));
-        Ok(Self { name: name.into(), faults: Faults::default(), diff: Differences::new(p.ts), p, ls, d_c: 0.0, v_prev: 0.0 })
+        let law = Law::new(p.lambda, p.k_s, p.gamma, p.d_cm, p.ts);
+        Ok(Self { name: name.into(), faults: Faults::default(), diff: Differences::new(p.ts), p, ls, law, v_prev: 0.0 })
     }
 
     /// The same controller with deliberate defects (tests of the suite only).
@@ -230,7 +233,6 @@ impl Controller for Diarc {
     }
 
     fn step(&mut self, input: &Input) -> Output {
-        let p = &self.p;
         // (1) Estimation with the sample completed by this position.
         let mut update = Update::None;
         let faults = self.faults;
@@ -247,14 +249,8 @@ impl Controller for Diarc {
         let th = *self.ls.theta();
 
         // (2) The control law (12), (14) and the inverse (4)-(6).
-        let r = &input.reference;
-        let e = input.measured.x - r.x;
-        let edot = input.measured.v - r.v;
-        let s = edot + p.lambda * e;
-        let w_da1 = -(p.lambda * edot - r.a) + th[0] * r.v + th[1] * s_f(r.v);
-        let w_da2 = -self.d_c;
-        let w_ds = -p.k_s * s;
-        let w_d = w_da1 + w_da2 + w_ds;
+        let terms = self.law.terms(input, th[0], th[1], 0.0);
+        let w_d = terms.w_d;
         let v = if faults.inverse_sign || faults.kappa_swapped {
             Self::faulty_inverse(&th, w_d, self.v_prev, faults)
         } else {
@@ -262,21 +258,21 @@ impl Controller for Diarc {
         };
 
         // (3) Fast adaptation (18), and the history the next tick needs.
-        let d_c_used = self.d_c;
+        let d_c_used = self.law.d_c;
         if !faults.frozen {
-            self.d_c = dc_step(self.d_c, p.gamma, s, p.ts, p.d_cm);
+            self.law.adapt(terms.s);
         }
-        self.diff.push_input(v, w_d.abs() >= p.h);
+        self.diff.push_input(v, w_d.abs() >= self.p.h);
         self.v_prev = v;
 
         Output {
             v,
             breakdown: Breakdown {
-                w_da1,
-                w_da2,
-                w_ds,
+                w_da1: terms.w_da1,
+                w_da2: terms.w_da2,
+                w_ds: terms.w_ds,
                 w_d,
-                s,
+                s: terms.s,
                 theta: th.into(),
                 n_theta: 6,
                 d_c: d_c_used,
@@ -289,7 +285,7 @@ impl Controller for Diarc {
     fn reset(&mut self) {
         self.diff.reset();
         self.ls.reset();
-        self.d_c = 0.0;
+        self.law.d_c = 0.0;
         self.v_prev = 0.0;
     }
 

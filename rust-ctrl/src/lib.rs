@@ -38,6 +38,7 @@ pub mod diarc;
 pub mod error;
 pub mod estimator;
 pub mod interface;
+mod law;
 pub mod lumped;
 pub mod pd;
 pub mod plant;

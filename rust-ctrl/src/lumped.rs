@@ -30,7 +30,8 @@ use crate::deadzone::DeadZone;
 use crate::error::{ParamError, check};
 use crate::estimator::{Differences, FilteredLs, LsParams};
 use crate::interface::{Breakdown, Controller, Input, Output, Update};
-use crate::projection::{BoxSet, dc_step};
+use crate::law::Law;
+use crate::projection::BoxSet;
 use crate::s_f;
 
 /// Names of the four lumped estimates.
@@ -136,7 +137,7 @@ pub struct LumpedDiarc {
     p: LumpedParams,
     diff: Differences,
     ls: FilteredLs<4>,
-    d_c: f64,
+    law: Law,
     v_prev: f64,
 }
 
@@ -144,7 +145,8 @@ impl LumpedDiarc {
     pub fn new(name: &str, params: LumpedParams) -> Result<Self, ParamError> {
         let omega = params.validate(name)?;
         let ls = FilteredLs::new(params.ts, params.ls, omega, SVector::from(params.theta0), SVector::from(params.gamma0));
-        Ok(Self { name: name.into(), diff: Differences::new(params.ts), p: params, ls, d_c: 0.0, v_prev: 0.0 })
+        let law = Law::new(params.lambda, params.k_s, params.gamma, params.d_cm, params.ts);
+        Ok(Self { name: name.into(), diff: Differences::new(params.ts), p: params, ls, law, v_prev: 0.0 })
     }
 
     pub fn params(&self) -> &LumpedParams {
@@ -174,22 +176,16 @@ impl Controller for LumpedDiarc {
         }
         let th = *self.ls.theta();
 
-        let r = &input.reference;
-        let e = input.measured.x - r.x;
-        let edot = input.measured.v - r.v;
-        let s = edot + p.lambda * e;
-        let w_da1 = -(p.lambda * edot - r.a) + th[0] * r.v + th[1] * s_f(r.v) - th[3];
-        let w_da2 = -self.d_c;
-        let w_ds = -p.k_s * s;
-        let w_d = w_da1 + w_da2 + w_ds;
+        let terms = self.law.terms(input, th[0], th[1], th[3]);
+        let w_d = terms.w_d;
         let u = w_d / th[2];
         let v = match &p.inverse {
             InverseMode::None => u,
             InverseMode::Fixed { dead_zone } => dead_zone.inverse(u, self.v_prev),
         };
 
-        let d_c_used = self.d_c;
-        self.d_c = dc_step(self.d_c, p.gamma, s, p.ts, p.d_cm);
+        let d_c_used = self.law.d_c;
+        self.law.adapt(terms.s);
         self.diff.push_input(u, true);
         self.v_prev = v;
 
@@ -198,11 +194,11 @@ impl Controller for LumpedDiarc {
         Output {
             v,
             breakdown: Breakdown {
-                w_da1,
-                w_da2,
-                w_ds,
+                w_da1: terms.w_da1,
+                w_da2: terms.w_da2,
+                w_ds: terms.w_ds,
                 w_d,
-                s,
+                s: terms.s,
                 theta,
                 n_theta: 4,
                 d_c: d_c_used,
@@ -215,7 +211,7 @@ impl Controller for LumpedDiarc {
     fn reset(&mut self) {
         self.diff.reset();
         self.ls.reset();
-        self.d_c = 0.0;
+        self.law.d_c = 0.0;
         self.v_prev = 0.0;
     }
 
