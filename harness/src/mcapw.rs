@@ -133,15 +133,16 @@ impl Back {
 
     fn chunk(&mut self, c: Chunk) -> Result<(), String> {
         let crc = crc32fast::hash(&c.records);
-        let (name, data): (&str, &[u8]) = if self.compress {
-            self.compressed.clear();
-            self.compressed.reserve(zstd::zstd_safe::compress_bound(c.records.len()));
-            self.zstd.compress_to_buffer(&c.records, &mut self.compressed).map_err(|e| e.to_string())?;
-            ("zstd", &self.compressed)
+        let mut compressed = std::mem::take(&mut self.compressed);
+        let name = if self.compress {
+            compressed.clear();
+            compressed.reserve(zstd::zstd_safe::compress_bound(c.records.len()));
+            self.zstd.compress_to_buffer(&c.records, &mut compressed).map_err(|e| e.to_string())?;
+            "zstd"
         } else {
-            ("", &c.records)
+            ""
         };
-        let data = data.to_vec();
+        let data: &[u8] = if self.compress { &compressed } else { &c.records };
         let mut head = Vec::with_capacity(64);
         head.extend_from_slice(&c.start.to_le_bytes());
         head.extend_from_slice(&c.end.to_le_bytes());
@@ -150,10 +151,14 @@ impl Back {
         put_str(&mut head, name);
         head.extend_from_slice(&(data.len() as u64).to_le_bytes());
         let chunk_start = self.pos;
+        let data_len = data.len();
         self.write(&[op::CHUNK])?;
-        self.write(&((head.len() + data.len()) as u64).to_le_bytes())?;
+        self.write(&((head.len() + data_len) as u64).to_le_bytes())?;
         self.write(&head)?;
-        self.write(&data)?;
+        // `data` borrows the chunk or the compression buffer, not `self`.
+        self.out.write_all(data).map_err(|e| e.to_string())?;
+        self.pos += data_len as u64;
+        self.compressed = compressed;
         let chunk_len = self.pos - chunk_start;
         // Message indexes, one record per channel that has messages here.
         let index_start = self.pos;
@@ -188,7 +193,7 @@ impl Back {
         }
         ci.extend_from_slice(&index_len.to_le_bytes());
         put_str(&mut ci, name);
-        ci.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        ci.extend_from_slice(&(data_len as u64).to_le_bytes());
         ci.extend_from_slice(&(c.records.len() as u64).to_le_bytes());
         self.chunk_indexes.push(record(op::CHUNK_INDEX, &ci));
         self.time = Some(match self.time {
