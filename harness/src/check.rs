@@ -91,11 +91,7 @@ fn spec_err(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError
 impl Spec {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
         let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
-        let de = toml::Deserializer::parse(&text).map_err(|e| spec_err(path, "(syntax)", e.to_string().trim_end()))?;
-        let file: SpecFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            let key = e.path().to_string();
-            spec_err(path, &key, e.into_inner().message())
-        })?;
+        let file: SpecFile = crate::scenario::from_toml(&text, path)?;
         if file.scenarios.is_empty() {
             return Err(spec_err(path, "scenarios", "at least one [[scenarios]] entry is needed"));
         }

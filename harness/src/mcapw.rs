@@ -371,10 +371,10 @@ impl Mcap {
 
     /// Appends one message on channel `id` (1-based, as declared) whose data is the flat
     /// protobuf record of `values` (fields 1..=n, doubles) and `uint` (field n+1, varint),
-    /// assembled on the stack and copied once (see [`crate::proto::encode_into`]).
+    /// assembled on the stack and copied once (see [`crate::proto::encode_to_slice`]).
     #[inline]
     pub fn message_doubles(&mut self, id: u16, sequence: u32, log_time: u64, values: &[f64], uint: Option<u32>) {
-        let mut b = [0u8; 9 + 22 + 9 * 16 + 6];
+        let mut b = [0u8; 9 + 22 + crate::proto::MAX_ENCODED];
         let mut p = 9;
         b[0] = op::MESSAGE;
         b[p..p + 2].copy_from_slice(&id.to_le_bytes());
@@ -382,23 +382,7 @@ impl Mcap {
         b[p + 6..p + 14].copy_from_slice(&log_time.to_le_bytes());
         b[p + 14..p + 22].copy_from_slice(&log_time.to_le_bytes());
         p += 22;
-        debug_assert!(values.len() <= 15, "one-byte field keys");
-        for (i, v) in values.iter().enumerate() {
-            b[p] = (((i as u8) + 1) << 3) | 1;
-            b[p + 1..p + 9].copy_from_slice(&v.to_le_bytes());
-            p += 9;
-        }
-        if let Some(mut u) = uint {
-            b[p] = ((values.len() as u8) + 1) << 3;
-            p += 1;
-            while u >= 0x80 {
-                b[p] = (u as u8) | 0x80;
-                u >>= 7;
-                p += 1;
-            }
-            b[p] = u as u8;
-            p += 1;
-        }
+        p += crate::proto::encode_to_slice(&mut b[p..], values, uint);
         b[1..9].copy_from_slice(&((p - 9) as u64).to_le_bytes());
         let c = &mut self.chunk;
         let offset = c.records.len() as u64;

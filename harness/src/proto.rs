@@ -58,34 +58,40 @@ impl MsgDef {
     }
 }
 
-/// Encodes `values` as fields 1..=n (doubles) and `uint` as field n+1 into `buf` (cleared).
-#[inline]
-pub fn encode(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
-    buf.clear();
-    encode_into(buf, values, uint);
-}
+/// Largest encoded message: 15 doubles (one-byte keys) and a u32 varint.
+pub const MAX_ENCODED: usize = 15 * 9 + 1 + 5;
 
-/// As [`encode`], appending to `buf`.
+/// Encodes `values` as fields 1..=n (doubles, n ≤ 15 so that every key is one byte) and
+/// `uint` as field n+1 (varint) into `out`; returns the number of bytes written.
 #[inline]
-pub fn encode_into(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
+pub fn encode_to_slice(out: &mut [u8], values: &[f64], uint: Option<u32>) -> usize {
+    debug_assert!(values.len() <= 15, "one-byte field keys");
+    let mut p = 0;
     for (i, v) in values.iter().enumerate() {
-        let field = i as u64 + 1;
-        push_varint(buf, (field << 3) | 1);
-        buf.extend_from_slice(&v.to_le_bytes());
+        out[p] = (((i as u8) + 1) << 3) | 1;
+        out[p + 1..p + 9].copy_from_slice(&v.to_le_bytes());
+        p += 9;
     }
-    if let Some(u) = uint {
-        push_varint(buf, ((values.len() as u64 + 1) << 3) | 0);
-        push_varint(buf, u as u64);
+    if let Some(mut u) = uint {
+        out[p] = ((values.len() as u8) + 1) << 3;
+        p += 1;
+        while u >= 0x80 {
+            out[p] = (u as u8) | 0x80;
+            u >>= 7;
+            p += 1;
+        }
+        out[p] = u as u8;
+        p += 1;
     }
+    p
 }
 
-#[inline]
-fn push_varint(buf: &mut Vec<u8>, mut v: u64) {
-    while v >= 0x80 {
-        buf.push((v as u8) | 0x80);
-        v >>= 7;
-    }
-    buf.push(v as u8);
+/// As [`encode_to_slice`], into `buf` (cleared).
+pub fn encode(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
+    let mut out = [0u8; MAX_ENCODED];
+    let n = encode_to_slice(&mut out, values, uint);
+    buf.clear();
+    buf.extend_from_slice(&out[..n]);
 }
 
 /// Decodes a message written by [`encode`]: the doubles by field number (1-based → index)

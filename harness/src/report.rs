@@ -309,6 +309,7 @@ pub fn write_outputs(
 /// The figures of one run read back from its MCAP log (`review --plots`).
 pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<PathBuf>, HarnessError> {
     let h = &log.header;
+    let (truth, measured) = log.metrics();
     let o = RunOutcome {
         scenario: h.scenario_name.clone(),
         scenario_path: PathBuf::from(&h.scenario_path),
@@ -316,7 +317,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         kind: serde_json::from_value(serde_json::Value::String(h.kind.clone())).unwrap_or(Kind::Pd),
         theta_names: h.theta_names.clone(),
         truth: h.true_theta.clone(),
-        result: crate::sim::RunResult { trace: log.ticks.iter().map(|(_, t)| *t).collect(), truth: log.metrics().0, measured: log.metrics().1 },
+        result: crate::sim::RunResult { trace: log.ticks.iter().map(|(_, t)| *t).collect(), truth, measured },
         substeps: h.substeps,
         timestep: h.timestep,
         model_path: PathBuf::from(&h.model_path),

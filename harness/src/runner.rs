@@ -108,12 +108,7 @@ pub fn run_all_with(
     let mut models = Vec::with_capacity(scenarios.len());
     for s in scenarios {
         let g = s.gantry(substeps)?;
-        s.loop_spec().validate(&g).map_err(|e| match e {
-            HarnessError::BadSetting { key, value, reason } => {
-                HarnessError::Scenario { path: s.path.clone(), key, msg: format!("{value}: {reason}") }
-            }
-            other => other,
-        })?;
+        s.validate_loop(&g)?;
         for i in 0..s.file.controllers.len() {
             factory(s, i)?;
         }

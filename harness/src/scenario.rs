@@ -200,8 +200,17 @@ fn key_error(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessErro
     HarnessError::Scenario { path: path.to_path_buf(), key: key.to_string(), msg: msg.to_string() }
 }
 
-/// Deserializes with the failing key's path in the error.
-fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, HarnessError> {
+/// A setting error raised while building this scenario's model or loop, restated as an
+/// error of the scenario file (`file: key: …`); other errors pass through.
+fn in_file(path: &Path, e: HarnessError) -> HarnessError {
+    match e {
+        HarnessError::BadSetting { key, value, reason } => key_error(path, &key, format!("{value}: {reason}")),
+        other => other,
+    }
+}
+
+/// Deserializes with the failing key's path in the error (scenario and spec files).
+pub(crate) fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, HarnessError> {
     let de = toml::Deserializer::parse(text).map_err(|e| key_error(file, "(syntax)", e.to_string().trim_end()))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
@@ -308,10 +317,13 @@ impl Scenario {
     /// Settings errors name this scenario file and the key.
     pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
         let payloads: Vec<(&str, f64, [f64; 3])> = self.file.payloads.iter().map(|p| (p.carriage.body(), p.mass, p.offset)).collect();
-        Gantry::load_with_payloads(&self.model_path, &payloads, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps())).map_err(|e| match e {
-            HarnessError::BadSetting { key, value, reason } => key_error(&self.path, &key, format!("{value}: {reason}")),
-            other => other,
-        })
+        Gantry::load_with_payloads(&self.model_path, &payloads, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
+            .map_err(|e| in_file(&self.path, e))
+    }
+
+    /// Checks the loop settings against the model, errors naming this file.
+    pub fn validate_loop(&self, g: &Gantry) -> Result<(), HarnessError> {
+        self.loop_spec().validate(g).map_err(|e| in_file(&self.path, e))
     }
 
     /// Builds controller `i`. C4's inverse defaults to the scenario's true dead-zone.
