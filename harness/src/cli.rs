@@ -223,6 +223,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 ));
             }
             text.push('\n');
+            let cross = report::cross_axis_table(&outs);
+            if !cross.is_empty() {
+                text.push_str(&cross);
+                text.push('\n');
+            }
             for o in outs.iter().filter(|o| !o.theta_names.is_empty()) {
                 text.push_str(&report::estimates_table(o));
                 text.push('\n');

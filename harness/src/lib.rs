@@ -14,7 +14,10 @@
 //! |--------------|----------------------------------------------------------------------|
 //! | [`model`]    | loading the MJCF, resolving names once, the ground truth θ            |
 //! | [`sensor`]   | the encoder with optional seeded noise                                |
-//! | [`sim`]      | the closed loop, its trace, divergence checks                         |
+//! | [`sim`]      | the closed loop (Y, or both axes), its trace, divergence checks       |
+//! | [`variant`]  | model variants by MjSpec editing: payloads, squareness, yaw, tool     |
+//! | [`crossaxis`]| tool-point and contour errors, the mechanisms' analytic estimates     |
+//! | [`sweep`]    | parameter sweeps: grid or seeded random, shards and merge             |
 //! | [`scenario`] | TOML scenario files: model, dead-zone, trajectory, controllers      |
 //! | [`runner`]   | runs every (scenario, controller) pair in parallel; summaries        |
 //! | [`plots`]    | PNG/SVG figures (the paper's Figs. 4-9 and per-scenario ones)         |
@@ -28,6 +31,7 @@
 //! | [`error`]    | typed errors that name file, key and value                            |
 
 pub mod check;
+pub mod crossaxis;
 pub mod cli;
 pub mod error;
 pub mod metrics;
@@ -41,6 +45,7 @@ pub mod runner;
 pub mod scenario;
 pub mod sensor;
 pub mod sim;
+pub mod variant;
 
 pub use error::HarnessError;
 

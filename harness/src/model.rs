@@ -19,6 +19,7 @@ use mujoco_rs::mujoco_c::{mjtBias, mjtDisableBit, mjtDyn, mjtGain, mjtJoint, mjt
 use rust_ctrl::DeadZone;
 
 use crate::HarnessError;
+use crate::variant::{PayloadSpec, Variant};
 
 /// Names of one axis in the MJCF.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -83,6 +84,10 @@ pub struct Gantry {
     pub truth_x: AxisTruth,
     /// Physics substeps per control period; timestep = Ts/substeps.
     pub substeps: usize,
+    /// The tool-point site (`tool`), if the model has one.
+    pub tool_site: Option<usize>,
+    /// qpos address of the X carriage's yaw hinge, if the variant has one.
+    pub yaw_qpos: Option<usize>,
 }
 
 /// How many physics steps a control period gets: given directly, or from a timestep that
@@ -210,27 +215,21 @@ impl Gantry {
     /// solid's inertia), fixed to `body` at `offset` (m). The file itself is never copied or
     /// changed; the ground truth then comes from the compiled variant like any model's.
     pub fn load_with_payloads(path: &Path, payloads: &[(&str, f64, [f64; 3])], ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        if payloads.is_empty() {
+        let v = Variant {
+            payloads: payloads.iter().map(|(b, m, o)| PayloadSpec { body: b.to_string(), mass: *m, offset: *o }).collect(),
+            ..Variant::default()
+        };
+        Self::load_variant(path, &v, ts, substeps)
+    }
+
+    /// A variant of the model at `path` (payloads and cross-axis mechanisms, see
+    /// [`crate::variant`]), built by model editing; the plain file when `v` changes nothing.
+    pub fn load_variant(path: &Path, v: &Variant, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+        if v.is_none() {
             return Self::load(path, ts, substeps);
         }
         install_log();
-        let err = |msg: String| HarnessError::ModelLoad { path: path.to_path_buf(), msg };
-        if !path.is_file() {
-            return Err(err("no such file".into()));
-        }
-        let mut spec = MjSpec::from_xml(path).map_err(|e| err(e.to_string()))?;
-        for (i, (body, mass, offset)) in payloads.iter().enumerate() {
-            let parent = spec.body_mut(body).ok_or_else(|| err(format!("payloads[{i}]: no body named '{body}' to carry the payload")))?;
-            let b = parent.add_body();
-            b.set_name(&format!("payload_{i}")).map_err(|e| err(e.to_string()))?;
-            *b.pos_mut() = *offset;
-            b.set_mass(*mass);
-            // A 5 cm solid of that mass: the rotational inertia matters to no slide joint.
-            let j = 0.4 * mass * 0.05 * 0.05;
-            *b.inertia_mut() = [j, j, j];
-            b.set_explicitinertial(true);
-        }
-        let model = spec.compile().map_err(|e| err(format!("the variant with payloads does not compile: {e}")))?;
+        let model = crate::variant::compile(path, v)?;
         Self::from_model(model, path, ts, substeps)
     }
 
@@ -259,7 +258,11 @@ impl Gantry {
         let x = resolve(&model, path, &xn)?;
         let truth_y = truth(&model, path, &yn, &y)?;
         let truth_x = truth(&model, path, &xn, &x)?;
-        Ok(Self { path: path.to_path_buf(), model: Arc::new(model), y, x, truth_y, truth_x, substeps: n })
+        let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, crate::variant::TOOL_SITE);
+        let yaw_qpos = model
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)
+            .map(|j| model.jnt_qposadr()[j] as usize);
+        Ok(Self { path: path.to_path_buf(), model: Arc::new(model), y, x, truth_y, truth_x, substeps: n, tool_site, yaw_qpos })
     }
 
     /// Physics timestep (s).

@@ -39,6 +39,8 @@ pub struct Panel {
     pub title: String,
     pub y_label: String,
     pub series: Vec<Series>,
+    /// The x axis's label (default "t (s)").
+    pub x_label: Option<String>,
 }
 
 pub const PALETTE: [RGBColor; 6] = [
@@ -125,7 +127,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &
             .map_err(e)?;
         chart
             .configure_mesh()
-            .x_desc("t (s)")
+            .x_desc(p.x_label.as_deref().unwrap_or("t (s)"))
             .y_desc(p.y_label.as_str())
             .label_style(("sans-serif", 12))
             .light_line_style(RGBColor(235, 235, 235))

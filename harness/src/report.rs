@@ -187,7 +187,7 @@ fn input_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
 fn panels_of(outs: &[&RunOutcome], f: fn(&RunOutcome, plots::RGBColor) -> Series, y_label: &str, what: &str) -> Vec<Panel> {
     outs.iter()
         .enumerate()
-        .map(|(i, o)| Panel { title: format!("{} {what}", o.controller), y_label: y_label.into(), series: vec![f(o, PALETTE[i % 6])] })
+        .map(|(i, o)| Panel { title: format!("{} {what}", o.controller), y_label: y_label.into(), series: vec![f(o, PALETTE[i % 6])], x_label: None })
         .collect()
 }
 
@@ -202,9 +202,71 @@ fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
             if let Some(Some(truth)) = o.truth.get(i) {
                 series.push(Series::level(format!("{name} truth (model)"), 0.0, t_end, *truth, TRUTH));
             }
-            Panel { title: format!("{} {name}", o.controller), y_label: name.clone(), series }
+            Panel { title: format!("{} {name}", o.controller), y_label: name.clone(), series, x_label: None }
         })
         .collect()
+}
+
+/// The tool point of a two-axis run: its error, the induced part and the contour error.
+fn tool_panels(o: &RunOutcome) -> Vec<Panel> {
+    let Some(xr) = &o.result.x_axis else { return vec![] };
+    let (ty, tx) = (&o.result.trace, &xr.trace);
+    let (p0, x0, y0) = (tx[0].tool, tx[0].x, ty[0].x);
+    let pts = |f: &dyn Fn(&crate::sim::Tick, &crate::sim::XTick) -> f64| -> Vec<(f64, f64)> { ty.iter().zip(tx).map(|(a, b)| (a.t, f(a, b) * 1e6)).collect() };
+    let panel = |title: &str, series: Vec<Series>| Panel { title: format!("{} {title}", o.controller), y_label: "µm".into(), series, x_label: None };
+    vec![
+        panel("tool-point error", vec![
+            Series::line("X", pts(&|_, b| b.tool[0] - p0[0] - (b.reference.x - x0)), PALETTE[0]),
+            Series::line("Y", pts(&|a, b| b.tool[1] - p0[1] - (a.reference.x - y0)), PALETTE[1]),
+        ]),
+        panel("induced (tool − encoders)", vec![
+            Series::line("X", pts(&|_, b| b.tool[0] - p0[0] - (b.x - x0)), PALETTE[0]),
+            Series::line("Y", pts(&|a, b| b.tool[1] - p0[1] - (a.x - y0)), PALETTE[1]),
+        ]),
+        panel("contour error", vec![Series::line(
+            "ε",
+            pts(&|a, b| {
+                let e = [b.tool[0] - p0[0] - (b.reference.x - x0), b.tool[1] - p0[1] - (a.reference.x - y0)];
+                let (vx, vy) = (b.reference.v, a.reference.v);
+                let v = vx.hypot(vy);
+                if v > 1e-12 { (-vy * e[0] + vx * e[1]) / v } else { e[0].hypot(e[1]) }
+            }),
+            PALETTE[2],
+        )]),
+    ]
+}
+
+/// The cross-axis figures of the two-axis runs, each beside its first-order estimate.
+pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
+    let rows: Vec<&RunOutcome> = outs.iter().filter(|o| o.cross.is_some()).collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("Cross-axis errors over the last period, RMS / max (µm); induced = tool point − encoders\n");
+    let _ = writeln!(
+        s,
+        "  {:<22}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}",
+        "run", "X axis", "Y axis", "tool X", "tool Y", "induced X", "estimate X", "induced Y", "estimate Y", "contour"
+    );
+    let f = |n: &crate::metrics::Norms| format!("{:>15}", format!("{:.3}/{:.3}", n.rms, n.max));
+    for o in rows {
+        let c = o.cross.as_ref().unwrap();
+        let _ = writeln!(
+            s,
+            "  {:<22}{}{}{}{}{}{}{}{}{}",
+            format!("{} {}+{}", o.scenario, o.controller, c.x_controller),
+            f(&c.x),
+            f(&c.y),
+            f(&c.tool_x),
+            f(&c.tool_y),
+            f(&c.induced_x),
+            f(&c.estimate.induced_x),
+            f(&c.induced_y),
+            f(&c.estimate.induced_y),
+            f(&c.contour)
+        );
+    }
+    s
 }
 
 /// A figure to write: file stem, title, caption, panels.
@@ -241,6 +303,14 @@ fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
         let runs: Vec<&RunOutcome> = outs.iter().filter(|o| o.scenario == sc).collect();
         figs.push(Fig { stem: format!("{sc}_errors"), title: format!("{sc}: tracking errors"), caption: "Tracking error x − x_d (µm)".into(), panels: panels_of(&runs, error_series, "e (µm)", "tracking error") });
         figs.push(Fig { stem: format!("{sc}_inputs"), title: format!("{sc}: control inputs"), caption: "Controller output v (V)".into(), panels: panels_of(&runs, input_series, "v (V)", "control input") });
+        for o in runs.iter().filter(|o| o.result.x_axis.is_some()) {
+            figs.push(Fig {
+                stem: format!("{sc}_{}_tool", o.controller),
+                title: format!("{sc}: {} tool point", o.controller),
+                caption: "Tool-point error (X, Y), the part the encoders do not see (induced), and the contour error (µm)".into(),
+                panels: tool_panels(o),
+            });
+        }
         for o in runs.iter().filter(|o| !o.theta_names.is_empty()) {
             figs.push(Fig { stem: format!("{sc}_{}_estimates", o.controller), title: format!("{sc}: {} estimates", o.controller), caption: "Estimates with the ground truth (dashed)".into(), panels: estimate_panels(o) });
         }
@@ -317,7 +387,13 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         kind: serde_json::from_value(serde_json::Value::String(h.kind.clone())).unwrap_or(Kind::Pd),
         theta_names: h.theta_names.clone(),
         truth: h.true_theta.clone(),
-        result: crate::sim::RunResult { trace: log.ticks.iter().map(|(_, t)| *t).collect(), truth, measured },
+        result: crate::sim::RunResult {
+            n_metric: ((h.metric_period / h.ts).round() as usize).min(log.ticks.len()),
+            trace: log.ticks.iter().map(|(_, t)| *t).collect(),
+            truth,
+            measured,
+            x_axis: None,
+        },
         substeps: h.substeps,
         timestep: h.timestep,
         model_path: PathBuf::from(&h.model_path),
@@ -326,6 +402,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         log: None,
         bounds: None,
         truth_outside_omega: vec![],
+        cross: None,
     };
     let figs = scenario_figures(std::slice::from_ref(&o));
     let mut files = vec![];

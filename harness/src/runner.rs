@@ -37,6 +37,8 @@ pub struct RunOutcome {
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
     /// The estimates whose true value lies outside Ω (Assumption 2 violated), by name.
     pub truth_outside_omega: Vec<String>,
+    /// Cross-axis figures of a two-axis run (see [`crate::crossaxis`]).
+    pub cross: Option<crate::crossaxis::CrossAxis>,
 }
 
 /// Names of the estimates whose truth lies outside `(min, max)`.
@@ -112,6 +114,7 @@ pub fn run_all_with(
         for i in 0..s.file.controllers.len() {
             factory(s, i)?;
         }
+        s.x_controller()?;
         let sha = sha256_file(&s.model_path)?;
         models.push((g, sha));
     }
@@ -137,8 +140,10 @@ pub fn run_all_with(
                     truth_outside_omega.join(", ")
                 );
             }
+            let mut ctrl_x = s.x_controller()?;
+            let x_names: Vec<&str> = ctrl_x.as_ref().map(|c| c.theta_names().to_vec()).unwrap_or_default();
             let (result, log) = match logging {
-                None => (AxisLoop::new(g).run(&spec, ctrl.as_mut())?, None),
+                None => (AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller), &mut crate::sim::NoSink)?, None),
                 Some(l) => {
                     let path = l.dir.join(format!("{}_{}.mcap", s.file.name, ctrl.name()));
                     let header = LogHeader {
@@ -160,7 +165,7 @@ pub fn run_all_with(
                         decimate: l.options.decimate,
                     };
                     let mut sink = McapSink::create(&path, &header, l.options)?;
-                    let r = AxisLoop::new(g).run_with(&spec, ctrl.as_mut(), &mut sink);
+                    let r = AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller), &mut sink);
                     let (status, msg) = match &r {
                         Ok(_) => ("complete", String::new()),
                         Err(e @ HarnessError::Interrupted { .. }) => ("interrupted", e.to_string()),
@@ -170,6 +175,7 @@ pub fn run_all_with(
                     (r?, Some(path))
                 }
             };
+            let cross = crate::crossaxis::measure(g, &s.file.mechanisms, &spec, &result, &x_names);
             let out = RunOutcome {
                 scenario: s.file.name.clone(),
                 scenario_path: s.path.clone(),
@@ -186,6 +192,7 @@ pub fn run_all_with(
                 log,
                 bounds,
                 truth_outside_omega,
+                cross,
             };
             progress(&out);
             Ok(out)
@@ -215,6 +222,9 @@ pub struct RunSummary {
     pub mcap: Option<String>,
     /// Estimates whose truth lies outside the Ω the run used (empty when Assumption 2 holds).
     pub truth_outside_omega: Vec<String>,
+    /// Cross-axis figures of a two-axis run (µm), with their first-order estimates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_axis: Option<crate::crossaxis::CrossAxis>,
     pub settings: serde_json::Value,
 }
 
@@ -264,6 +274,8 @@ impl RunSummary {
             "trajectory": scenario.file.trajectory,
             "disturbance": scenario.file.disturbance,
             "payloads": scenario.file.payloads,
+            "mechanisms": scenario.file.mechanisms,
+            "x_axis": scenario.file.x_axis,
             "controller": entry,
         });
         Self {
@@ -280,6 +292,7 @@ impl RunSummary {
             true_theta: o.truth.clone(),
             paper: paper_table(&o.scenario, &o.controller),
             truth_outside_omega: o.truth_outside_omega.clone(),
+            cross_axis: o.cross.clone(),
             mcap: o.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
             settings,
         }

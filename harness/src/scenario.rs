@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
 use crate::model::{AxisTruth, Gantry, Substeps};
-use crate::sim::{Disturbance, LoopSpec};
+use crate::sim::{Disturbance, LoopSpec, XLoopSpec};
+use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// The kinds of controller a scenario can run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -149,6 +150,34 @@ pub struct Payload {
     pub offset: [f64; 3],
 }
 
+/// The X axis under its own closed loop (a two-axis run; see [`crate::crossaxis`]).
+///
+/// X has no dead-zone, so its controller is C1, the paper's DIARC structure without the
+/// dead-zone inverse (lumped θ = [B, A, E, f_N], the same gains λ = 200, k_s = 50, γ, d_cM
+/// and LS settings as Y's), or `pd`. X's defaults: θ(0) = [0.8, 0.25, 1.0, 0] and
+/// Ω = [0.5, 1.5] × [0.1, 0.4] × [0.8, 1.6] × [−2, 2], which contain the default model's X
+/// truth [1.0, 0.2, 1.2, 0] (read from the model: B = 45/45, A = 9/45, E = 54/45) with
+/// margin, the way (38) contains Y's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XAxisEntry {
+    /// X's reference (default: hold at 0, where X starts).
+    #[serde(default = "hold_at_zero")]
+    pub trajectory: Trajectory,
+    /// X's controller (default: C1 with X's defaults above).
+    #[serde(default)]
+    pub controller: Option<ControllerEntry>,
+}
+
+fn hold_at_zero() -> Trajectory {
+    Trajectory::hold(0.0)
+}
+
+/// C1's defaults on the X axis (see [`XAxisEntry`]).
+pub fn x_axis_c1(ts: f64) -> LumpedParams {
+    LumpedParams { ts, theta0: [0.8, 0.25, 1.0, 0.0], theta_min: [0.5, 0.1, 0.8, -2.0], theta_max: [1.5, 0.4, 1.6, 2.0], ..LumpedParams::c1() }
+}
+
 /// A scenario file as written (defaults filled in).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -183,6 +212,12 @@ pub struct ScenarioFile {
     /// Payloads added to the carriages (a model variant).
     #[serde(default)]
     pub payloads: Vec<Payload>,
+    /// Cross-axis mechanisms (a model variant; see [`crate::variant`]).
+    #[serde(default)]
+    pub mechanisms: Mechanisms,
+    /// The X axis under its own closed loop; none = X is left alone.
+    #[serde(default)]
+    pub x_axis: Option<XAxisEntry>,
     pub controllers: Vec<ControllerEntry>,
 }
 
@@ -272,6 +307,19 @@ impl Scenario {
                 return Err(key_error(p, &format!("payloads[{i}].offset"), format!("{:?} must be finite (m)", pl.offset)));
             }
         }
+        f.mechanisms.validate("mechanisms").map_err(|e| in_file(p, e))?;
+        if let Some(xa) = &f.x_axis {
+            xa.trajectory.validate("x_axis.trajectory").map_err(|e| key_error(p, "x_axis.trajectory", e))?;
+            if let Some(c) = &xa.controller {
+                if !matches!(c.kind, Kind::C1 | Kind::Pd) {
+                    return Err(key_error(
+                        p,
+                        "x_axis.controller.kind",
+                        format!("{:?}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"", c.kind).to_lowercase(),
+                    ));
+                }
+            }
+        }
         if f.controllers.is_empty() {
             return Err(key_error(p, "controllers", "at least one [[controllers]] entry is needed"));
         }
@@ -310,14 +358,42 @@ impl Scenario {
             dead_zone: f.dead_zone,
             trajectory: f.trajectory.clone(),
             disturbance: f.disturbance,
+            x_axis: f.x_axis.as_ref().map(|x| XLoopSpec { trajectory: x.trajectory.clone() }),
         }
+    }
+
+    /// What this scenario changes in its model file (payloads, mechanisms).
+    pub fn variant(&self) -> Variant {
+        Variant {
+            payloads: self
+                .file
+                .payloads
+                .iter()
+                .map(|p| PayloadSpec { body: p.carriage.body().to_string(), mass: p.mass, offset: p.offset })
+                .collect(),
+            mechanisms: self.file.mechanisms,
+        }
+    }
+
+    /// X's controller in a two-axis run (see [`XAxisEntry`]), or none.
+    pub fn x_controller(&self) -> Result<Option<Box<dyn Controller>>, HarnessError> {
+        let Some(xa) = &self.file.x_axis else { return Ok(None) };
+        let ts = self.file.control.ts;
+        let entry = xa.controller.clone().unwrap_or(ControllerEntry { kind: Kind::C1, name: None, params: None });
+        let name = entry.name.clone().unwrap_or_else(|| format!("X-{}", entry.kind.default_name()));
+        let p = &self.path;
+        let map_err = |e: rust_ctrl::ParamError| key_error(p, "x_axis.controller.params", e);
+        let (key, over) = ("x_axis.controller.params", entry.params.as_ref());
+        Ok(Some(match entry.kind {
+            Kind::Pd => Box::new(Pd::new(&name, overlaid(p, key, PdParams::default(), over)?).map_err(map_err)?),
+            _ => Box::new(LumpedDiarc::new(&name, overlaid(p, key, x_axis_c1(ts), over)?).map_err(map_err)?),
+        }))
     }
 
     /// Loads and configures the scenario's model.
     /// Settings errors name this scenario file and the key.
     pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
-        let payloads: Vec<(&str, f64, [f64; 3])> = self.file.payloads.iter().map(|p| (p.carriage.body(), p.mass, p.offset)).collect();
-        Gantry::load_with_payloads(&self.model_path, &payloads, self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
+        Gantry::load_variant(&self.model_path, &self.variant(), self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
             .map_err(|e| in_file(&self.path, e))
     }
 
@@ -362,13 +438,7 @@ impl Scenario {
 
     /// The default parameters overlaid with entry `i`'s `params` table.
     fn params<T: Serialize + DeserializeOwned>(&self, i: usize, base: T) -> Result<T, HarnessError> {
-        let Some(over) = &self.file.controllers[i].params else { return Ok(base) };
-        let mut table = toml::Table::try_from(&base).map_err(|e| key_error(&self.path, "controllers", e))?;
-        overlay(&mut table, over);
-        let value = toml::Value::Table(table);
-        serde_path_to_error::deserialize(value).map_err(|e| {
-            key_error(&self.path, &format!("controllers[{i}].params.{}", e.path()), e.into_inner().message())
-        })
+        overlaid(&self.path, &format!("controllers[{i}].params"), base, self.file.controllers[i].params.as_ref())
     }
 
     /// The ground truth of controller `i`'s estimates, in its own parameterisation
@@ -382,6 +452,14 @@ impl Scenario {
             Kind::Pd => vec![],
         }
     }
+}
+
+/// `base` overlaid with the `over` table (key `key` of `path` in errors).
+fn overlaid<T: Serialize + DeserializeOwned>(path: &Path, key: &str, base: T, over: Option<&toml::Table>) -> Result<T, HarnessError> {
+    let Some(over) = over else { return Ok(base) };
+    let mut table = toml::Table::try_from(&base).map_err(|e| key_error(path, key, e))?;
+    overlay(&mut table, over);
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| key_error(path, &format!("{key}.{}", e.path()), e.into_inner().message()))
 }
 
 /// Recursively overlays `over` onto `base` (tables merge, other values replace).

@@ -9,6 +9,12 @@
 //!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
 //!    with [`HarnessError::Diverged`] naming the step, the time and the quantity.
 //!
+//! With an X loop ([`XLoopSpec`], issue 6's two-axis runs) the same tick also: computes the
+//! kinematics (MuJoCo `mj_kinematics`) to read the tool point at `t_k`, measures X with its
+//! own encoder, steps X's controller and sets X's motor. Both axes share one model and one
+//! `mj_step`, so every coupling the model has (a squareness error's off-diagonal mass, a
+//! yaw hinge) acts between them.
+//!
 //! The trace is allocated before the loop (`Vec::with_capacity`), so the loop allocates nothing.
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -84,7 +90,19 @@ pub struct LoopSpec {
     pub dead_zone: DeadZone,
     pub trajectory: Trajectory,
     pub disturbance: Disturbance,
+    /// The X axis's own closed loop (a two-axis run), or none: X is left alone.
+    pub x_axis: Option<XLoopSpec>,
 }
+
+/// The X axis in a two-axis run: its reference. X has no dead-zone; its encoder has Y's
+/// resolution and noise level, with its own noise stream (seed `seed ^ X_SEED_SALT`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct XLoopSpec {
+    pub trajectory: Trajectory,
+}
+
+/// Mixed into the scenario's seed for the X encoder's noise, so X's and Y's noise differ.
+pub const X_SEED_SALT: u64 = 0x9E37_79B9_7F4A_7C15;
 
 impl LoopSpec {
     /// The paper's Experiment I settings: 20 s of trajectory (35), dead-zone (36).
@@ -99,6 +117,7 @@ impl LoopSpec {
             dead_zone: DeadZone::EXP1,
             trajectory: Trajectory::paper(),
             disturbance: Disturbance::default(),
+            x_axis: None,
         }
     }
 
@@ -132,14 +151,25 @@ impl LoopSpec {
                 return Err(HarnessError::setting(k, v, "must be a finite number"));
             }
         }
-        if let Some([lo, hi]) = g.y.range {
-            let (min, max) = self.trajectory.range();
-            if min < lo || max > hi {
-                return Err(HarnessError::setting(
-                    "trajectory",
-                    format!("[{min:.4}, {max:.4}] m"),
-                    format!("may leave the Y travel [{lo}, {hi}] m of {}", g.path.display()),
-                ));
+        let within = |key: &str, axis: &str, traj: &Trajectory, range: Option<[f64; 2]>| {
+            if let Some([lo, hi]) = range {
+                let (min, max) = traj.range();
+                if min < lo || max > hi {
+                    return Err(HarnessError::setting(
+                        key,
+                        format!("[{min:.4}, {max:.4}] m"),
+                        format!("may leave the {axis} travel [{lo}, {hi}] m of {}", g.path.display()),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        within("trajectory", "Y", &self.trajectory, g.y.range)?;
+        if let Some(xl) = &self.x_axis {
+            xl.trajectory.validate("x_axis.trajectory")?;
+            within("x_axis.trajectory", "X", &xl.trajectory, g.x.range)?;
+            if g.tool_site.is_none() {
+                return Err(HarnessError::setting("x_axis", "a two-axis run", format!("needs a site named 'tool' in {}", g.path.display())));
             }
         }
         Ok(())
@@ -165,6 +195,29 @@ pub struct Tick {
     pub breakdown: Breakdown,
 }
 
+/// One tick of the X axis and the tool point in a two-axis run (same index as [`Tick`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct XTick {
+    pub reference: Reference,
+    /// True and measured X position (m), X's command (V).
+    pub x: f64,
+    pub q: f64,
+    pub v: f64,
+    /// The tool point in the world (m), MuJoCo's site position at the control instant.
+    pub tool: [f64; 3],
+}
+
+/// The X axis's part of a two-axis run.
+#[derive(Clone, Debug)]
+pub struct XResult {
+    pub controller: String,
+    pub trace: Vec<XTick>,
+    /// X's tracking error ‖e‖ over the last period from MuJoCo's true position (m).
+    pub truth: Norms,
+    /// X's controller at the last tick (final estimates).
+    pub last: Breakdown,
+}
+
 /// The outcome of a run.
 #[derive(Clone, Debug)]
 pub struct RunResult {
@@ -173,6 +226,10 @@ pub struct RunResult {
     pub truth: Norms,
     /// The same from the measured position (m).
     pub measured: Norms,
+    /// Number of ticks the metrics were taken over (the last ones).
+    pub n_metric: usize,
+    /// The X axis and the tool point, in a two-axis run.
+    pub x_axis: Option<XResult>,
 }
 
 impl RunResult {
@@ -237,7 +294,23 @@ impl<'g> AxisLoop<'g> {
 
     /// As [`AxisLoop::run`], handing every tick to `sink` as it happens.
     pub fn run_with<S: TickSink>(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller, sink: &mut S) -> Result<RunResult, HarnessError> {
+        self.run_axes(spec, ctrl, None, sink)
+    }
+
+    /// Both axes under control: Y with `ctrl` (through the dead-zone), X with `ctrl_x` (no
+    /// dead-zone) tracking `spec.x_axis`'s reference, in one model and one step. With
+    /// `ctrl_x = None` this is [`AxisLoop::run_with`].
+    pub fn run_axes<S: TickSink>(
+        &mut self,
+        spec: &LoopSpec,
+        ctrl: &mut dyn Controller,
+        mut ctrl_x: Option<&mut dyn Controller>,
+        sink: &mut S,
+    ) -> Result<RunResult, HarnessError> {
         spec.validate(self.gantry)?;
+        if ctrl_x.is_some() != spec.x_axis.is_some() {
+            return Err(HarnessError::setting("x_axis", "", "a two-axis run needs both the X reference and the X controller"));
+        }
         let g = self.gantry;
         let n = spec.steps();
         let n_metric = ((spec.metric_period / spec.ts).round() as usize).min(n);
@@ -249,6 +322,24 @@ impl<'g> AxisLoop<'g> {
         let range = g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
         let force_per_accel = g.truth_y.mass;
         let has_fu = !spec.disturbance.is_zero();
+        // The X loop's state, allocated up front like the trace.
+        let mut xs = match (&spec.x_axis, ctrl_x.as_deref_mut()) {
+            (Some(xl), Some(cx)) => {
+                cx.reset();
+                let sensor = Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed ^ X_SEED_SALT)?;
+                let site = g.tool_site.expect("checked by validate");
+                Some((xl, sensor, Vec::<XTick>::with_capacity(n), site, Breakdown::default()))
+            }
+            _ => None,
+        };
+        let xrange = g.x.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        if let Some((xl, ..)) = &xs {
+            // A two-axis run starts each slide at rest where its reference starts (a path
+            // such as a circle does not start at the model's qpos0). A Y-only run starts at
+            // qpos0, the paper's X(0) = [0, 0].
+            self.data.qpos_mut()[g.x.qpos] = xl.trajectory.at(0.0).x;
+            self.data.qpos_mut()[iq] = spec.trajectory.at(0.0).x;
+        }
 
         for k in 0..n {
             let t = k as f64 * spec.ts;
@@ -262,6 +353,22 @@ impl<'g> AxisLoop<'g> {
             }
             let w = spec.dead_zone.apply(out.v);
             self.data.ctrl_mut()[ia] = w;
+            if let (Some((xl, sx, xtrace, site, xlast)), Some(cx)) = (xs.as_mut(), ctrl_x.as_deref_mut()) {
+                // Positions of every body and site at t_k (mj_step computes them too, but
+                // for the state it starts from only after it has been called).
+                self.data.kinematics();
+                let tool = self.data.site_xpos()[*site];
+                let rx = xl.trajectory.at(t);
+                let xx = self.data.qpos()[g.x.qpos];
+                let (qx, vx) = sx.read(xx);
+                let ox = cx.step(&Input { t, reference: rx, measured: Measurement { x: qx, v: vx } });
+                if !ox.v.is_finite() {
+                    return Err(HarnessError::Diverged { step: k, t, what: format!("X controller {} output v = {}", cx.name(), ox.v) });
+                }
+                self.data.ctrl_mut()[g.x.actuator] = ox.v;
+                *xlast = ox.breakdown;
+                xtrace.push(XTick { reference: rx, x: xx, q: qx, v: ox.v, tool });
+            }
             let f_u = if has_fu { spec.disturbance.at(t) } else { 0.0 };
             if has_fu {
                 self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
@@ -270,6 +377,9 @@ impl<'g> AxisLoop<'g> {
                 self.data.step();
             }
             self.check(k, t + spec.ts, iq, range)?;
+            if xs.is_some() {
+                self.check_x(k, t + spec.ts, xrange)?;
+            }
             let tick = Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown };
             sink.tick(k, &tick)?;
             trace.push(tick);
@@ -280,7 +390,30 @@ impl<'g> AxisLoop<'g> {
         let last = &trace[n - n_metric..];
         let truth = Norms::of(last.iter().map(|tk| tk.x - tk.reference.x));
         let measured = Norms::of(last.iter().map(|tk| tk.q - tk.reference.x));
-        Ok(RunResult { trace, truth, measured })
+        let x_axis = match (xs, ctrl_x) {
+            (Some((_, _, xtrace, _, last)), Some(cx)) => {
+                let truth = Norms::of(xtrace[n - n_metric..].iter().map(|tk| tk.x - tk.reference.x));
+                Some(XResult { controller: cx.name().to_string(), trace: xtrace, truth, last })
+            }
+            _ => None,
+        };
+        Ok(RunResult { trace, truth, measured, n_metric, x_axis })
+    }
+
+    #[inline]
+    fn check_x(&self, step: usize, t: f64, range: [f64; 2]) -> Result<(), HarnessError> {
+        let x = self.data.qpos()[self.gantry.x.qpos];
+        if !x.is_finite() {
+            return Err(HarnessError::Diverged { step, t, what: format!("x position = {x}") });
+        }
+        if x < range[0] || x > range[1] {
+            return Err(HarnessError::Diverged {
+                step,
+                t,
+                what: format!("x position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
+            });
+        }
+        Ok(())
     }
 
     #[inline]

@@ -30,6 +30,8 @@ pub struct Sine {
 #[serde(deny_unknown_fields)]
 pub struct Sinusoids {
     pub offset: f64,
+    /// No terms: the axis holds at `offset`.
+    #[serde(default)]
     pub terms: Vec<Sine>,
 }
 
@@ -152,6 +154,11 @@ impl Trajectory {
     /// Trajectory (35).
     pub fn paper() -> Self {
         Self::Sinusoids(Sinusoids::paper())
+    }
+
+    /// Holding still at `x` (a sinusoid sum without terms).
+    pub fn hold(x: f64) -> Self {
+        Self::Sinusoids(Sinusoids { offset: x, terms: vec![] })
     }
 
     #[inline]

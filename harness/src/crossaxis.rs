@@ -1,0 +1,171 @@
+//! Cross-axis metrics of a two-axis run, and the first-order estimates they are checked
+//! against (derived in [`crate::variant`]'s module comment).
+//!
+//! Over the metric window (the last period), with `p(t)` the tool point (MuJoCo's `tool`
+//! site), `x, y` the true slide positions (what ideal encoders read) and `x_r, y_r` the
+//! references, all relative to the run's first tick (`p₀, x₀, y₀`):
+//!
+//! ```text
+//! tool-point error    e(t) = p(t) − p₀ − (x_r(t) − x₀, y_r(t) − y₀)          (X, Y components)
+//! induced error       i(t) = p(t) − p₀ − (x(t) − x₀, y(t) − y₀)
+//! contour error       ε(t) = e(t)·n(t),  n = (−ẏ_r, ẋ_r)/|(ẋ_r, ẏ_r)|     (|e| where the path rests)
+//! ```
+//!
+//! The induced error is the part of the tool's motion the two encoders cannot see: what a
+//! mechanism (squareness, yaw, an Abbe offset) adds beyond each axis's own tracking error,
+//! so `e = (x − x_r, y − y_r) + i`. On the ideal orthogonal rigid model `i ≡ 0`. The contour
+//! error is the tool's distance from the path to first order (Koren's normal projection;
+//! exact to `O(|e|²/R)` on a path of curvature radius R), the index of two-axis machining.
+//!
+//! "The error Y's motion induces at the X axis" is X's tracking error while X holds and Y
+//! moves (the `x` norms), and "at the tool point" the X component of `e` (`tool_x`); the
+//! reverse run (X moves, Y holds) reads `y` and `tool_y`.
+use mujoco_rs::prelude::*;
+use serde::Serialize;
+
+use crate::metrics::Norms;
+use crate::model::Gantry;
+use crate::sim::{LoopSpec, RunResult};
+use crate::variant::Mechanisms;
+
+/// The cross-axis figures of one two-axis run (µm).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CrossAxis {
+    pub x_controller: String,
+    /// Each slide's own tracking error (true position).
+    pub x: Norms,
+    pub y: Norms,
+    /// Tool-point error, X and Y components.
+    pub tool_x: Norms,
+    pub tool_y: Norms,
+    /// The part of the tool's motion the encoders do not see.
+    pub induced_x: Norms,
+    pub induced_y: Norms,
+    /// Contour error of the tool point.
+    pub contour: Norms,
+    /// X's final estimates beside X's ground truth.
+    pub x_theta_names: Vec<String>,
+    pub x_estimates: Vec<f64>,
+    pub x_true_theta: Vec<f64>,
+    /// The first-order estimate of the induced error (see [`estimate`]).
+    pub estimate: Estimate,
+}
+
+/// First-order estimates of the induced error (µm).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Estimate {
+    pub induced_x: Norms,
+    pub induced_y: Norms,
+}
+
+/// The cross-axis figures of `r` (which must be a two-axis run), in µm.
+pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_theta_names: &[&str]) -> Option<CrossAxis> {
+    let xr = r.x_axis.as_ref()?;
+    let (ty, tx) = (&r.trace, &xr.trace);
+    let n = ty.len().min(tx.len());
+    if n == 0 {
+        return None;
+    }
+    let w0 = n - r.n_metric.min(n);
+    let (p0, x0, y0) = (tx[0].tool, tx[0].x, ty[0].x);
+    let um = 1e6;
+    let mut cols: [Vec<f64>; 5] = Default::default();
+    for k in w0..n {
+        let (yt, xt) = (&ty[k], &tx[k]);
+        let d = [xt.tool[0] - p0[0], xt.tool[1] - p0[1]];
+        let e = [d[0] - (xt.reference.x - x0), d[1] - (yt.reference.x - y0)];
+        let i = [d[0] - (xt.x - x0), d[1] - (yt.x - y0)];
+        let (vx, vy) = (xt.reference.v, yt.reference.v);
+        let speed = vx.hypot(vy);
+        let contour = if speed > 1e-12 { (-vy * e[0] + vx * e[1]) / speed } else { e[0].hypot(e[1]) };
+        for (c, v) in cols.iter_mut().zip([e[0], e[1], i[0], i[1], contour]) {
+            c.push(v * um);
+        }
+    }
+    let nm = |c: &Vec<f64>| Norms::of(c.iter().copied());
+    let b = xr.last;
+    Some(CrossAxis {
+        x_controller: xr.controller.clone(),
+        x: xr.truth.scaled(um),
+        y: r.truth.scaled(um),
+        tool_x: nm(&cols[0]),
+        tool_y: nm(&cols[1]),
+        induced_x: nm(&cols[2]),
+        induced_y: nm(&cols[3]),
+        contour: nm(&cols[4]),
+        x_theta_names: x_theta_names.iter().map(|s| s.to_string()).collect(),
+        x_estimates: b.theta[..b.n_theta as usize].to_vec(),
+        x_true_theta: g.truth_x.theta_lumped().to_vec(),
+        estimate: estimate(g, mech, spec, r.n_metric),
+    })
+}
+
+/// The first-order estimates of [`crate::variant`]'s module comment, evaluated over the last
+/// `n_metric` ticks of `spec`'s references (the axes are taken to track them exactly):
+///
+/// - squareness α: `i_x = −sin α·(y_r − y_r(0))`, `i_y = (cos α − 1)·(y_r − y_r(0))`;
+/// - yaw compliance k: `ψ = (S_y·ẍ_r − S_x·ÿ_r)/k`, `i += ψ·(−(y_t − y_p), x_t − x_p)`, with
+///   the first moments `S_y`, `S_x` and the lever arms from MuJoCo's kinematics of the
+///   compiled variant at each tick's reference configuration (yaw at 0);
+/// - a tool offset enters through the lever arm `(x_t − x_p, y_t − y_p)` only.
+pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize) -> Estimate {
+    let Some(xl) = &spec.x_axis else { return Estimate::default() };
+    let m = &g.model;
+    let mut data = MjData::new(m.clone());
+    let n = spec.steps();
+    let w0 = n - n_metric.min(n);
+    let y_r0 = spec.trajectory.at(0.0).x;
+    let (sa, ca) = (mech.squareness.sin(), mech.squareness.cos());
+    // Bodies that yaw (the subtree of the hinge's body) and those Y carries.
+    let subtree = |root: usize| -> Vec<bool> {
+        (0..m.ffi().nbody as usize)
+            .map(|mut b| loop {
+                if b == root {
+                    break true;
+                }
+                if b == 0 {
+                    break false;
+                }
+                b = m.body_parentid()[b] as usize;
+            })
+            .collect()
+    };
+    let yaw = mech.yaw.and_then(|y| {
+        let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)?;
+        Some((y.stiffness, j, subtree(m.jnt_bodyid()[j] as usize)))
+    });
+    let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, "y");
+    let y_carried = y_joint.map(|j| subtree(m.jnt_bodyid()[j] as usize)).unwrap_or_default();
+    let site = g.tool_site;
+    let (mut ix, mut iy) = (Vec::with_capacity(n_metric), Vec::with_capacity(n_metric));
+    for k in w0..n {
+        let t = k as f64 * spec.ts;
+        let (rx, ry) = (xl.trajectory.at(t), spec.trajectory.at(t));
+        let dy = ry.x - y_r0;
+        let (mut i_x, mut i_y) = (-sa * dy, (ca - 1.0) * dy);
+        if let (Some((k_yaw, j, yawing)), Some(site)) = (&yaw, site) {
+            data.qpos_mut()[g.x.qpos] = rx.x;
+            data.qpos_mut()[g.y.qpos] = ry.x;
+            data.qpos_mut()[m.jnt_qposadr()[*j] as usize] = 0.0;
+            data.kinematics();
+            let p = data.xanchor()[*j];
+            let (mut s_y, mut s_x) = (0.0, 0.0);
+            for (b, &in_yaw) in yawing.iter().enumerate() {
+                if in_yaw {
+                    let (mass, c) = (m.body_mass()[b], data.xipos()[b]);
+                    s_y += mass * (c[1] - p[1]);
+                    if y_carried.get(b).copied().unwrap_or(false) {
+                        s_x += mass * (c[0] - p[0]);
+                    }
+                }
+            }
+            let psi = (s_y * rx.a - s_x * ry.a) / k_yaw;
+            let tp = data.site_xpos()[site];
+            i_x += -psi * (tp[1] - p[1]);
+            i_y += psi * (tp[0] - p[0]);
+        }
+        ix.push(i_x * 1e6);
+        iy.push(i_y * 1e6);
+    }
+    Estimate { induced_x: Norms::of(ix), induced_y: Norms::of(iy) }
+}
