@@ -42,8 +42,10 @@ fn every_bad_input_is_a_clear_error_with_exit_code_2() {
         if err.contains("panicked") {
             why.push("panicked".into());
         }
-        if out.join("summary.json").exists() {
-            why.push("left a summary.json".into());
+        for f in ["summary.json", "sweep.json"] {
+            if out.join(f).exists() {
+                why.push(format!("left a {f}"));
+            }
         }
         if !why.is_empty() {
             failures.push(format!("{}: {} — stderr: {}", c.name, why.join(", "), err.trim()));

@@ -90,7 +90,7 @@ fn spec_err(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError
 
 impl Spec {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
         let file: SpecFile = crate::scenario::from_toml(&text, path)?;
         if file.scenarios.is_empty() {
             return Err(spec_err(path, "scenarios", "at least one [[scenarios]] entry is needed"));

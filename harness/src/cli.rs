@@ -102,6 +102,31 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
     },
+    /// Runs a parameter sweep (grid or seeded random) in parallel: one row per (variant,
+    /// controller) in sweep.csv and sweep.json, and a plot of the chosen metric.
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<crate::sweep::Shard>,
+    },
+    /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
+    /// of the unsplit sweep, with its plot.
+    Merge {
+        /// The parts.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+    },
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {
@@ -155,6 +180,10 @@ fn set_jobs(jobs: Option<usize>) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
     Ok(())
+}
+
+fn parse_shard(s: &str) -> Result<crate::sweep::Shard, String> {
+    s.parse()
 }
 
 fn progress_line(o: &RunOutcome) {
@@ -240,6 +269,38 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Review { file, plots, json } => review(&file, plots.as_deref(), json),
+        Command::Sweep { file, out, jobs, shard } => {
+            set_jobs(jobs)?;
+            let plan = crate::sweep::Plan::load(&file)?;
+            report::prepare_out_dir(&out)?;
+            let todo = (0..plan.rows.len()).filter(|i| shard.is_none_or(|s| s.contains(*i))).count();
+            println!(
+                "sweep {}: {} rows ({} parameter(s) × controllers){}, {} threads",
+                file.display(),
+                plan.rows.len(),
+                plan.params.len(),
+                shard.map(|s| format!(", shard {}/{}: {todo} rows", s.index, s.count)).unwrap_or_default(),
+                rayon::current_num_threads()
+            );
+            let table = plan.run(shard, true)?;
+            print!("{}", table.summary());
+            let files = table.write(&out)?;
+            let failed = table.rows.iter().filter(|r| r.status != "ok").count();
+            if failed > 0 {
+                println!("{failed} row(s) did not finish (see their status)");
+            }
+            println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            println!("wall time {:.2} s", start.elapsed().as_secs_f64());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Merge { parts, out } => {
+            let table = crate::sweep::merge(&parts)?;
+            report::prepare_out_dir(&out)?;
+            let files = table.write(&out)?;
+            println!("merged {} part(s): {} rows of sweep {}", parts.len(), table.rows.len(), table.sweep);
+            println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Check { spec, junit, out, jobs } => {
             set_jobs(jobs)?;
             let path = spec.unwrap_or_else(crate::check::default_spec_path);

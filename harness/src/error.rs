@@ -32,8 +32,10 @@ pub enum HarnessError {
     Param(#[from] rust_ctrl::ParamError),
     #[error("cannot write {path}: {msg}")]
     Output { path: PathBuf, msg: String },
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    // The cause is printed in the message, not chained as a `source` (which `{:#}` would
+    // print a second time).
+    #[error("{path}: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
 }
 
 impl HarnessError {

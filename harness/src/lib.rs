@@ -45,6 +45,7 @@ pub mod runner;
 pub mod scenario;
 pub mod sensor;
 pub mod sim;
+pub mod sweep;
 pub mod variant;
 
 pub use error::HarnessError;

@@ -321,7 +321,7 @@ impl LogContents {
 
 /// Reads a log written by [`McapSink`]; a file cut short is read up to where it breaks.
 pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
     let bad = |msg: String| HarnessError::Output { path: path.to_path_buf(), msg };
     if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
         return Err(bad("not an MCAP file (no magic)".into()));

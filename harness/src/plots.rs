@@ -20,16 +20,23 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     pub color: RGBColor,
     pub dashed: bool,
+    /// Draw each point as a marker, without a line (a scatter plot).
+    pub markers: bool,
 }
 
 impl Series {
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Self { label: label.into(), points: decimate(&points, 1500), color, dashed: false }
+        Self { label: label.into(), points: decimate(&points, 1500), color, dashed: false, markers: false }
+    }
+
+    /// Points without a line (kept as they are: a sweep's rows).
+    pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self { label: label.into(), points, color, dashed: false, markers: true }
     }
 
     /// A horizontal reference line from `t0` to `t1` at `y` (for example a true value).
     pub fn level(label: impl Into<String>, t0: f64, t1: f64, y: f64, color: RGBColor) -> Self {
-        Self { label: label.into(), points: vec![(t0, y), (t1, y)], color, dashed: true }
+        Self { label: label.into(), points: vec![(t0, y), (t1, y)], color, dashed: true, markers: false }
     }
 }
 
@@ -135,7 +142,10 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &
             .map_err(e)?;
         for s in &p.series {
             let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 2 } else { 1 });
-            let anno = if s.dashed {
+            let anno = if s.markers {
+                let fill = ShapeStyle::from(&s.color).filled();
+                chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill))).map_err(e)?
+            } else if s.dashed {
                 chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)).map_err(e)?
             } else {
                 chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(e)?

@@ -62,7 +62,7 @@ impl RunOutcome {
 
 /// SHA-256 of a file, hex.
 pub fn sha256_file(path: &std::path::Path) -> Result<String, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 

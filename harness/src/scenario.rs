@@ -255,7 +255,7 @@ pub(crate) fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<
 
 impl Scenario {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
         Self::parse(&text, path)
     }
 
@@ -315,7 +315,7 @@ impl Scenario {
                     return Err(key_error(
                         p,
                         "x_axis.controller.kind",
-                        format!("{:?}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"", c.kind).to_lowercase(),
+                        format!("{}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"", format!("{:?}", c.kind).to_lowercase()),
                     ));
                 }
             }

@@ -1,0 +1,96 @@
+//! Sweeps: the same rows on one core, two, or split into shards and merged, byte for byte;
+//! seeded random samples repeat; a merge with a part missing is an error.
+use std::path::Path;
+use std::process::Command;
+
+fn suite(args: &[&str], dir: &Path) -> std::process::Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite")).args(args).current_dir(dir).output().unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn ok(args: &[&str], dir: &Path) -> String {
+    let o = suite(args, dir);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn setup(dir: &Path) {
+    let model = harness::default_model_path().display().to_string();
+    std::fs::write(
+        dir.join("base.toml"),
+        format!("name = \"base\"\nmodel = {model:?}\nduration = 1.0\nmetric_period = 0.5\n[sensor]\nnoise_std = 0.1e-6\n[[controllers]]\nkind = \"c2\"\n[[controllers]]\nkind = \"c3\"\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("grid.toml"),
+        "name = \"g\"\nbase = \"base.toml\"\nmetric = \"rms_um\"\nplot_x = \"dead_zone.m_r\"\n[grid]\n\"sensor.seed\" = [0, 1, 2]\n\"dead_zone.m_r\" = [0.9, 0.95]\n",
+    )
+    .unwrap();
+}
+
+fn read(dir: &Path, f: &str) -> String {
+    std::fs::read_to_string(dir.join(f)).unwrap()
+}
+
+#[test]
+fn rows_do_not_depend_on_threads_or_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    ok(&["sweep", "grid.toml", "--out", "two", "--jobs", "2"], d);
+    ok(&["sweep", "grid.toml", "--out", "one", "--jobs", "1"], d);
+    let (csv, json) = (read(&d.join("two"), "sweep.csv"), read(&d.join("two"), "sweep.json"));
+    assert_eq!(csv.lines().count(), 1 + 12, "6 variants × 2 controllers:\n{csv}");
+    assert!(d.join("two").join("sweep_rms_um.png").exists() && d.join("two").join("sweep_rms_um.svg").exists());
+    assert_eq!(read(&d.join("one"), "sweep.csv"), csv);
+    assert_eq!(read(&d.join("one"), "sweep.json"), json);
+    // Rows really differ between seeds (the noise is on), so equality is not vacuous.
+    let t: harness::sweep::Table = serde_json::from_str(&json).unwrap();
+    let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
+    assert!(rms.windows(2).any(|w| w[0] != w[1]));
+    assert!(t.rows.iter().all(|r| r.status == "ok"));
+
+    for i in 1..=3 {
+        ok(&["sweep", "grid.toml", "--out", &format!("part{i}"), "--shard", &format!("{i}/3")], d);
+        let part: harness::sweep::Table = serde_json::from_str(&read(&d.join(format!("part{i}")), "sweep.json")).unwrap();
+        assert_eq!(part.rows.len(), 4);
+        assert_eq!(part.shard.as_deref(), Some(format!("{i}/3").as_str()));
+    }
+    ok(&["merge", "part3", "part1", "part2/sweep.json", "--out", "merged"], d);
+    assert_eq!(read(&d.join("merged"), "sweep.csv"), csv, "merged shards differ from the unsplit sweep");
+    assert_eq!(read(&d.join("merged"), "sweep.json"), json);
+
+    // A part missing, or a part given twice: errors that say which rows.
+    let o = suite(&["merge", "part1", "part2", "--out", "incomplete"], d);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("4 of 12 rows missing") && err.contains("2, 5, 8, 11"), "{err}");
+    assert!(!d.join("incomplete").join("sweep.json").exists());
+    let o = suite(&["merge", "part1", "part1", "part2", "part3", "--out", "twice"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("in two parts"));
+}
+
+#[test]
+fn random_samples_repeat_with_their_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let sweep = |seed: u64, name: &str| {
+        std::fs::write(
+            d.join(format!("{name}.toml")),
+            format!("name = \"r\"\nbase = \"base.toml\"\ncontrollers = [\"C3\"]\n[random]\nsamples = 3\nseed = {seed}\nparams = {{ \"dead_zone.m_r\" = {{ min = 0.85, max = 0.95 }}, \"sensor.seed\" = {{ integers = [0, 1000] }} }}\n"),
+        )
+        .unwrap();
+        ok(&["sweep", &format!("{name}.toml"), "--out", name], d);
+        let t: harness::sweep::Table = serde_json::from_str(&read(&d.join(name), "sweep.json")).unwrap();
+        t.rows.iter().map(|r| (r.params["dead_zone.m_r"].as_f64().unwrap(), r.params["sensor.seed"].as_i64().unwrap(), r.metrics["rms_um"].unwrap())).collect::<Vec<_>>()
+    };
+    let a = sweep(3, "a");
+    let b = sweep(3, "b");
+    let c = sweep(4, "c");
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert!(a.iter().all(|(m, s, _)| (0.85..=0.95).contains(m) && (0..=1000).contains(s)));
+}
