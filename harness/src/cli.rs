@@ -102,6 +102,22 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
     },
+    /// Table I with each hardware effect of a profile alone and all together (default profile:
+    /// scenarios/hardware_like.toml), beside the paper's hardware figures.
+    Ablation {
+        /// The profile (TOML with [effects] and optional [[extra]] rows).
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out/ablation")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Runs a parameter sweep (grid or seeded random) in parallel: one row per (variant,
     /// controller) in sweep.csv and sweep.json, and a plot of the chosen metric.
     Sweep {
@@ -290,6 +306,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 println!("{failed} row(s) did not finish (see their status)");
             }
             println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            println!("wall time {:.2} s", start.elapsed().as_secs_f64());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Ablation { profile, scenarios, out, jobs } => {
+            set_jobs(jobs)?;
+            let dir = scenarios.unwrap_or_else(default_scenarios_dir);
+            let profile_path = profile.unwrap_or_else(|| default_scenarios_dir().join("hardware_like.toml"));
+            let prof = crate::ablation::Profile::load(&profile_path)?;
+            let exp1 = Scenario::load(&dir.join("exp1.toml"))?;
+            let exp2 = Scenario::load(&dir.join("exp2.toml"))?;
+            report::prepare_out_dir(&out)?;
+            let rows = prof.rows();
+            println!("ablation {}: {} rows × 6 runs, {} threads", profile_path.display(), rows.len(), rayon::current_num_threads());
+            let table = crate::ablation::run(&exp1, &exp2, &prof)?;
+            let text = crate::ablation::text(&table);
+            print!("\n{text}");
+            let files = crate::ablation::write(&out, &table, &text, &profile_path)?;
+            println!("\nwrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }

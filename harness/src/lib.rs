@@ -15,6 +15,8 @@
 //! | [`model`]    | loading the MJCF, resolving names once, the ground truth θ            |
 //! | [`sensor`]   | the encoder with optional seeded noise                                |
 //! | [`sim`]      | the closed loop (Y, or both axes), its trace, divergence checks       |
+//! | [`effects`]  | hardware effects: cogging, ripple, delay, noise, f_u(t), resonance  |
+//! | [`ablation`] | Table I under each effect and the hardware-like profile            |
 //! | [`variant`]  | model variants by MjSpec editing: payloads, squareness, yaw, tool     |
 //! | [`crossaxis`]| tool-point and contour errors, the mechanisms' analytic estimates     |
 //! | [`sweep`]    | parameter sweeps: grid or seeded random, shards and merge             |
@@ -30,9 +32,11 @@
 //! | [`cli`]      | the command line (`compare`, …)                                       |
 //! | [`error`]    | typed errors that name file, key and value                            |
 
+pub mod ablation;
 pub mod check;
 pub mod crossaxis;
 pub mod cli;
+pub mod effects;
 pub mod error;
 pub mod metrics;
 pub mod mcaplog;
@@ -49,6 +53,8 @@ pub mod sweep;
 pub mod variant;
 
 pub use error::HarnessError;
+/// The MuJoCo bindings the harness is built on (for tests and tools that inspect a model).
+pub use mujoco_rs;
 
 /// Path of the repository's default model, `models/gantry.xml`.
 pub fn default_model_path() -> std::path::PathBuf {

@@ -276,6 +276,7 @@ impl RunSummary {
             "payloads": scenario.file.payloads,
             "mechanisms": scenario.file.mechanisms,
             "x_axis": scenario.file.x_axis,
+            "effects": scenario.file.effects,
             "controller": entry,
         });
         Self {

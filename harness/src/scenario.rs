@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 use crate::HarnessError;
 use crate::model::{AxisTruth, Gantry, Substeps};
 use crate::sim::{Disturbance, LoopSpec, XLoopSpec};
+use crate::effects::Effects;
 use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// The kinds of controller a scenario can run.
@@ -218,6 +219,9 @@ pub struct ScenarioFile {
     /// The X axis under its own closed loop; none = X is left alone.
     #[serde(default)]
     pub x_axis: Option<XAxisEntry>,
+    /// Hardware effects on the Y axis (see [`crate::effects`]); none by default.
+    #[serde(default)]
+    pub effects: Effects,
     pub controllers: Vec<ControllerEntry>,
 }
 
@@ -308,6 +312,7 @@ impl Scenario {
             }
         }
         f.mechanisms.validate("mechanisms").map_err(|e| in_file(p, e))?;
+        f.effects.validate().map_err(|e| in_file(p, e))?;
         if let Some(xa) = &f.x_axis {
             xa.trajectory.validate("x_axis.trajectory").map_err(|e| key_error(p, "x_axis.trajectory", e))?;
             if let Some(c) = &xa.controller {
@@ -358,6 +363,7 @@ impl Scenario {
             dead_zone: f.dead_zone,
             trajectory: f.trajectory.clone(),
             disturbance: f.disturbance,
+            effects: f.effects.clone(),
             x_axis: f.x_axis.as_ref().map(|x| XLoopSpec { trajectory: x.trajectory.clone() }),
         }
     }
@@ -372,6 +378,7 @@ impl Scenario {
                 .map(|p| PayloadSpec { body: p.carriage.body().to_string(), mass: p.mass, offset: p.offset })
                 .collect(),
             mechanisms: self.file.mechanisms,
+            resonance: self.file.effects.resonance,
         }
     }
 

@@ -27,6 +27,7 @@ use rust_ctrl::DeadZone;
 use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
+use crate::effects::{Effects, MAX_DELAY};
 use crate::metrics::Norms;
 use crate::model::Gantry;
 use crate::sensor::Sensor;
@@ -90,6 +91,8 @@ pub struct LoopSpec {
     pub dead_zone: DeadZone,
     pub trajectory: Trajectory,
     pub disturbance: Disturbance,
+    /// The hardware effects on the Y axis (none by default; see [`crate::effects`]).
+    pub effects: Effects,
     /// The X axis's own closed loop (a two-axis run), or none: X is left alone.
     pub x_axis: Option<XLoopSpec>,
 }
@@ -117,6 +120,7 @@ impl LoopSpec {
             dead_zone: DeadZone::EXP1,
             trajectory: Trajectory::paper(),
             disturbance: Disturbance::default(),
+            effects: Effects::default(),
             x_axis: None,
         }
     }
@@ -141,6 +145,7 @@ impl LoopSpec {
         }
         self.dead_zone.validate("dead_zone")?;
         self.trajectory.validate("trajectory")?;
+        self.effects.validate()?;
         for (k, v) in [
             ("disturbance.constant", self.disturbance.constant),
             ("disturbance.amplitude", self.disturbance.amplitude),
@@ -314,14 +319,23 @@ impl<'g> AxisLoop<'g> {
         let g = self.gantry;
         let n = spec.steps();
         let n_metric = ((spec.metric_period / spec.ts).round() as usize).min(n);
-        let mut sensor = Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed)?;
+        let fx = &spec.effects;
+        // The sensor's own noise and the effect's are independent: their variances add.
+        let noise = spec.noise_std.hypot(fx.noise_std);
+        let mut sensor =
+            Sensor::new(spec.resolution, spec.ts, noise, spec.seed)?.with_velocity(fx.velocity_window.unwrap_or(1), fx.velocity_cutoff_hz, spec.ts);
         let mut trace = Vec::with_capacity(n);
         self.data.reset();
         ctrl.reset();
         let (iq, idof, ia) = (g.y.qpos, g.y.dof, g.y.actuator);
         let range = g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
         let force_per_accel = g.truth_y.mass;
-        let has_fu = !spec.disturbance.is_zero();
+        let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
+        let per_step_force = fx.has_position_force();
+        let gear = g.truth_y.e * g.truth_y.mass;
+        // The computation delay: outputs wait in a ring for `delay` periods (zero before).
+        let delay = fx.delay;
+        let mut pending = [0.0f64; MAX_DELAY];
         // The X loop's state, allocated up front like the trace.
         let mut xs = match (&spec.x_axis, ctrl_x.as_deref_mut()) {
             (Some(xl), Some(cx)) => {
@@ -351,7 +365,10 @@ impl<'g> AxisLoop<'g> {
             if !out.v.is_finite() {
                 return Err(HarnessError::Diverged { step: k, t, what: format!("controller {} output v = {}", ctrl.name(), out.v) });
             }
-            let w = spec.dead_zone.apply(out.v);
+            let mut w = spec.dead_zone.apply(out.v);
+            if delay > 0 {
+                w = std::mem::replace(&mut pending[k % delay], w);
+            }
             self.data.ctrl_mut()[ia] = w;
             if let (Some((xl, sx, xtrace, site, xlast)), Some(cx)) = (xs.as_mut(), ctrl_x.as_deref_mut()) {
                 // Positions of every body and site at t_k (mj_step computes them too, but
@@ -369,12 +386,21 @@ impl<'g> AxisLoop<'g> {
                 *xlast = ox.breakdown;
                 xtrace.push(XTick { reference: rx, x: xx, q: qx, v: ox.v, tool });
             }
-            let f_u = if has_fu { spec.disturbance.at(t) } else { 0.0 };
+            let f_u = if has_fu { spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t)) } else { 0.0 };
             if has_fu {
                 self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
             }
-            for _ in 0..g.substeps {
-                self.data.step();
+            if per_step_force {
+                // Cogging and ripple depend on the position: computed before every physics step.
+                for _ in 0..g.substeps {
+                    let y = self.data.qpos()[iq];
+                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, gear * w);
+                    self.data.step();
+                }
+            } else {
+                for _ in 0..g.substeps {
+                    self.data.step();
+                }
             }
             self.check(k, t + spec.ts, iq, range)?;
             if xs.is_some() {

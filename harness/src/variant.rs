@@ -129,13 +129,18 @@ pub struct PayloadSpec {
 pub struct Variant {
     pub payloads: Vec<PayloadSpec>,
     pub mechanisms: Mechanisms,
+    /// The load mounted through a spring-damper (see [`crate::effects`]).
+    pub resonance: Option<crate::effects::Resonance>,
 }
 
 impl Variant {
     pub fn is_none(&self) -> bool {
-        self.payloads.is_empty() && self.mechanisms.is_ideal()
+        self.payloads.is_empty() && self.mechanisms.is_ideal() && self.resonance.is_none()
     }
 }
+
+/// Name of the load's mount joint a resonance variant adds.
+pub const LOAD_MOUNT_JOINT: &str = "load_mount";
 
 /// Name of the yaw hinge a variant adds.
 pub const YAW_JOINT: &str = "x_yaw";
@@ -188,6 +193,23 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
         h.set_frictionloss(0.0);
         h.set_armature(0.0);
         h.set_limited(mjtLimited::mjLIMITED_FALSE);
+    }
+    if let Some(r) = v.resonance {
+        // The load's own mass from the spec: the spring is set for its natural frequency.
+        let b = spec.body_mut("load").ok_or_else(|| err("effects.resonance: no body named 'load' to mount compliantly".into()))?;
+        let mass = b.mass();
+        let w = std::f64::consts::TAU * r.frequency_hz;
+        let (k, c) = (mass * w * w, 2.0 * r.damping_ratio * mass * w);
+        let axis = [-m.squareness.sin(), m.squareness.cos(), 0.0];
+        let j = b.add_joint();
+        j.set_name(LOAD_MOUNT_JOINT).map_err(|e| err(e.to_string()))?;
+        j.set_type(mjtJoint::mjJNT_SLIDE);
+        *j.axis_mut() = axis;
+        j.stiffness_mut()[0] = k;
+        j.damping_mut()[0] = c;
+        j.set_frictionloss(0.0);
+        j.set_armature(0.0);
+        j.set_limited(mjtLimited::mjLIMITED_FALSE);
     }
     if let Some(t) = m.tool_offset {
         let load_pos = *spec.body_mut("load").ok_or_else(|| err("mechanisms.tool_offset: no body named 'load'".into()))?.pos_mut();

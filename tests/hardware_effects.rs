@@ -1,0 +1,82 @@
+//! The hardware effects act as modelled, leave the ground truth alone, and the ablation
+//! (Table I under each effect of scenarios/hardware_like.toml and all together) runs.
+use std::path::Path;
+
+use harness::ablation::{self, Profile};
+use harness::scenario::Scenario;
+
+fn scenario(text: &str) -> Scenario {
+    Scenario::parse(text, &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join("t.toml")).unwrap()
+}
+
+#[test]
+fn a_delay_of_one_period_applies_the_previous_output() {
+    let s = scenario("name = \"d\"\nduration = 0.5\nmetric_period = 0.25\n[effects]\ndelay = 1\n[[controllers]]\nkind = \"c3\"\n");
+    let o = &harness::runner::run_all(&[s.clone()], None, &|_| {}).unwrap()[0];
+    let tr = &o.result.trace;
+    assert_eq!(tr[0].w, 0.0);
+    for k in 1..tr.len() {
+        assert_eq!(tr[k].w, s.file.dead_zone.apply(tr[k - 1].v), "tick {k}");
+    }
+}
+
+#[test]
+fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
+    let s = scenario("name = \"r\"\n[effects]\nresonance = { frequency_hz = 150.0, damping_ratio = 0.02 }\n[[controllers]]\nkind = \"c3\"\n");
+    let g = s.gantry(None).unwrap();
+    let th = g.truth_y.theta(&s.file.dead_zone);
+    let want = [0.8, 0.23, 1.395, 1.674, 1.55, -1.55];
+    for i in 0..6 {
+        approx::assert_relative_eq!(th[i], want[i], max_relative = 1e-12);
+    }
+    let m = &g.model;
+    let j = m.name_to_id(harness::mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT, harness::variant::LOAD_MOUNT_JOINT).expect("the mount joint");
+    let body = m.jnt_bodyid()[j] as usize;
+    let (k, mass) = (m.jnt_stiffness()[j], m.body_mass()[body]);
+    let f = (k / mass).sqrt() / std::f64::consts::TAU;
+    approx::assert_relative_eq!(f, 150.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(m.dof_damping()[m.jnt_dofadr()[j] as usize] / (2.0 * (k * mass).sqrt()), 0.02, max_relative = 1e-12);
+}
+
+#[test]
+fn cogging_pushes_a_resting_carriage_as_its_force_says() {
+    // Open loop, no friction-free path: hold the Y motor at 0 V with a cogging force larger
+    // than the 4.6 N dry friction; the carriage starts to move towards the force's sign.
+    let text = "name = \"c\"\nduration = 0.02\nmetric_period = 0.01\ntrajectory = { kind = \"sinusoids\", offset = 0.0 }\n\
+                [effects]\ncogging = { amplitude = 20.0, pitch = 0.03, phase = 1.5707963267948966 }\n\
+                [[controllers]]\nkind = \"pd\"\nparams = { k_p = 0.0, k_d = 0.0, k_ff = 0.0 }\n";
+    let s = scenario(text);
+    let o = &harness::runner::run_all(&[s], None, &|_| {}).unwrap()[0];
+    let last = o.result.trace.last().unwrap();
+    // F = 20·sin(π/2) = 20 N at y = 0, net of friction 15.4 N on 20 kg: 0.77 m/s², 0.02 s → 154 µm.
+    let want = 0.5 * (20.0 - 4.6) / 20.0 * 0.02f64.powi(2);
+    assert!(last.x > 0.5 * want && last.x < 1.5 * want, "moved {} m, expected about {want} m", last.x);
+}
+
+#[test]
+fn the_ablation_runs_every_effect_alone_and_together() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let profile = Profile::load(&dir.join("hardware_like.toml")).unwrap();
+    let exp1 = Scenario::load(&dir.join("exp1.toml")).unwrap();
+    let exp2 = Scenario::load(&dir.join("exp2.toml")).unwrap();
+    let rows = ablation::run(&exp1, &exp2, &profile).unwrap();
+    let text = ablation::text(&rows);
+    println!("{text}");
+    assert_eq!(rows.len(), profile.rows().len());
+    let ideal = &rows[0];
+    assert!(ideal.ordering_holds(), "{:?}", ideal.ordering);
+    assert!(ideal.rms_um[2].unwrap() < 1.0);
+    // Every effect is live: it moves at least one entry of Table I by more than 1 %.
+    for r in &rows[1..] {
+        let moved = r.rms_um.iter().zip(&ideal.rms_um).chain(r.max_um.iter().zip(&ideal.max_um)).any(|(a, b)| (a.unwrap() / b.unwrap() - 1.0).abs() > 0.01);
+        assert!(moved, "row '{}' changes nothing", r.name);
+    }
+    // The whole profile is harder on C3 than the ideal plant, and the report says how it
+    // compares with the paper and whether the ordering survived.
+    let all = rows.last().unwrap();
+    assert!(all.rms_um[2].unwrap() > ideal.rms_um[2].unwrap());
+    assert!(text.contains("within a factor of 2 of the paper's"));
+    for r in rows.iter().filter(|r| !r.ordering_holds()) {
+        assert!(text.contains(&format!("under '{}' the paper's ordering breaks", r.name)));
+    }
+}
