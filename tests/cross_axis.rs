@@ -132,3 +132,18 @@ fn the_contour_error_of_a_circle_is_its_radial_error() {
         assert!(c.x.rms > 0.1 && c.y.rms > 0.1);
     }
 }
+
+#[test]
+fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml")).unwrap().replace("[mechanisms]", "duration = 0.5\nmetric_period = 0.25\n[mechanisms]");
+    let s = Scenario::parse(&text, &scenarios_dir().join("cross_yaw.toml")).unwrap();
+    let logging = runner::Logging { dir: dir.path().to_path_buf(), options: Default::default() };
+    let outs = runner::run_all_logged(&[s], None, Some(&logging), &|_| {}).unwrap();
+    let log = harness::mcaplog::read_log(outs[0].log.as_ref().unwrap()).unwrap();
+    assert!(log.header.two_axis);
+    assert_eq!(log.counts.get("/x_axis"), Some(&2500), "{:?}", log.counts);
+    assert_eq!(log.counts.get("/control"), Some(&2500));
+    // The Y-axis ticks read back as before.
+    assert_eq!(log.ticks.len(), 2500);
+}

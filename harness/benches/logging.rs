@@ -38,6 +38,7 @@ fn main() {
         timestep: g.timestep(),
         steps: n,
         decimate: 1,
+        two_axis: false,
     };
     let variants = [("zstd", LogCompression::Zstd), ("none", LogCompression::None)];
     let mut off = vec![];

@@ -10,6 +10,7 @@
 //! | `/true_state`  | `gantry.v1.TrueState`   | position, velocity (MuJoCo), f_u |
 //! | `/control`     | `gantry.v1.Control`     | v, w, w_d, w_da1, w_da2, w_ds, s |
 //! | `/estimates`   | `gantry.v1.Estimates`   | θ̂ by name, d_c, cov_bound, update (0 none, 1 right, 2 left, 3 both, 4 lumped) |
+//! | `/x_axis`      | `gantry.v1.XAxis`       | two-axis runs only: x_d, v_d, position (true), measured, v, tool_x, tool_y, tool_z (the tool point in the world) |
 //!
 //! Metadata `gantry-suite/run` records the scenario file as run, the model's path and
 //! SHA-256, the versions of the suite, mujoco-rs and MuJoCo, the git commit when known, and
@@ -28,7 +29,7 @@ use rust_ctrl::interface::{Breakdown, Reference, Update};
 use crate::HarnessError;
 use crate::metrics::Norms;
 use crate::proto::{self, MsgDef};
-use crate::sim::{Tick, TickSink};
+use crate::sim::{Tick, TickSink, XTick};
 
 /// What the log's metadata says about a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +50,8 @@ pub struct LogHeader {
     pub timestep: f64,
     pub steps: usize,
     pub decimate: usize,
+    /// A two-axis run: the log has the `/x_axis` channel.
+    pub two_axis: bool,
 }
 
 /// The git commit of the source tree, when git and a checkout are there.
@@ -85,6 +88,7 @@ impl LogHeader {
         m.insert("timestep".into(), j(&self.timestep));
         m.insert("steps".into(), j(&self.steps));
         m.insert("decimate".into(), j(&self.decimate));
+        m.insert("two_axis".into(), j(&self.two_axis));
         m.insert("suite_version".into(), env!("CARGO_PKG_VERSION").into());
         m.insert("mujoco_rs_version".into(), "7.0.0".into());
         m.insert("mujoco_version".into(), "3.17.0".into());
@@ -115,6 +119,8 @@ impl LogHeader {
             timestep: get(m, "timestep")?,
             steps: get(m, "steps")?,
             decimate: get(m, "decimate")?,
+            // Logs written before two-axis runs existed lack the key.
+            two_axis: if m.contains_key("two_axis") { get(m, "two_axis")? } else { false },
         })
     }
 }
@@ -149,6 +155,10 @@ fn defs(theta_names: &[String]) -> [MsgDef; 5] {
     ]
 }
 
+fn x_def() -> MsgDef {
+    MsgDef::new("gantry.v1.XAxis", &["x_d", "v_d", "position", "measured", "v", "tool_x", "tool_y", "tool_z"], None)
+}
+
 /// Chunk compression of the log.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LogCompression {
@@ -177,6 +187,8 @@ pub struct McapSink {
     path: PathBuf,
     mcap: Mcap,
     has_estimates: bool,
+    /// Index of the `/x_axis` channel (two-axis runs).
+    x_channel: Option<usize>,
     n_theta: usize,
     ts_ns: u64,
     opts: LogOptions,
@@ -200,7 +212,7 @@ impl McapSink {
             return Err(HarnessError::setting("flush_every", 0, "must be at least 1"));
         }
         let has_estimates = !header.theta_names.is_empty();
-        let channels: Vec<ChannelSpec> = defs(&header.theta_names)
+        let mut channels: Vec<ChannelSpec> = defs(&header.theta_names)
             .iter()
             .enumerate()
             .filter(|(i, _)| *i != EST || has_estimates)
@@ -212,12 +224,24 @@ impl McapSink {
                 message_encoding: "protobuf".into(),
             })
             .collect();
+        let x_channel = header.two_axis.then(|| {
+            let def = x_def();
+            channels.push(ChannelSpec {
+                topic: "/x_axis".into(),
+                schema_name: def.full_name.clone(),
+                schema_encoding: "protobuf".into(),
+                schema_data: def.descriptor_set(),
+                message_encoding: "protobuf".into(),
+            });
+            channels.len() - 1
+        });
         let mut mcap = Mcap::create(path, &channels, opts.compression == LogCompression::Zstd)?;
         mcap.metadata("gantry-suite/run", &header.to_map())?;
         Ok(Self {
             path: path.to_path_buf(),
             mcap,
             has_estimates,
+            x_channel,
             n_theta: header.theta_names.len(),
             ts_ns: (header.ts * 1e9).round() as u64,
             opts,
@@ -252,6 +276,17 @@ impl McapSink {
 }
 
 impl TickSink for McapSink {
+    #[inline]
+    fn x_tick(&mut self, k: usize, x: &XTick) -> Result<(), HarnessError> {
+        let Some(ch) = self.x_channel else { return Ok(()) };
+        if k % self.opts.decimate != 0 {
+            return Ok(());
+        }
+        self.vals[..8].copy_from_slice(&[x.reference.x, x.reference.v, x.x, x.q, x.v, x.tool[0], x.tool[1], x.tool[2]]);
+        self.put(ch, k, 8, None);
+        Ok(())
+    }
+
     #[inline]
     fn tick(&mut self, k: usize, t: &Tick) -> Result<(), HarnessError> {
         if k % self.opts.decimate != 0 {

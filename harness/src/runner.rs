@@ -163,6 +163,7 @@ pub fn run_all_with(
                         timestep: g.timestep(),
                         steps: spec.steps(),
                         decimate: l.options.decimate,
+                        two_axis: spec.x_axis.is_some(),
                     };
                     let mut sink = McapSink::create(&path, &header, l.options)?;
                     let r = AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller), &mut sink);

@@ -247,6 +247,10 @@ impl RunResult {
 /// Receives each tick as it happens (for example an MCAP log). An error stops the run.
 pub trait TickSink {
     fn tick(&mut self, k: usize, tick: &Tick) -> Result<(), HarnessError>;
+    /// The X axis and tool point of tick `k` in a two-axis run (before [`TickSink::tick`]).
+    fn x_tick(&mut self, _k: usize, _x: &XTick) -> Result<(), HarnessError> {
+        Ok(())
+    }
 }
 
 /// A sink that keeps nothing.
@@ -384,7 +388,9 @@ impl<'g> AxisLoop<'g> {
                 }
                 self.data.ctrl_mut()[g.x.actuator] = ox.v;
                 *xlast = ox.breakdown;
-                xtrace.push(XTick { reference: rx, x: xx, q: qx, v: ox.v, tool });
+                let xt = XTick { reference: rx, x: xx, q: qx, v: ox.v, tool };
+                sink.x_tick(k, &xt)?;
+                xtrace.push(xt);
             }
             let f_u = if has_fu { spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t)) } else { 0.0 };
             if has_fu {
