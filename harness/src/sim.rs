@@ -410,7 +410,7 @@ impl<'g> AxisLoop<'g> {
             }
             self.check(k, t + spec.ts, iq, range)?;
             if xs.is_some() {
-                self.check_x(k, t + spec.ts, xrange)?;
+                self.check_travel(k, t + spec.ts, "x", g.x.qpos, xrange)?;
             }
             let tick = Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown };
             sink.tick(k, &tick)?;
@@ -433,22 +433,6 @@ impl<'g> AxisLoop<'g> {
     }
 
     #[inline]
-    fn check_x(&self, step: usize, t: f64, range: [f64; 2]) -> Result<(), HarnessError> {
-        let x = self.data.qpos()[self.gantry.x.qpos];
-        if !x.is_finite() {
-            return Err(HarnessError::Diverged { step, t, what: format!("x position = {x}") });
-        }
-        if x < range[0] || x > range[1] {
-            return Err(HarnessError::Diverged {
-                step,
-                t,
-                what: format!("x position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
-            });
-        }
-        Ok(())
-    }
-
-    #[inline]
     fn check(&self, step: usize, t: f64, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
         let warnings = self.data.warning();
         for (w, what) in BAD_WARNINGS {
@@ -456,15 +440,21 @@ impl<'g> AxisLoop<'g> {
                 return Err(HarnessError::Diverged { step, t, what: what.into() });
             }
         }
+        self.check_travel(step, t, "y", iq, range)
+    }
+
+    /// The axis (`name`, qpos index `iq`) is finite and inside its travel.
+    #[inline]
+    fn check_travel(&self, step: usize, t: f64, name: &str, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
         let x = self.data.qpos()[iq];
         if !x.is_finite() {
-            return Err(HarnessError::Diverged { step, t, what: format!("y position = {x}") });
+            return Err(HarnessError::Diverged { step, t, what: format!("{name} position = {x}") });
         }
         if x < range[0] || x > range[1] {
             return Err(HarnessError::Diverged {
                 step,
                 t,
-                what: format!("y position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
+                what: format!("{name} position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
             });
         }
         Ok(())
