@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::metrics::Norms;
 use crate::model::Gantry;
-use crate::sim::{LoopSpec, RunResult};
+use crate::sim::{LoopSpec, RunResult, Tick, XTick};
 use crate::variant::Mechanisms;
 
 /// The cross-axis figures of one two-axis run (µm).
@@ -58,6 +58,20 @@ pub struct Estimate {
     pub induced_y: Norms,
 }
 
+/// The tool point's errors at one tick (m): the error `e`, the induced part `i` and the
+/// contour error, relative to the run's first tick (`first`: its Y and X ticks).
+#[inline]
+pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ([f64; 2], [f64; 2], f64) {
+    let (p0, x0, y0) = (first.1.tool, first.1.x, first.0.x);
+    let d = [x.tool[0] - p0[0], x.tool[1] - p0[1]];
+    let e = [d[0] - (x.reference.x - x0), d[1] - (y.reference.x - y0)];
+    let i = [d[0] - (x.x - x0), d[1] - (y.x - y0)];
+    let (vx, vy) = (x.reference.v, y.reference.v);
+    let speed = vx.hypot(vy);
+    let contour = if speed > 1e-12 { (-vy * e[0] + vx * e[1]) / speed } else { e[0].hypot(e[1]) };
+    (e, i, contour)
+}
+
 /// The cross-axis figures of `r` (which must be a two-axis run), in µm.
 pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_theta_names: &[&str]) -> Option<CrossAxis> {
     let xr = r.x_axis.as_ref()?;
@@ -67,17 +81,10 @@ pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_
         return None;
     }
     let w0 = n - r.n_metric.min(n);
-    let (p0, x0, y0) = (tx[0].tool, tx[0].x, ty[0].x);
     let um = 1e6;
     let mut cols: [Vec<f64>; 5] = Default::default();
     for k in w0..n {
-        let (yt, xt) = (&ty[k], &tx[k]);
-        let d = [xt.tool[0] - p0[0], xt.tool[1] - p0[1]];
-        let e = [d[0] - (xt.reference.x - x0), d[1] - (yt.reference.x - y0)];
-        let i = [d[0] - (xt.x - x0), d[1] - (yt.x - y0)];
-        let (vx, vy) = (xt.reference.v, yt.reference.v);
-        let speed = vx.hypot(vy);
-        let contour = if speed > 1e-12 { (-vy * e[0] + vx * e[1]) / speed } else { e[0].hypot(e[1]) };
+        let (e, i, contour) = tool_errors(&ty[k], &tx[k], (&ty[0], &tx[0]));
         for (c, v) in cols.iter_mut().zip([e[0], e[1], i[0], i[1], contour]) {
             c.push(v * um);
         }

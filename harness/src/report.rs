@@ -211,28 +211,22 @@ fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
 fn tool_panels(o: &RunOutcome) -> Vec<Panel> {
     let Some(xr) = &o.result.x_axis else { return vec![] };
     let (ty, tx) = (&o.result.trace, &xr.trace);
-    let (p0, x0, y0) = (tx[0].tool, tx[0].x, ty[0].x);
-    let pts = |f: &dyn Fn(&crate::sim::Tick, &crate::sim::XTick) -> f64| -> Vec<(f64, f64)> { ty.iter().zip(tx).map(|(a, b)| (a.t, f(a, b) * 1e6)).collect() };
+    // Over the metric window (the last period): the start's transient would hide it.
+    let w0 = ty.len() - o.result.n_metric.min(ty.len());
+    let errs: Vec<(f64, [f64; 2], [f64; 2], f64)> = ty[w0..]
+        .iter()
+        .zip(&tx[w0..])
+        .map(|(a, b)| {
+            let (e, i, c) = crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0]));
+            (a.t, e, i, c)
+        })
+        .collect();
+    let pts = |f: &dyn Fn(&(f64, [f64; 2], [f64; 2], f64)) -> f64| -> Vec<(f64, f64)> { errs.iter().map(|r| (r.0, f(r) * 1e6)).collect() };
     let panel = |title: &str, series: Vec<Series>| Panel { title: format!("{} {title}", o.controller), y_label: "µm".into(), series, x_label: None };
     vec![
-        panel("tool-point error", vec![
-            Series::line("X", pts(&|_, b| b.tool[0] - p0[0] - (b.reference.x - x0)), PALETTE[0]),
-            Series::line("Y", pts(&|a, b| b.tool[1] - p0[1] - (a.reference.x - y0)), PALETTE[1]),
-        ]),
-        panel("induced (tool − encoders)", vec![
-            Series::line("X", pts(&|_, b| b.tool[0] - p0[0] - (b.x - x0)), PALETTE[0]),
-            Series::line("Y", pts(&|a, b| b.tool[1] - p0[1] - (a.x - y0)), PALETTE[1]),
-        ]),
-        panel("contour error", vec![Series::line(
-            "ε",
-            pts(&|a, b| {
-                let e = [b.tool[0] - p0[0] - (b.reference.x - x0), b.tool[1] - p0[1] - (a.reference.x - y0)];
-                let (vx, vy) = (b.reference.v, a.reference.v);
-                let v = vx.hypot(vy);
-                if v > 1e-12 { (-vy * e[0] + vx * e[1]) / v } else { e[0].hypot(e[1]) }
-            }),
-            PALETTE[2],
-        )]),
+        panel("tool-point error", vec![Series::line("X", pts(&|r| r.1[0]), PALETTE[0]), Series::line("Y", pts(&|r| r.1[1]), PALETTE[1])]),
+        panel("induced (tool − encoders)", vec![Series::line("X", pts(&|r| r.2[0]), PALETTE[0]), Series::line("Y", pts(&|r| r.2[1]), PALETTE[1])]),
+        panel("contour error", vec![Series::line("ε", pts(&|r| r.3), PALETTE[2])]),
     ]
 }
 
@@ -307,7 +301,7 @@ fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
             figs.push(Fig {
                 stem: format!("{sc}_{}_tool", o.controller),
                 title: format!("{sc}: {} tool point", o.controller),
-                caption: "Tool-point error (X, Y), the part the encoders do not see (induced), and the contour error (µm)".into(),
+                caption: "Over the last period: tool-point error (X, Y), the part the encoders do not see (induced), and the contour error (µm)".into(),
                 panels: tool_panels(o),
             });
         }
