@@ -94,3 +94,17 @@ fn random_samples_repeat_with_their_seed() {
     assert_ne!(a, c);
     assert!(a.iter().all(|(m, s, _)| (0.85..=0.95).contains(m) && (0..=1000).contains(s)));
 }
+
+#[test]
+fn a_sweep_can_vary_a_controllers_parameters() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    // base.toml's entry 1 is C3: sweep its robust gain.
+    std::fs::write(d.join("gain.toml"), "name = \"k\"\nbase = \"base.toml\"\ncontrollers = [\"C3\"]\n[grid]\n\"controllers[1].params.k_s\" = [20.0, 200.0]\n").unwrap();
+    ok(&["sweep", "gain.toml", "--out", "k"], d);
+    let t: harness::sweep::Table = serde_json::from_str(&read(&d.join("k"), "sweep.json")).unwrap();
+    let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
+    assert_eq!(rms.len(), 2);
+    assert!(rms[1] < 0.8 * rms[0], "a tenfold robust gain must track better: {rms:?}");
+}

@@ -18,7 +18,7 @@
 //! ```
 //!
 //! A parameter is any key of the scenario file, written as a path: `dead_zone.m_r`,
-//! `mechanisms.yaw.stiffness`, `payloads[0].mass` (tables and array entries the base lacks
+//! `mechanisms.yaw.stiffness`, `payloads[0].mass`, `controllers[0].params.k_s` (tables and array entries the base lacks
 //! are created; the base's defaults are filled in first). Each row's scenario is the base with its values set, parsed and checked
 //! like any scenario file before anything runs: a bad value stops the sweep with an error
 //! naming the sweep file, the row and the key (exit 2). A row whose run diverges is
@@ -368,8 +368,16 @@ impl Plan {
                     set_path(&mut t, k, v.clone()).map_err(|e| key_error(p, &format!("{} {k}", what(k, v)), e))?;
                 }
                 t.insert("name".into(), toml::Value::String(format!("{}-{i}", file.name)));
-                let entry = base.file.controllers.iter().enumerate().find(|(j, _)| &base.controller_name(*j) == c).map(|(_, e)| e.clone()).unwrap();
-                let mut entry = toml::Table::try_from(&entry).map_err(|e| key_error(p, "controllers", e))?;
+                // The controller's entry as the row's values left it (a row may set
+                // `controllers[0].params.k_s`), named as in the base.
+                let j = (0..base.file.controllers.len()).find(|j| &base.controller_name(*j) == c).unwrap();
+                let mut entry = t
+                    .get("controllers")
+                    .and_then(|v| v.as_array())
+                    .and_then(|a| a.get(j))
+                    .and_then(|v| v.as_table())
+                    .cloned()
+                    .ok_or_else(|| key_error(p, &format!("row {i}"), "the row's values removed the base's [[controllers]] entries"))?;
                 entry.insert("name".into(), toml::Value::String(c.clone()));
                 t.insert("controllers".into(), toml::Value::Array(vec![toml::Value::Table(entry)]));
                 let text = toml::to_string(&t).map_err(|e| key_error(p, "grid", e))?;
