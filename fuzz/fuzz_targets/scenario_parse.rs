@@ -10,7 +10,10 @@ fuzz_target!(|data: &[u8]| {
         for i in 0..s.file.controllers.len() {
             let _ = s.controller(i);
         }
-        let _ = s.loop_spec();
+        let _ = s.x_controller();
+        let _ = s.variant();
+        let spec = s.loop_spec();
+        let _ = spec.effects.validate();
         let _ = s.truth_for(s.file.controllers[0].kind, &harness::model::AxisTruth { mass: 20.0, b: 0.8, a: 0.23, e: 1.55 });
     }
 });
