@@ -76,7 +76,12 @@ fn the_ablation_runs_every_effect_alone_and_together() {
     let all = rows.last().unwrap();
     assert!(all.rms_um[2].unwrap() > ideal.rms_um[2].unwrap());
     assert!(text.contains("within a factor of 2 of the paper's"));
-    for r in rows.iter().filter(|r| !r.ordering_holds()) {
+    let out = tempfile::tempdir().unwrap();
+    let files = ablation::write(out.path(), &rows, &text, &dir.join("hardware_like.toml")).unwrap();
+    assert!(out.path().join("ablation.json").exists() && out.path().join("ablation.html").exists());
+    for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.ordering_holds()) {
         assert!(text.contains(&format!("under '{}' the paper's ordering breaks", r.name)));
+        // The finding comes with its figures.
+        assert!(files.contains(&out.path().join(format!("ablation_row{i}_errors.png"))), "{files:?}");
     }
 }

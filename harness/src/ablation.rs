@@ -90,7 +90,7 @@ impl Profile {
 pub const COLUMNS: [(&str, &str); 6] = [("exp1", "C1"), ("exp1", "C2"), ("exp1", "C3"), ("exp1", "C4"), ("exp2", "C5"), ("exp2", "C3")];
 
 /// One row of the ablation.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Debug, Serialize)]
 pub struct Row {
     pub name: String,
     pub effects: Effects,
@@ -104,6 +104,9 @@ pub struct Row {
     pub c3_worst_error_pct: [Option<f64>; 2],
     /// The paper's ordering: C3 ≈ C4 (within 20 %), C3 < C2 < C1 (Exp. I), C3 < C5 (Exp. II).
     pub ordering: Vec<(String, bool)>,
+    /// Exp. I's runs of a row whose ordering breaks, kept for its figures.
+    #[serde(skip)]
+    pub broken_runs: Vec<RunOutcome>,
 }
 
 fn find<'a>(outs: &'a [RunOutcome], exp: &str, c: &str) -> Option<&'a RunOutcome> {
@@ -136,6 +139,7 @@ impl Row {
             c3_errors_pct: c3.map(estimate_errors).unwrap_or_default(),
             c3_worst_error_pct: [worst(c3), worst(cells[5])],
             ordering,
+            broken_runs: vec![],
         }
     }
 
@@ -171,7 +175,11 @@ pub fn run(exp1: &Scenario, exp2: &Scenario, profile: &Profile) -> Result<Vec<Ro
             }
             Err(err) => return Err(err),
         };
-        out.push(Row::of(name, e, &outs));
+        let mut row = Row::of(name, e, &outs);
+        if !row.ordering_holds() {
+            row.broken_runs = outs.into_iter().filter(|o| o.scenario == "exp1").collect();
+        }
+        out.push(row);
     }
     Ok(out)
 }
@@ -256,13 +264,24 @@ pub fn write(dir: &Path, rows: &[Row], text: &str, profile_path: &Path) -> Resul
         let f = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
         let _ = writeln!(csv, ",{},{},{}", r.ordering_holds(), f(r.c3_worst_error_pct[0]), f(r.c3_worst_error_pct[1]));
     }
+    // Figures of every row whose ordering breaks: the finding, with its evidence.
+    let mut written = vec![];
+    let mut figs = String::new();
+    for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.broken_runs.is_empty()) {
+        let refs: Vec<&RunOutcome> = r.broken_runs.iter().collect();
+        let names = crate::report::run_figures(dir, &format!("ablation_row{i}"), &format!("Exp. I under '{}'", r.name), &refs)?;
+        let _ = write!(figs, "<h2>Exp. I under '{}': the ordering breaks</h2>", r.name.replace('<', "&lt;"));
+        for n in names {
+            let _ = write!(figs, "<p><img src=\"{n}\" style=\"max-width:100%\"></p>");
+            written.push(dir.join(n));
+        }
+    }
     let html = format!(
-        "<!doctype html><meta charset=\"utf-8\"><title>gantry-suite ablation</title><h1>Ablation: the hardware effects, alone and together</h1><p>Profile: {}</p><pre>{}</pre>",
+        "<!doctype html><meta charset=\"utf-8\"><title>gantry-suite ablation</title><h1>Ablation: the hardware effects, alone and together</h1><p>Profile: {}</p><pre>{}</pre>{figs}",
         profile_path.display(),
         text.replace('&', "&amp;").replace('<', "&lt;")
     );
     let files = [("ablation.txt", text.to_string()), ("ablation.csv", csv), ("ablation.html", html)];
-    let mut written = vec![];
     for (f, body) in files {
         write_atomic(&dir.join(f), body.as_bytes())?;
         written.push(dir.join(f));

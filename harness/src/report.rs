@@ -263,6 +263,16 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
     s
 }
 
+/// Writes `<stem>_errors` (tracking errors of `outs`) and, for each run with estimates,
+/// `<stem>_<controller>_estimates` into `dir`; returns the PNG file names.
+pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[&RunOutcome]) -> Result<Vec<String>, HarnessError> {
+    let mut names = vec![plots::figure(dir, &format!("{stem}_errors"), &format!("{title}: tracking errors"), &panels_of(outs, error_series, "e (µm)", "tracking error"))?[0].clone()];
+    for o in outs.iter().filter(|o| !o.theta_names.is_empty() && o.kind == Kind::C3) {
+        names.push(plots::figure(dir, &format!("{stem}_{}_estimates", o.controller), &format!("{title}: {} estimates", o.controller), &estimate_panels(o))?[0].clone());
+    }
+    Ok(names)
+}
+
 /// A figure to write: file stem, title, caption, panels.
 struct Fig {
     stem: String,
