@@ -113,11 +113,10 @@ impl Spec {
             };
             let names: Vec<String> = (0..sc.file.controllers.len()).map(|c| sc.controller_name(c)).collect();
             for (k, c) in [("controller", Some(&b.controller)), ("over", b.over.as_ref())] {
-                if let Some(c) = c {
-                    if !names.contains(c) {
+                if let Some(c) = c
+                    && !names.contains(c) {
                         return Err(spec_err(path, &key(k), format!("scenario '{}' has no controller '{c}' (it has {names:?})", b.scenario)));
                     }
-                }
             }
             let ratio = matches!(b.metric, Metric::RmsRatio | Metric::MaxRatio);
             if ratio != b.over.is_some() {
@@ -127,11 +126,10 @@ impl Spec {
                 return Err(spec_err(path, &key("min"), "a bar needs `min`, `max` or both"));
             }
             for (k, v) in [("min", b.min), ("max", b.max)] {
-                if let Some(v) = v {
-                    if !v.is_finite() {
+                if let Some(v) = v
+                    && !v.is_finite() {
                         return Err(spec_err(path, &key(k), format!("{v} is not a finite number")));
                     }
-                }
             }
         }
         Ok(Self { file, path: path.to_path_buf(), scenarios })

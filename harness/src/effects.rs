@@ -156,7 +156,7 @@ impl Effects {
 
     /// Range checks, naming `effects.<key>`.
     pub fn validate(&self) -> Result<(), HarnessError> {
-        let bad = |k: &str, v: String, why: &str| Err(HarnessError::setting(&format!("effects.{k}"), v, why));
+        let bad = |k: &str, v: String, why: &str| Err(HarnessError::setting(format!("effects.{k}"), v, why));
         let finite = |k: &str, v: f64| if v.is_finite() { Ok(()) } else { bad(k, v.to_string(), "must be a finite number") };
         let positive = |k: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { bad(k, v.to_string(), "must be a positive number") };
         if let Some(c) = &self.cogging {
@@ -179,11 +179,10 @@ impl Effects {
         if !(self.noise_std.is_finite() && self.noise_std >= 0.0) {
             return bad("noise_std", self.noise_std.to_string(), "must be >= 0 (m)");
         }
-        if let Some(w) = self.velocity_window {
-            if w == 0 || w > 1000 {
+        if let Some(w) = self.velocity_window
+            && (w == 0 || w > 1000) {
                 return bad("velocity_window", w.to_string(), "must be 1 to 1000 periods");
             }
-        }
         if let Some(f) = self.velocity_cutoff_hz {
             positive("velocity_cutoff_hz", f)?;
         }

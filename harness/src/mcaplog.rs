@@ -279,7 +279,7 @@ impl TickSink for McapSink {
     #[inline]
     fn x_tick(&mut self, k: usize, x: &XTick) -> Result<(), HarnessError> {
         let Some(ch) = self.x_channel else { return Ok(()) };
-        if k % self.opts.decimate != 0 {
+        if !k.is_multiple_of(self.opts.decimate) {
             return Ok(());
         }
         self.vals[..8].copy_from_slice(&[x.reference.x, x.reference.v, x.x, x.q, x.v, x.tool[0], x.tool[1], x.tool[2]]);
@@ -289,7 +289,7 @@ impl TickSink for McapSink {
 
     #[inline]
     fn tick(&mut self, k: usize, t: &Tick) -> Result<(), HarnessError> {
-        if k % self.opts.decimate != 0 {
+        if !k.is_multiple_of(self.opts.decimate) {
             return Ok(());
         }
         let r = &t.reference;
@@ -311,7 +311,7 @@ impl TickSink for McapSink {
         }
         self.logged += 1;
         self.last_k = Some(k);
-        if self.logged % self.opts.flush_every == 0 {
+        if self.logged.is_multiple_of(self.opts.flush_every) {
             self.mcap.flush_chunk()?;
         }
         Ok(())

@@ -315,15 +315,14 @@ impl Scenario {
         f.effects.validate().map_err(|e| in_file(p, e))?;
         if let Some(xa) = &f.x_axis {
             xa.trajectory.validate("x_axis.trajectory").map_err(|e| key_error(p, "x_axis.trajectory", e))?;
-            if let Some(c) = &xa.controller {
-                if !matches!(c.kind, Kind::C1 | Kind::Pd) {
+            if let Some(c) = &xa.controller
+                && !matches!(c.kind, Kind::C1 | Kind::Pd) {
                     return Err(key_error(
                         p,
                         "x_axis.controller.kind",
                         format!("{}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"", format!("{:?}", c.kind).to_lowercase()),
                     ));
                 }
-            }
         }
         if f.controllers.is_empty() {
             return Err(key_error(p, "controllers", "at least one [[controllers]] entry is needed"));

@@ -320,11 +320,10 @@ impl Plan {
                             _ => return Err(key_error(p, &key, format!("min = {:?}, max = {:?}: need finite min <= max", d.min, d.max))),
                         }
                     }
-                    if let Some([a, b]) = d.integers {
-                        if a > b {
+                    if let Some([a, b]) = d.integers
+                        && a > b {
                             return Err(key_error(p, &key, format!("integers = [{a}, {b}]: need lo <= hi")));
                         }
-                    }
                     if d.choice.as_ref().is_some_and(|c| c.is_empty()) {
                         return Err(key_error(p, &key, "an empty choice"));
                     }

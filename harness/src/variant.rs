@@ -92,26 +92,24 @@ impl Mechanisms {
     pub fn validate(&self, prefix: &str) -> Result<(), HarnessError> {
         let s = self.squareness;
         if !(s.is_finite() && s.abs() < 0.1) {
-            return Err(HarnessError::setting(&format!("{prefix}.squareness"), s, "must be a finite angle below 0.1 rad in magnitude"));
+            return Err(HarnessError::setting(format!("{prefix}.squareness"), s, "must be a finite angle below 0.1 rad in magnitude"));
         }
         if let Some(y) = &self.yaw {
             if !(y.stiffness.is_finite() && y.stiffness > 0.0) {
-                return Err(HarnessError::setting(&format!("{prefix}.yaw.stiffness"), y.stiffness, "must be a positive stiffness (N m/rad)"));
+                return Err(HarnessError::setting(format!("{prefix}.yaw.stiffness"), y.stiffness, "must be a positive stiffness (N m/rad)"));
             }
             if !(y.damping.is_finite() && y.damping >= 0.0) {
-                return Err(HarnessError::setting(&format!("{prefix}.yaw.damping"), y.damping, "must be >= 0 (N m s/rad)"));
+                return Err(HarnessError::setting(format!("{prefix}.yaw.damping"), y.damping, "must be >= 0 (N m s/rad)"));
             }
-            if let Some(p) = y.pivot {
-                if !p.iter().all(|v| v.is_finite()) {
-                    return Err(HarnessError::setting(&format!("{prefix}.yaw.pivot"), format!("{p:?}"), "must be finite (m)"));
+            if let Some(p) = y.pivot
+                && !p.iter().all(|v| v.is_finite()) {
+                    return Err(HarnessError::setting(format!("{prefix}.yaw.pivot"), format!("{p:?}"), "must be finite (m)"));
                 }
-            }
         }
-        if let Some(t) = self.tool_offset {
-            if !t.iter().all(|v| v.is_finite()) {
-                return Err(HarnessError::setting(&format!("{prefix}.tool_offset"), format!("{t:?}"), "must be finite (m)"));
+        if let Some(t) = self.tool_offset
+            && !t.iter().all(|v| v.is_finite()) {
+                return Err(HarnessError::setting(format!("{prefix}.tool_offset"), format!("{t:?}"), "must be finite (m)"));
             }
-        }
         Ok(())
     }
 }

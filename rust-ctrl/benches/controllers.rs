@@ -1,5 +1,6 @@
 //! Per-step cost of each controller (criterion). Target: C3 ≤ 0.3 µs on this machine.
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
 use rust_ctrl::reference::Sinusoids;
 use rust_ctrl::{Controller, Input, Measurement};
 
