@@ -144,6 +144,11 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
     assert!(log.header.two_axis);
     assert_eq!(log.counts.get("/x_axis"), Some(&2500), "{:?}", log.counts);
     assert_eq!(log.counts.get("/control"), Some(&2500));
-    // The Y-axis ticks read back as before.
+    // The Y-axis ticks read back as before, and the tool point's figures recompute from the
+    // log alone, bit for bit.
     assert_eq!(log.ticks.len(), 2500);
+    let c = cross(&outs[0]);
+    let t = log.tool_norms().expect("a two-axis log");
+    assert_eq!((t.tool_x, t.tool_y, t.induced_x, t.induced_y, t.contour), (c.tool_x, c.tool_y, c.induced_x, c.induced_y, c.contour));
+    assert!(t.induced_x.rms > 0.0);
 }

@@ -373,6 +373,7 @@ fn review(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Result<ExitC
             "final_estimates": &last.theta[..last.n_theta as usize],
             "ticks": log.ticks.len(),
             "reaches_t": last_t,
+            "tool_point": log.tool_norms(),
             "counts": log.counts,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -396,6 +397,17 @@ fn review(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Result<ExitC
         }
         let approx = if h.decimate > 1 { " (decimated log: approximate)" } else { "" };
         println!("  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}", h.metric_period, t.rms, t.max, m.rms, m.max);
+        if let Some(c) = log.tool_norms() {
+            let f = |n: &crate::metrics::Norms| format!("{:.4} / {:.4}", n.rms, n.max);
+            println!(
+                "  tool point (RMS / max, µm): X {}, Y {}; induced X {}, Y {}; contour {}",
+                f(&c.tool_x),
+                f(&c.tool_y),
+                f(&c.induced_x),
+                f(&c.induced_y),
+                f(&c.contour)
+            );
+        }
     }
     if let Some(dir) = plots {
         report::prepare_out_dir(dir)?;

@@ -72,15 +72,23 @@ pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ([f64; 2], [f
     (e, i, contour)
 }
 
-/// The cross-axis figures of `r` (which must be a two-axis run), in µm.
-pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_theta_names: &[&str]) -> Option<CrossAxis> {
-    let xr = r.x_axis.as_ref()?;
-    let (ty, tx) = (&r.trace, &xr.trace);
+/// The tool point's figures over the last `n_metric` ticks of a two-axis trace (µm).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct ToolNorms {
+    pub tool_x: Norms,
+    pub tool_y: Norms,
+    pub induced_x: Norms,
+    pub induced_y: Norms,
+    pub contour: Norms,
+}
+
+/// [`ToolNorms`] of the Y trace `ty` and the X trace `tx` (same ticks), `None` if empty.
+pub fn tool_norms(ty: &[Tick], tx: &[XTick], n_metric: usize) -> Option<ToolNorms> {
     let n = ty.len().min(tx.len());
     if n == 0 {
         return None;
     }
-    let w0 = n - r.n_metric.min(n);
+    let w0 = n - n_metric.min(n);
     let um = 1e6;
     let mut cols: [Vec<f64>; 5] = Default::default();
     for k in w0..n {
@@ -90,16 +98,23 @@ pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_
         }
     }
     let nm = |c: &Vec<f64>| Norms::of(c.iter().copied());
+    Some(ToolNorms { tool_x: nm(&cols[0]), tool_y: nm(&cols[1]), induced_x: nm(&cols[2]), induced_y: nm(&cols[3]), contour: nm(&cols[4]) })
+}
+
+/// The cross-axis figures of `r` (which must be a two-axis run), in µm.
+pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_theta_names: &[&str]) -> Option<CrossAxis> {
+    let xr = r.x_axis.as_ref()?;
+    let t = tool_norms(&r.trace, &xr.trace, r.n_metric)?;
     let b = xr.last;
     Some(CrossAxis {
         x_controller: xr.controller.clone(),
-        x: xr.truth.scaled(um),
-        y: r.truth.scaled(um),
-        tool_x: nm(&cols[0]),
-        tool_y: nm(&cols[1]),
-        induced_x: nm(&cols[2]),
-        induced_y: nm(&cols[3]),
-        contour: nm(&cols[4]),
+        x: xr.truth.scaled(1e6),
+        y: r.truth.scaled(1e6),
+        tool_x: t.tool_x,
+        tool_y: t.tool_y,
+        induced_x: t.induced_x,
+        induced_y: t.induced_y,
+        contour: t.contour,
         x_theta_names: x_theta_names.iter().map(|s| s.to_string()).collect(),
         x_estimates: b.theta[..b.n_theta as usize].to_vec(),
         x_true_theta: g.truth_x.theta_lumped().to_vec(),

@@ -332,6 +332,8 @@ pub struct LogContents {
     pub counts: BTreeMap<String, u64>,
     /// The ticks, in order (only fully logged ticks: every channel present).
     pub ticks: Vec<(usize, Tick)>,
+    /// A two-axis run's X ticks, one per entry of `ticks` (empty otherwise).
+    pub x_ticks: Vec<XTick>,
 }
 
 impl LogContents {
@@ -342,6 +344,16 @@ impl LogContents {
 
     /// ‖e‖ over the last metric period, from the true and the measured position, computed
     /// exactly as the run computed them (bit for bit when the log is not decimated).
+    /// A two-axis log's tool-point figures over the last period (µm), recomputed from the log.
+    pub fn tool_norms(&self) -> Option<crate::crossaxis::ToolNorms> {
+        if self.x_ticks.is_empty() {
+            return None;
+        }
+        let ty: Vec<Tick> = self.ticks.iter().map(|(_, t)| *t).collect();
+        let n_metric = ((self.header.metric_period / self.header.ts).round() as usize / self.header.decimate.max(1)).min(ty.len());
+        crate::crossaxis::tool_norms(&ty, &self.x_ticks, n_metric)
+    }
+
     pub fn metrics(&self) -> (Norms, Norms) {
         let h = &self.header;
         let n = self.ticks.len();
@@ -369,6 +381,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
     let mut read_error = None;
     // Partial ticks keyed by k: one slot per channel.
     let mut rows: BTreeMap<usize, ([bool; 5], Tick)> = BTreeMap::new();
+    let mut x_rows: BTreeMap<usize, XTick> = BTreeMap::new();
     let mut n_theta = 0usize;
     let reader = mcap::read::ChunkFlattener::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
         .map_err(|e| bad(e.to_string()))?;
@@ -395,6 +408,16 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
             mcap::records::Record::Message { header, data } => {
                 let Some(topic) = topics.get(&header.channel_id) else { continue };
                 *counts.entry(topic.clone()).or_insert(0u64) += 1;
+                if topic == "/x_axis" {
+                    vals.fill(0.0);
+                    proto::decode(&data, &mut vals).map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
+                    let v = &vals;
+                    x_rows.insert(
+                        header.sequence as usize,
+                        XTick { reference: Reference { x: v[0], v: v[1], a: 0.0 }, x: v[2], q: v[3], v: v[4], tool: [v[5], v[6], v[7]] },
+                    );
+                    continue;
+                }
                 let Some(ch) = TOPICS.iter().position(|t| t == topic) else { continue };
                 vals.fill(0.0);
                 let uint = proto::decode(&data, &mut vals).map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
@@ -434,7 +457,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
     let meta = meta.ok_or_else(|| bad("no gantry-suite/run metadata: not a log of this suite".into()))?;
     let header = LogHeader::from_map(&meta).map_err(bad)?;
     let need_est = !header.theta_names.is_empty();
-    let ticks = rows
+    let mut ticks: Vec<(usize, Tick)> = rows
         .into_iter()
         .filter(|(_, (seen, _))| seen[..4].iter().all(|&s| s) && (!need_est || seen[EST]))
         .map(|(k, (_, mut t))| {
@@ -442,5 +465,11 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
             (k, t)
         })
         .collect();
-    Ok(LogContents { header, end, has_summary, read_error, counts, ticks })
+    // A two-axis log keeps the ticks where both axes are present.
+    let mut x_ticks = vec![];
+    if header.two_axis {
+        ticks.retain(|(k, _)| x_rows.contains_key(k));
+        x_ticks = ticks.iter().map(|(k, _)| x_rows[k]).collect();
+    }
+    Ok(LogContents { header, end, has_summary, read_error, counts, ticks, x_ticks })
 }
