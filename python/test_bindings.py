@@ -48,4 +48,11 @@ except ValueError as e:
 sc = g.Scenario(os.path.join(root, "scenarios", "exp1.toml"))
 c4 = sc.controller("C4")
 assert c4.theta_names == ["B", "A", "E", "f_N"]
+# Scenarios the Python helpers cannot run faithfully are refused, not run as the ideal plant.
+for name, key in (("cross_yaw.toml", "mechanisms"), ("load_y_5kg.toml", "payloads"), ("cross_ideal.toml", "x_axis")):
+    try:
+        g.Scenario(os.path.join(root, "scenarios", name))
+        raise SystemExit(f"{name} must be refused")
+    except ValueError as e:
+        assert key in str(e) and "native only" in str(e), e
 print(json.dumps({"ok": True}))

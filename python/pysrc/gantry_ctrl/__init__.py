@@ -57,12 +57,15 @@ class Scenario:
         if tr is None:
             self.trajectory = Trajectory.paper()
         elif tr.get("kind") == "sinusoids":
-            self.trajectory = Trajectory.sinusoids(tr["offset"], [(t["amplitude"], t["omega"], t["phase"]) for t in tr["terms"]])
+            self.trajectory = Trajectory.sinusoids(tr["offset"], [(t["amplitude"], t["omega"], t["phase"]) for t in tr.get("terms", [])])
         else:
             raise ValueError(f"{path}: trajectory.kind = {tr.get('kind')!r}: the Python helpers take sinusoids")
         dist = d.get("disturbance", {})
         if float(dist.get("constant", 0.0)) != 0.0 or float(dist.get("amplitude", 0.0)) != 0.0:
             raise ValueError(f"{path}: disturbance: the Python helpers run f_u = 0 only")
+        for key in ("payloads", "mechanisms", "effects", "x_axis"):
+            if d.get(key):
+                raise ValueError(f"{path}: {key}: model variants, hardware effects and two-axis runs are native only (cargo run --release -- run)")
         model = d.get("model", "default")
         here = os.path.dirname(self.path)
         self.model_path = os.path.join(here, "..", "models", "gantry.xml") if model == "default" else os.path.join(here, model)
