@@ -605,3 +605,55 @@ impl Table {
         s
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(s: &str) -> toml::Table {
+        toml::from_str(s).unwrap()
+    }
+
+    #[test]
+    fn key_paths_set_tables_and_array_entries() {
+        let mut t = table("[dead_zone]\nm_r = 0.9\n[[payloads]]\ncarriage = \"y\"\nmass = 5.0\n");
+        set_path(&mut t, "dead_zone.m_r", toml::Value::Float(0.95)).unwrap();
+        set_path(&mut t, "payloads[0].mass", toml::Value::Float(2.5)).unwrap();
+        set_path(&mut t, "payloads[1].mass", toml::Value::Float(1.0)).unwrap();
+        set_path(&mut t, "mechanisms.yaw.stiffness", toml::Value::Float(1e6)).unwrap();
+        set_path(&mut t, "payloads[0].offset", toml::Value::Array(vec![toml::Value::Float(0.0); 3])).unwrap();
+        assert_eq!(t["dead_zone"]["m_r"].as_float(), Some(0.95));
+        assert_eq!(t["payloads"][0]["mass"].as_float(), Some(2.5));
+        assert_eq!(t["payloads"][0]["carriage"].as_str(), Some("y"));
+        assert_eq!(t["payloads"][1]["mass"].as_float(), Some(1.0));
+        assert_eq!(t["mechanisms"]["yaw"]["stiffness"].as_float(), Some(1e6));
+        // A whole array entry, and nested indices.
+        let mut t = table("x = [[1, 2], [3]]\n");
+        set_path(&mut t, "x[0][1]", toml::Value::Integer(9)).unwrap();
+        set_path(&mut t, "x[1]", toml::Value::Integer(7)).unwrap();
+        assert_eq!(t["x"][0][1].as_integer(), Some(9));
+        assert_eq!(t["x"][1].as_integer(), Some(7));
+    }
+
+    #[test]
+    fn bad_key_paths_say_why() {
+        let mut t = table("[[payloads]]\nmass = 5.0\nname = \"p\"\n");
+        assert!(set_path(&mut t, "payloads[3].mass", toml::Value::Float(1.0)).unwrap_err().contains("past the end"));
+        assert!(set_path(&mut t, "payloads[0].name.first", toml::Value::Float(1.0)).unwrap_err().contains("not a table"));
+        assert!(set_path(&mut t, "payloads[0].mass[0]", toml::Value::Float(1.0)).unwrap_err().contains("not an array"));
+        for bad in ["", "a..b", "a[x]", "a[0", "a]0[", "a-b"] {
+            assert!(set_path(&mut t, bad, toml::Value::Float(1.0)).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_rows() {
+        let s: Vec<Shard> = (1..=3).map(|i| format!("{i}/3").parse().unwrap()).collect();
+        for row in 0..20 {
+            assert_eq!(s.iter().filter(|sh| sh.contains(row)).count(), 1);
+        }
+        for bad in ["3/2", "0/4", "1/0", "a/b", "1", "1/2/3", "-1/2"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+}
