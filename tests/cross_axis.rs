@@ -152,3 +152,27 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
     assert_eq!((t.tool_x, t.tool_y, t.induced_x, t.induced_y, t.contour), (c.tool_x, c.tool_y, c.induced_x, c.induced_y, c.contour));
     assert!(t.induced_x.rms > 0.0);
 }
+
+#[test]
+fn squareness_couples_the_mass_matrix_as_derived() {
+    // variant.rs: the tilted Y rail gives M_xy = −m_Y·sin α (m_Y: all that Y carries, 20 kg).
+    let text = std::fs::read_to_string(scenarios_dir().join("cross_squareness.toml")).unwrap();
+    let s = Scenario::parse(&text, &scenarios_dir().join("cross_squareness.toml")).unwrap();
+    let g = s.gantry(None).unwrap();
+    let mut d = harness::mujoco_rs::prelude::MjData::new(g.model.clone());
+    d.forward();
+    let nv = g.model.ffi().nv as usize;
+    let mut m = vec![0.0; nv * nv];
+    d.full_m(&mut m).unwrap();
+    let (ix, iy) = (g.x.dof, g.y.dof);
+    let want = -20.0 * 50e-6f64.sin();
+    println!("M_xy = {} (derived {want})", m[ix * nv + iy]);
+    approx::assert_relative_eq!(m[ix * nv + iy], want, max_relative = 1e-9);
+    // The ideal model's is exactly zero: nothing couples its axes.
+    let g0 = Scenario::parse(&std::fs::read_to_string(scenarios_dir().join("cross_ideal.toml")).unwrap(), &scenarios_dir().join("cross_ideal.toml")).unwrap().gantry(None).unwrap();
+    let mut d0 = harness::mujoco_rs::prelude::MjData::new(g0.model.clone());
+    d0.forward();
+    let mut m0 = vec![0.0; 4];
+    d0.full_m(&mut m0).unwrap();
+    assert_eq!(m0[g0.x.dof * 2 + g0.y.dof], 0.0);
+}
