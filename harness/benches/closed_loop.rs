@@ -8,18 +8,14 @@
 //! median of the per-round ratios is printed, which cancels most of a shared machine's drift.
 use std::time::Instant;
 
-use harness::model::{Gantry, Substeps};
-use harness::sim::{AxisLoop, LoopSpec};
+use harness::sim::AxisLoop;
 use rust_ctrl::{Controller, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams};
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+mod common;
+use common::median;
 
 fn main() {
-    let g = Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap();
-    let spec = LoopSpec::paper();
+    let (g, spec) = common::paper_plant();
     let n = spec.steps();
     let mut lp = AxisLoop::new(&g);
     let mut ctrls: Vec<Box<dyn Controller>> = vec![

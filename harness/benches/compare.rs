@@ -13,11 +13,6 @@ use harness::runner;
 use harness::scenario::Scenario;
 use harness::sim::AxisLoop;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn compare_once(list: &[Scenario], out: &std::path::Path, mcap: bool) -> usize {
     let logging = runner::Logging { dir: out.to_path_buf(), options: Default::default() };
     let outs = runner::run_all_logged(list, None, mcap.then_some(&logging), &|_| {}).unwrap();
@@ -25,6 +20,9 @@ fn compare_once(list: &[Scenario], out: &std::path::Path, mcap: bool) -> usize {
     text.push_str(&report::findings_text(&report::findings(&outs)));
     report::write_outputs(out, "bench", list, &outs, true, &text, serde_json::json!({})).unwrap().len()
 }
+
+mod common;
+use common::median;
 
 fn main() {
     let dir = harness::cli::default_scenarios_dir();

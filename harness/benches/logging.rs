@@ -4,18 +4,14 @@
 use std::time::Instant;
 
 use harness::mcaplog::{LogCompression, LogHeader, LogOptions, McapSink};
-use harness::model::{Gantry, Substeps};
-use harness::sim::{AxisLoop, LoopSpec};
+use harness::sim::AxisLoop;
 use rust_ctrl::{Controller, Diarc, DiarcParams};
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+mod common;
+use common::median;
 
 fn main() {
-    let g = Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap();
-    let spec = LoopSpec::paper();
+    let (g, spec) = common::paper_plant();
     let n = spec.steps();
     let mut lp = AxisLoop::new(&g);
     let mut c3 = Diarc::new(DiarcParams::default()).unwrap();

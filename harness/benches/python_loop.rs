@@ -7,6 +7,8 @@ use std::time::Instant;
 use harness::scenario::Scenario;
 use harness::sim::AxisLoop;
 
+mod common;
+
 fn main() {
     let path = harness::cli::default_scenarios_dir().join("exp1.toml");
     let s = Scenario::load(&path).unwrap();
@@ -21,8 +23,7 @@ fn main() {
         std::hint::black_box(AxisLoop::new(&g).run(&spec, c3.as_mut()).unwrap().truth);
         times.push(t0.elapsed().as_secs_f64() / n);
     }
-    times.sort_by(f64::total_cmp);
-    let native = times[2];
+    let native = common::median(times);
     println!("native harness, C3, Exp. I:            {:.3} µs/step (median of 5 × {n} steps)", native * 1e6);
     let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/cross_check.py");

@@ -9,10 +9,8 @@ use std::time::Instant;
 
 use harness::sweep::Plan;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+mod common;
+use common::median;
 
 fn main() {
     let path = harness::cli::default_scenarios_dir().join("sweeps").join("bench.toml");
