@@ -12,7 +12,7 @@ fn scenario(text: &str) -> Scenario {
 #[test]
 fn a_delay_of_one_period_applies_the_previous_output() {
     let s = scenario("name = \"d\"\nduration = 0.5\nmetric_period = 0.25\n[effects]\ndelay = 1\n[[controllers]]\nkind = \"c3\"\n");
-    let o = &harness::runner::run_all(&[s.clone()], None, &|_| {}).unwrap()[0];
+    let o = &harness::runner::run_all(std::slice::from_ref(&s), None, &|_| {}).unwrap()[0];
     let tr = &o.result.trace;
     assert_eq!(tr[0].w, 0.0);
     for k in 1..tr.len() {

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
 use crate::effects::Effects;
-use crate::report::{estimate_errors, write_atomic};
+use crate::report::{estimate_errors, find, worst_estimate_error, write_atomic};
 use crate::runner::{self, RunOutcome, paper_table};
 use crate::scenario::{Scenario, from_toml};
 
@@ -109,14 +109,6 @@ pub struct Row {
     pub broken_runs: Vec<RunOutcome>,
 }
 
-fn find<'a>(outs: &'a [RunOutcome], exp: &str, c: &str) -> Option<&'a RunOutcome> {
-    outs.iter().find(|o| o.scenario == exp && o.controller == c)
-}
-
-fn worst(o: Option<&RunOutcome>) -> Option<f64> {
-    o.and_then(|o| estimate_errors(o).into_iter().flatten().map(f64::abs).reduce(f64::max))
-}
-
 impl Row {
     fn of(name: String, effects: Effects, outs: &[RunOutcome]) -> Self {
         let cells: Vec<Option<&RunOutcome>> = COLUMNS.iter().map(|(e, c)| find(outs, e, c)).collect();
@@ -137,7 +129,7 @@ impl Row {
             max_um: max,
             c3_estimates: c3.map(|o| o.final_estimates()).unwrap_or_default(),
             c3_errors_pct: c3.map(estimate_errors).unwrap_or_default(),
-            c3_worst_error_pct: [worst(c3), worst(cells[5])],
+            c3_worst_error_pct: [c3.and_then(worst_estimate_error), cells[5].and_then(worst_estimate_error)],
             ordering,
             broken_runs: vec![],
         }

@@ -180,7 +180,7 @@ fn measure(bar: &Bar, outs: &[RunOutcome]) -> f64 {
             let Some(d) = bar.over.as_deref().and_then(find) else { return f64::NAN };
             if bar.metric == Metric::RmsRatio { o.result.truth.rms / d.result.truth.rms } else { o.result.truth.max / d.result.truth.max }
         }
-        Metric::EstimateErrorPct => crate::report::estimate_errors(o).into_iter().flatten().fold(0.0, |m: f64, e| m.max(e.abs())),
+        Metric::EstimateErrorPct => crate::report::worst_estimate_error(o).unwrap_or(0.0),
         Metric::EstimatesOutsideBounds => {
             let Some((lo, hi)) = &o.bounds else { return 0.0 };
             let mut worst = 0.0f64;

@@ -58,10 +58,20 @@ pub struct Estimate {
     pub induced_y: Norms,
 }
 
-/// The tool point's errors at one tick (m): the error `e`, the induced part `i` and the
-/// contour error, relative to the run's first tick (`first`: its Y and X ticks).
+/// The tool point's errors at one tick (m), see the module comment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToolError {
+    /// The tool-point error `e` (X, Y).
+    pub e: [f64; 2],
+    /// Its induced part `i` (X, Y).
+    pub induced: [f64; 2],
+    pub contour: f64,
+}
+
+/// The tool point's errors at one tick, relative to the run's first tick (`first`: its Y
+/// and X ticks).
 #[inline]
-pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ([f64; 2], [f64; 2], f64) {
+pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ToolError {
     let (p0, x0, y0) = (first.1.tool, first.1.x, first.0.x);
     let d = [x.tool[0] - p0[0], x.tool[1] - p0[1]];
     let e = [d[0] - (x.reference.x - x0), d[1] - (y.reference.x - y0)];
@@ -69,7 +79,7 @@ pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ([f64; 2], [f
     let (vx, vy) = (x.reference.v, y.reference.v);
     let speed = vx.hypot(vy);
     let contour = if speed > 1e-12 { (-vy * e[0] + vx * e[1]) / speed } else { e[0].hypot(e[1]) };
-    (e, i, contour)
+    ToolError { e, induced: i, contour }
 }
 
 /// The tool point's figures over the last `n_metric` ticks of a two-axis trace (µm).
@@ -92,8 +102,8 @@ pub fn tool_norms(ty: &[Tick], tx: &[XTick], n_metric: usize) -> Option<ToolNorm
     let um = 1e6;
     let mut cols: [Vec<f64>; 5] = Default::default();
     for k in w0..n {
-        let (e, i, contour) = tool_errors(&ty[k], &tx[k], (&ty[0], &tx[0]));
-        for (c, v) in cols.iter_mut().zip([e[0], e[1], i[0], i[1], contour]) {
+        let te = tool_errors(&ty[k], &tx[k], (&ty[0], &tx[0]));
+        for (c, v) in cols.iter_mut().zip([te.e[0], te.e[1], te.induced[0], te.induced[1], te.contour]) {
             c.push(v * um);
         }
     }

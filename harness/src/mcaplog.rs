@@ -155,6 +155,8 @@ fn defs(theta_names: &[String]) -> [MsgDef; 5] {
     ]
 }
 
+const X_TOPIC: &str = "/x_axis";
+
 fn x_def() -> MsgDef {
     MsgDef::new("gantry.v1.XAxis", &["x_d", "v_d", "position", "measured", "v", "tool_x", "tool_y", "tool_z"], None)
 }
@@ -212,27 +214,21 @@ impl McapSink {
             return Err(HarnessError::setting("flush_every", 0, "must be at least 1"));
         }
         let has_estimates = !header.theta_names.is_empty();
+        let channel = |topic: &str, def: &MsgDef| ChannelSpec {
+            topic: topic.into(),
+            schema_name: def.full_name.clone(),
+            schema_encoding: "protobuf".into(),
+            schema_data: def.descriptor_set(),
+            message_encoding: "protobuf".into(),
+        };
         let mut channels: Vec<ChannelSpec> = defs(&header.theta_names)
             .iter()
             .enumerate()
             .filter(|(i, _)| *i != EST || has_estimates)
-            .map(|(i, def)| ChannelSpec {
-                topic: TOPICS[i].into(),
-                schema_name: def.full_name.clone(),
-                schema_encoding: "protobuf".into(),
-                schema_data: def.descriptor_set(),
-                message_encoding: "protobuf".into(),
-            })
+            .map(|(i, def)| channel(TOPICS[i], def))
             .collect();
         let x_channel = header.two_axis.then(|| {
-            let def = x_def();
-            channels.push(ChannelSpec {
-                topic: "/x_axis".into(),
-                schema_name: def.full_name.clone(),
-                schema_encoding: "protobuf".into(),
-                schema_data: def.descriptor_set(),
-                message_encoding: "protobuf".into(),
-            });
+            channels.push(channel(X_TOPIC, &x_def()));
             channels.len() - 1
         });
         let mut mcap = Mcap::create(path, &channels, opts.compression == LogCompression::Zstd)?;
@@ -350,15 +346,18 @@ impl LogContents {
             return None;
         }
         let ty: Vec<Tick> = self.ticks.iter().map(|(_, t)| *t).collect();
-        let n_metric = ((self.header.metric_period / self.header.ts).round() as usize / self.header.decimate.max(1)).min(ty.len());
-        crate::crossaxis::tool_norms(&ty, &self.x_ticks, n_metric)
+        crate::crossaxis::tool_norms(&ty, &self.x_ticks, self.n_metric())
+    }
+
+    /// How many of the logged ticks the last period's metrics cover (fewer in a decimated log).
+    pub fn n_metric(&self) -> usize {
+        let h = &self.header;
+        (((h.metric_period / h.ts).round() as usize) / h.decimate.max(1)).min(self.ticks.len())
     }
 
     pub fn metrics(&self) -> (Norms, Norms) {
-        let h = &self.header;
         let n = self.ticks.len();
-        let n_metric = (((h.metric_period / h.ts).round() as usize) / h.decimate.max(1)).min(n);
-        let last = &self.ticks[n - n_metric..];
+        let last = &self.ticks[n - self.n_metric()..];
         (
             Norms::of(last.iter().map(|(_, t)| t.x - t.reference.x)),
             Norms::of(last.iter().map(|(_, t)| t.q - t.reference.x)),
@@ -408,7 +407,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
             mcap::records::Record::Message { header, data } => {
                 let Some(topic) = topics.get(&header.channel_id) else { continue };
                 *counts.entry(topic.clone()).or_insert(0u64) += 1;
-                if topic == "/x_axis" {
+                if topic == X_TOPIC {
                     vals.fill(0.0);
                     proto::decode(&data, &mut vals).map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
                     let v = &vals;

@@ -86,8 +86,6 @@ pub struct Gantry {
     pub substeps: usize,
     /// The tool-point site (`tool`), if the model has one.
     pub tool_site: Option<usize>,
-    /// qpos address of the X carriage's yaw hinge, if the variant has one.
-    pub yaw_qpos: Option<usize>,
 }
 
 /// How many physics steps a control period gets: given directly, or from a timestep that
@@ -259,10 +257,7 @@ impl Gantry {
         let truth_y = truth(&model, path, &yn, &y)?;
         let truth_x = truth(&model, path, &xn, &x)?;
         let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, crate::variant::TOOL_SITE);
-        let yaw_qpos = model
-            .name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)
-            .map(|j| model.jnt_qposadr()[j] as usize);
-        Ok(Self { path: path.to_path_buf(), model: Arc::new(model), y, x, truth_y, truth_x, substeps: n, tool_site, yaw_qpos })
+        Ok(Self { path: path.to_path_buf(), model: Arc::new(model), y, x, truth_y, truth_x, substeps: n, tool_site })
     }
 
     /// Physics timestep (s).

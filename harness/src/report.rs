@@ -36,7 +36,8 @@ pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
     std::fs::remove_file(&probe).map_err(err)
 }
 
-fn find<'a>(outs: &'a [RunOutcome], exp: &str, ctrl: &str) -> Option<&'a RunOutcome> {
+/// The run of controller `ctrl` in scenario `exp`.
+pub(crate) fn find<'a>(outs: &'a [RunOutcome], exp: &str, ctrl: &str) -> Option<&'a RunOutcome> {
     outs.iter().find(|o| o.scenario == exp && o.controller == ctrl)
 }
 
@@ -89,7 +90,7 @@ pub fn findings(outs: &[RunOutcome]) -> Vec<Finding> {
                 paper: paper_table(exp, "C3").map(|p| p.max_um),
                 pass: m <= 3.0,
             });
-            let worst = estimate_errors(o).into_iter().flatten().fold(0.0f64, |a, e| a.max(e.abs()));
+            let worst = worst_estimate_error(o).unwrap_or(0.0);
             f.push(Finding {
                 what: format!("Exp. {tag}: C3 largest estimate error vs truth (%)"),
                 measured: worst,
@@ -100,6 +101,12 @@ pub fn findings(outs: &[RunOutcome]) -> Vec<Finding> {
         }
     }
     f
+}
+
+/// The largest |error| of [`estimate_errors`] (%), `None` when no estimate has a truth.
+pub fn worst_estimate_error(o: &RunOutcome) -> Option<f64> {
+    let errs: Vec<f64> = estimate_errors(o).into_iter().flatten().collect();
+    (!errs.is_empty()).then(|| errs.iter().fold(0.0f64, |a, e| a.max(e.abs())))
 }
 
 /// Relative error of each final estimate against its truth, in % (None without a truth).
@@ -213,20 +220,14 @@ fn tool_panels(o: &RunOutcome) -> Vec<Panel> {
     let (ty, tx) = (&o.result.trace, &xr.trace);
     // Over the metric window (the last period): the start's transient would hide it.
     let w0 = ty.len() - o.result.n_metric.min(ty.len());
-    let errs: Vec<(f64, [f64; 2], [f64; 2], f64)> = ty[w0..]
-        .iter()
-        .zip(&tx[w0..])
-        .map(|(a, b)| {
-            let (e, i, c) = crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0]));
-            (a.t, e, i, c)
-        })
-        .collect();
-    let pts = |f: &dyn Fn(&(f64, [f64; 2], [f64; 2], f64)) -> f64| -> Vec<(f64, f64)> { errs.iter().map(|r| (r.0, f(r) * 1e6)).collect() };
+    let errs: Vec<(f64, crate::crossaxis::ToolError)> =
+        ty[w0..].iter().zip(&tx[w0..]).map(|(a, b)| (a.t, crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0])))).collect();
+    let pts = |f: fn(&crate::crossaxis::ToolError) -> f64| -> Vec<(f64, f64)> { errs.iter().map(|(t, te)| (*t, f(te) * 1e6)).collect() };
     let panel = |title: &str, series: Vec<Series>| Panel { title: format!("{} {title}", o.controller), y_label: "µm".into(), series, x_label: None };
     vec![
-        panel("tool-point error", vec![Series::line("X", pts(&|r| r.1[0]), PALETTE[0]), Series::line("Y", pts(&|r| r.1[1]), PALETTE[1])]),
-        panel("induced (tool − encoders)", vec![Series::line("X", pts(&|r| r.2[0]), PALETTE[0]), Series::line("Y", pts(&|r| r.2[1]), PALETTE[1])]),
-        panel("contour error", vec![Series::line("ε", pts(&|r| r.3), PALETTE[2])]),
+        panel("tool-point error", vec![Series::line("X", pts(|te| te.e[0]), PALETTE[0]), Series::line("Y", pts(|te| te.e[1]), PALETTE[1])]),
+        panel("induced (tool − encoders)", vec![Series::line("X", pts(|te| te.induced[0]), PALETTE[0]), Series::line("Y", pts(|te| te.induced[1]), PALETTE[1])]),
+        panel("contour error", vec![Series::line("ε", pts(|te| te.contour), PALETTE[2])]),
     ]
 }
 
@@ -392,7 +393,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         theta_names: h.theta_names.clone(),
         truth: h.true_theta.clone(),
         result: crate::sim::RunResult {
-            n_metric: ((h.metric_period / h.ts).round() as usize).min(log.ticks.len()),
+            n_metric: log.n_metric(),
             trace: log.ticks.iter().map(|(_, t)| *t).collect(),
             truth,
             measured,

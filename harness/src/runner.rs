@@ -142,8 +142,9 @@ pub fn run_all_with(
             }
             let mut ctrl_x = s.x_controller()?;
             let x_names: Vec<&str> = ctrl_x.as_ref().map(|c| c.theta_names().to_vec()).unwrap_or_default();
+            let cx = ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller);
             let (result, log) = match logging {
-                None => (AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller), &mut crate::sim::NoSink)?, None),
+                None => (AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), cx, &mut crate::sim::NoSink)?, None),
                 Some(l) => {
                     let path = l.dir.join(format!("{}_{}.mcap", s.file.name, ctrl.name()));
                     let header = LogHeader {
@@ -166,7 +167,7 @@ pub fn run_all_with(
                         two_axis: spec.x_axis.is_some(),
                     };
                     let mut sink = McapSink::create(&path, &header, l.options)?;
-                    let r = AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), ctrl_x.as_mut().map(|c| c.as_mut() as &mut dyn rust_ctrl::Controller), &mut sink);
+                    let r = AxisLoop::new(g).run_axes(&spec, ctrl.as_mut(), cx, &mut sink);
                     let (status, msg) = match &r {
                         Ok(_) => ("complete", String::new()),
                         Err(e @ HarnessError::Interrupted { .. }) => ("interrupted", e.to_string()),

@@ -212,6 +212,18 @@ pub struct XTick {
     pub tool: [f64; 3],
 }
 
+/// The X loop's state during a two-axis run.
+struct XLoop<'a> {
+    spec: &'a XLoopSpec,
+    ctrl: &'a mut dyn Controller,
+    sensor: Sensor,
+    trace: Vec<XTick>,
+    /// The tool-point site.
+    site: usize,
+    /// X's controller at the latest tick.
+    last: Breakdown,
+}
+
 /// The X axis's part of a two-axis run.
 #[derive(Clone, Debug)]
 pub struct XResult {
@@ -313,7 +325,7 @@ impl<'g> AxisLoop<'g> {
         &mut self,
         spec: &LoopSpec,
         ctrl: &mut dyn Controller,
-        mut ctrl_x: Option<&mut dyn Controller>,
+        ctrl_x: Option<&mut dyn Controller>,
         sink: &mut S,
     ) -> Result<RunResult, HarnessError> {
         spec.validate(self.gantry)?;
@@ -341,21 +353,26 @@ impl<'g> AxisLoop<'g> {
         let delay = fx.delay;
         let mut pending = [0.0f64; MAX_DELAY];
         // The X loop's state, allocated up front like the trace.
-        let mut xs = match (&spec.x_axis, ctrl_x.as_deref_mut()) {
-            (Some(xl), Some(cx)) => {
-                cx.reset();
-                let sensor = Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed ^ X_SEED_SALT)?;
-                let site = g.tool_site.expect("checked by validate");
-                Some((xl, sensor, Vec::<XTick>::with_capacity(n), site, Breakdown::default()))
+        let mut xs = match (&spec.x_axis, ctrl_x) {
+            (Some(xl), Some(ctrl)) => {
+                ctrl.reset();
+                Some(XLoop {
+                    spec: xl,
+                    ctrl,
+                    sensor: Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed ^ X_SEED_SALT)?,
+                    trace: Vec::with_capacity(n),
+                    site: g.tool_site.expect("checked by validate"),
+                    last: Breakdown::default(),
+                })
             }
             _ => None,
         };
         let xrange = g.x.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-        if let Some((xl, ..)) = &xs {
+        if let Some(xl) = &xs {
             // A two-axis run starts each slide at rest where its reference starts (a path
             // such as a circle does not start at the model's qpos0). A Y-only run starts at
             // qpos0, the paper's X(0) = [0, 0].
-            self.data.qpos_mut()[g.x.qpos] = xl.trajectory.at(0.0).x;
+            self.data.qpos_mut()[g.x.qpos] = xl.spec.trajectory.at(0.0).x;
             self.data.qpos_mut()[iq] = spec.trajectory.at(0.0).x;
         }
 
@@ -374,39 +391,35 @@ impl<'g> AxisLoop<'g> {
                 w = std::mem::replace(&mut pending[k % delay], w);
             }
             self.data.ctrl_mut()[ia] = w;
-            if let (Some((xl, sx, xtrace, site, xlast)), Some(cx)) = (xs.as_mut(), ctrl_x.as_deref_mut()) {
+            if let Some(xl) = xs.as_mut() {
                 // Positions of every body and site at t_k (mj_step computes them too, but
                 // for the state it starts from only after it has been called).
                 self.data.kinematics();
-                let tool = self.data.site_xpos()[*site];
-                let rx = xl.trajectory.at(t);
+                let tool = self.data.site_xpos()[xl.site];
+                let rx = xl.spec.trajectory.at(t);
                 let xx = self.data.qpos()[g.x.qpos];
-                let (qx, vx) = sx.read(xx);
-                let ox = cx.step(&Input { t, reference: rx, measured: Measurement { x: qx, v: vx } });
+                let (qx, vx) = xl.sensor.read(xx);
+                let ox = xl.ctrl.step(&Input { t, reference: rx, measured: Measurement { x: qx, v: vx } });
                 if !ox.v.is_finite() {
-                    return Err(HarnessError::Diverged { step: k, t, what: format!("X controller {} output v = {}", cx.name(), ox.v) });
+                    return Err(HarnessError::Diverged { step: k, t, what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.v) });
                 }
                 self.data.ctrl_mut()[g.x.actuator] = ox.v;
-                *xlast = ox.breakdown;
+                xl.last = ox.breakdown;
                 let xt = XTick { reference: rx, x: xx, q: qx, v: ox.v, tool };
                 sink.x_tick(k, &xt)?;
-                xtrace.push(xt);
+                xl.trace.push(xt);
             }
             let f_u = if has_fu { spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t)) } else { 0.0 };
             if has_fu {
                 self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
             }
-            if per_step_force {
-                // Cogging and ripple depend on the position: computed before every physics step.
-                for _ in 0..g.substeps {
+            for _ in 0..g.substeps {
+                if per_step_force {
+                    // Cogging and ripple depend on the position: computed before every physics step.
                     let y = self.data.qpos()[iq];
                     self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, gear * w);
-                    self.data.step();
                 }
-            } else {
-                for _ in 0..g.substeps {
-                    self.data.step();
-                }
+                self.data.step();
             }
             self.check(k, t + spec.ts, iq, range)?;
             if xs.is_some() {
@@ -422,13 +435,10 @@ impl<'g> AxisLoop<'g> {
         let last = &trace[n - n_metric..];
         let truth = Norms::of(last.iter().map(|tk| tk.x - tk.reference.x));
         let measured = Norms::of(last.iter().map(|tk| tk.q - tk.reference.x));
-        let x_axis = match (xs, ctrl_x) {
-            (Some((_, _, xtrace, _, last)), Some(cx)) => {
-                let truth = Norms::of(xtrace[n - n_metric..].iter().map(|tk| tk.x - tk.reference.x));
-                Some(XResult { controller: cx.name().to_string(), trace: xtrace, truth, last })
-            }
-            _ => None,
-        };
+        let x_axis = xs.map(|xl| {
+            let truth = Norms::of(xl.trace[n - n_metric..].iter().map(|tk| tk.x - tk.reference.x));
+            XResult { controller: xl.ctrl.name().to_string(), trace: xl.trace, truth, last: xl.last }
+        });
         Ok(RunResult { trace, truth, measured, n_metric, x_axis })
     }
 

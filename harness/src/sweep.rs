@@ -362,9 +362,9 @@ impl Plan {
             for c in &controllers {
                 let i = rows.len();
                 let mut t = base_table.clone();
-                let what = |k: &str, v: &toml::Value| format!("row {i} ({k} = {v})");
+                let row_desc = params.iter().zip(&values).map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ");
                 for (k, v) in params.iter().zip(&values) {
-                    set_path(&mut t, k, v.clone()).map_err(|e| key_error(p, &format!("{} {k}", what(k, v)), e))?;
+                    set_path(&mut t, k, v.clone()).map_err(|e| key_error(p, &format!("row {i} ({row_desc}) {k}"), e))?;
                 }
                 t.insert("name".into(), toml::Value::String(format!("{}-{i}", file.name)));
                 // The controller's entry as the row's values left it (a row may set
@@ -380,7 +380,6 @@ impl Plan {
                 entry.insert("name".into(), toml::Value::String(c.clone()));
                 t.insert("controllers".into(), toml::Value::Array(vec![toml::Value::Table(entry)]));
                 let text = toml::to_string(&t).map_err(|e| key_error(p, "grid", e))?;
-                let row_desc = params.iter().zip(&values).map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ");
                 let s = Scenario::parse(&text, &base_path).map_err(|e| key_error(p, &format!("row {i} ({row_desc})"), e))?;
                 rows.push((values.clone(), c.clone(), s));
             }
@@ -457,7 +456,7 @@ impl Plan {
 /// The metrics of one run (µm, %), by name.
 fn metrics_of(o: &RunOutcome) -> BTreeMap<String, Option<f64>> {
     let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
-    let est = crate::report::estimate_errors(o).into_iter().flatten().map(f64::abs).fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.max(e))));
+    let est = crate::report::worst_estimate_error(o);
     let c = o.cross.as_ref();
     let vals = [
         Some(t.rms),
