@@ -143,7 +143,6 @@ pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_
 pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize) -> Estimate {
     let Some(xl) = &spec.x_axis else { return Estimate::default() };
     let m = &g.model;
-    let mut data = MjData::new(m.clone());
     let n = spec.steps();
     let w0 = n - n_metric.min(n);
     let y_r0 = spec.trajectory.at(0.0).x;
@@ -162,9 +161,11 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
             })
             .collect()
     };
-    let yaw = mech.yaw.and_then(|y| {
+    // With a yaw hinge: its stiffness, joint, the bodies it turns, and MuJoCo data for the
+    // kinematics at each reference configuration (nothing to compute without one).
+    let mut yaw = mech.yaw.and_then(|y| {
         let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)?;
-        Some((y.stiffness, j, subtree(m.jnt_bodyid()[j] as usize)))
+        Some((y.stiffness, j, subtree(m.jnt_bodyid()[j] as usize), MjData::new(m.clone())))
     });
     let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, "y");
     let y_carried = y_joint.map(|j| subtree(m.jnt_bodyid()[j] as usize)).unwrap_or_default();
@@ -175,7 +176,7 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
         let (rx, ry) = (xl.trajectory.at(t), spec.trajectory.at(t));
         let dy = ry.x - y_r0;
         let (mut i_x, mut i_y) = (-sa * dy, (ca - 1.0) * dy);
-        if let (Some((k_yaw, j, yawing)), Some(site)) = (&yaw, site) {
+        if let (Some((k_yaw, j, yawing, data)), Some(site)) = (yaw.as_mut(), site) {
             data.qpos_mut()[g.x.qpos] = rx.x;
             data.qpos_mut()[g.y.qpos] = ry.x;
             data.qpos_mut()[m.jnt_qposadr()[*j] as usize] = 0.0;
@@ -191,7 +192,7 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
                     }
                 }
             }
-            let psi = (s_y * rx.a - s_x * ry.a) / k_yaw;
+            let psi = (s_y * rx.a - s_x * ry.a) / *k_yaw;
             let tp = data.site_xpos()[site];
             i_x += -psi * (tp[1] - p[1]);
             i_y += psi * (tp[0] - p[0]);
