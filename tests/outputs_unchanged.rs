@@ -1,0 +1,247 @@
+//! The refit's oracle: every scenario file, spec, sweep, the ablation, `review` and every
+//! bad-input case gives what it gave before the refit (commit 016a443), bit for bit.
+//!
+//! `tests/golden/outputs.json` holds the figures recorded with the binary of 016a443:
+//! - `run` of every file in `scenarios/` (the profile `hardware_like.toml` is the ablation's)
+//!   and `compare`: each run's `rms_um`, `max_um`, `rms_measured_um`, `max_measured_um`,
+//!   `final_estimates`, `true_theta`, `cross_axis` (every figure as an exact f64), and a
+//!   SHA-256 of every MCAP log's messages and metadata, leaving out the fields that name
+//!   versions or the commit;
+//! - `check specs/paper.toml`: its exit code and every bar's line;
+//! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths;
+//! - `ablation`: ablation.csv and ablation.txt byte for byte;
+//! - `review --json` of a log;
+//! - every case of `tests/bad_inputs/cases.toml`: its exit code and stderr. A message that
+//!   was changed on purpose is listed, with the reason, in `tests/golden/changed_messages.toml`
+//!   (it must still name file, key and value: `tests/bad_input.rs` checks that).
+//!
+//! Re-recording (only ever from the old binary): `GOLDEN_RECORD=1 GOLDEN_BIN=<binary>
+//! cargo test --test outputs_unchanged`.
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bin() -> PathBuf {
+    std::env::var_os("GOLDEN_BIN").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_gantry-suite")))
+}
+
+struct Ran {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn suite(dir: &Path, args: &[&str]) -> Ran {
+    let o = Command::new(bin()).args(args).current_dir(dir).output().unwrap();
+    Ran {
+        code: o.status.code(),
+        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
+}
+
+/// Metadata keys that name versions or the commit (allowed to change).
+const VERSION_KEYS: [&str; 4] = ["suite_version", "mujoco_rs_version", "mujoco_version", "git_commit"];
+
+/// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
+/// metadata record (name, entries but the version keys) of an MCAP file, in file order.
+fn mcap_digest(path: &Path) -> String {
+    let bytes = std::fs::read(path).unwrap();
+    let mut h = Sha256::new();
+    let mut topics = BTreeMap::new();
+    for rec in mcap::read::ChunkFlattener::new(&bytes).unwrap() {
+        match rec.unwrap() {
+            mcap::records::Record::Channel(c) => {
+                topics.insert(c.id, c.topic.clone());
+            }
+            mcap::records::Record::Message { header, data } => {
+                h.update(topics[&header.channel_id].as_bytes());
+                h.update(header.sequence.to_le_bytes());
+                h.update(header.log_time.to_le_bytes());
+                h.update(header.publish_time.to_le_bytes());
+                h.update(&data);
+            }
+            mcap::records::Record::Metadata(m) => {
+                h.update(m.name.as_bytes());
+                for (k, v) in m.metadata.iter().filter(|(k, _)| !VERSION_KEYS.contains(&k.as_str())) {
+                    h.update(k.as_bytes());
+                    h.update([0]);
+                    h.update(v.as_bytes());
+                    h.update([0]);
+                }
+            }
+            _ => {}
+        }
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The figures of summary.json that must not change, and the digests of the logs.
+fn summary_figures(out: &Path) -> Value {
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let keys = [
+        "experiment",
+        "controller",
+        "kind",
+        "rms_um",
+        "max_um",
+        "rms_measured_um",
+        "max_measured_um",
+        "theta_names",
+        "final_estimates",
+        "true_theta",
+        "paper",
+        "truth_outside_omega",
+        "cross_axis",
+        "mcap",
+    ];
+    let runs: Vec<Value> = s["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let mut m = serde_json::Map::new();
+            for k in keys {
+                m.insert(k.into(), r.get(k).cloned().unwrap_or(Value::Null));
+            }
+            if let Some(f) = r["mcap"].as_str() {
+                m.insert("mcap_digest".into(), Value::String(mcap_digest(&out.join(f))));
+            }
+            Value::Object(m)
+        })
+        .collect();
+    Value::Array(runs)
+}
+
+fn record_all() -> BTreeMap<String, Value> {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name).display().to_string();
+    let mut g = BTreeMap::new();
+    let r = root();
+
+    let out = t("compare");
+    let ran = suite(&r, &["compare", "--out", &out]);
+    g.insert("compare".into(), json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }));
+    let ran = suite(&r, &["review", "--json", &format!("{out}/exp1_C3.mcap")]);
+    let mut review: Value = serde_json::from_str(&ran.stdout).unwrap();
+    review.as_object_mut().unwrap().remove("file");
+    g.insert("review/exp1_C3".into(), json!({ "exit": ran.code, "json": review }));
+
+    let mut files: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios")).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    for f in files.iter().filter(|f| f.extension().is_some_and(|e| e == "toml")) {
+        let stem = f.file_stem().unwrap().to_string_lossy().to_string();
+        if stem == "hardware_like" {
+            continue;
+        }
+        let out = t(&format!("run-{stem}"));
+        let ran = suite(&r, &["run", &format!("scenarios/{stem}.toml"), "--out", &out]);
+        assert_eq!(ran.code, Some(0), "run {stem}: {}", ran.stderr);
+        g.insert(format!("run/{stem}"), json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }));
+    }
+
+    let out = t("check");
+    let ran = suite(&r, &["check", "specs/paper.toml", "--out", &out]);
+    let bars: Vec<&str> = ran.stdout.lines().filter(|l| l.starts_with("  PASS ") || l.starts_with("  FAIL ")).collect();
+    g.insert("check/paper".into(), json!({ "exit": ran.code, "bars": bars }));
+
+    let mut sweeps: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios/sweeps")).unwrap().map(|e| e.unwrap().path()).collect();
+    sweeps.sort();
+    for f in &sweeps {
+        let stem = f.file_stem().unwrap().to_string_lossy().to_string();
+        let out = t(&format!("sweep-{stem}"));
+        let ran = suite(&r, &["sweep", &format!("scenarios/sweeps/{stem}.toml"), "--out", &out]);
+        assert_eq!(ran.code, Some(0), "sweep {stem}: {}", ran.stderr);
+        let csv = std::fs::read_to_string(Path::new(&out).join("sweep.csv")).unwrap();
+        let mut table: Value = serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("sweep.json")).unwrap()).unwrap();
+        for k in ["sweep_file", "base"] {
+            table.as_object_mut().unwrap().remove(k);
+        }
+        g.insert(format!("sweep/{stem}"), json!({ "exit": ran.code, "csv": csv, "json": table }));
+    }
+
+    let out = t("ablation");
+    let ran = suite(&r, &["ablation", "--out", &out]);
+    let read = |f: &str| std::fs::read_to_string(Path::new(&out).join(f)).unwrap();
+    g.insert("ablation".into(), json!({ "exit": ran.code, "csv": read("ablation.csv"), "txt": read("ablation.txt") }));
+
+    #[derive(serde::Deserialize)]
+    struct Corpus {
+        case: Vec<Case>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Case {
+        name: String,
+        args: Vec<String>,
+    }
+    let dir = r.join("tests/bad_inputs");
+    let corpus: Corpus = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).unwrap();
+    for c in &corpus.case {
+        let out = t(&format!("bad-{}", c.name));
+        let mut args: Vec<&str> = c.args.iter().map(String::as_str).collect();
+        if !args.contains(&"--out") && args[0] != "review" {
+            args.extend(["--out", &out]);
+        }
+        let ran = suite(&dir, &args);
+        g.insert(format!("bad/{}", c.name), json!({ "exit": ran.code, "stderr": ran.stderr.replace(&out, "<OUT>") }));
+    }
+    g
+}
+
+#[derive(serde::Deserialize)]
+struct Changed {
+    #[serde(default)]
+    message: Vec<ChangedMessage>,
+}
+
+#[derive(serde::Deserialize)]
+struct ChangedMessage {
+    case: String,
+    #[allow(dead_code)]
+    why: String,
+}
+
+#[test]
+fn every_output_is_what_it_was_before_the_refit() {
+    let golden = root().join("tests/golden/outputs.json");
+    let now = record_all();
+    if std::env::var_os("GOLDEN_RECORD").is_some() {
+        std::fs::write(&golden, serde_json::to_string_pretty(&now).unwrap() + "\n").unwrap();
+        eprintln!("recorded {} cases into {}", now.len(), golden.display());
+        return;
+    }
+    let before: BTreeMap<String, Value> = serde_json::from_str(&std::fs::read_to_string(&golden).unwrap()).unwrap();
+    let changed: Changed = toml::from_str(&std::fs::read_to_string(root().join("tests/golden/changed_messages.toml")).unwrap()).unwrap();
+    let may_change: Vec<&str> = changed.message.iter().map(|m| m.case.as_str()).collect();
+    let mut diffs = vec![];
+    for (case, was) in &before {
+        let Some(is) = now.get(case) else {
+            diffs.push(format!("{case}: no longer recorded"));
+            continue;
+        };
+        if case.starts_with("bad/") && may_change.contains(&case.strip_prefix("bad/").unwrap()) {
+            if was["exit"] != is["exit"] {
+                diffs.push(format!("{case}: exit {} before, {} now", was["exit"], is["exit"]));
+            }
+            continue;
+        }
+        if was != is {
+            let (a, b) = (serde_json::to_string_pretty(was).unwrap(), serde_json::to_string_pretty(is).unwrap());
+            let first = a.lines().zip(b.lines()).position(|(x, y)| x != y).unwrap_or(0);
+            let show = |s: &str| s.lines().skip(first.saturating_sub(2)).take(6).collect::<Vec<_>>().join("\n");
+            diffs.push(format!("{case}: differs from line {first}:\n--- before\n{}\n--- now\n{}", show(&a), show(&b)));
+        }
+    }
+    for case in now.keys().filter(|c| !before.contains_key(*c)) {
+        diffs.push(format!("{case}: new case, not recorded before the refit"));
+    }
+    assert!(diffs.is_empty(), "{} case(s) differ from before the refit:\n{}", diffs.len(), diffs.join("\n\n"));
+    eprintln!("{} cases identical to before the refit ({} messages changed on purpose)", before.len(), may_change.len());
+}
