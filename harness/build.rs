@@ -74,7 +74,9 @@ fn sha256_of(path: &Path) -> Result<String, String> {
     let mut hasher = Sha256::new();
     let mut buf = vec![0u8; 1 << 16];
     loop {
-        let n = file.read(&mut buf).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let n = file
+            .read(&mut buf)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         if n == 0 {
             break;
         }
@@ -120,7 +122,14 @@ fn ensure_runtime(libdir: &Path) -> Result<(), String> {
     let python = env::var("PYTHON").unwrap_or_else(|_| "python3".into());
     println!("cargo::warning=fetching the MuJoCo {VERSION} runtime from PyPI (mujoco=={VERSION} wheel)");
     let status = Command::new(&python)
-        .args(["-m", "pip", "download", "--no-deps", "--only-binary=:all:", "--platform"])
+        .args([
+            "-m",
+            "pip",
+            "download",
+            "--no-deps",
+            "--only-binary=:all:",
+            "--platform",
+        ])
         .arg(WHEEL_PLATFORM)
         .args(["--python-version", "3.11", "--disable-pip-version-check", "-q", "-d"])
         .arg(&out)
@@ -128,7 +137,9 @@ fn ensure_runtime(libdir: &Path) -> Result<(), String> {
         .status()
         .map_err(|e| format!("cannot run `{python} -m pip` ({e}); is Python 3 with pip installed?"))?;
     if !status.success() {
-        return Err(format!("`{python} -m pip download mujoco=={VERSION}` failed ({status})"));
+        return Err(format!(
+            "`{python} -m pip download mujoco=={VERSION}` failed ({status})"
+        ));
     }
     let wheel = fs::read_dir(&out)
         .map_err(|e| format!("cannot list {}: {e}", out.display()))?
@@ -148,7 +159,9 @@ fn ensure_runtime(libdir: &Path) -> Result<(), String> {
     let got = sha256_of(&tmp)?;
     if got != LIB_SHA256 {
         let _ = fs::remove_file(&tmp);
-        return Err(format!("checksum mismatch for {LIB_NAME}: expected {LIB_SHA256}, got {got}"));
+        return Err(format!(
+            "checksum mismatch for {LIB_NAME}: expected {LIB_SHA256}, got {got}"
+        ));
     }
     fs::rename(&tmp, &lib).map_err(|e| format!("cannot move into {}: {e}", lib.display()))?;
     let _ = fs::remove_dir_all(&out);

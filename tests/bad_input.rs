@@ -28,7 +28,11 @@ fn every_bad_input_is_a_clear_error_with_exit_code_2() {
         if !args.iter().any(|a| a == "--out") && args[0] != "review" {
             args.extend(["--out".to_string(), out.display().to_string()]);
         }
-        let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite")).args(&args).current_dir(&dir).output().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         let mut why = vec![];
         if o.status.code() != Some(2) {
@@ -51,5 +55,10 @@ fn every_bad_input_is_a_clear_error_with_exit_code_2() {
             failures.push(format!("{}: {} — stderr: {}", c.name, why.join(", "), err.trim()));
         }
     }
-    assert!(failures.is_empty(), "{} case(s) failed:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} case(s) failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }

@@ -10,7 +10,9 @@ fn failed_bars(faults: Faults) -> Vec<BarResult> {
     let spec = Spec::load(&check::default_spec_path()).unwrap();
     let factory = move |s: &Scenario, i: usize| -> Result<Box<dyn Controller>, HarnessError> {
         if s.file.controllers[i].kind == Kind::C3 {
-            Ok(Box::new(Diarc::named(&s.controller_name(i), s.diarc_params(i)?)?.with_faults(faults)))
+            Ok(Box::new(
+                Diarc::named(&s.controller_name(i), s.diarc_params(i)?)?.with_faults(faults),
+            ))
         } else {
             s.controller(i)
         }
@@ -22,7 +24,10 @@ fn failed_bars(faults: Faults) -> Vec<BarResult> {
     let failed: Vec<BarResult> = results.into_iter().filter(|r| !r.pass).collect();
     assert!(!failed.is_empty(), "{faults:?} passed the spec:\n{text}");
     for f in &failed {
-        assert!(text.contains(&format!("{}: measured", f.label())), "the summary names each failed bar:\n{text}");
+        assert!(
+            text.contains(&format!("{}: measured", f.label())),
+            "the summary names each failed bar:\n{text}"
+        );
     }
     failed
 }
@@ -34,37 +39,82 @@ fn names(f: &[BarResult]) -> Vec<String> {
 fn assert_fails(faults: Faults, bar_fragment: &str) {
     let f = failed_bars(faults);
     for r in &f {
-        eprintln!("{faults:?}: FAIL {}: measured {:.4}, bar {}", r.label(), r.measured, r.bar_text());
+        eprintln!(
+            "{faults:?}: FAIL {}: measured {:.4}, bar {}",
+            r.label(),
+            r.measured,
+            r.bar_text()
+        );
     }
-    assert!(names(&f).iter().any(|n| n.contains(bar_fragment)), "{faults:?}: expected a failing bar containing '{bar_fragment}', failed: {:?}", names(&f));
+    assert!(
+        names(&f).iter().any(|n| n.contains(bar_fragment)),
+        "{faults:?}: expected a failing bar containing '{bar_fragment}', failed: {:?}",
+        names(&f)
+    );
 }
 
 #[test]
 fn sign_error_in_the_dead_zone_inverse_fails_tracking() {
-    assert_fails(Faults { inverse_sign: true, ..Default::default() }, "C3 ‖e‖₂ ≤ 1 µm");
+    assert_fails(
+        Faults {
+            inverse_sign: true,
+            ..Default::default()
+        },
+        "C3 ‖e‖₂ ≤ 1 µm",
+    );
 }
 
 #[test]
 fn disabled_projection_lets_estimates_leave_omega() {
-    assert_fails(Faults { no_projection: true, ..Default::default() }, "stay inside Ω");
+    assert_fails(
+        Faults {
+            no_projection: true,
+            ..Default::default()
+        },
+        "stay inside Ω",
+    );
 }
 
 #[test]
 fn swapped_kappas_fail_tracking() {
-    assert_fails(Faults { kappa_swapped: true, ..Default::default() }, "C3 ‖e‖₂ ≤ 1 µm");
+    assert_fails(
+        Faults {
+            kappa_swapped: true,
+            ..Default::default()
+        },
+        "C3 ‖e‖₂ ≤ 1 µm",
+    );
 }
 
 #[test]
 fn frozen_adaptation_fails_convergence() {
-    assert_fails(Faults { frozen: true, ..Default::default() }, "estimate within 3 %");
+    assert_fails(
+        Faults {
+            frozen: true,
+            ..Default::default()
+        },
+        "estimate within 3 %",
+    );
 }
 
 #[test]
 fn ignored_condition_monitor_fails_convergence() {
-    assert_fails(Faults { monitor_ignored: true, ..Default::default() }, "estimate within 3 %");
+    assert_fails(
+        Faults {
+            monitor_ignored: true,
+            ..Default::default()
+        },
+        "estimate within 3 %",
+    );
 }
 
 #[test]
 fn wrong_regressor_sign_fails_convergence() {
-    assert_fails(Faults { regressor_sign: true, ..Default::default() }, "estimate within 3 %");
+    assert_fails(
+        Faults {
+            regressor_sign: true,
+            ..Default::default()
+        },
+        "estimate within 3 %",
+    );
 }

@@ -15,17 +15,36 @@ fn compare_writes_summary_figures_and_report() {
     let o = suite().args(["compare", "--out"]).arg(&out).output().unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
-    assert!(stdout.contains("Table I") && stdout.contains("23.41") && stdout.contains("wall time"), "{stdout}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        stdout.contains("Table I") && stdout.contains("23.41") && stdout.contains("wall time"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let runs = summary["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 6);
     for r in runs {
-        for key in ["experiment", "controller", "rms_um", "max_um", "final_estimates", "true_theta", "settings"] {
+        for key in [
+            "experiment",
+            "controller",
+            "rms_um",
+            "max_um",
+            "final_estimates",
+            "true_theta",
+            "settings",
+        ] {
             assert!(!r[key].is_null(), "run lacks {key}: {r}");
         }
         assert!(r["settings"]["model_sha256"].as_str().unwrap().len() == 64);
     }
-    for stem in ["fig4_errors", "fig5_c3_estimates", "fig6_c4_estimates", "fig7_inputs", "fig8_exp2_errors", "fig9_exp2_inputs"] {
+    for stem in [
+        "fig4_errors",
+        "fig5_c3_estimates",
+        "fig6_c4_estimates",
+        "fig7_inputs",
+        "fig8_exp2_errors",
+        "fig9_exp2_inputs",
+    ] {
         let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
         let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
@@ -34,7 +53,11 @@ fn compare_writes_summary_figures_and_report() {
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("fig5_c3_estimates.png") && html.contains("Table I"));
     // No temporary file is left behind.
-    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".partial")));
+    assert!(
+        std::fs::read_dir(&out)
+            .unwrap()
+            .all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".partial"))
+    );
 }
 
 fn scenario(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
@@ -54,7 +77,8 @@ fn run_executes_a_scenario_file_with_a_point_to_point_profile() {
     let out = dir.path().join("o");
     let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["runs"].as_array().unwrap().len(), 2);
     assert!(out.join("p2p_errors.png").is_file() && out.join("p2p_C3_estimates.svg").is_file());
 }
@@ -63,12 +87,36 @@ fn run_executes_a_scenario_file_with_a_point_to_point_profile() {
 fn bad_scenarios_exit_2_naming_the_key_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        ("unknown.toml", "name = \"u\"\nspeed = 3\n[[controllers]]\nkind = \"c3\"\n", "speed"),
-        ("type.toml", "name = \"t\"\nduration = \"long\"\n[[controllers]]\nkind = \"c3\"\n", "duration"),
-        ("range.toml", "name = \"r\"\nduration = -1.0\n[[controllers]]\nkind = \"c3\"\n", "duration"),
-        ("kind.toml", "name = \"k\"\n[[controllers]]\nkind = \"c9\"\n", "controllers"),
-        ("gain.toml", "name = \"g\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = nan }\n", "k_s"),
-        ("travel.toml", "name = \"tr\"\n[trajectory]\nkind = \"sinusoids\"\noffset = 0.4\nterms = [{ amplitude = 0.2, omega = 1.0, phase = 0.0 }]\n[[controllers]]\nkind = \"c3\"\n", "trajectory"),
+        (
+            "unknown.toml",
+            "name = \"u\"\nspeed = 3\n[[controllers]]\nkind = \"c3\"\n",
+            "speed",
+        ),
+        (
+            "type.toml",
+            "name = \"t\"\nduration = \"long\"\n[[controllers]]\nkind = \"c3\"\n",
+            "duration",
+        ),
+        (
+            "range.toml",
+            "name = \"r\"\nduration = -1.0\n[[controllers]]\nkind = \"c3\"\n",
+            "duration",
+        ),
+        (
+            "kind.toml",
+            "name = \"k\"\n[[controllers]]\nkind = \"c9\"\n",
+            "controllers",
+        ),
+        (
+            "gain.toml",
+            "name = \"g\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = nan }\n",
+            "k_s",
+        ),
+        (
+            "travel.toml",
+            "name = \"tr\"\n[trajectory]\nkind = \"sinusoids\"\noffset = 0.4\nterms = [{ amplitude = 0.2, omega = 1.0, phase = 0.0 }]\n[[controllers]]\nkind = \"c3\"\n",
+            "trajectory",
+        ),
     ];
     for (name, text, key) in cases {
         let f = scenario(dir.path(), name, text);
@@ -80,7 +128,11 @@ fn bad_scenarios_exit_2_naming_the_key_and_write_nothing() {
         assert!(!err.contains("panicked"), "{name}: {err}");
         assert!(!out.join("summary.json").exists(), "{name} left a summary");
     }
-    let o = suite().args(["run"]).arg(dir.path().join("missing.toml")).output().unwrap();
+    let o = suite()
+        .args(["run"])
+        .arg(dir.path().join("missing.toml"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml"));
 }

@@ -29,7 +29,10 @@ fn cross(o: &RunOutcome) -> &CrossAxis {
 fn within(measured: f64, estimate: f64, rel: f64, what: &str) {
     let r = measured / estimate;
     println!("{what}: measured {measured:.4} µm, estimate {estimate:.4} µm, ratio {r:.4}");
-    assert!((r - 1.0).abs() <= rel, "{what}: measured {measured} µm vs first-order estimate {estimate} µm (ratio {r})");
+    assert!(
+        (r - 1.0).abs() <= rel,
+        "{what}: measured {measured} µm vs first-order estimate {estimate} µm (ratio {r})"
+    );
 }
 
 #[test]
@@ -37,8 +40,16 @@ fn the_ideal_model_couples_nothing_in_either_direction() {
     // Y moves, X holds.
     let o = &run_file("cross_ideal")[0];
     let c = cross(o);
-    println!("Y moves: X axis {:?}, tool X {:?}, induced {:?}/{:?}", c.x, c.tool_x, c.induced_x, c.induced_y);
-    assert!(c.x.rms < 0.1 && c.tool_x.rms < 0.1, "Y's motion induced {:?} at X, {:?} at the tool", c.x, c.tool_x);
+    println!(
+        "Y moves: X axis {:?}, tool X {:?}, induced {:?}/{:?}",
+        c.x, c.tool_x, c.induced_x, c.induced_y
+    );
+    assert!(
+        c.x.rms < 0.1 && c.tool_x.rms < 0.1,
+        "Y's motion induced {:?} at X, {:?} at the tool",
+        c.x,
+        c.tool_x
+    );
     assert!(c.induced_x.max < 1e-6 && c.induced_y.max < 1e-6);
     // Y itself tracks as in Exp. I (the X loop does not disturb it).
     assert!(c.y.rms > 0.3 && c.y.rms < 1.0, "{:?}", c.y);
@@ -46,12 +57,23 @@ fn the_ideal_model_couples_nothing_in_either_direction() {
     let o = &run_file("cross_ideal_reverse")[0];
     let c = cross(o);
     println!("X moves: Y axis {:?}, tool Y {:?}", c.y, c.tool_y);
-    assert!(c.y.rms < 0.1 && c.tool_y.rms < 0.1, "X's motion induced {:?} at Y, {:?} at the tool", c.y, c.tool_y);
+    assert!(
+        c.y.rms < 0.1 && c.tool_y.rms < 0.1,
+        "X's motion induced {:?} at Y, {:?} at the tool",
+        c.y,
+        c.tool_y
+    );
     // X tracks under its own DIARC (C1) and learns X's truth [1.0, 0.2, 1.2, 0].
     assert!(c.x.rms > 0.1 && c.x.rms < 2.0, "{:?}", c.x);
     for i in 0..3 {
         let e = (c.x_estimates[i] - c.x_true_theta[i]).abs() / c.x_true_theta[i];
-        assert!(e < 0.05, "X estimate {} = {} vs truth {}", c.x_theta_names[i], c.x_estimates[i], c.x_true_theta[i]);
+        assert!(
+            e < 0.05,
+            "X estimate {} = {} vs truth {}",
+            c.x_theta_names[i],
+            c.x_estimates[i],
+            c.x_true_theta[i]
+        );
     }
 }
 
@@ -60,8 +82,18 @@ fn squareness_shows_at_the_tool_point_as_estimated() {
     let o = &run_file("cross_squareness")[0];
     let c = cross(o);
     assert!(c.estimate.induced_x.rms > 5.0, "{:?}", c.estimate);
-    within(c.induced_x.rms, c.estimate.induced_x.rms, 0.2, "squareness, induced X RMS");
-    within(c.induced_x.max, c.estimate.induced_x.max, 0.2, "squareness, induced X max");
+    within(
+        c.induced_x.rms,
+        c.estimate.induced_x.rms,
+        0.2,
+        "squareness, induced X RMS",
+    );
+    within(
+        c.induced_x.max,
+        c.estimate.induced_x.max,
+        0.2,
+        "squareness, induced X max",
+    );
     within(c.tool_x.rms, c.estimate.induced_x.rms, 0.2, "squareness, tool X RMS");
     // The off-diagonal mass m_Y·sin α·ÿ is mN against X's 9 N of dry friction: X does not slip.
     assert!(c.x.rms < 0.1, "{:?}", c.x);
@@ -74,26 +106,67 @@ fn squareness_shows_at_the_tool_point_as_estimated() {
 fn yaw_compliance_and_the_tool_offset_show_as_estimated() {
     let o = &run_file("cross_yaw")[0];
     let c = cross(o);
-    assert!(c.estimate.induced_x.rms > 0.3 && c.estimate.induced_y.rms > 0.1, "{:?}", c.estimate);
-    within(c.induced_x.rms, c.estimate.induced_x.rms, 0.2, "yaw, induced X RMS (lever y_t − y_p)");
-    within(c.induced_y.rms, c.estimate.induced_y.rms, 0.2, "yaw + tool offset, induced Y RMS (Abbe arm x_t − x_p)");
+    assert!(
+        c.estimate.induced_x.rms > 0.3 && c.estimate.induced_y.rms > 0.1,
+        "{:?}",
+        c.estimate
+    );
+    within(
+        c.induced_x.rms,
+        c.estimate.induced_x.rms,
+        0.2,
+        "yaw, induced X RMS (lever y_t − y_p)",
+    );
+    within(
+        c.induced_y.rms,
+        c.estimate.induced_y.rms,
+        0.2,
+        "yaw + tool offset, induced Y RMS (Abbe arm x_t − x_p)",
+    );
     within(c.induced_x.max, c.estimate.induced_x.max, 0.2, "yaw, induced X max");
     // No encoder sees it: Y holds to the nm, and the tool point's Y error is the induced one.
     assert!(c.y.rms < 0.01, "{:?}", c.y);
-    within(c.tool_y.rms, c.estimate.induced_y.rms, 0.2, "yaw + tool offset, tool Y RMS");
+    within(
+        c.tool_y.rms,
+        c.estimate.induced_y.rms,
+        0.2,
+        "yaw + tool offset, tool Y RMS",
+    );
 
     // The same yaw with the tool on the carriage's centre line: the Abbe arm is gone.
-    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml")).unwrap().replace("[0.05, 0.0, 0.08]", "[0.0, 0.0, 0.08]");
+    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml"))
+        .unwrap()
+        .replace("[0.05, 0.0, 0.08]", "[0.0, 0.0, 0.08]");
     let c0 = cross(&run_text("cross_yaw_centred", &text)[0]).clone();
-    println!("tool centred: induced Y {:?}, estimate {:?}", c0.induced_y, c0.estimate.induced_y);
+    println!(
+        "tool centred: induced Y {:?}, estimate {:?}",
+        c0.induced_y, c0.estimate.induced_y
+    );
     assert!(c0.estimate.induced_y.rms < 1e-9);
-    assert!(c0.induced_y.rms < 0.05 * c.induced_y.rms, "{:?} vs {:?}", c0.induced_y, c.induced_y);
-    within(c0.induced_x.rms, c0.estimate.induced_x.rms, 0.2, "yaw, tool centred, induced X RMS");
+    assert!(
+        c0.induced_y.rms < 0.05 * c.induced_y.rms,
+        "{:?} vs {:?}",
+        c0.induced_y,
+        c.induced_y
+    );
+    within(
+        c0.induced_x.rms,
+        c0.estimate.induced_x.rms,
+        0.2,
+        "yaw, tool centred, induced X RMS",
+    );
 
     // A softer hinge (k/4) quadruples the quasi-static yaw: the estimate follows, still within 20 %.
-    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml")).unwrap().replace("stiffness = 1.0e6", "stiffness = 2.5e5");
+    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml"))
+        .unwrap()
+        .replace("stiffness = 1.0e6", "stiffness = 2.5e5");
     let c4 = cross(&run_text("cross_yaw_soft", &text)[0]).clone();
-    within(c4.induced_x.rms, c4.estimate.induced_x.rms, 0.2, "yaw k = 2.5e5, induced X RMS");
+    within(
+        c4.induced_x.rms,
+        c4.estimate.induced_x.rms,
+        0.2,
+        "yaw k = 2.5e5, induced X RMS",
+    );
     let r = c4.induced_x.rms / c.induced_x.rms;
     assert!((r - 4.0).abs() < 0.8, "k/4 gave {r} × the induced error");
 }
@@ -126,8 +199,18 @@ fn the_contour_error_of_a_circle_is_its_radial_error() {
             ((p[0] - centre[0]).hypot(p[1] - centre[1]) - 0.1) * 1e6
         }));
         println!("{}: contour {:?}, radial {:?}", o.controller, c.contour, radial);
-        assert!((c.contour.rms / radial.rms - 1.0).abs() < 0.02, "{:?} vs {:?}", c.contour, radial);
-        assert!((c.contour.max / radial.max - 1.0).abs() < 0.05, "{:?} vs {:?}", c.contour, radial);
+        assert!(
+            (c.contour.rms / radial.rms - 1.0).abs() < 0.02,
+            "{:?} vs {:?}",
+            c.contour,
+            radial
+        );
+        assert!(
+            (c.contour.max / radial.max - 1.0).abs() < 0.05,
+            "{:?} vs {:?}",
+            c.contour,
+            radial
+        );
         // Both axes really moved: the contour error is not either axis's error alone.
         assert!(c.x.rms > 0.1 && c.y.rms > 0.1);
     }
@@ -136,9 +219,14 @@ fn the_contour_error_of_a_circle_is_its_radial_error() {
 #[test]
 fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml")).unwrap().replace("[mechanisms]", "duration = 0.5\nmetric_period = 0.25\n[mechanisms]");
+    let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml"))
+        .unwrap()
+        .replace("[mechanisms]", "duration = 0.5\nmetric_period = 0.25\n[mechanisms]");
     let s = Scenario::parse(&text, &scenarios_dir().join("cross_yaw.toml")).unwrap();
-    let logging = runner::Logging { dir: dir.path().to_path_buf(), options: Default::default() };
+    let logging = runner::Logging {
+        dir: dir.path().to_path_buf(),
+        options: Default::default(),
+    };
     let outs = runner::run_all_logged(&[s], None, Some(&logging), &|_| {}).unwrap();
     let log = harness::mcaplog::read_log(outs[0].log.as_ref().unwrap()).unwrap();
     assert!(log.header.two_axis);
@@ -149,7 +237,10 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
     assert_eq!(log.ticks.len(), 2500);
     let c = cross(&outs[0]);
     let t = log.tool_norms().expect("a two-axis log");
-    assert_eq!((t.tool_x, t.tool_y, t.induced_x, t.induced_y, t.contour), (c.tool_x, c.tool_y, c.induced_x, c.induced_y, c.contour));
+    assert_eq!(
+        (t.tool_x, t.tool_y, t.induced_x, t.induced_y, t.contour),
+        (c.tool_x, c.tool_y, c.induced_x, c.induced_y, c.contour)
+    );
     assert!(t.induced_x.rms > 0.0);
 }
 
@@ -169,7 +260,13 @@ fn squareness_couples_the_mass_matrix_as_derived() {
     println!("M_xy = {} (derived {want})", m[ix * nv + iy]);
     approx::assert_relative_eq!(m[ix * nv + iy], want, max_relative = 1e-9);
     // The ideal model's is exactly zero: nothing couples its axes.
-    let g0 = Scenario::parse(&std::fs::read_to_string(scenarios_dir().join("cross_ideal.toml")).unwrap(), &scenarios_dir().join("cross_ideal.toml")).unwrap().gantry(None).unwrap();
+    let g0 = Scenario::parse(
+        &std::fs::read_to_string(scenarios_dir().join("cross_ideal.toml")).unwrap(),
+        &scenarios_dir().join("cross_ideal.toml"),
+    )
+    .unwrap()
+    .gantry(None)
+    .unwrap();
     let mut d0 = harness::mujoco_rs::prelude::MjData::new(g0.model.clone());
     d0.forward();
     let mut m0 = vec![0.0; 4];

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use harness::HarnessError;
 use harness::model::{Gantry, Substeps};
 use harness::sim::{AxisLoop, LoopSpec};
-use harness::HarnessError;
 use nalgebra::{Matrix3, Vector3};
 use rust_ctrl::{DeadZone, Diarc, DiarcParams};
 
@@ -25,15 +25,17 @@ fn open_loop_identification_recovers_b_a_e_within_2_percent() {
     let pi2 = 2.0 * std::f64::consts::PI;
     // Two zero-mean voltage profiles (cosines, so that the velocity has no drift and the
     // carriage stays well inside its travel): fast reversals, and a slow swing with a ripple.
-    let profiles: [&dyn Fn(f64) -> f64; 2] = [
-        &|t| 2.0 * (pi2 * 2.0 * t).cos() + 0.8 * (pi2 * 5.0 * t).cos(),
-        &|t| 1.0 * (pi2 * 0.7 * t).cos() + 2.5 * (pi2 * 3.0 * t).cos(),
-    ];
+    let profiles: [&dyn Fn(f64) -> f64; 2] = [&|t| 2.0 * (pi2 * 2.0 * t).cos() + 0.8 * (pi2 * 5.0 * t).cos(), &|t| {
+        1.0 * (pi2 * 0.7 * t).cos() + 2.5 * (pi2 * 3.0 * t).cos()
+    }];
     let (mut ata, mut atb) = (Matrix3::<f64>::zeros(), Vector3::<f64>::zeros());
     let mut used = 0;
     for w in profiles {
         let tr = lp.open_loop(TS, 4.0, 0.21, w);
-        assert!(tr.iter().all(|&(_, x, _)| (0.0..0.42).contains(&x)), "the carriage left the middle of its travel");
+        assert!(
+            tr.iter().all(|&(_, x, _)| (0.0..0.42).contains(&x)),
+            "the carriage left the middle of its travel"
+        );
         for k in 0..tr.len() - 1 {
             let (t, _, v0) = tr[k];
             let v1 = tr[k + 1].2;
@@ -101,7 +103,10 @@ fn bad_models_and_substeps_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nope.xml");
     let e = Gantry::load(&missing, TS, Substeps::FromModel).unwrap_err();
-    assert!(matches!(&e, HarnessError::ModelLoad { msg, .. } if msg.contains("no such file")), "{e}");
+    assert!(
+        matches!(&e, HarnessError::ModelLoad { msg, .. } if msg.contains("no such file")),
+        "{e}"
+    );
     assert!(e.to_string().contains("nope.xml"));
 
     let broken = write(dir.path(), "broken.xml", "<mujoco><worldbody><body></mujoco>");
@@ -109,15 +114,35 @@ fn bad_models_and_substeps_are_clear_errors() {
     assert!(matches!(e, HarnessError::ModelLoad { .. }), "{e}");
     assert!(e.to_string().contains("broken.xml"), "{e}");
 
-    let no_y = write(dir.path(), "no_y.xml", &model_text().replace("name=\"y\"", "name=\"why\"").replace("joint=\"y\"", "joint=\"why\""));
+    let no_y = write(
+        dir.path(),
+        "no_y.xml",
+        &model_text()
+            .replace("name=\"y\"", "name=\"why\"")
+            .replace("joint=\"y\"", "joint=\"why\""),
+    );
     let e = Gantry::load(&no_y, TS, Substeps::FromModel).unwrap_err();
-    assert!(matches!(&e, HarnessError::MissingJoint { name, .. } if name == "y"), "{e}");
+    assert!(
+        matches!(&e, HarnessError::MissingJoint { name, .. } if name == "y"),
+        "{e}"
+    );
 
-    let no_act = write(dir.path(), "no_act.xml", &model_text().replace("name=\"y_motor\"", "name=\"y_drive\""));
+    let no_act = write(
+        dir.path(),
+        "no_act.xml",
+        &model_text().replace("name=\"y_motor\"", "name=\"y_drive\""),
+    );
     let e = Gantry::load(&no_act, TS, Substeps::FromModel).unwrap_err();
-    assert!(matches!(&e, HarnessError::MissingActuator { name, .. } if name == "y_motor"), "{e}");
+    assert!(
+        matches!(&e, HarnessError::MissingActuator { name, .. } if name == "y_motor"),
+        "{e}"
+    );
 
-    let odd_dt = write(dir.path(), "odd_dt.xml", &model_text().replace("timestep=\"0.0002\"", "timestep=\"0.00015\""));
+    let odd_dt = write(
+        dir.path(),
+        "odd_dt.xml",
+        &model_text().replace("timestep=\"0.0002\"", "timestep=\"0.00015\""),
+    );
     let e = Gantry::load(&odd_dt, TS, Substeps::FromModel).unwrap_err();
     assert!(e.to_string().contains("divide"), "{e}");
     let e = Gantry::load(&default_model(), TS, Substeps::Timestep(3e-5)).unwrap_err();
@@ -136,10 +161,26 @@ fn cli_reports_bad_input_with_exit_code_2() {
     let dir = tempfile::tempdir().unwrap();
     let broken = write(dir.path(), "broken.xml", "<mujoco><worldbody>");
     for (args, needle) in [
-        (vec!["compare".to_string(), "--model".into(), dir.path().join("nope.xml").display().to_string()], "nope.xml"),
-        (vec!["compare".to_string(), "--model".into(), broken.display().to_string()], "broken.xml"),
-        (vec!["compare".to_string(), "--substeps".into(), "0".into()], "physics.substeps"),
-        (vec!["compare".to_string(), "--timestep".into(), "3e-5".into()], "physics.timestep"),
+        (
+            vec![
+                "compare".to_string(),
+                "--model".into(),
+                dir.path().join("nope.xml").display().to_string(),
+            ],
+            "nope.xml",
+        ),
+        (
+            vec!["compare".to_string(), "--model".into(), broken.display().to_string()],
+            "broken.xml",
+        ),
+        (
+            vec!["compare".to_string(), "--substeps".into(), "0".into()],
+            "physics.substeps",
+        ),
+        (
+            vec!["compare".to_string(), "--timestep".into(), "3e-5".into()],
+            "physics.timestep",
+        ),
     ] {
         let out = suite().args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
@@ -156,17 +197,24 @@ fn cli_reports_bad_input_with_exit_code_2() {
 fn literal_c5_diverges_and_the_loop_says_where() {
     use harness::scenario::Scenario;
     let path = harness::cli::default_scenarios_dir().join("exp2.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace("kind = \"c5\"", "kind = \"c5\"\nparams = { e_projection = false }");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("kind = \"c5\"", "kind = \"c5\"\nparams = { e_projection = false }");
     let s = Scenario::parse(&text, &path).unwrap();
     let g = s.gantry(None).unwrap();
     let mut c5 = s.controller(0).unwrap();
     assert_eq!(c5.name(), "C5");
     let e = AxisLoop::new(&g).run(&s.loop_spec(), c5.as_mut()).unwrap_err();
-    let HarnessError::Diverged { step, t, what } = &e else { panic!("expected divergence, got {e}") };
+    let HarnessError::Diverged { step, t, what } = &e else {
+        panic!("expected divergence, got {e}")
+    };
     assert!((5.0..20.0).contains(t), "{e}");
     assert_eq!(*step, (t / TS).round() as usize - 1, "{e}");
     assert!(what.contains("y position") || what.contains("MuJoCo"), "{e}");
     // The safeguarded law (the default) runs the same scenario to the end.
-    let mut safe = Scenario::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap().controller(0).unwrap();
+    let mut safe = Scenario::parse(&std::fs::read_to_string(&path).unwrap(), &path)
+        .unwrap()
+        .controller(0)
+        .unwrap();
     assert!(AxisLoop::new(&g).run(&s.loop_spec(), safe.as_mut()).is_ok());
 }

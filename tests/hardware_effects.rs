@@ -6,12 +6,18 @@ use harness::ablation::{self, Profile};
 use harness::scenario::Scenario;
 
 fn scenario(text: &str) -> Scenario {
-    Scenario::parse(text, &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join("t.toml")).unwrap()
+    Scenario::parse(
+        text,
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join("t.toml"),
+    )
+    .unwrap()
 }
 
 #[test]
 fn a_delay_of_one_period_applies_the_previous_output() {
-    let s = scenario("name = \"d\"\nduration = 0.5\nmetric_period = 0.25\n[effects]\ndelay = 1\n[[controllers]]\nkind = \"c3\"\n");
+    let s = scenario(
+        "name = \"d\"\nduration = 0.5\nmetric_period = 0.25\n[effects]\ndelay = 1\n[[controllers]]\nkind = \"c3\"\n",
+    );
     let o = &harness::runner::run_all(std::slice::from_ref(&s), None, &|_| {}).unwrap()[0];
     let tr = &o.result.trace;
     assert_eq!(tr[0].w, 0.0);
@@ -22,7 +28,9 @@ fn a_delay_of_one_period_applies_the_previous_output() {
 
 #[test]
 fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
-    let s = scenario("name = \"r\"\n[effects]\nresonance = { frequency_hz = 150.0, damping_ratio = 0.02 }\n[[controllers]]\nkind = \"c3\"\n");
+    let s = scenario(
+        "name = \"r\"\n[effects]\nresonance = { frequency_hz = 150.0, damping_ratio = 0.02 }\n[[controllers]]\nkind = \"c3\"\n",
+    );
     let g = s.gantry(None).unwrap();
     let th = g.truth_y.theta(&s.file.dead_zone);
     let want = [0.8, 0.23, 1.395, 1.674, 1.55, -1.55];
@@ -30,12 +38,21 @@ fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
         approx::assert_relative_eq!(th[i], want[i], max_relative = 1e-12);
     }
     let m = &g.model;
-    let j = m.name_to_id(harness::mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT, harness::variant::LOAD_MOUNT_JOINT).expect("the mount joint");
+    let j = m
+        .name_to_id(
+            harness::mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT,
+            harness::variant::LOAD_MOUNT_JOINT,
+        )
+        .expect("the mount joint");
     let body = m.jnt_bodyid()[j] as usize;
     let (k, mass) = (m.jnt_stiffness()[j], m.body_mass()[body]);
     let f = (k / mass).sqrt() / std::f64::consts::TAU;
     approx::assert_relative_eq!(f, 150.0, max_relative = 1e-12);
-    approx::assert_relative_eq!(m.dof_damping()[m.jnt_dofadr()[j] as usize] / (2.0 * (k * mass).sqrt()), 0.02, max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        m.dof_damping()[m.jnt_dofadr()[j] as usize] / (2.0 * (k * mass).sqrt()),
+        0.02,
+        max_relative = 1e-12
+    );
 }
 
 #[test]
@@ -50,7 +67,11 @@ fn cogging_pushes_a_resting_carriage_as_its_force_says() {
     let last = o.result.trace.last().unwrap();
     // F = 20·sin(π/2) = 20 N at y = 0, net of friction 15.4 N on 20 kg: 0.77 m/s², 0.02 s → 154 µm.
     let want = 0.5 * (20.0 - 4.6) / 20.0 * 0.02f64.powi(2);
-    assert!(last.x > 0.5 * want && last.x < 1.5 * want, "moved {} m, expected about {want} m", last.x);
+    assert!(
+        last.x > 0.5 * want && last.x < 1.5 * want,
+        "moved {} m, expected about {want} m",
+        last.x
+    );
 }
 
 #[test]
@@ -68,7 +89,12 @@ fn the_ablation_runs_every_effect_alone_and_together() {
     assert!(ideal.rms_um[2].unwrap() < 1.0);
     // Every effect is live: it moves at least one entry of Table I by more than 1 %.
     for r in &rows[1..] {
-        let moved = r.rms_um.iter().zip(&ideal.rms_um).chain(r.max_um.iter().zip(&ideal.max_um)).any(|(a, b)| (a.unwrap() / b.unwrap() - 1.0).abs() > 0.01);
+        let moved = r
+            .rms_um
+            .iter()
+            .zip(&ideal.rms_um)
+            .chain(r.max_um.iter().zip(&ideal.max_um))
+            .any(|(a, b)| (a.unwrap() / b.unwrap() - 1.0).abs() > 0.01);
         assert!(moved, "row '{}' changes nothing", r.name);
     }
     // The whole profile is harder on C3 than the ideal plant, and the report says how it
@@ -82,6 +108,9 @@ fn the_ablation_runs_every_effect_alone_and_together() {
     for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.ordering_holds()) {
         assert!(text.contains(&format!("under '{}' the paper's ordering breaks", r.name)));
         // The finding comes with its figures.
-        assert!(files.contains(&out.path().join(format!("ablation_row{i}_errors.png"))), "{files:?}");
+        assert!(
+            files.contains(&out.path().join(format!("ablation_row{i}_errors.png"))),
+            "{files:?}"
+        );
     }
 }

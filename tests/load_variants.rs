@@ -8,12 +8,25 @@ use harness::scenario::Scenario;
 fn a_payload_changes_the_compiled_mass_and_so_the_truth() {
     let path = harness::default_model_path();
     let before = std::fs::read(&path).unwrap();
-    let g = Gantry::load_with_payloads(&path, &[("y_carriage", 5.0, [0.0, 0.0, 0.08])], 2e-4, Substeps::FromModel).unwrap();
+    let g = Gantry::load_with_payloads(
+        &path,
+        &[("y_carriage", 5.0, [0.0, 0.0, 0.08])],
+        2e-4,
+        Substeps::FromModel,
+    )
+    .unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), before, "the model file must not change");
     approx::assert_relative_eq!(g.truth_y.mass, 25.0, max_relative = 1e-12);
     approx::assert_relative_eq!(g.truth_x.mass, 50.0, max_relative = 1e-12);
     let th = g.truth_y.theta(&rust_ctrl::DeadZone::EXP1);
-    let want = [16.0 / 25.0, 4.6 / 25.0, 0.9 * 31.0 / 25.0, 0.9 * 1.2 * 31.0 / 25.0, 31.0 / 25.0, -31.0 / 25.0];
+    let want = [
+        16.0 / 25.0,
+        4.6 / 25.0,
+        0.9 * 31.0 / 25.0,
+        0.9 * 1.2 * 31.0 / 25.0,
+        31.0 / 25.0,
+        -31.0 / 25.0,
+    ];
     for i in 0..6 {
         approx::assert_relative_eq!(th[i], want[i], max_relative = 1e-12);
     }
@@ -37,10 +50,18 @@ fn truth_outside_omega_is_warned_and_recorded() {
     let bad = &outs[0].truth_outside_omega;
     assert_eq!(bad.len(), 3, "{bad:?}");
     assert!(bad[0].starts_with("B = 0.6400"), "{bad:?}");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite")).arg("run").arg(&f).arg("--no-mcap").arg("--out").arg(dir.path().join("o")).output().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .arg("run")
+        .arg(&f)
+        .arg("--no-mcap")
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("outside the Ω it runs with"));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(summary["runs"][0]["truth_outside_omega"].as_array().unwrap().len(), 3);
 }
 
@@ -49,16 +70,39 @@ fn truth_outside_omega_is_warned_and_recorded() {
 #[test]
 fn c3_learns_each_load_variant_and_stays_ahead_of_c2() {
     let dir = harness::cli::default_scenarios_dir();
-    let list: Vec<Scenario> = ["load_y_0kg", "load_y_2p5kg", "load_y_5kg"].iter().map(|n| Scenario::load(&dir.join(format!("{n}.toml"))).unwrap()).collect();
+    let list: Vec<Scenario> = ["load_y_0kg", "load_y_2p5kg", "load_y_5kg"]
+        .iter()
+        .map(|n| Scenario::load(&dir.join(format!("{n}.toml"))).unwrap())
+        .collect();
     let outs = harness::runner::run_all(&list, None, &|_| {}).unwrap();
     for s in &list {
-        let get = |c: &str| outs.iter().find(|o| o.scenario == s.file.name && o.controller == c).unwrap();
+        let get = |c: &str| {
+            outs.iter()
+                .find(|o| o.scenario == s.file.name && o.controller == c)
+                .unwrap()
+        };
         let (c2, c3) = (get("C2"), get("C3"));
-        assert!(c3.truth_outside_omega.is_empty(), "{}: {:?}", s.file.name, c3.truth_outside_omega);
+        assert!(
+            c3.truth_outside_omega.is_empty(),
+            "{}: {:?}",
+            s.file.name,
+            c3.truth_outside_omega
+        );
         for (i, (e, t)) in c3.final_estimates().iter().zip(&c3.truth).enumerate() {
             let t = t.unwrap();
-            assert!(((e - t) / t).abs() <= 0.05, "{}: C3 {} = {e}, variant truth {t}", s.file.name, c3.theta_names[i]);
+            assert!(
+                ((e - t) / t).abs() <= 0.05,
+                "{}: C3 {} = {e}, variant truth {t}",
+                s.file.name,
+                c3.theta_names[i]
+            );
         }
-        assert!(c3.result.truth.rms < c2.result.truth.rms, "{}: C3 {} ≥ C2 {} m", s.file.name, c3.result.truth.rms, c2.result.truth.rms);
+        assert!(
+            c3.result.truth.rms < c2.result.truth.rms,
+            "{}: C3 {} ≥ C2 {} m",
+            s.file.name,
+            c3.result.truth.rms,
+            c2.result.truth.rms
+        );
     }
 }

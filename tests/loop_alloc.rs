@@ -16,7 +16,11 @@ fn allocations_do_not_grow_with_run_length() {
     let mut lp = AxisLoop::new(&g);
     let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
     let mut count = |duration: f64| {
-        let spec = LoopSpec { duration, metric_period: 0.5, ..LoopSpec::paper() };
+        let spec = LoopSpec {
+            duration,
+            metric_period: 0.5,
+            ..LoopSpec::paper()
+        };
         let mut len = 0;
         let n = allocations_in(|| len = lp.run(&spec, &mut c3).unwrap().trace.len());
         assert_eq!(len, spec.steps());

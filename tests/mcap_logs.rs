@@ -30,7 +30,8 @@ fn review_json(file: &Path) -> (Option<i32>, serde_json::Value) {
 fn review_recomputes_the_summary_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let out = run_short(dir.path(), "o");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for run in summary["runs"].as_array().unwrap() {
         let log = out.join(run["mcap"].as_str().unwrap());
         let (code, r) = review_json(&log);
@@ -45,7 +46,13 @@ fn review_recomputes_the_summary_bit_for_bit() {
     }
     // And the figures can be regenerated from the log alone.
     let plots = dir.path().join("plots");
-    let o = suite().arg("review").arg(out.join("short_C3.mcap")).arg("--plots").arg(&plots).output().unwrap();
+    let o = suite()
+        .arg("review")
+        .arg(out.join("short_C3.mcap"))
+        .arg("--plots")
+        .arg(&plots)
+        .output()
+        .unwrap();
     assert!(o.status.success());
     assert!(plots.join("short_errors.png").is_file() && plots.join("short_C3_estimates.svg").is_file());
 }
@@ -60,7 +67,10 @@ fn a_log_cut_short_is_reported_incomplete_with_how_far_it_reaches() {
     let o = suite().arg("review").arg(&cut).output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{text}");
-    assert!(text.contains("INCOMPLETE") && text.contains("no summary section") && text.contains("reaches t ="), "{text}");
+    assert!(
+        text.contains("INCOMPLETE") && text.contains("no summary section") && text.contains("reaches t ="),
+        "{text}"
+    );
     let (_, r) = review_json(&cut);
     assert_eq!(r["complete"], false);
     let reach = r["reaches_t"].as_f64().unwrap();
@@ -87,23 +97,47 @@ fn the_same_scenario_gives_byte_identical_logs_and_summaries() {
 fn ctrl_c_finishes_the_logs_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("long.toml");
-    std::fs::write(&f, "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n").unwrap();
+    std::fs::write(
+        &f,
+        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
+    )
+    .unwrap();
     let out = dir.path().join("o");
-    let child = suite().arg("run").arg(&f).arg("--out").arg(&out).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let child = suite()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
     let log = out.join("long_C3.mcap");
     let start = std::time::Instant::now();
     while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
         assert!(start.elapsed().as_secs() < 60, "the run did not start logging");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupt"), "{err}");
     let text = String::from_utf8_lossy(&suite().arg("review").arg(&log).output().unwrap().stdout).to_string();
-    assert!(text.contains("run_end status: interrupted") && text.contains("finished"), "{text}");
-    assert!(!out.join("summary.json").exists(), "an interrupted run must not leave a summary");
+    assert!(
+        text.contains("run_end status: interrupted") && text.contains("finished"),
+        "{text}"
+    );
+    assert!(
+        !out.join("summary.json").exists(),
+        "an interrupted run must not leave a summary"
+    );
 }
 
 /// The official reader. `cargo test` skips this (saying so) when Python or the package is
@@ -111,10 +145,18 @@ fn ctrl_c_finishes_the_logs_and_says_so() {
 #[test]
 fn official_python_mcap_reads_every_message() {
     let python = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
-    let has = Command::new(&python).args(["-c", "import mcap.reader"]).output().is_ok_and(|o| o.status.success());
+    let has = Command::new(&python)
+        .args(["-c", "import mcap.reader"])
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !has {
-        assert!(std::env::var("CI").is_err(), "CI must run the interop test: no `mcap` package for {python} (set GANTRY_PYTHON)");
-        eprintln!("SKIPPED official_python_mcap_reads_every_message: `{python}` lacks the `mcap` package (pip install mcap, or set GANTRY_PYTHON)");
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must run the interop test: no `mcap` package for {python} (set GANTRY_PYTHON)"
+        );
+        eprintln!(
+            "SKIPPED official_python_mcap_reads_every_message: `{python}` lacks the `mcap` package (pip install mcap, or set GANTRY_PYTHON)"
+        );
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -127,12 +169,27 @@ fn official_python_mcap_reads_every_message() {
         let counts = v["counts"].as_object().unwrap();
         assert_eq!(counts.len(), topics, "{v}");
         for (topic, n) in counts {
-            assert_eq!(n.as_u64(), Some(10_000), "{file} {topic}: {n} messages for 10000 control steps");
+            assert_eq!(
+                n.as_u64(),
+                Some(10_000),
+                "{file} {topic}: {n} messages for 10000 control steps"
+            );
         }
         assert_eq!(v["statistics_message_count"].as_u64(), Some(10_000 * topics as u64));
-        assert!(v["metadata"].as_array().unwrap().iter().any(|m| m == "gantry-suite/run_end"));
+        assert!(
+            v["metadata"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|m| m == "gantry-suite/run_end")
+        );
         if let Some(fields) = v["decoded_fields"].as_object() {
-            let est: Vec<&str> = fields["/estimates"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+            let est: Vec<&str> = fields["/estimates"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f.as_str().unwrap())
+                .collect();
             assert!(est.contains(&"B") && est.contains(&"update"), "{est:?}");
         }
     }
@@ -149,11 +206,21 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("diverged at step") && err.contains("t = ") && err.contains("y position"), "{err}");
+    assert!(
+        err.contains("diverged at step") && err.contains("t = ") && err.contains("y position"),
+        "{err}"
+    );
     assert!(!out.join("summary.json").exists());
-    let r = suite().arg("review").arg(out.join("unstable_C3.mcap")).output().unwrap();
+    let r = suite()
+        .arg("review")
+        .arg(out.join("unstable_C3.mcap"))
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&r.stdout);
     assert_eq!(r.status.code(), Some(1), "{text}");
-    assert!(text.contains("run_end status: error: simulation diverged at step"), "{text}");
+    assert!(
+        text.contains("run_end status: error: simulation diverged at step"),
+        "{text}"
+    );
     assert!(text.contains("INCOMPLETE: finished"), "{text}");
 }

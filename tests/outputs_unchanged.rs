@@ -29,7 +29,9 @@ fn root() -> PathBuf {
 }
 
 fn bin() -> PathBuf {
-    std::env::var_os("GOLDEN_BIN").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_gantry-suite")))
+    std::env::var_os("GOLDEN_BIN")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_gantry-suite")))
 }
 
 struct Ran {
@@ -128,13 +130,19 @@ fn record_all() -> BTreeMap<String, Value> {
 
     let out = t("compare");
     let ran = suite(&r, &["compare", "--out", &out]);
-    g.insert("compare".into(), json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }));
+    g.insert(
+        "compare".into(),
+        json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }),
+    );
     let ran = suite(&r, &["review", "--json", &format!("{out}/exp1_C3.mcap")]);
     let mut review: Value = serde_json::from_str(&ran.stdout).unwrap();
     review.as_object_mut().unwrap().remove("file");
     g.insert("review/exp1_C3".into(), json!({ "exit": ran.code, "json": review }));
 
-    let mut files: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     for f in files.iter().filter(|f| f.extension().is_some_and(|e| e == "toml")) {
         let stem = f.file_stem().unwrap().to_string_lossy().to_string();
@@ -144,15 +152,25 @@ fn record_all() -> BTreeMap<String, Value> {
         let out = t(&format!("run-{stem}"));
         let ran = suite(&r, &["run", &format!("scenarios/{stem}.toml"), "--out", &out]);
         assert_eq!(ran.code, Some(0), "run {stem}: {}", ran.stderr);
-        g.insert(format!("run/{stem}"), json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }));
+        g.insert(
+            format!("run/{stem}"),
+            json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }),
+        );
     }
 
     let out = t("check");
     let ran = suite(&r, &["check", "specs/paper.toml", "--out", &out]);
-    let bars: Vec<&str> = ran.stdout.lines().filter(|l| l.starts_with("  PASS ") || l.starts_with("  FAIL ")).collect();
+    let bars: Vec<&str> = ran
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with("  PASS ") || l.starts_with("  FAIL "))
+        .collect();
     g.insert("check/paper".into(), json!({ "exit": ran.code, "bars": bars }));
 
-    let mut sweeps: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios/sweeps")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut sweeps: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios/sweeps"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     sweeps.sort();
     for f in &sweeps {
         let stem = f.file_stem().unwrap().to_string_lossy().to_string();
@@ -160,17 +178,24 @@ fn record_all() -> BTreeMap<String, Value> {
         let ran = suite(&r, &["sweep", &format!("scenarios/sweeps/{stem}.toml"), "--out", &out]);
         assert_eq!(ran.code, Some(0), "sweep {stem}: {}", ran.stderr);
         let csv = std::fs::read_to_string(Path::new(&out).join("sweep.csv")).unwrap();
-        let mut table: Value = serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("sweep.json")).unwrap()).unwrap();
+        let mut table: Value =
+            serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("sweep.json")).unwrap()).unwrap();
         for k in ["sweep_file", "base"] {
             table.as_object_mut().unwrap().remove(k);
         }
-        g.insert(format!("sweep/{stem}"), json!({ "exit": ran.code, "csv": csv, "json": table }));
+        g.insert(
+            format!("sweep/{stem}"),
+            json!({ "exit": ran.code, "csv": csv, "json": table }),
+        );
     }
 
     let out = t("ablation");
     let ran = suite(&r, &["ablation", "--out", &out]);
     let read = |f: &str| std::fs::read_to_string(Path::new(&out).join(f)).unwrap();
-    g.insert("ablation".into(), json!({ "exit": ran.code, "csv": read("ablation.csv"), "txt": read("ablation.txt") }));
+    g.insert(
+        "ablation".into(),
+        json!({ "exit": ran.code, "csv": read("ablation.csv"), "txt": read("ablation.txt") }),
+    );
 
     #[derive(serde::Deserialize)]
     struct Corpus {
@@ -190,7 +215,10 @@ fn record_all() -> BTreeMap<String, Value> {
             args.extend(["--out", &out]);
         }
         let ran = suite(&dir, &args);
-        g.insert(format!("bad/{}", c.name), json!({ "exit": ran.code, "stderr": ran.stderr.replace(&out, "<OUT>") }));
+        g.insert(
+            format!("bad/{}", c.name),
+            json!({ "exit": ran.code, "stderr": ran.stderr.replace(&out, "<OUT>") }),
+        );
     }
     g
 }
@@ -218,7 +246,8 @@ fn every_output_is_what_it_was_before_the_refit() {
         return;
     }
     let before: BTreeMap<String, Value> = serde_json::from_str(&std::fs::read_to_string(&golden).unwrap()).unwrap();
-    let changed: Changed = toml::from_str(&std::fs::read_to_string(root().join("tests/golden/changed_messages.toml")).unwrap()).unwrap();
+    let changed: Changed =
+        toml::from_str(&std::fs::read_to_string(root().join("tests/golden/changed_messages.toml")).unwrap()).unwrap();
     let may_change: Vec<&str> = changed.message.iter().map(|m| m.case.as_str()).collect();
     let mut diffs = vec![];
     for (case, was) in &before {
@@ -233,15 +262,37 @@ fn every_output_is_what_it_was_before_the_refit() {
             continue;
         }
         if was != is {
-            let (a, b) = (serde_json::to_string_pretty(was).unwrap(), serde_json::to_string_pretty(is).unwrap());
+            let (a, b) = (
+                serde_json::to_string_pretty(was).unwrap(),
+                serde_json::to_string_pretty(is).unwrap(),
+            );
             let first = a.lines().zip(b.lines()).position(|(x, y)| x != y).unwrap_or(0);
-            let show = |s: &str| s.lines().skip(first.saturating_sub(2)).take(6).collect::<Vec<_>>().join("\n");
-            diffs.push(format!("{case}: differs from line {first}:\n--- before\n{}\n--- now\n{}", show(&a), show(&b)));
+            let show = |s: &str| {
+                s.lines()
+                    .skip(first.saturating_sub(2))
+                    .take(6)
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            };
+            diffs.push(format!(
+                "{case}: differs from line {first}:\n--- before\n{}\n--- now\n{}",
+                show(&a),
+                show(&b)
+            ));
         }
     }
     for case in now.keys().filter(|c| !before.contains_key(*c)) {
         diffs.push(format!("{case}: new case, not recorded before the refit"));
     }
-    assert!(diffs.is_empty(), "{} case(s) differ from before the refit:\n{}", diffs.len(), diffs.join("\n\n"));
-    eprintln!("{} cases identical to before the refit ({} messages changed on purpose)", before.len(), may_change.len());
+    assert!(
+        diffs.is_empty(),
+        "{} case(s) differ from before the refit:\n{}",
+        diffs.len(),
+        diffs.join("\n\n")
+    );
+    eprintln!(
+        "{} cases identical to before the refit ({} messages changed on purpose)",
+        before.len(),
+        may_change.len()
+    );
 }

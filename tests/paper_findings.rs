@@ -8,11 +8,20 @@ use harness::scenario::Scenario;
 
 fn scenarios() -> Vec<Scenario> {
     let dir = harness::cli::default_scenarios_dir();
-    vec![Scenario::load(&dir.join("exp1.toml")).unwrap(), Scenario::load(&dir.join("exp2.toml")).unwrap()]
+    vec![
+        Scenario::load(&dir.join("exp1.toml")).unwrap(),
+        Scenario::load(&dir.join("exp2.toml")).unwrap(),
+    ]
 }
 
 fn rms(outs: &[RunOutcome], exp: &str, c: &str) -> f64 {
-    outs.iter().find(|o| o.scenario == exp && o.controller == c).unwrap().result.truth.rms * 1e6
+    outs.iter()
+        .find(|o| o.scenario == exp && o.controller == c)
+        .unwrap()
+        .result
+        .truth
+        .rms
+        * 1e6
 }
 
 fn check(substeps: usize) {
@@ -20,9 +29,17 @@ fn check(substeps: usize) {
     let outs = runner::run_all(&list, Some(Substeps::Count(substeps)), &|_| {}).unwrap();
     assert_eq!(outs.len(), 6);
     let tag = format!("{substeps} substep(s)");
-    let (c1, c2, c3, c4) = (rms(&outs, "exp1", "C1"), rms(&outs, "exp1", "C2"), rms(&outs, "exp1", "C3"), rms(&outs, "exp1", "C4"));
+    let (c1, c2, c3, c4) = (
+        rms(&outs, "exp1", "C1"),
+        rms(&outs, "exp1", "C2"),
+        rms(&outs, "exp1", "C3"),
+        rms(&outs, "exp1", "C4"),
+    );
     let (c5, c3b) = (rms(&outs, "exp2", "C5"), rms(&outs, "exp2", "C3"));
-    assert!((c3 / c4 - 1.0).abs() <= 0.2, "{tag}: C3 {c3} vs C4 {c4} µm not within 20 %");
+    assert!(
+        (c3 / c4 - 1.0).abs() <= 0.2,
+        "{tag}: C3 {c3} vs C4 {c4} µm not within 20 %"
+    );
     assert!(c2 >= 1.8 * c3, "{tag}: C2 {c2} < 1.8 × C3 {c3} µm");
     assert!(c1 >= 5.0 * c3, "{tag}: C1 {c1} < 5 × C3 {c3} µm");
     assert!(c5 >= 5.0 * c3b, "{tag}: C5 {c5} < 5 × C3 {c3b} µm (Exp. II)");
@@ -33,7 +50,12 @@ fn check(substeps: usize) {
         let est = o.final_estimates();
         for (i, (e, t)) in est.iter().zip(&o.truth).enumerate() {
             let t = t.unwrap();
-            assert!(((e - t) / t).abs() <= 0.03, "{tag} {}: C3 {} = {e}, truth {t} (> 3 %)", o.scenario, o.theta_names[i]);
+            assert!(
+                ((e - t) / t).abs() <= 0.03,
+                "{tag} {}: C3 {} = {e}, truth {t} (> 3 %)",
+                o.scenario,
+                o.theta_names[i]
+            );
         }
     }
 }

@@ -11,9 +11,15 @@ use harness::sim::AxisLoop;
 
 fn python() -> Option<String> {
     let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&py).args(["-c", "import gantry_ctrl, mujoco"]).output().is_ok_and(|o| o.status.success());
+    let ok = Command::new(&py)
+        .args(["-c", "import gantry_ctrl, mujoco"])
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !ok {
-        assert!(std::env::var("CI").is_err(), "CI must run the Python cross-check: `{py}` lacks gantry_ctrl or mujoco");
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must run the Python cross-check: `{py}` lacks gantry_ctrl or mujoco"
+        );
         eprintln!("SKIPPED: `{py}` lacks gantry_ctrl or mujoco (build the wheel: see README, Python bindings)");
         return None;
     }
@@ -25,7 +31,12 @@ fn python_api_checks_pass() {
     let Some(py) = python() else { return };
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/test_bindings.py");
     let o = Command::new(py).arg(script).output().unwrap();
-    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
@@ -33,7 +44,9 @@ fn official_mujoco_through_the_bindings_matches_the_native_harness() {
     let Some(py) = python() else { return };
     let path = harness::cli::default_scenarios_dir().join("exp1.toml");
     let s = Scenario::load(&path).unwrap();
-    let i = (0..s.file.controllers.len()).find(|&i| s.controller_name(i) == "C3").unwrap();
+    let i = (0..s.file.controllers.len())
+        .find(|&i| s.controller_name(i) == "C3")
+        .unwrap();
     let g = s.gantry(None).unwrap();
     let mut c3 = s.controller(i).unwrap();
     let r = AxisLoop::new(&g).run(&s.loop_spec(), c3.as_mut()).unwrap();
@@ -50,10 +63,23 @@ fn official_mujoco_through_the_bindings_matches_the_native_harness() {
         let mode = run["mode"].as_str().unwrap();
         assert_eq!(run["mujoco_version"], "3.17.0");
         let py = [run["rms_um"].as_f64().unwrap(), run["max_um"].as_f64().unwrap()];
-        assert!(close(py[0], native[0]) && close(py[1], native[1]), "{mode}: python {py:?} vs native {native:?} µm");
-        let pe: Vec<f64> = run["final_estimates"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert!(
+            close(py[0], native[0]) && close(py[1], native[1]),
+            "{mode}: python {py:?} vs native {native:?} µm"
+        );
+        let pe: Vec<f64> = run["final_estimates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
         for k in 0..6 {
-            assert!(close(pe[k], est[k]), "{mode}: estimate {k}: python {} vs native {}", pe[k], est[k]);
+            assert!(
+                close(pe[k], est[k]),
+                "{mode}: estimate {k}: python {} vs native {}",
+                pe[k],
+                est[k]
+            );
         }
         eprintln!("{mode}: python {py:?} native {native:?} (identical: {})", py == native);
     }

@@ -4,8 +4,16 @@ use std::path::Path;
 use std::process::Command;
 
 fn suite(args: &[&str], dir: &Path) -> std::process::Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite")).args(args).current_dir(dir).output().unwrap();
-    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        !String::from_utf8_lossy(&o.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     o
 }
 
@@ -52,20 +60,38 @@ fn rows_do_not_depend_on_threads_or_shards() {
     assert!(t.rows.iter().all(|r| r.status == "ok"));
 
     for i in 1..=3 {
-        ok(&["sweep", "grid.toml", "--out", &format!("part{i}"), "--shard", &format!("{i}/3")], d);
-        let part: harness::sweep::Table = serde_json::from_str(&read(&d.join(format!("part{i}")), "sweep.json")).unwrap();
+        ok(
+            &[
+                "sweep",
+                "grid.toml",
+                "--out",
+                &format!("part{i}"),
+                "--shard",
+                &format!("{i}/3"),
+            ],
+            d,
+        );
+        let part: harness::sweep::Table =
+            serde_json::from_str(&read(&d.join(format!("part{i}")), "sweep.json")).unwrap();
         assert_eq!(part.rows.len(), 4);
         assert_eq!(part.shard.as_deref(), Some(format!("{i}/3").as_str()));
     }
     ok(&["merge", "part3", "part1", "part2/sweep.json", "--out", "merged"], d);
-    assert_eq!(read(&d.join("merged"), "sweep.csv"), csv, "merged shards differ from the unsplit sweep");
+    assert_eq!(
+        read(&d.join("merged"), "sweep.csv"),
+        csv,
+        "merged shards differ from the unsplit sweep"
+    );
     assert_eq!(read(&d.join("merged"), "sweep.json"), json);
 
     // A part missing, or a part given twice: errors that say which rows.
     let o = suite(&["merge", "part1", "part2", "--out", "incomplete"], d);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("4 of 12 rows missing") && err.contains("2, 5, 8, 11"), "{err}");
+    assert!(
+        err.contains("4 of 12 rows missing") && err.contains("2, 5, 8, 11"),
+        "{err}"
+    );
     assert!(!d.join("incomplete").join("sweep.json").exists());
     let o = suite(&["merge", "part1", "part1", "part2", "part3", "--out", "twice"], d);
     assert_eq!(o.status.code(), Some(2));
@@ -85,14 +111,26 @@ fn random_samples_repeat_with_their_seed() {
         .unwrap();
         ok(&["sweep", &format!("{name}.toml"), "--out", name], d);
         let t: harness::sweep::Table = serde_json::from_str(&read(&d.join(name), "sweep.json")).unwrap();
-        t.rows.iter().map(|r| (r.params["dead_zone.m_r"].as_f64().unwrap(), r.params["sensor.seed"].as_i64().unwrap(), r.metrics["rms_um"].unwrap())).collect::<Vec<_>>()
+        t.rows
+            .iter()
+            .map(|r| {
+                (
+                    r.params["dead_zone.m_r"].as_f64().unwrap(),
+                    r.params["sensor.seed"].as_i64().unwrap(),
+                    r.metrics["rms_um"].unwrap(),
+                )
+            })
+            .collect::<Vec<_>>()
     };
     let a = sweep(3, "a");
     let b = sweep(3, "b");
     let c = sweep(4, "c");
     assert_eq!(a, b);
     assert_ne!(a, c);
-    assert!(a.iter().all(|(m, s, _)| (0.85..=0.95).contains(m) && (0..=1000).contains(s)));
+    assert!(
+        a.iter()
+            .all(|(m, s, _)| (0.85..=0.95).contains(m) && (0..=1000).contains(s))
+    );
 }
 
 #[test]
@@ -106,5 +144,8 @@ fn a_sweep_can_vary_a_controllers_parameters() {
     let t: harness::sweep::Table = serde_json::from_str(&read(&d.join("k"), "sweep.json")).unwrap();
     let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
     assert_eq!(rms.len(), 2);
-    assert!(rms[1] < 0.8 * rms[0], "a tenfold robust gain must track better: {rms:?}");
+    assert!(
+        rms[1] < 0.8 * rms[0],
+        "a tenfold robust gain must track better: {rms:?}"
+    );
 }

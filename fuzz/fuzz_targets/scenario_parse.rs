@@ -14,6 +14,14 @@ fuzz_target!(|data: &[u8]| {
         let _ = s.variant();
         let spec = s.loop_spec();
         let _ = spec.effects.validate();
-        let _ = s.truth_for(s.file.controllers[0].kind, &harness::model::AxisTruth { mass: 20.0, b: 0.8, a: 0.23, e: 1.55 });
+        let _ = s.truth_for(
+            s.file.controllers[0].kind,
+            &harness::model::AxisTruth {
+                mass: 20.0,
+                b: 0.8,
+                a: 0.23,
+                e: 1.55,
+            },
+        );
     }
 });

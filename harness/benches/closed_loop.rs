@@ -23,7 +23,10 @@ fn main() {
         Box::new(Diarc::new(DiarcParams::default()).unwrap()),
         Box::new(LumpedDiarc::new("C4", LumpedParams::c4(rust_ctrl::DeadZone::EXP1)).unwrap()),
     ];
-    let voltages: Vec<Vec<f64>> = ctrls.iter_mut().map(|c| lp.run(&spec, c.as_mut()).unwrap().trace.iter().map(|t| t.w).collect()).collect();
+    let voltages: Vec<Vec<f64>> = ctrls
+        .iter_mut()
+        .map(|c| lp.run(&spec, c.as_mut()).unwrap().trace.iter().map(|t| t.w).collect())
+        .collect();
     let rounds = 11;
     let mut bare: Vec<Vec<f64>> = vec![vec![]; ctrls.len()];
     let mut closed: Vec<Vec<f64>> = vec![vec![]; ctrls.len()];

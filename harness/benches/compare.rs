@@ -14,11 +14,16 @@ use harness::scenario::Scenario;
 use harness::sim::AxisLoop;
 
 fn compare_once(list: &[Scenario], out: &std::path::Path, mcap: bool) -> usize {
-    let logging = runner::Logging { dir: out.to_path_buf(), options: Default::default() };
+    let logging = runner::Logging {
+        dir: out.to_path_buf(),
+        options: Default::default(),
+    };
     let outs = runner::run_all_logged(list, None, mcap.then_some(&logging), &|_| {}).unwrap();
     let mut text = report::table_one(&outs);
     text.push_str(&report::findings_text(&report::findings(&outs)));
-    report::write_outputs(out, "bench", list, &outs, true, &text, serde_json::json!({})).unwrap().len()
+    report::write_outputs(out, "bench", list, &outs, true, &text, serde_json::json!({}))
+        .unwrap()
+        .len()
 }
 
 mod common;
@@ -26,11 +31,19 @@ use common::median;
 
 fn main() {
     let dir = harness::cli::default_scenarios_dir();
-    let list = vec![Scenario::load(&dir.join("exp1.toml")).unwrap(), Scenario::load(&dir.join("exp2.toml")).unwrap()];
+    let list = vec![
+        Scenario::load(&dir.join("exp1.toml")).unwrap(),
+        Scenario::load(&dir.join("exp2.toml")).unwrap(),
+    ];
     let outs = runner::run_all(&list, None, &|_| {}).unwrap();
     let voltages: Vec<(usize, Vec<f64>)> = outs
         .iter()
-        .map(|o| (list.iter().position(|s| s.file.name == o.scenario).unwrap(), o.result.trace.iter().map(|t| t.w).collect()))
+        .map(|o| {
+            (
+                list.iter().position(|s| s.file.name == o.scenario).unwrap(),
+                o.result.trace.iter().map(|t| t.w).collect(),
+            )
+        })
         .collect();
     let steps: usize = voltages.iter().map(|(_, w)| w.len()).sum();
     let gantries: Vec<_> = list.iter().map(|s| s.gantry(None).unwrap()).collect();
@@ -59,7 +72,16 @@ fn main() {
     let (b, c, c1, cn) = (median(bare), median(cmp), median(cmp1), median(cmp_nolog));
     let th = rayon::current_num_threads();
     println!("bare mj_step, {steps} steps (1 thread):                   {b:.3} s");
-    println!("compare with MCAP logs, runs + plots + files ({th} threads): {c:.3} s   ratio {:.2}× (target ≤ 1.5×)", c / b);
-    println!("compare with MCAP logs, pinned to 1 thread:               {c1:.3} s   ratio {:.2}×", c1 / b);
-    println!("compare without logs (--no-mcap, {th} threads):             {cn:.3} s   ratio {:.2}×", cn / b);
+    println!(
+        "compare with MCAP logs, runs + plots + files ({th} threads): {c:.3} s   ratio {:.2}× (target ≤ 1.5×)",
+        c / b
+    );
+    println!(
+        "compare with MCAP logs, pinned to 1 thread:               {c1:.3} s   ratio {:.2}×",
+        c1 / b
+    );
+    println!(
+        "compare without logs (--no-mcap, {th} threads):             {cn:.3} s   ratio {:.2}×",
+        cn / b
+    );
 }

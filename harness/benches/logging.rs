@@ -47,7 +47,15 @@ fn main() {
         for (i, (name, comp)) in variants.iter().enumerate() {
             let path = dir.join(format!("{name}.mcap"));
             let t0 = Instant::now();
-            let mut sink = McapSink::create(&path, &header, LogOptions { compression: *comp, ..Default::default() }).unwrap();
+            let mut sink = McapSink::create(
+                &path,
+                &header,
+                LogOptions {
+                    compression: *comp,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             std::hint::black_box(lp.run_with(&spec, &mut c3, &mut sink).unwrap().truth);
             sink.finish("complete", "").unwrap();
             on[i].push(t0.elapsed().as_secs_f64() / n as f64);
@@ -56,7 +64,10 @@ fn main() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     let b = median(off.clone());
-    println!("closed loop, logging off:            {:.3} µs/step (median of 11 × {n} steps)", b * 1e6);
+    println!(
+        "closed loop, logging off:            {:.3} µs/step (median of 11 × {n} steps)",
+        b * 1e6
+    );
     for (i, (name, _)) in variants.iter().enumerate() {
         let m = median(on[i].clone());
         // The ratio of each round's pair (measured back to back), then the median: robust to

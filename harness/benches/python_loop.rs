@@ -12,7 +12,9 @@ mod common;
 fn main() {
     let path = harness::cli::default_scenarios_dir().join("exp1.toml");
     let s = Scenario::load(&path).unwrap();
-    let i = (0..s.file.controllers.len()).find(|&i| s.controller_name(i) == "C3").unwrap();
+    let i = (0..s.file.controllers.len())
+        .find(|&i| s.controller_name(i) == "C3")
+        .unwrap();
     let g = s.gantry(None).unwrap();
     let spec = s.loop_spec();
     let n = spec.steps() as f64;
@@ -24,7 +26,10 @@ fn main() {
         times.push(t0.elapsed().as_secs_f64() / n);
     }
     let native = common::median(times);
-    println!("native harness, C3, Exp. I:            {:.3} µs/step (median of 5 × {n} steps)", native * 1e6);
+    println!(
+        "native harness, C3, Exp. I:            {:.3} µs/step (median of 5 × {n} steps)",
+        native * 1e6
+    );
     let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/cross_check.py");
     match Command::new(&py).arg(script).arg(&path).output() {

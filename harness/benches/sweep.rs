@@ -16,7 +16,10 @@ fn main() {
     let path = harness::cli::default_scenarios_dir().join("sweeps").join("bench.toml");
     let plan = Plan::load(&path).unwrap();
     let rows = plan.rows.len() as f64;
-    let pools: Vec<_> = [1, 2].iter().map(|&n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap()).collect();
+    let pools: Vec<_> = [1, 2]
+        .iter()
+        .map(|&n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap())
+        .collect();
     // Warm-up (page cache, lazy MuJoCo initialisation), and the reference table.
     let reference = pools[1].install(|| plan.run(None, false)).unwrap();
     let (mut t1, mut t2, mut ratio) = (vec![], vec![], vec![]);
@@ -32,9 +35,26 @@ fn main() {
         t2.push(times[1]);
         ratio.push(times[0] / times[1]);
     }
-    println!("sweep {}: {} rows, {} cores available", plan.file.name, rows, std::thread::available_parallelism().map_or(0, |n| n.get()));
-    println!("  1 thread : median {:.3} s, {:.2} rows/s", median(t1.clone()), rows / median(t1));
-    println!("  2 threads: median {:.3} s, {:.2} rows/s", median(t2.clone()), rows / median(t2));
-    println!("  throughput 2 threads / 1 thread: median {:.3}× (per round: {})", median(ratio.clone()), ratio.iter().map(|r| format!("{r:.3}")).collect::<Vec<_>>().join(", "));
+    println!(
+        "sweep {}: {} rows, {} cores available",
+        plan.file.name,
+        rows,
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    );
+    println!(
+        "  1 thread : median {:.3} s, {:.2} rows/s",
+        median(t1.clone()),
+        rows / median(t1)
+    );
+    println!(
+        "  2 threads: median {:.3} s, {:.2} rows/s",
+        median(t2.clone()),
+        rows / median(t2)
+    );
+    println!(
+        "  throughput 2 threads / 1 thread: median {:.3}× (per round: {})",
+        median(ratio.clone()),
+        ratio.iter().map(|r| format!("{r:.3}")).collect::<Vec<_>>().join(", ")
+    );
     println!("  (target: >= 1.8×; rows identical at both thread counts)");
 }

@@ -40,12 +40,17 @@ pub struct Profile {
 
 impl Profile {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io {
+            path: path.to_path_buf(),
+            err,
+        })?;
         let p: Profile = from_toml(&text, path)?;
         let in_file = |e: HarnessError, prefix: &str| match e {
-            HarnessError::BadSetting { key, value, reason } => {
-                HarnessError::Scenario { path: path.to_path_buf(), key: format!("{prefix}{key}"), msg: format!("{value}: {reason}") }
-            }
+            HarnessError::BadSetting { key, value, reason } => HarnessError::Scenario {
+                path: path.to_path_buf(),
+                key: format!("{prefix}{key}"),
+                msg: format!("{value}: {reason}"),
+            },
             other => other,
         };
         p.effects.validate().map_err(|e| in_file(e, ""))?;
@@ -61,33 +66,85 @@ impl Profile {
         let none = Effects::default();
         let mut rows = vec![("ideal".to_string(), none.clone())];
         if e.cogging.is_some() || e.ripple.is_some() {
-            rows.push(("cogging + ripple".into(), Effects { cogging: e.cogging.clone(), ripple: e.ripple, ..none.clone() }));
+            rows.push((
+                "cogging + ripple".into(),
+                Effects {
+                    cogging: e.cogging.clone(),
+                    ripple: e.ripple,
+                    ..none.clone()
+                },
+            ));
         }
         if e.delay > 0 {
-            rows.push((format!("delay {} period(s)", e.delay), Effects { delay: e.delay, ..none.clone() }));
+            rows.push((
+                format!("delay {} period(s)", e.delay),
+                Effects {
+                    delay: e.delay,
+                    ..none.clone()
+                },
+            ));
         }
         if e.noise_std > 0.0 {
-            rows.push((format!("noise {:.2} µm", e.noise_std * 1e6), Effects { noise_std: e.noise_std, ..none.clone() }));
+            rows.push((
+                format!("noise {:.2} µm", e.noise_std * 1e6),
+                Effects {
+                    noise_std: e.noise_std,
+                    ..none.clone()
+                },
+            ));
         }
         if e.velocity_window.is_some() || e.velocity_cutoff_hz.is_some() {
-            rows.push(("velocity estimate".into(), Effects { velocity_window: e.velocity_window, velocity_cutoff_hz: e.velocity_cutoff_hz, ..none.clone() }));
+            rows.push((
+                "velocity estimate".into(),
+                Effects {
+                    velocity_window: e.velocity_window,
+                    velocity_cutoff_hz: e.velocity_cutoff_hz,
+                    ..none.clone()
+                },
+            ));
         }
         if e.f_u.is_some() {
-            rows.push(("f_u(t)".into(), Effects { f_u: e.f_u, ..none.clone() }));
+            rows.push((
+                "f_u(t)".into(),
+                Effects {
+                    f_u: e.f_u,
+                    ..none.clone()
+                },
+            ));
         }
         if e.resonance.is_some() {
-            rows.push(("resonance".into(), Effects { resonance: e.resonance, ..none.clone() }));
+            rows.push((
+                "resonance".into(),
+                Effects {
+                    resonance: e.resonance,
+                    ..none.clone()
+                },
+            ));
         }
         for x in &self.extra {
             rows.push((format!("{} (extra)", x.name), x.effects.clone()));
         }
-        rows.push((if self.title.is_empty() { "profile (all)".into() } else { format!("{} (all)", self.title) }, e.clone()));
+        rows.push((
+            if self.title.is_empty() {
+                "profile (all)".into()
+            } else {
+                format!("{} (all)", self.title)
+            },
+            e.clone(),
+        ));
         rows
     }
 }
 
 /// Table I's columns: (experiment, controller).
-pub const COLUMNS: [(&str, &str); 6] = [("exp1", "C1"), ("exp1", "C2"), ("exp1", "C3"), ("exp1", "C4"), ("exp2", "C5"), ("exp2", "C3")];
+pub const COLUMNS: [(&str, &str); 6] = [
+    ("exp1", "C1"),
+    ("exp1", "C2"),
+    ("exp1", "C3"),
+    ("exp1", "C4"),
+    ("exp2", "C5"),
+    ("exp2", "C3"),
+];
 
 /// One row of the ablation.
 #[derive(Debug, Serialize)]
@@ -117,7 +174,10 @@ impl Row {
         let c3 = cells[2];
         let lt = |a: Option<f64>, b: Option<f64>| matches!((a, b), (Some(a), Some(b)) if a < b);
         let ordering = vec![
-            ("C3 ≈ C4 (±20 %)".to_string(), matches!((rms[2], rms[3]), (Some(a), Some(b)) if (a / b - 1.0).abs() <= 0.2)),
+            (
+                "C3 ≈ C4 (±20 %)".to_string(),
+                matches!((rms[2], rms[3]), (Some(a), Some(b)) if (a / b - 1.0).abs() <= 0.2),
+            ),
             ("C3 < C2".to_string(), lt(rms[2], rms[1])),
             ("C2 < C1".to_string(), lt(rms[1], rms[0])),
             ("C3 < C5 (Exp. II)".to_string(), lt(rms[5], rms[4])),
@@ -129,7 +189,10 @@ impl Row {
             max_um: max,
             c3_estimates: c3.map(|o| o.final_estimates()).unwrap_or_default(),
             c3_errors_pct: c3.map(estimate_errors).unwrap_or_default(),
-            c3_worst_error_pct: [c3.and_then(worst_estimate_error), cells[5].and_then(worst_estimate_error)],
+            c3_worst_error_pct: [
+                c3.and_then(worst_estimate_error),
+                cells[5].and_then(worst_estimate_error),
+            ],
             ordering,
             broken_runs: vec![],
         }
@@ -156,7 +219,9 @@ pub fn run(exp1: &Scenario, exp2: &Scenario, profile: &Profile) -> Result<Vec<Ro
     let mut out = vec![];
     let results: Vec<Result<Vec<RunOutcome>, HarnessError>> = {
         use rayon::prelude::*;
-        list.par_chunks(2).map(|pair| runner::run_all(pair, None, &|_| {})).collect()
+        list.par_chunks(2)
+            .map(|pair| runner::run_all(pair, None, &|_| {}))
+            .collect()
     };
     for ((name, e), r) in rows.into_iter().zip(results) {
         let outs = match r {
@@ -183,10 +248,21 @@ fn cell(v: Option<f64>) -> String {
 /// The ablation table, the profile's ratios to the paper, and C3's estimates per row.
 pub fn text(rows: &[Row]) -> String {
     let mut s = String::new();
-    let head = COLUMNS.iter().map(|(e, c)| format!("{:>8}", if *e == "exp2" { format!("{c}/II") } else { c.to_string() })).collect::<String>();
-    let _ = writeln!(s, "Ablation: Table I over the last period (µm), ‖e‖₂ then ‖e‖∞; Exp. I: C1-C4, Exp. II: C5, C3");
+    let head = COLUMNS
+        .iter()
+        .map(|(e, c)| format!("{:>8}", if *e == "exp2" { format!("{c}/II") } else { c.to_string() }))
+        .collect::<String>();
+    let _ = writeln!(
+        s,
+        "Ablation: Table I over the last period (µm), ‖e‖₂ then ‖e‖∞; Exp. I: C1-C4, Exp. II: C5, C3"
+    );
     let _ = writeln!(s, "{:<34}{head}   order  C3 est. err. I/II", "");
-    let paper = |f: &dyn Fn(crate::runner::PaperFigures) -> f64| COLUMNS.iter().map(|(e, c)| cell(paper_table(e, c).map(f))).collect::<String>();
+    let paper = |f: &dyn Fn(crate::runner::PaperFigures) -> f64| {
+        COLUMNS
+            .iter()
+            .map(|(e, c)| cell(paper_table(e, c).map(f)))
+            .collect::<String>()
+    };
     let _ = writeln!(s, "{:<34}{}", "paper (hardware) ‖e‖₂", paper(&|p| p.rms_um));
     let _ = writeln!(s, "{:<34}{}", "paper (hardware) ‖e‖∞", paper(&|p| p.max_um));
     let pct = |v: Option<f64>| v.map(|v| format!("{v:.1}%")).unwrap_or("-".into());
@@ -200,17 +276,39 @@ pub fn text(rows: &[Row]) -> String {
             pct(r.c3_worst_error_pct[0]),
             pct(r.c3_worst_error_pct[1])
         );
-        let _ = writeln!(s, "{:<34}{}", format!("{} ‖e‖∞", r.name), r.max_um.iter().map(|v| cell(*v)).collect::<String>());
+        let _ = writeln!(
+            s,
+            "{:<34}{}",
+            format!("{} ‖e‖∞", r.name),
+            r.max_um.iter().map(|v| cell(*v)).collect::<String>()
+        );
     }
     for r in rows.iter().filter(|r| !r.ordering_holds()) {
-        let broken: Vec<&str> = r.ordering.iter().filter(|(_, ok)| !ok).map(|(n, _)| n.as_str()).collect();
-        let _ = writeln!(s, "  finding: under '{}' the paper's ordering breaks: {} does not hold", r.name, broken.join(", "));
+        let broken: Vec<&str> = r
+            .ordering
+            .iter()
+            .filter(|(_, ok)| !ok)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        let _ = writeln!(
+            s,
+            "  finding: under '{}' the paper's ordering breaks: {} does not hold",
+            r.name,
+            broken.join(", ")
+        );
     }
     if let Some(all) = rows.last() {
         let _ = writeln!(s, "\n'{}' against the paper's hardware (suite / paper):", all.name);
         let mut within = 0;
         let mut n = 0;
-        for (label, ours, f) in [("‖e‖₂", &all.rms_um, (|p: crate::runner::PaperFigures| p.rms_um) as fn(_) -> f64), ("‖e‖∞", &all.max_um, |p| p.max_um)] {
+        for (label, ours, f) in [
+            (
+                "‖e‖₂",
+                &all.rms_um,
+                (|p: crate::runner::PaperFigures| p.rms_um) as fn(_) -> f64,
+            ),
+            ("‖e‖∞", &all.max_um, |p| p.max_um),
+        ] {
             let mut line = format!("{label:<34}");
             for ((e, c), v) in COLUMNS.iter().zip(ours) {
                 let r = v.zip(paper_table(e, c).map(f)).map(|(a, b)| a / b);
@@ -224,9 +322,16 @@ pub fn text(rows: &[Row]) -> String {
             }
             let _ = writeln!(s, "{line}");
         }
-        let _ = writeln!(s, "{within} of {n} entries within a factor of 2 of the paper's; ordering {}", if all.ordering_holds() { "intact" } else { "broken" });
+        let _ = writeln!(
+            s,
+            "{within} of {n} entries within a factor of 2 of the paper's; ordering {}",
+            if all.ordering_holds() { "intact" } else { "broken" }
+        );
     }
-    let _ = writeln!(s, "\nC3's final estimates in Exp. I under each row (error against the model's truth):");
+    let _ = writeln!(
+        s,
+        "\nC3's final estimates in Exp. I under each row (error against the model's truth):"
+    );
     for r in rows {
         let est: String = r
             .c3_estimates
@@ -241,7 +346,12 @@ pub fn text(rows: &[Row]) -> String {
 }
 
 /// Writes ablation.txt, ablation.csv, ablation.html and (last) ablation.json into `dir`.
-pub fn write(dir: &Path, rows: &[Row], text: &str, profile_path: &Path) -> Result<Vec<std::path::PathBuf>, HarnessError> {
+pub fn write(
+    dir: &Path,
+    rows: &[Row],
+    text: &str,
+    profile_path: &Path,
+) -> Result<Vec<std::path::PathBuf>, HarnessError> {
     let mut csv = String::from("row");
     for (e, c) in COLUMNS {
         let _ = write!(csv, ",{e}_{c}_rms_um,{e}_{c}_max_um");
@@ -254,15 +364,30 @@ pub fn write(dir: &Path, rows: &[Row], text: &str, profile_path: &Path) -> Resul
             let _ = write!(csv, ",{},{}", f(r.rms_um[i]), f(r.max_um[i]));
         }
         let f = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
-        let _ = writeln!(csv, ",{},{},{}", r.ordering_holds(), f(r.c3_worst_error_pct[0]), f(r.c3_worst_error_pct[1]));
+        let _ = writeln!(
+            csv,
+            ",{},{},{}",
+            r.ordering_holds(),
+            f(r.c3_worst_error_pct[0]),
+            f(r.c3_worst_error_pct[1])
+        );
     }
     // Figures of every row whose ordering breaks: the finding, with its evidence.
     let mut written = vec![];
     let mut figs = String::new();
     for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.broken_runs.is_empty()) {
         let refs: Vec<&RunOutcome> = r.broken_runs.iter().collect();
-        let names = crate::report::run_figures(dir, &format!("ablation_row{i}"), &format!("Exp. I under '{}'", r.name), &refs)?;
-        let _ = write!(figs, "<h2>Exp. I under '{}': the ordering breaks</h2>", r.name.replace('<', "&lt;"));
+        let names = crate::report::run_figures(
+            dir,
+            &format!("ablation_row{i}"),
+            &format!("Exp. I under '{}'", r.name),
+            &refs,
+        )?;
+        let _ = write!(
+            figs,
+            "<h2>Exp. I under '{}': the ordering breaks</h2>",
+            r.name.replace('<', "&lt;")
+        );
         for n in names {
             let _ = write!(figs, "<p><img src=\"{n}\" style=\"max-width:100%\"></p>");
             written.push(dir.join(n));
@@ -273,13 +398,20 @@ pub fn write(dir: &Path, rows: &[Row], text: &str, profile_path: &Path) -> Resul
         profile_path.display(),
         text.replace('&', "&amp;").replace('<', "&lt;")
     );
-    let files = [("ablation.txt", text.to_string()), ("ablation.csv", csv), ("ablation.html", html)];
+    let files = [
+        ("ablation.txt", text.to_string()),
+        ("ablation.csv", csv),
+        ("ablation.html", html),
+    ];
     for (f, body) in files {
         write_atomic(&dir.join(f), body.as_bytes())?;
         written.push(dir.join(f));
     }
     let json = serde_json::json!({ "schema": "gantry-suite/ablation/1", "profile": profile_path.display().to_string(), "columns": COLUMNS, "rows": rows });
-    write_atomic(&dir.join("ablation.json"), serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes())?;
+    write_atomic(
+        &dir.join("ablation.json"),
+        serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes(),
+    )?;
     written.push(dir.join("ablation.json"));
     Ok(written)
 }

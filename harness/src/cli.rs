@@ -17,7 +17,11 @@ use crate::runner::{self, RunOutcome};
 use crate::scenario::Scenario;
 
 #[derive(Parser, Debug)]
-#[command(name = "gantry-suite", version, about = "MuJoCo-backed validation suite for precision motion controllers")]
+#[command(
+    name = "gantry-suite",
+    version,
+    about = "MuJoCo-backed validation suite for precision motion controllers"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -55,7 +59,10 @@ impl Common {
         }
         Ok(Some(runner::Logging {
             dir: self.out.clone(),
-            options: crate::mcaplog::LogOptions { decimate: self.mcap_decimate, ..Default::default() },
+            options: crate::mcaplog::LogOptions {
+                decimate: self.mcap_decimate,
+                ..Default::default()
+            },
         }))
     }
 
@@ -162,7 +169,11 @@ pub fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     // Ctrl-C: every running loop stops at its next tick and finishes its log.
@@ -204,16 +215,26 @@ fn parse_shard(s: &str) -> Result<crate::sweep::Shard, String> {
 
 fn progress_line(o: &RunOutcome) {
     let t = o.result.truth.scaled(1e6);
-    println!("  [{}] {:<4} done in {:5.2} s: ‖e‖₂ = {:8.3} µm, ‖e‖∞ = {:8.3} µm", o.scenario, o.controller, o.wall_s, t.rms, t.max);
+    println!(
+        "  [{}] {:<4} done in {:5.2} s: ‖e‖₂ = {:8.3} µm, ‖e‖∞ = {:8.3} µm",
+        o.scenario, o.controller, o.wall_s, t.rms, t.max
+    );
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     match cli.command {
-        Command::Compare { common, scenarios, model } => {
+        Command::Compare {
+            common,
+            scenarios,
+            model,
+        } => {
             set_jobs(common.jobs)?;
             let dir = scenarios.unwrap_or_else(default_scenarios_dir);
-            let mut list = vec![Scenario::load(&dir.join("exp1.toml"))?, Scenario::load(&dir.join("exp2.toml"))?];
+            let mut list = vec![
+                Scenario::load(&dir.join("exp1.toml"))?,
+                Scenario::load(&dir.join("exp2.toml"))?,
+            ];
             if let Some(m) = &model {
                 for s in &mut list {
                     s.model_path = m.clone();
@@ -247,8 +268,20 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             print!("\n{text}");
             println!("writing {} ...", common.out.display());
-            let files = report::write_outputs(&common.out, "gantry-suite: the paper's comparative experiments", &list, &outs, true, &text, serde_json::json!({}))?;
-            println!("wrote {} files: {}", files.len(), common.out.join("report.html").display());
+            let files = report::write_outputs(
+                &common.out,
+                "gantry-suite: the paper's comparative experiments",
+                &list,
+                &outs,
+                true,
+                &text,
+                serde_json::json!({}),
+            )?;
+            println!(
+                "wrote {} files: {}",
+                files.len(),
+                common.out.join("report.html").display()
+            );
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
@@ -256,7 +289,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             set_jobs(common.jobs)?;
             let sc = Scenario::load(&file)?;
             report::prepare_out_dir(&common.out)?;
-            println!("run {}: {} controller(s), {} s", file.display(), sc.file.controllers.len(), sc.file.duration);
+            println!(
+                "run {}: {} controller(s), {} s",
+                file.display(),
+                sc.file.controllers.len(),
+                sc.file.duration
+            );
             let list = vec![sc];
             let outs = runner::run_all_logged(&list, common.substeps(), common.logging()?.as_ref(), &progress_line)?;
             let mut text = String::new();
@@ -280,7 +318,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             print!("\n{text}");
             let title = format!("gantry-suite: {}", list[0].file.name);
             let files = report::write_outputs(&common.out, &title, &list, &outs, false, &text, serde_json::json!({}))?;
-            println!("wrote {} files: {}", files.len(), common.out.join("report.html").display());
+            println!(
+                "wrote {} files: {}",
+                files.len(),
+                common.out.join("report.html").display()
+            );
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
@@ -289,13 +331,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             set_jobs(jobs)?;
             let plan = crate::sweep::Plan::load(&file)?;
             report::prepare_out_dir(&out)?;
-            let todo = (0..plan.rows.len()).filter(|i| shard.is_none_or(|s| s.contains(*i))).count();
+            let todo = (0..plan.rows.len())
+                .filter(|i| shard.is_none_or(|s| s.contains(*i)))
+                .count();
             println!(
                 "sweep {}: {} rows ({} parameter(s) × controllers){}, {} threads",
                 file.display(),
                 plan.rows.len(),
                 plan.params.len(),
-                shard.map(|s| format!(", shard {}/{}: {todo} rows", s.index, s.count)).unwrap_or_default(),
+                shard
+                    .map(|s| format!(", shard {}/{}: {todo} rows", s.index, s.count))
+                    .unwrap_or_default(),
                 rayon::current_num_threads()
             );
             let table = plan.run(shard, true)?;
@@ -305,11 +351,23 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             if failed > 0 {
                 println!("{failed} row(s) did not finish (see their status)");
             }
-            println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            println!(
+                "wrote {}",
+                files
+                    .iter()
+                    .map(|f| f.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Ablation { profile, scenarios, out, jobs } => {
+        Command::Ablation {
+            profile,
+            scenarios,
+            out,
+            jobs,
+        } => {
             set_jobs(jobs)?;
             let dir = scenarios.unwrap_or_else(default_scenarios_dir);
             let profile_path = profile.unwrap_or_else(|| default_scenarios_dir().join("hardware_like.toml"));
@@ -318,12 +376,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let exp2 = Scenario::load(&dir.join("exp2.toml"))?;
             report::prepare_out_dir(&out)?;
             let rows = prof.rows();
-            println!("ablation {}: {} rows × 6 runs, {} threads", profile_path.display(), rows.len(), rayon::current_num_threads());
+            println!(
+                "ablation {}: {} rows × 6 runs, {} threads",
+                profile_path.display(),
+                rows.len(),
+                rayon::current_num_threads()
+            );
             let table = crate::ablation::run(&exp1, &exp2, &prof)?;
             let text = crate::ablation::text(&table);
             print!("\n{text}");
             let files = crate::ablation::write(&out, &table, &text, &profile_path)?;
-            println!("\nwrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            println!(
+                "\nwrote {}",
+                files
+                    .iter()
+                    .map(|f| f.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
@@ -331,8 +401,20 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let table = crate::sweep::merge(&parts)?;
             report::prepare_out_dir(&out)?;
             let files = table.write(&out)?;
-            println!("merged {} part(s): {} rows of sweep {}", parts.len(), table.rows.len(), table.sweep);
-            println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            println!(
+                "merged {} part(s): {} rows of sweep {}",
+                parts.len(),
+                table.rows.len(),
+                table.sweep
+            );
+            println!(
+                "wrote {}",
+                files
+                    .iter()
+                    .map(|f| f.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { spec, junit, out, jobs } => {
@@ -341,14 +423,23 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let spec = crate::check::Spec::load(&path)?;
             report::prepare_out_dir(&out)?;
             let junit = junit.unwrap_or_else(|| out.join("junit.xml"));
-            println!("check {}: {} scenario(s), {} bar(s)", path.display(), spec.scenarios.len(), spec.file.bars.len());
+            println!(
+                "check {}: {} scenario(s), {} bar(s)",
+                path.display(),
+                spec.scenarios.len(),
+                spec.file.bars.len()
+            );
             let results = crate::check::evaluate(&spec, &|s: &Scenario, i: usize| s.controller(i), &progress_line)?;
             let text = crate::check::summary_text(&spec, &results);
             print!("\n{text}");
             report::write_atomic(&junit, crate::check::junit_xml(&spec, &results).as_bytes())?;
             println!("JUnit report: {}", junit.display());
             println!("wall time {:.2} s", start.elapsed().as_secs_f64());
-            Ok(if results.iter().all(|r| r.pass) { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            Ok(if results.iter().all(|r| r.pass) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
     }
 }
@@ -378,25 +469,63 @@ fn review(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Result<ExitC
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("{}: {} / {} (model {}, sha256 {}…)", file.display(), h.scenario_name, h.controller, h.model_path, &h.model_sha256[..12.min(h.model_sha256.len())]);
+        println!(
+            "{}: {} / {} (model {}, sha256 {}…)",
+            file.display(),
+            h.scenario_name,
+            h.controller,
+            h.model_path,
+            &h.model_sha256[..12.min(h.model_sha256.len())]
+        );
         for (topic, n) in &log.counts {
             println!("  {topic:<14} {n} messages");
         }
-        let status = log.end.as_ref().and_then(|e| e.get("status")).map_or("none (the run did not end)", |s| s.as_str());
-        println!("  run_end status: {status}{}", log.end.as_ref().and_then(|e| e.get("message")).filter(|m| !m.is_empty()).map(|m| format!(": {m}")).unwrap_or_default());
+        let status = log
+            .end
+            .as_ref()
+            .and_then(|e| e.get("status"))
+            .map_or("none (the run did not end)", |s| s.as_str());
+        println!(
+            "  run_end status: {status}{}",
+            log.end
+                .as_ref()
+                .and_then(|e| e.get("message"))
+                .filter(|m| !m.is_empty())
+                .map(|m| format!(": {m}"))
+                .unwrap_or_default()
+        );
         if complete {
-            println!("  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s", log.ticks.len(), h.steps, h.decimate);
+            println!(
+                "  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s",
+                log.ticks.len(),
+                h.steps,
+                h.decimate
+            );
         } else {
             println!(
                 "  INCOMPLETE: {}{}; the data reaches t = {last_t:.4} s ({} ticks of {} planned)",
-                if log.has_summary { "finished" } else { "no summary section (the file was cut short)" },
-                log.read_error.as_ref().map(|e| format!(", reading stopped: {e}")).unwrap_or_default(),
+                if log.has_summary {
+                    "finished"
+                } else {
+                    "no summary section (the file was cut short)"
+                },
+                log.read_error
+                    .as_ref()
+                    .map(|e| format!(", reading stopped: {e}"))
+                    .unwrap_or_default(),
                 log.ticks.len(),
                 h.steps
             );
         }
-        let approx = if h.decimate > 1 { " (decimated log: approximate)" } else { "" };
-        println!("  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}", h.metric_period, t.rms, t.max, m.rms, m.max);
+        let approx = if h.decimate > 1 {
+            " (decimated log: approximate)"
+        } else {
+            ""
+        };
+        println!(
+            "  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}",
+            h.metric_period, t.rms, t.max, m.rms, m.max
+        );
         if let Some(c) = log.tool_norms() {
             let f = |n: &crate::metrics::Norms| format!("{:.4} / {:.4}", n.rms, n.max);
             println!(

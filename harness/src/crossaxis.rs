@@ -78,7 +78,11 @@ pub fn tool_errors(y: &Tick, x: &XTick, first: (&Tick, &XTick)) -> ToolError {
     let i = [d[0] - (x.x - x0), d[1] - (y.x - y0)];
     let (vx, vy) = (x.reference.v, y.reference.v);
     let speed = vx.hypot(vy);
-    let contour = if speed > 1e-12 { (-vy * e[0] + vx * e[1]) / speed } else { e[0].hypot(e[1]) };
+    let contour = if speed > 1e-12 {
+        (-vy * e[0] + vx * e[1]) / speed
+    } else {
+        e[0].hypot(e[1])
+    };
     ToolError { e, induced: i, contour }
 }
 
@@ -103,16 +107,31 @@ pub fn tool_norms(ty: &[Tick], tx: &[XTick], n_metric: usize) -> Option<ToolNorm
     let mut cols: [Vec<f64>; 5] = Default::default();
     for k in w0..n {
         let te = tool_errors(&ty[k], &tx[k], (&ty[0], &tx[0]));
-        for (c, v) in cols.iter_mut().zip([te.e[0], te.e[1], te.induced[0], te.induced[1], te.contour]) {
+        for (c, v) in cols
+            .iter_mut()
+            .zip([te.e[0], te.e[1], te.induced[0], te.induced[1], te.contour])
+        {
             c.push(v * um);
         }
     }
     let nm = |c: &Vec<f64>| Norms::of(c.iter().copied());
-    Some(ToolNorms { tool_x: nm(&cols[0]), tool_y: nm(&cols[1]), induced_x: nm(&cols[2]), induced_y: nm(&cols[3]), contour: nm(&cols[4]) })
+    Some(ToolNorms {
+        tool_x: nm(&cols[0]),
+        tool_y: nm(&cols[1]),
+        induced_x: nm(&cols[2]),
+        induced_y: nm(&cols[3]),
+        contour: nm(&cols[4]),
+    })
 }
 
 /// The cross-axis figures of `r` (which must be a two-axis run), in µm.
-pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_theta_names: &[&str]) -> Option<CrossAxis> {
+pub fn measure(
+    g: &Gantry,
+    mech: &Mechanisms,
+    spec: &LoopSpec,
+    r: &RunResult,
+    x_theta_names: &[&str],
+) -> Option<CrossAxis> {
     let xr = r.x_axis.as_ref()?;
     let t = tool_norms(&r.trace, &xr.trace, r.n_metric)?;
     let b = xr.last;
@@ -141,7 +160,9 @@ pub fn measure(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, r: &RunResult, x_
 ///   compiled variant at each tick's reference configuration (yaw at 0);
 /// - a tool offset enters through the lever arm `(x_t − x_p, y_t − y_p)` only.
 pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize) -> Estimate {
-    let Some(xl) = &spec.x_axis else { return Estimate::default() };
+    let Some(xl) = &spec.x_axis else {
+        return Estimate::default();
+    };
     let m = &g.model;
     let n = spec.steps();
     let w0 = n - n_metric.min(n);
@@ -150,14 +171,16 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
     // Bodies that yaw (the subtree of the hinge's body) and those Y carries.
     let subtree = |root: usize| -> Vec<bool> {
         (0..m.ffi().nbody as usize)
-            .map(|mut b| loop {
-                if b == root {
-                    break true;
+            .map(|mut b| {
+                loop {
+                    if b == root {
+                        break true;
+                    }
+                    if b == 0 {
+                        break false;
+                    }
+                    b = m.body_parentid()[b] as usize;
                 }
-                if b == 0 {
-                    break false;
-                }
-                b = m.body_parentid()[b] as usize;
             })
             .collect()
     };
@@ -165,7 +188,12 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
     // kinematics at each reference configuration (nothing to compute without one).
     let mut yaw = mech.yaw.and_then(|y| {
         let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)?;
-        Some((y.stiffness, j, subtree(m.jnt_bodyid()[j] as usize), MjData::new(m.clone())))
+        Some((
+            y.stiffness,
+            j,
+            subtree(m.jnt_bodyid()[j] as usize),
+            MjData::new(m.clone()),
+        ))
     });
     let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, "y");
     let y_carried = y_joint.map(|j| subtree(m.jnt_bodyid()[j] as usize)).unwrap_or_default();
@@ -200,5 +228,8 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
         ix.push(i_x * 1e6);
         iy.push(i_y * 1e6);
     }
-    Estimate { induced_x: Norms::of(ix), induced_y: Norms::of(iy) }
+    Estimate {
+        induced_x: Norms::of(ix),
+        induced_y: Norms::of(iy),
+    }
 }

@@ -72,14 +72,26 @@ pub struct Cutting {
 pub enum TimeFu {
     Cutting(Cutting),
     /// `constant + amplitude·sin(omega·t + phase)`.
-    Sine { #[serde(default)] constant: f64, amplitude: f64, omega: f64, #[serde(default)] phase: f64 },
+    Sine {
+        #[serde(default)]
+        constant: f64,
+        amplitude: f64,
+        omega: f64,
+        #[serde(default)]
+        phase: f64,
+    },
 }
 
 impl TimeFu {
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         match *self {
-            TimeFu::Sine { constant, amplitude, omega, phase } => constant + amplitude * (omega * t + phase).sin(),
+            TimeFu::Sine {
+                constant,
+                amplitude,
+                omega,
+                phase,
+            } => constant + amplitude * (omega * t + phase).sin(),
             TimeFu::Cutting(c) => {
                 if t < c.start {
                     return 0.0;
@@ -89,7 +101,11 @@ impl TimeFu {
                 if tau >= on {
                     return 0.0;
                 }
-                let ramp = if c.rise > 0.0 { (tau / c.rise).min((on - tau) / c.rise).min(1.0) } else { 1.0 };
+                let ramp = if c.rise > 0.0 {
+                    (tau / c.rise).min((on - tau) / c.rise).min(1.0)
+                } else {
+                    1.0
+                };
                 let tooth = 1.0 + c.tooth_depth * (std::f64::consts::TAU * c.tooth_hz * t).sin();
                 c.amplitude * ramp * tooth
             }
@@ -157,19 +173,39 @@ impl Effects {
     /// Range checks, naming `effects.<key>`.
     pub fn validate(&self) -> Result<(), HarnessError> {
         let bad = |k: &str, v: String, why: &str| Err(HarnessError::setting(format!("effects.{k}"), v, why));
-        let finite = |k: &str, v: f64| if v.is_finite() { Ok(()) } else { bad(k, v.to_string(), "must be a finite number") };
-        let positive = |k: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { bad(k, v.to_string(), "must be a positive number") };
+        let finite = |k: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                bad(k, v.to_string(), "must be a finite number")
+            }
+        };
+        let positive = |k: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(k, v.to_string(), "must be a positive number")
+            }
+        };
         if let Some(c) = &self.cogging {
             finite("cogging.amplitude", c.amplitude)?;
             positive("cogging.pitch", c.pitch)?;
             finite("cogging.phase", c.phase)?;
             if c.harmonics.is_empty() || c.harmonics.len() > 16 || !c.harmonics.iter().all(|h| h.is_finite()) {
-                return bad("cogging.harmonics", format!("{:?}", c.harmonics), "must be 1 to 16 finite relative amplitudes");
+                return bad(
+                    "cogging.harmonics",
+                    format!("{:?}", c.harmonics),
+                    "must be 1 to 16 finite relative amplitudes",
+                );
             }
         }
         if let Some(r) = &self.ripple {
             if !(r.fraction.is_finite() && r.fraction.abs() < 1.0) {
-                return bad("ripple.fraction", r.fraction.to_string(), "must be a fraction of the motor force below 1");
+                return bad(
+                    "ripple.fraction",
+                    r.fraction.to_string(),
+                    "must be a fraction of the motor force below 1",
+                );
             }
             positive("ripple.pitch", r.pitch)?;
         }
@@ -180,9 +216,10 @@ impl Effects {
             return bad("noise_std", self.noise_std.to_string(), "must be >= 0 (m)");
         }
         if let Some(w) = self.velocity_window
-            && (w == 0 || w > 1000) {
-                return bad("velocity_window", w.to_string(), "must be 1 to 1000 periods");
-            }
+            && (w == 0 || w > 1000)
+        {
+            return bad("velocity_window", w.to_string(), "must be 1 to 1000 periods");
+        }
         if let Some(f) = self.velocity_cutoff_hz {
             positive("velocity_cutoff_hz", f)?;
         }
@@ -194,14 +231,28 @@ impl Effects {
                     return bad("f_u.duty", c.duty.to_string(), "must be in (0, 1]");
                 }
                 if !(c.rise.is_finite() && c.rise >= 0.0 && 2.0 * c.rise <= c.duty * c.period) {
-                    return bad("f_u.rise", c.rise.to_string(), "must be >= 0 and fit twice in one engagement (duty·period)");
+                    return bad(
+                        "f_u.rise",
+                        c.rise.to_string(),
+                        "must be >= 0 and fit twice in one engagement (duty·period)",
+                    );
                 }
                 finite("f_u.tooth_hz", c.tooth_hz)?;
                 finite("f_u.tooth_depth", c.tooth_depth)?;
                 finite("f_u.start", c.start)?;
             }
-            Some(TimeFu::Sine { constant, amplitude, omega, phase }) => {
-                for (k, v) in [("f_u.constant", constant), ("f_u.amplitude", amplitude), ("f_u.omega", omega), ("f_u.phase", phase)] {
+            Some(TimeFu::Sine {
+                constant,
+                amplitude,
+                omega,
+                phase,
+            }) => {
+                for (k, v) in [
+                    ("f_u.constant", constant),
+                    ("f_u.amplitude", amplitude),
+                    ("f_u.omega", omega),
+                    ("f_u.phase", phase),
+                ] {
                     finite(k, v)?;
                 }
             }
@@ -224,8 +275,16 @@ mod tests {
     #[test]
     fn cogging_and_ripple_follow_their_formulas() {
         let e = Effects {
-            cogging: Some(Cogging { amplitude: 2.0, pitch: 0.03, harmonics: vec![1.0, 0.3], phase: 0.0 }),
-            ripple: Some(Ripple { fraction: 0.02, pitch: 0.01 }),
+            cogging: Some(Cogging {
+                amplitude: 2.0,
+                pitch: 0.03,
+                harmonics: vec![1.0, 0.3],
+                phase: 0.0,
+            }),
+            ripple: Some(Ripple {
+                fraction: 0.02,
+                pitch: 0.01,
+            }),
             ..Effects::default()
         };
         let y = 0.0075; // a quarter of the cogging pitch
@@ -238,7 +297,15 @@ mod tests {
 
     #[test]
     fn the_cutting_profile_ramps_engages_and_rests() {
-        let c = TimeFu::Cutting(Cutting { amplitude: 0.5, period: 2.0, duty: 0.5, rise: 0.1, tooth_hz: 0.0, tooth_depth: 0.0, start: 0.0 });
+        let c = TimeFu::Cutting(Cutting {
+            amplitude: 0.5,
+            period: 2.0,
+            duty: 0.5,
+            rise: 0.1,
+            tooth_hz: 0.0,
+            tooth_depth: 0.0,
+            start: 0.0,
+        });
         assert_eq!(c.at(0.0), 0.0);
         assert!((c.at(0.05) - 0.25).abs() < 1e-12);
         assert_eq!(c.at(0.5), 0.5);
@@ -249,11 +316,36 @@ mod tests {
 
     #[test]
     fn bad_effects_name_their_key() {
-        let e = Effects { delay: 9, ..Effects::default() };
+        let e = Effects {
+            delay: 9,
+            ..Effects::default()
+        };
         assert!(e.validate().unwrap_err().to_string().contains("effects.delay"));
-        let e = Effects { ripple: Some(Ripple { fraction: 1.5, pitch: 0.01 }), ..Effects::default() };
-        assert!(e.validate().unwrap_err().to_string().contains("effects.ripple.fraction"));
-        let e = Effects { resonance: Some(Resonance { frequency_hz: -1.0, damping_ratio: 0.02 }), ..Effects::default() };
-        assert!(e.validate().unwrap_err().to_string().contains("effects.resonance.frequency_hz"));
+        let e = Effects {
+            ripple: Some(Ripple {
+                fraction: 1.5,
+                pitch: 0.01,
+            }),
+            ..Effects::default()
+        };
+        assert!(
+            e.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("effects.ripple.fraction")
+        );
+        let e = Effects {
+            resonance: Some(Resonance {
+                frequency_hz: -1.0,
+                damping_ratio: 0.02,
+            }),
+            ..Effects::default()
+        };
+        assert!(
+            e.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("effects.resonance.frequency_hz")
+        );
     }
 }

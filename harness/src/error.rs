@@ -19,7 +19,13 @@ pub enum HarnessError {
     #[error("model {path}: actuator '{name}' must be a plain motor (fixed gain, no bias, no dynamics)")]
     NotMotor { path: PathBuf, name: String },
     #[error("model {path}: joint '{name}': {what} = {value} must be {must}")]
-    BadJointParameter { path: PathBuf, name: String, what: &'static str, value: f64, must: &'static str },
+    BadJointParameter {
+        path: PathBuf,
+        name: String,
+        what: &'static str,
+        value: f64,
+        must: &'static str,
+    },
     #[error("{path}: key `{key}`: {msg}")]
     Scenario { path: PathBuf, key: String, msg: String },
     #[error("{key} = {value}: {reason}")]
@@ -40,6 +46,10 @@ pub enum HarnessError {
 
 impl HarnessError {
     pub fn setting(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
-        Self::BadSetting { key: key.into(), value: value.to_string(), reason: reason.into() }
+        Self::BadSetting {
+            key: key.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
 }

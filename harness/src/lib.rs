@@ -34,13 +34,13 @@
 
 pub mod ablation;
 pub mod check;
-pub mod crossaxis;
 pub mod cli;
+pub mod crossaxis;
 pub mod effects;
 pub mod error;
-pub mod metrics;
 pub mod mcaplog;
 pub mod mcapw;
+pub mod metrics;
 pub mod model;
 pub mod plots;
 pub mod proto;
@@ -58,5 +58,8 @@ pub use mujoco_rs;
 
 /// Path of the repository's default model, `models/gantry.xml`.
 pub fn default_model_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("models").join("gantry.xml")
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("models")
+        .join("gantry.xml")
 }

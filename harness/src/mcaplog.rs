@@ -120,7 +120,11 @@ impl LogHeader {
             steps: get(m, "steps")?,
             decimate: get(m, "decimate")?,
             // Logs written before two-axis runs existed lack the key.
-            two_axis: if m.contains_key("two_axis") { get(m, "two_axis")? } else { false },
+            two_axis: if m.contains_key("two_axis") {
+                get(m, "two_axis")?
+            } else {
+                false
+            },
         })
     }
 }
@@ -150,7 +154,11 @@ fn defs(theta_names: &[String]) -> [MsgDef; 5] {
         MsgDef::new("gantry.v1.Reference", &["x_d", "v_d", "a_d"], None),
         MsgDef::new("gantry.v1.Measurement", &["position", "velocity"], None),
         MsgDef::new("gantry.v1.TrueState", &["position", "velocity", "f_u"], None),
-        MsgDef::new("gantry.v1.Control", &["v", "w", "w_d", "w_da1", "w_da2", "w_ds", "s"], None),
+        MsgDef::new(
+            "gantry.v1.Control",
+            &["v", "w", "w_d", "w_da1", "w_da2", "w_ds", "s"],
+            None,
+        ),
         MsgDef::new("gantry.v1.Estimates", &est, Some("update")),
     ]
 }
@@ -158,7 +166,11 @@ fn defs(theta_names: &[String]) -> [MsgDef; 5] {
 const X_TOPIC: &str = "/x_axis";
 
 fn x_def() -> MsgDef {
-    MsgDef::new("gantry.v1.XAxis", &["x_d", "v_d", "position", "measured", "v", "tool_x", "tool_y", "tool_z"], None)
+    MsgDef::new(
+        "gantry.v1.XAxis",
+        &["x_d", "v_d", "position", "measured", "v", "tool_x", "tool_y", "tool_z"],
+        None,
+    )
 }
 
 /// Chunk compression of the log.
@@ -180,7 +192,11 @@ pub struct LogOptions {
 
 impl Default for LogOptions {
     fn default() -> Self {
-        Self { compression: LogCompression::Zstd, decimate: 1, flush_every: 2500 }
+        Self {
+            compression: LogCompression::Zstd,
+            decimate: 1,
+            flush_every: 2500,
+        }
     }
 }
 
@@ -201,7 +217,10 @@ pub struct McapSink {
 
 impl std::fmt::Debug for McapSink {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("McapSink").field("path", &self.path).field("logged", &self.logged).finish()
+        f.debug_struct("McapSink")
+            .field("path", &self.path)
+            .field("logged", &self.logged)
+            .finish()
     }
 }
 
@@ -254,7 +273,8 @@ impl McapSink {
     #[inline]
     fn put(&mut self, ch: usize, k: usize, n: usize, uint: Option<u32>) {
         let t = k as u64 * self.ts_ns;
-        self.mcap.message_doubles(ch as u16 + 1, k as u32, t, &self.vals[..n], uint);
+        self.mcap
+            .message_doubles(ch as u16 + 1, k as u32, t, &self.vals[..n], uint);
     }
 
     /// Ends the file: a `run_end` metadata record with `status` and `message`, then the
@@ -278,7 +298,16 @@ impl TickSink for McapSink {
         if !k.is_multiple_of(self.opts.decimate) {
             return Ok(());
         }
-        self.vals[..8].copy_from_slice(&[x.reference.x, x.reference.v, x.x, x.q, x.v, x.tool[0], x.tool[1], x.tool[2]]);
+        self.vals[..8].copy_from_slice(&[
+            x.reference.x,
+            x.reference.v,
+            x.x,
+            x.q,
+            x.v,
+            x.tool[0],
+            x.tool[1],
+            x.tool[2],
+        ]);
         self.put(ch, k, 8, None);
         Ok(())
     }
@@ -335,7 +364,13 @@ pub struct LogContents {
 impl LogContents {
     /// A complete run: finished, summary present, ended with status `complete`.
     pub fn is_complete(&self) -> bool {
-        self.has_summary && self.read_error.is_none() && self.end.as_ref().and_then(|m| m.get("status")).is_some_and(|s| s == "complete")
+        self.has_summary
+            && self.read_error.is_none()
+            && self
+                .end
+                .as_ref()
+                .and_then(|m| m.get("status"))
+                .is_some_and(|s| s == "complete")
     }
 
     /// ‖e‖ over the last metric period, from the true and the measured position, computed
@@ -367,8 +402,14 @@ impl LogContents {
 
 /// Reads a log written by [`McapSink`]; a file cut short is read up to where it breaks.
 pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
-    let bad = |msg: String| HarnessError::Output { path: path.to_path_buf(), msg };
+    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io {
+        path: path.to_path_buf(),
+        err,
+    })?;
+    let bad = |msg: String| HarnessError::Output {
+        path: path.to_path_buf(),
+        msg,
+    };
     if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
         return Err(bad("not an MCAP file (no magic)".into()));
     }
@@ -398,34 +439,58 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
                 topics.insert(c.id, c.topic.clone());
             }
             mcap::records::Record::Metadata(m) if m.name == "gantry-suite/run" => {
-                if let Ok(names) = serde_json::from_str::<Vec<String>>(m.metadata.get("theta_names").map_or("[]", |s| s.as_str())) {
+                if let Ok(names) =
+                    serde_json::from_str::<Vec<String>>(m.metadata.get("theta_names").map_or("[]", |s| s.as_str()))
+                {
                     n_theta = names.len();
                 }
                 meta = Some(m.metadata);
             }
             mcap::records::Record::Metadata(m) if m.name == "gantry-suite/run_end" => end = Some(m.metadata),
             mcap::records::Record::Message { header, data } => {
-                let Some(topic) = topics.get(&header.channel_id) else { continue };
+                let Some(topic) = topics.get(&header.channel_id) else {
+                    continue;
+                };
                 *counts.entry(topic.clone()).or_insert(0u64) += 1;
                 if topic == X_TOPIC {
                     vals.fill(0.0);
-                    proto::decode(&data, &mut vals).map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
+                    proto::decode(&data, &mut vals)
+                        .map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
                     let v = &vals;
                     x_rows.insert(
                         header.sequence as usize,
-                        XTick { reference: Reference { x: v[0], v: v[1], a: 0.0 }, x: v[2], q: v[3], v: v[4], tool: [v[5], v[6], v[7]] },
+                        XTick {
+                            reference: Reference {
+                                x: v[0],
+                                v: v[1],
+                                a: 0.0,
+                            },
+                            x: v[2],
+                            q: v[3],
+                            v: v[4],
+                            tool: [v[5], v[6], v[7]],
+                        },
                     );
                     continue;
                 }
-                let Some(ch) = TOPICS.iter().position(|t| t == topic) else { continue };
+                let Some(ch) = TOPICS.iter().position(|t| t == topic) else {
+                    continue;
+                };
                 vals.fill(0.0);
-                let uint = proto::decode(&data, &mut vals).map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
+                let uint = proto::decode(&data, &mut vals)
+                    .map_err(|e| bad(format!("{topic} message {}: {e}", header.sequence)))?;
                 let k = header.sequence as usize;
                 let entry = rows.entry(k).or_insert_with(|| ([false; 5], Tick::default()));
                 entry.0[ch] = true;
                 let t = &mut entry.1;
                 match ch {
-                    REF => t.reference = Reference { x: vals[0], v: vals[1], a: vals[2] },
+                    REF => {
+                        t.reference = Reference {
+                            x: vals[0],
+                            v: vals[1],
+                            a: vals[2],
+                        }
+                    }
                     MEAS => (t.q, t.qv) = (vals[0], vals[1]),
                     TRUE => (t.x, t.xdot, t.f_u) = (vals[0], vals[1], vals[2]),
                     CTRL => {
@@ -470,5 +535,13 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
         ticks.retain(|(k, _)| x_rows.contains_key(k));
         x_ticks = ticks.iter().map(|(k, _)| x_rows[k]).collect();
     }
-    Ok(LogContents { header, end, has_summary, read_error, counts, ticks, x_ticks })
+    Ok(LogContents {
+        header,
+        end,
+        has_summary,
+        read_error,
+        counts,
+        ticks,
+        x_ticks,
+    })
 }

@@ -137,7 +137,9 @@ impl Back {
         let name = if self.compress {
             compressed.clear();
             compressed.reserve(zstd::zstd_safe::compress_bound(c.records.len()));
-            self.zstd.compress_to_buffer(&c.records, &mut compressed).map_err(|e| e.to_string())?;
+            self.zstd
+                .compress_to_buffer(&c.records, &mut compressed)
+                .map_err(|e| e.to_string())?;
             "zstd"
         } else {
             ""
@@ -245,7 +247,13 @@ impl Back {
         let (t0, t1) = self.time.unwrap_or((0, 0));
         st.extend_from_slice(&t0.to_le_bytes());
         st.extend_from_slice(&t1.to_le_bytes());
-        let used: Vec<(u16, u64)> = self.counts.iter().enumerate().filter(|(_, n)| **n > 0).map(|(i, n)| (i as u16 + 1, *n)).collect();
+        let used: Vec<(u16, u64)> = self
+            .counts
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(i, n)| (i as u16 + 1, *n))
+            .collect();
         st.extend_from_slice(&((used.len() * 10) as u32).to_le_bytes());
         for (id, n) in used {
             st.extend_from_slice(&id.to_le_bytes());
@@ -326,7 +334,10 @@ pub struct ChannelSpec {
 impl Mcap {
     /// Creates the file, writes the header, schemas and channels (ids 1..=n, in order).
     pub fn create(path: &Path, channels: &[ChannelSpec], compress: bool) -> Result<Self, HarnessError> {
-        let err = |e: String| HarnessError::Output { path: path.to_path_buf(), msg: e };
+        let err = |e: String| HarnessError::Output {
+            path: path.to_path_buf(),
+            msg: e,
+        };
         let file = File::create(path).map_err(|e| err(e.to_string()))?;
         let mut out = BufWriter::with_capacity(1 << 16, file);
         let mut head = Vec::new();
@@ -365,8 +376,21 @@ impl Mcap {
             .name(format!("mcap {}", path.display()))
             .spawn(move || back_loop(back, rx, schemas, chans))
             .map_err(|e| err(e.to_string()))?;
-        let chunk = Chunk { records: Vec::with_capacity(1 << 20), index: vec![Vec::new(); channels.len()], start: 0, end: 0, messages: 0 };
-        Ok(Self { path: path.to_path_buf(), jobs: Some(jobs), returns, thread: Some(thread), chunk, n_channels: channels.len() })
+        let chunk = Chunk {
+            records: Vec::with_capacity(1 << 20),
+            index: vec![Vec::new(); channels.len()],
+            start: 0,
+            end: 0,
+            messages: 0,
+        };
+        Ok(Self {
+            path: path.to_path_buf(),
+            jobs: Some(jobs),
+            returns,
+            thread: Some(thread),
+            chunk,
+            n_channels: channels.len(),
+        })
     }
 
     /// Appends one message on channel `id` (1-based, as declared) whose data is the flat
@@ -409,7 +433,10 @@ impl Mcap {
             Some(Err(_)) => "the log writer thread panicked".into(),
             _ => "the log writer stopped".into(),
         };
-        HarnessError::Output { path: self.path.clone(), msg }
+        HarnessError::Output {
+            path: self.path.clone(),
+            msg,
+        }
     }
 
     /// Ends the current chunk and hands it to the writer thread (which writes and flushes it).
@@ -445,8 +472,14 @@ impl Mcap {
         self.jobs = None;
         match self.thread.take().map(|t| t.join()) {
             Some(Ok(Ok(()))) => Ok(()),
-            Some(Ok(Err(e))) => Err(HarnessError::Output { path: self.path.clone(), msg: e }),
-            _ => Err(HarnessError::Output { path: self.path.clone(), msg: "the log writer thread panicked".into() }),
+            Some(Ok(Err(e))) => Err(HarnessError::Output {
+                path: self.path.clone(),
+                msg: e,
+            }),
+            _ => Err(HarnessError::Output {
+                path: self.path.clone(),
+                msg: "the log writer thread panicked".into(),
+            }),
         }
     }
 }

@@ -17,11 +17,17 @@ impl Norms {
             sum2 += e * e;
             max = max.max(e.abs());
         }
-        Self { rms: if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 }, max }
+        Self {
+            rms: if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 },
+            max,
+        }
     }
 
     pub fn scaled(self, k: f64) -> Self {
-        Self { rms: self.rms * k, max: self.max * k }
+        Self {
+            rms: self.rms * k,
+            max: self.max * k,
+        }
     }
 }
 

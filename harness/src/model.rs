@@ -14,8 +14,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use mujoco_rs::prelude::*;
 use mujoco_rs::mujoco_c::{mjtBias, mjtDisableBit, mjtDyn, mjtGain, mjtJoint, mjtTrn};
+use mujoco_rs::prelude::*;
 use rust_ctrl::DeadZone;
 
 use crate::HarnessError;
@@ -30,10 +30,16 @@ pub struct AxisNames {
 
 impl AxisNames {
     pub fn x() -> Self {
-        Self { joint: "x".into(), actuator: "x_motor".into() }
+        Self {
+            joint: "x".into(),
+            actuator: "x_motor".into(),
+        }
     }
     pub fn y() -> Self {
-        Self { joint: "y".into(), actuator: "y_motor".into() }
+        Self {
+            joint: "y".into(),
+            actuator: "y_motor".into(),
+        }
     }
 }
 
@@ -107,7 +113,10 @@ fn substeps_for(ts: f64, spec: Substeps, model_dt: f64) -> Result<usize, Harness
             return Err(HarnessError::setting(
                 key,
                 dt,
-                format!("the physics timestep must divide the control period Ts = {ts} s exactly (Ts/dt = {})", ts / dt),
+                format!(
+                    "the physics timestep must divide the control period Ts = {ts} s exactly (Ts/dt = {})",
+                    ts / dt
+                ),
             ));
         }
         Ok(n as usize)
@@ -126,7 +135,10 @@ fn install_log() {
 }
 
 fn load_xml(path: &Path) -> Result<MjModel, HarnessError> {
-    let err = |msg: String| HarnessError::ModelLoad { path: path.to_path_buf(), msg };
+    let err = |msg: String| HarnessError::ModelLoad {
+        path: path.to_path_buf(),
+        msg,
+    };
     if !path.is_file() {
         return Err(err("no such file".into()));
     }
@@ -136,19 +148,32 @@ fn load_xml(path: &Path) -> Result<MjModel, HarnessError> {
 }
 
 fn resolve(model: &MjModel, path: &Path, names: &AxisNames) -> Result<AxisIndex, HarnessError> {
-    let missing_joint = || HarnessError::MissingJoint { path: path.into(), name: names.joint.clone() };
+    let missing_joint = || HarnessError::MissingJoint {
+        path: path.into(),
+        name: names.joint.clone(),
+    };
     if names.joint.contains('\0') {
         return Err(missing_joint());
     }
-    let j = model.name_to_id(MjtObjBase::mjOBJ_JOINT, &names.joint).ok_or_else(missing_joint)?;
+    let j = model
+        .name_to_id(MjtObjBase::mjOBJ_JOINT, &names.joint)
+        .ok_or_else(missing_joint)?;
     if model.jnt_type()[j] != mjtJoint::mjJNT_SLIDE {
-        return Err(HarnessError::NotSlide { path: path.into(), name: names.joint.clone() });
+        return Err(HarnessError::NotSlide {
+            path: path.into(),
+            name: names.joint.clone(),
+        });
     }
-    let missing_act = || HarnessError::MissingActuator { path: path.into(), name: names.actuator.clone() };
+    let missing_act = || HarnessError::MissingActuator {
+        path: path.into(),
+        name: names.actuator.clone(),
+    };
     if names.actuator.contains('\0') {
         return Err(missing_act());
     }
-    let a = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &names.actuator).ok_or_else(missing_act)?;
+    let a = model
+        .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &names.actuator)
+        .ok_or_else(missing_act)?;
     if model.actuator_trntype()[a] != mjtTrn::mjTRN_JOINT || model.actuator_trnid()[a][0] as usize != j {
         return Err(HarnessError::ActuatorTransmission {
             path: path.into(),
@@ -160,7 +185,10 @@ fn resolve(model: &MjModel, path: &Path, names: &AxisNames) -> Result<AxisIndex,
         || model.actuator_biastype()[a] != mjtBias::mjBIAS_NONE
         || model.actuator_dyntype()[a] != mjtDyn::mjDYN_NONE
     {
-        return Err(HarnessError::NotMotor { path: path.into(), name: names.actuator.clone() });
+        return Err(HarnessError::NotMotor {
+            path: path.into(),
+            name: names.actuator.clone(),
+        });
     }
     let range = model.jnt_limited()[j].then(|| model.jnt_range()[j]);
     Ok(AxisIndex {
@@ -195,7 +223,12 @@ fn truth(model: &MjModel, path: &Path, names: &AxisNames, ix: &AxisIndex) -> Res
     if !(gear.is_finite() && gear > 0.0) {
         return Err(bad("actuator gear", gear, "> 0"));
     }
-    Ok(AxisTruth { mass, b: damping / mass, a: friction / mass, e: gear / mass })
+    Ok(AxisTruth {
+        mass,
+        b: damping / mass,
+        a: friction / mass,
+        e: gear / mass,
+    })
 }
 
 impl Gantry {
@@ -212,9 +245,21 @@ impl Gantry {
     /// (MjSpec): each `(body, mass, offset)` becomes a new body of that mass (kg, a small
     /// solid's inertia), fixed to `body` at `offset` (m). The file itself is never copied or
     /// changed; the ground truth then comes from the compiled variant like any model's.
-    pub fn load_with_payloads(path: &Path, payloads: &[(&str, f64, [f64; 3])], ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+    pub fn load_with_payloads(
+        path: &Path,
+        payloads: &[(&str, f64, [f64; 3])],
+        ts: f64,
+        substeps: Substeps,
+    ) -> Result<Self, HarnessError> {
         let v = Variant {
-            payloads: payloads.iter().map(|(b, m, o)| PayloadSpec { body: b.to_string(), mass: *m, offset: *o }).collect(),
+            payloads: payloads
+                .iter()
+                .map(|(b, m, o)| PayloadSpec {
+                    body: b.to_string(),
+                    mass: *m,
+                    offset: *o,
+                })
+                .collect(),
             ..Variant::default()
         };
         Self::load_variant(path, &v, ts, substeps)
@@ -234,7 +279,10 @@ impl Gantry {
     /// As [`Gantry::load`], from MJCF text (labelled `label` in errors).
     pub fn from_xml_str(text: &str, label: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
         install_log();
-        let model = MjModel::from_xml_string(text).map_err(|e| HarnessError::ModelLoad { path: label.to_path_buf(), msg: e.to_string() })?;
+        let model = MjModel::from_xml_string(text).map_err(|e| HarnessError::ModelLoad {
+            path: label.to_path_buf(),
+            msg: e.to_string(),
+        })?;
         Self::from_model(model, label, ts, substeps)
     }
 
@@ -257,7 +305,16 @@ impl Gantry {
         let truth_y = truth(&model, path, &yn, &y)?;
         let truth_x = truth(&model, path, &xn, &x)?;
         let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, crate::variant::TOOL_SITE);
-        Ok(Self { path: path.to_path_buf(), model: Arc::new(model), y, x, truth_y, truth_x, substeps: n, tool_site })
+        Ok(Self {
+            path: path.to_path_buf(),
+            model: Arc::new(model),
+            y,
+            x,
+            truth_y,
+            truth_x,
+            substeps: n,
+            tool_site,
+        })
     }
 
     /// Physics timestep (s).
@@ -288,7 +345,10 @@ mod tests {
         assert_eq!(substeps_for(2e-4, Substeps::Count(4), 2e-4).unwrap(), 4);
         assert_eq!(substeps_for(2e-4, Substeps::Timestep(5e-5), 2e-4).unwrap(), 4);
         let e = substeps_for(2e-4, Substeps::Timestep(3e-5), 2e-4).unwrap_err();
-        assert!(e.to_string().contains("physics.timestep") && e.to_string().contains("divide"), "{e}");
+        assert!(
+            e.to_string().contains("physics.timestep") && e.to_string().contains("divide"),
+            "{e}"
+        );
         let e = substeps_for(2e-4, Substeps::FromModel, 1.5e-4).unwrap_err();
         assert!(e.to_string().contains("timestep"), "{e}");
         assert!(substeps_for(2e-4, Substeps::Count(0), 2e-4).is_err());

@@ -26,17 +26,35 @@ pub struct Series {
 
 impl Series {
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Self { label: label.into(), points: decimate(&points, 1500), color, dashed: false, markers: false }
+        Self {
+            label: label.into(),
+            points: decimate(&points, 1500),
+            color,
+            dashed: false,
+            markers: false,
+        }
     }
 
     /// Points without a line (kept as they are: a sweep's rows).
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Self { label: label.into(), points, color, dashed: false, markers: true }
+        Self {
+            label: label.into(),
+            points,
+            color,
+            dashed: false,
+            markers: true,
+        }
     }
 
     /// A horizontal reference line from `t0` to `t1` at `y` (for example a true value).
     pub fn level(label: impl Into<String>, t0: f64, t1: f64, y: f64, color: RGBColor) -> Self {
-        Self { label: label.into(), points: vec![(t0, y), (t1, y)], color, dashed: true, markers: false }
+        Self {
+            label: label.into(),
+            points: vec![(t0, y), (t1, y)],
+            color,
+            dashed: true,
+            markers: false,
+        }
     }
 }
 
@@ -114,7 +132,11 @@ fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
     if x1 <= x0 {
         x1 = x0 + 1.0;
     }
-    let pad = if y1 > y0 { 0.05 * (y1 - y0) } else { 0.5 * y0.abs().max(1e-9) };
+    let pad = if y1 > y0 {
+        0.05 * (y1 - y0)
+    } else {
+        0.5 * y0.abs().max(1e-9)
+    };
     (x0, x1, y0 - pad, y1 + pad)
 }
 
@@ -144,13 +166,20 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &
             let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 2 } else { 1 });
             let anno = if s.markers {
                 let fill = ShapeStyle::from(&s.color).filled();
-                chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill))).map_err(e)?
+                chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill)))
+                    .map_err(e)?
             } else if s.dashed {
-                chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)).map_err(e)?
+                chart
+                    .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
+                    .map_err(e)?
             } else {
-                chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(e)?
+                chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                    .map_err(e)?
             };
-            anno.label(s.label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            anno.label(s.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
         chart
             .configure_series_labels()
@@ -188,7 +217,10 @@ pub fn figure(dir: &Path, stem: &str, title: &str, panels: &[Panel]) -> Result<[
             let _ = std::fs::remove_file(&tmp);
             return Err(HarnessError::Output { path, msg });
         }
-        std::fs::rename(&tmp, &path).map_err(|e| HarnessError::Output { path: path.clone(), msg: e.to_string() })?;
+        std::fs::rename(&tmp, &path).map_err(|e| HarnessError::Output {
+            path: path.clone(),
+            msg: e.to_string(),
+        })?;
         names[i] = format!("{stem}.{ext}");
     }
     Ok(names)
@@ -200,7 +232,9 @@ mod tests {
 
     #[test]
     fn decimation_keeps_extremes_and_ends() {
-        let pts: Vec<(f64, f64)> = (0..100_000).map(|i| (i as f64, if i == 51_234 { 9.0 } else { (i as f64 * 0.01).sin() })).collect();
+        let pts: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| (i as f64, if i == 51_234 { 9.0 } else { (i as f64 * 0.01).sin() }))
+            .collect();
         let d = decimate(&pts, 1000);
         assert!(d.len() <= 2002);
         assert_eq!(d.first(), pts.first());

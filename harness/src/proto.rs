@@ -23,13 +23,24 @@ pub struct MsgDef {
 
 /// A protobuf field name from an estimate name (`m_r*b_r` → `m_r_b_r`).
 pub fn field_name(name: &str) -> String {
-    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-    if s.starts_with(|c: char| c.is_ascii_digit()) { format!("_{s}") } else { s }
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if s.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("_{s}")
+    } else {
+        s
+    }
 }
 
 impl MsgDef {
     pub fn new(full_name: &str, doubles: &[&str], uint: Option<&str>) -> Self {
-        Self { full_name: full_name.into(), doubles: doubles.iter().map(|d| field_name(d)).collect(), uint: uint.map(Into::into) }
+        Self {
+            full_name: full_name.into(),
+            doubles: doubles.iter().map(|d| field_name(d)).collect(),
+            uint: uint.map(Into::into),
+        }
     }
 
     /// The `FileDescriptorSet` bytes that MCAP's protobuf profile stores as the schema.
@@ -43,14 +54,23 @@ impl MsgDef {
             json_name: Some(n.to_string()),
             ..Default::default()
         };
-        let mut fields: Vec<FieldDescriptorProto> = self.doubles.iter().enumerate().map(|(i, n)| field(i, n, Type::Double)).collect();
+        let mut fields: Vec<FieldDescriptorProto> = self
+            .doubles
+            .iter()
+            .enumerate()
+            .map(|(i, n)| field(i, n, Type::Double))
+            .collect();
         if let Some(u) = &self.uint {
             fields.push(field(self.doubles.len(), u, Type::Uint32));
         }
         let file = FileDescriptorProto {
             name: Some(format!("{}.proto", self.full_name.replace('.', "/"))),
             package: Some(package.to_string()),
-            message_type: vec![DescriptorProto { name: Some(name.to_string()), field: fields, ..Default::default() }],
+            message_type: vec![DescriptorProto {
+                name: Some(name.to_string()),
+                field: fields,
+                ..Default::default()
+            }],
             syntax: Some("proto3".into()),
             ..Default::default()
         };

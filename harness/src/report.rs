@@ -17,9 +17,15 @@ use crate::scenario::{Kind, Scenario};
 
 /// Writes `bytes` to `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
-    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".partial-{}-{name}", std::process::id()));
-    let err = |e: std::io::Error| HarnessError::Output { path: path.to_path_buf(), msg: e.to_string() };
+    let err = |e: std::io::Error| HarnessError::Output {
+        path: path.to_path_buf(),
+        msg: e.to_string(),
+    };
     std::fs::write(&tmp, bytes).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         err(e)
@@ -29,7 +35,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
 
 /// Creates the output folder and checks that it is writable, before any run starts.
 pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
-    let err = |e: std::io::Error| HarnessError::Output { path: dir.to_path_buf(), msg: e.to_string() };
+    let err = |e: std::io::Error| HarnessError::Output {
+        path: dir.to_path_buf(),
+        msg: e.to_string(),
+    };
     std::fs::create_dir_all(dir).map_err(err)?;
     let probe = dir.join(format!(".write-test-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(err)?;
@@ -82,7 +91,13 @@ pub fn findings(outs: &[RunOutcome]) -> Vec<Finding> {
         if let Some(o) = find(outs, exp, "C3") {
             let (r, m) = (o.result.truth.rms * 1e6, o.result.truth.max * 1e6);
             let tag = if exp == "exp1" { "I" } else { "II" };
-            f.push(Finding { what: format!("Exp. {tag}: C3 ‖e‖₂ (µm)"), measured: r, bar: "<= 1.0".into(), paper: paper(exp, "C3"), pass: r <= 1.0 });
+            f.push(Finding {
+                what: format!("Exp. {tag}: C3 ‖e‖₂ (µm)"),
+                measured: r,
+                bar: "<= 1.0".into(),
+                paper: paper(exp, "C3"),
+                pass: r <= 1.0,
+            });
             f.push(Finding {
                 what: format!("Exp. {tag}: C3 ‖e‖∞ (µm)"),
                 measured: m,
@@ -120,17 +135,32 @@ pub fn estimate_errors(o: &RunOutcome) -> Vec<Option<f64>> {
 
 /// Table I with the suite's figures beside the paper's.
 pub fn table_one(outs: &[RunOutcome]) -> String {
-    let cols = [("exp1", "C1"), ("exp1", "C2"), ("exp1", "C3"), ("exp1", "C4"), ("exp2", "C5"), ("exp2", "C3")];
+    let cols = [
+        ("exp1", "C1"),
+        ("exp1", "C2"),
+        ("exp1", "C3"),
+        ("exp1", "C4"),
+        ("exp2", "C5"),
+        ("exp2", "C3"),
+    ];
     let mut s = String::new();
     let _ = writeln!(s, "Table I: performance indexes over the last period (µm)");
-    let _ = writeln!(s, "{:<26}{:>9}{:>9}{:>9}{:>9} |{:>9}{:>9}", "", "Exp. I", "", "", "", "Exp. II", "");
+    let _ = writeln!(
+        s,
+        "{:<26}{:>9}{:>9}{:>9}{:>9} |{:>9}{:>9}",
+        "", "Exp. I", "", "", "", "Exp. II", ""
+    );
     let _ = write!(s, "{:<26}", "");
     for (_, c) in cols {
         let sep = if c == "C5" { " |" } else { "" };
         let _ = write!(s, "{sep}{c:>9}");
     }
     let _ = writeln!(s);
-    let cell = |e: &str, c: &str, f: &dyn Fn(&RunOutcome) -> f64| find(outs, e, c).map(|o| format!("{:>9.2}", f(o))).unwrap_or(format!("{:>9}", "-"));
+    let cell = |e: &str, c: &str, f: &dyn Fn(&RunOutcome) -> f64| {
+        find(outs, e, c)
+            .map(|o| format!("{:>9.2}", f(o)))
+            .unwrap_or(format!("{:>9}", "-"))
+    };
     let rows: [(&str, &dyn Fn(&RunOutcome) -> f64); 4] = [
         ("‖e‖₂ suite (true x)", &|o| o.result.truth.rms * 1e6),
         ("‖e‖₂ suite (measured)", &|o| o.result.measured.rms * 1e6),
@@ -145,10 +175,20 @@ pub fn table_one(outs: &[RunOutcome]) -> String {
         }
         let _ = writeln!(s);
         if i == 1 || i == 3 {
-            let _ = write!(s, "{:<26}", if i == 1 { "‖e‖₂ paper (hardware)" } else { "‖e‖∞ paper (hardware)" });
+            let _ = write!(
+                s,
+                "{:<26}",
+                if i == 1 {
+                    "‖e‖₂ paper (hardware)"
+                } else {
+                    "‖e‖∞ paper (hardware)"
+                }
+            );
             for (e, c) in cols {
                 let sep = if c == "C5" && e == "exp2" { " |" } else { "" };
-                let v = paper_table(e, c).map(|p| if i == 1 { p.rms_um } else { p.max_um }).unwrap_or(f64::NAN);
+                let v = paper_table(e, c)
+                    .map(|p| if i == 1 { p.rms_um } else { p.max_um })
+                    .unwrap_or(f64::NAN);
                 let _ = write!(s, "{sep}{v:>9.2}");
             }
             let _ = writeln!(s);
@@ -162,12 +202,35 @@ pub fn estimates_table(o: &RunOutcome) -> String {
     let mut s = String::new();
     let with_fig5 = o.kind == Kind::C3 && o.scenario == "exp1";
     let _ = writeln!(s, "{} final estimates ({}):", o.controller, o.scenario);
-    let _ = writeln!(s, "  {:<9}{:>10}{:>14}{:>9}{}", "param", "suite", "truth(model)", "error", if with_fig5 { "   paper Fig. 5" } else { "" });
+    let _ = writeln!(
+        s,
+        "  {:<9}{:>10}{:>14}{:>9}{}",
+        "param",
+        "suite",
+        "truth(model)",
+        "error",
+        if with_fig5 { "   paper Fig. 5" } else { "" }
+    );
     let errs = estimate_errors(o);
     for (i, (name, est)) in o.theta_names.iter().zip(o.final_estimates()).enumerate() {
-        let truth = o.truth.get(i).copied().flatten().map(|t| format!("{t:>14.4}")).unwrap_or(format!("{:>14}", "-"));
-        let err = errs.get(i).copied().flatten().map(|e| format!("{e:>8.2}%")).unwrap_or(format!("{:>9}", "-"));
-        let fig5 = if with_fig5 { format!("{:>15.3}", PAPER_FIG5[i]) } else { String::new() };
+        let truth = o
+            .truth
+            .get(i)
+            .copied()
+            .flatten()
+            .map(|t| format!("{t:>14.4}"))
+            .unwrap_or(format!("{:>14}", "-"));
+        let err = errs
+            .get(i)
+            .copied()
+            .flatten()
+            .map(|e| format!("{e:>8.2}%"))
+            .unwrap_or(format!("{:>9}", "-"));
+        let fig5 = if with_fig5 {
+            format!("{:>15.3}", PAPER_FIG5[i])
+        } else {
+            String::new()
+        };
         let _ = writeln!(s, "  {name:<9}{est:>10.4}{truth}{err}{fig5}");
     }
     s
@@ -178,23 +241,52 @@ pub fn findings_text(f: &[Finding]) -> String {
     let mut s = String::from("The paper's findings, measured:\n");
     for x in f {
         let paper = x.paper.map(|p| format!("paper {p:.2}")).unwrap_or_default();
-        let _ = writeln!(s, "  {} {:<48} {:>8.3}  (bar {}; {paper})", if x.pass { "PASS" } else { "FAIL" }, x.what, x.measured, x.bar);
+        let _ = writeln!(
+            s,
+            "  {} {:<48} {:>8.3}  (bar {}; {paper})",
+            if x.pass { "PASS" } else { "FAIL" },
+            x.what,
+            x.measured,
+            x.bar
+        );
     }
     s
 }
 
 fn error_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
-    Series::line(o.controller.clone(), o.result.trace.iter().map(|t| (t.t, (t.x - t.reference.x) * 1e6)).collect(), color)
+    Series::line(
+        o.controller.clone(),
+        o.result
+            .trace
+            .iter()
+            .map(|t| (t.t, (t.x - t.reference.x) * 1e6))
+            .collect(),
+        color,
+    )
 }
 
 fn input_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
-    Series::line(format!("{} v", o.controller), o.result.trace.iter().map(|t| (t.t, t.v)).collect(), color)
+    Series::line(
+        format!("{} v", o.controller),
+        o.result.trace.iter().map(|t| (t.t, t.v)).collect(),
+        color,
+    )
 }
 
-fn panels_of(outs: &[&RunOutcome], f: fn(&RunOutcome, plots::RGBColor) -> Series, y_label: &str, what: &str) -> Vec<Panel> {
+fn panels_of(
+    outs: &[&RunOutcome],
+    f: fn(&RunOutcome, plots::RGBColor) -> Series,
+    y_label: &str,
+    what: &str,
+) -> Vec<Panel> {
     outs.iter()
         .enumerate()
-        .map(|(i, o)| Panel { title: format!("{} {what}", o.controller), y_label: y_label.into(), series: vec![f(o, PALETTE[i % 6])], x_label: None })
+        .map(|(i, o)| Panel {
+            title: format!("{} {what}", o.controller),
+            y_label: y_label.into(),
+            series: vec![f(o, PALETTE[i % 6])],
+            x_label: None,
+        })
         .collect()
 }
 
@@ -205,11 +297,26 @@ fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let mut series = vec![Series::line(format!("{name} estimate"), o.result.trace.iter().map(|t| (t.t, t.breakdown.theta[i])).collect(), PALETTE[0])];
+            let mut series = vec![Series::line(
+                format!("{name} estimate"),
+                o.result.trace.iter().map(|t| (t.t, t.breakdown.theta[i])).collect(),
+                PALETTE[0],
+            )];
             if let Some(Some(truth)) = o.truth.get(i) {
-                series.push(Series::level(format!("{name} truth (model)"), 0.0, t_end, *truth, TRUTH));
+                series.push(Series::level(
+                    format!("{name} truth (model)"),
+                    0.0,
+                    t_end,
+                    *truth,
+                    TRUTH,
+                ));
             }
-            Panel { title: format!("{} {name}", o.controller), y_label: name.clone(), series, x_label: None }
+            Panel {
+                title: format!("{} {name}", o.controller),
+                y_label: name.clone(),
+                series,
+                x_label: None,
+            }
         })
         .collect()
 }
@@ -220,14 +327,39 @@ fn tool_panels(o: &RunOutcome) -> Vec<Panel> {
     let (ty, tx) = (&o.result.trace, &xr.trace);
     // Over the metric window (the last period): the start's transient would hide it.
     let w0 = ty.len() - o.result.n_metric.min(ty.len());
-    let errs: Vec<(f64, crate::crossaxis::ToolError)> =
-        ty[w0..].iter().zip(&tx[w0..]).map(|(a, b)| (a.t, crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0])))).collect();
-    let pts = |f: fn(&crate::crossaxis::ToolError) -> f64| -> Vec<(f64, f64)> { errs.iter().map(|(t, te)| (*t, f(te) * 1e6)).collect() };
-    let panel = |title: &str, series: Vec<Series>| Panel { title: format!("{} {title}", o.controller), y_label: "µm".into(), series, x_label: None };
+    let errs: Vec<(f64, crate::crossaxis::ToolError)> = ty[w0..]
+        .iter()
+        .zip(&tx[w0..])
+        .map(|(a, b)| (a.t, crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0]))))
+        .collect();
+    let pts = |f: fn(&crate::crossaxis::ToolError) -> f64| -> Vec<(f64, f64)> {
+        errs.iter().map(|(t, te)| (*t, f(te) * 1e6)).collect()
+    };
+    let panel = |title: &str, series: Vec<Series>| Panel {
+        title: format!("{} {title}", o.controller),
+        y_label: "µm".into(),
+        series,
+        x_label: None,
+    };
     vec![
-        panel("tool-point error", vec![Series::line("X", pts(|te| te.e[0]), PALETTE[0]), Series::line("Y", pts(|te| te.e[1]), PALETTE[1])]),
-        panel("induced (tool − encoders)", vec![Series::line("X", pts(|te| te.induced[0]), PALETTE[0]), Series::line("Y", pts(|te| te.induced[1]), PALETTE[1])]),
-        panel("contour error", vec![Series::line("ε", pts(|te| te.contour), PALETTE[2])]),
+        panel(
+            "tool-point error",
+            vec![
+                Series::line("X", pts(|te| te.e[0]), PALETTE[0]),
+                Series::line("Y", pts(|te| te.e[1]), PALETTE[1]),
+            ],
+        ),
+        panel(
+            "induced (tool − encoders)",
+            vec![
+                Series::line("X", pts(|te| te.induced[0]), PALETTE[0]),
+                Series::line("Y", pts(|te| te.induced[1]), PALETTE[1]),
+            ],
+        ),
+        panel(
+            "contour error",
+            vec![Series::line("ε", pts(|te| te.contour), PALETTE[2])],
+        ),
     ]
 }
 
@@ -237,7 +369,8 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
     if rows.is_empty() {
         return String::new();
     }
-    let mut s = String::from("Cross-axis errors over the last period, RMS / max (µm); induced = tool point − encoders\n");
+    let mut s =
+        String::from("Cross-axis errors over the last period, RMS / max (µm); induced = tool point − encoders\n");
     let _ = writeln!(
         s,
         "  {:<22}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}",
@@ -267,9 +400,25 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
 /// Writes `<stem>_errors` (tracking errors of `outs`) and, for each run with estimates,
 /// `<stem>_<controller>_estimates` into `dir`; returns the PNG file names.
 pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[&RunOutcome]) -> Result<Vec<String>, HarnessError> {
-    let mut names = vec![plots::figure(dir, &format!("{stem}_errors"), &format!("{title}: tracking errors"), &panels_of(outs, error_series, "e (µm)", "tracking error"))?[0].clone()];
+    let mut names = vec![
+        plots::figure(
+            dir,
+            &format!("{stem}_errors"),
+            &format!("{title}: tracking errors"),
+            &panels_of(outs, error_series, "e (µm)", "tracking error"),
+        )?[0]
+            .clone(),
+    ];
     for o in outs.iter().filter(|o| !o.theta_names.is_empty() && o.kind == Kind::C3) {
-        names.push(plots::figure(dir, &format!("{stem}_{}_estimates", o.controller), &format!("{title}: {} estimates", o.controller), &estimate_panels(o))?[0].clone());
+        names.push(
+            plots::figure(
+                dir,
+                &format!("{stem}_{}_estimates", o.controller),
+                &format!("{title}: {} estimates", o.controller),
+                &estimate_panels(o),
+            )?[0]
+                .clone(),
+        );
     }
     Ok(names)
 }
@@ -283,20 +432,51 @@ struct Fig {
 }
 
 fn compare_figures(outs: &[RunOutcome]) -> Vec<Fig> {
-    let e1: Vec<&RunOutcome> = ["C1", "C2", "C3", "C4"].iter().filter_map(|c| find(outs, "exp1", c)).collect();
+    let e1: Vec<&RunOutcome> = ["C1", "C2", "C3", "C4"]
+        .iter()
+        .filter_map(|c| find(outs, "exp1", c))
+        .collect();
     let e2: Vec<&RunOutcome> = ["C5", "C3"].iter().filter_map(|c| find(outs, "exp2", c)).collect();
-    let mut figs = vec![
-        Fig { stem: "fig4_errors".into(), title: "Fig. 4: tracking errors, Exp. I".into(), caption: "Tracking error x − x_d (µm) of C1-C4 (MuJoCo true position)".into(), panels: panels_of(&e1, error_series, "e (µm)", "tracking error") },
-    ];
+    let mut figs = vec![Fig {
+        stem: "fig4_errors".into(),
+        title: "Fig. 4: tracking errors, Exp. I".into(),
+        caption: "Tracking error x − x_d (µm) of C1-C4 (MuJoCo true position)".into(),
+        panels: panels_of(&e1, error_series, "e (µm)", "tracking error"),
+    }];
     if let Some(c3) = find(outs, "exp1", "C3") {
-        figs.push(Fig { stem: "fig5_c3_estimates".into(), title: "Fig. 5: C3 parameter estimates, Exp. I".into(), caption: "C3's θ̂(t) with the ground truth read from the model (dashed)".into(), panels: estimate_panels(c3) });
+        figs.push(Fig {
+            stem: "fig5_c3_estimates".into(),
+            title: "Fig. 5: C3 parameter estimates, Exp. I".into(),
+            caption: "C3's θ̂(t) with the ground truth read from the model (dashed)".into(),
+            panels: estimate_panels(c3),
+        });
     }
     if let Some(c4) = find(outs, "exp1", "C4") {
-        figs.push(Fig { stem: "fig6_c4_estimates".into(), title: "Fig. 6: C4 parameter estimates, Exp. I".into(), caption: "C4's [B, A, E, f_N](t) with the ground truth (dashed)".into(), panels: estimate_panels(c4) });
+        figs.push(Fig {
+            stem: "fig6_c4_estimates".into(),
+            title: "Fig. 6: C4 parameter estimates, Exp. I".into(),
+            caption: "C4's [B, A, E, f_N](t) with the ground truth (dashed)".into(),
+            panels: estimate_panels(c4),
+        });
     }
-    figs.push(Fig { stem: "fig7_inputs".into(), title: "Fig. 7: control inputs, Exp. I".into(), caption: "Controller output v (V), the input of the dead-zone".into(), panels: panels_of(&e1, input_series, "v (V)", "control input") });
-    figs.push(Fig { stem: "fig8_exp2_errors".into(), title: "Fig. 8: tracking errors, Exp. II".into(), caption: "Tracking error (µm) of C5 and C3 with the equal-slope dead-zone (39)".into(), panels: panels_of(&e2, error_series, "e (µm)", "tracking error") });
-    figs.push(Fig { stem: "fig9_exp2_inputs".into(), title: "Fig. 9: control inputs, Exp. II".into(), caption: "Control input v (V) of C5 and C3".into(), panels: panels_of(&e2, input_series, "v (V)", "control input") });
+    figs.push(Fig {
+        stem: "fig7_inputs".into(),
+        title: "Fig. 7: control inputs, Exp. I".into(),
+        caption: "Controller output v (V), the input of the dead-zone".into(),
+        panels: panels_of(&e1, input_series, "v (V)", "control input"),
+    });
+    figs.push(Fig {
+        stem: "fig8_exp2_errors".into(),
+        title: "Fig. 8: tracking errors, Exp. II".into(),
+        caption: "Tracking error (µm) of C5 and C3 with the equal-slope dead-zone (39)".into(),
+        panels: panels_of(&e2, error_series, "e (µm)", "tracking error"),
+    });
+    figs.push(Fig {
+        stem: "fig9_exp2_inputs".into(),
+        title: "Fig. 9: control inputs, Exp. II".into(),
+        caption: "Control input v (V) of C5 and C3".into(),
+        panels: panels_of(&e2, input_series, "v (V)", "control input"),
+    });
     figs
 }
 
@@ -306,8 +486,18 @@ fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
     names.dedup();
     for sc in names {
         let runs: Vec<&RunOutcome> = outs.iter().filter(|o| o.scenario == sc).collect();
-        figs.push(Fig { stem: format!("{sc}_errors"), title: format!("{sc}: tracking errors"), caption: "Tracking error x − x_d (µm)".into(), panels: panels_of(&runs, error_series, "e (µm)", "tracking error") });
-        figs.push(Fig { stem: format!("{sc}_inputs"), title: format!("{sc}: control inputs"), caption: "Controller output v (V)".into(), panels: panels_of(&runs, input_series, "v (V)", "control input") });
+        figs.push(Fig {
+            stem: format!("{sc}_errors"),
+            title: format!("{sc}: tracking errors"),
+            caption: "Tracking error x − x_d (µm)".into(),
+            panels: panels_of(&runs, error_series, "e (µm)", "tracking error"),
+        });
+        figs.push(Fig {
+            stem: format!("{sc}_inputs"),
+            title: format!("{sc}: control inputs"),
+            caption: "Controller output v (V)".into(),
+            panels: panels_of(&runs, input_series, "v (V)", "control input"),
+        });
         for o in runs.iter().filter(|o| o.result.x_axis.is_some()) {
             figs.push(Fig {
                 stem: format!("{sc}_{}_tool", o.controller),
@@ -317,7 +507,12 @@ fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
             });
         }
         for o in runs.iter().filter(|o| !o.theta_names.is_empty()) {
-            figs.push(Fig { stem: format!("{sc}_{}_estimates", o.controller), title: format!("{sc}: {} estimates", o.controller), caption: "Estimates with the ground truth (dashed)".into(), panels: estimate_panels(o) });
+            figs.push(Fig {
+                stem: format!("{sc}_{}_estimates", o.controller),
+                title: format!("{sc}: {} estimates", o.controller),
+                caption: "Estimates with the ground truth (dashed)".into(),
+                panels: estimate_panels(o),
+            });
         }
     }
     figs
@@ -338,8 +533,15 @@ pub fn write_outputs(
     extra: serde_json::Value,
 ) -> Result<Vec<PathBuf>, HarnessError> {
     use rayon::prelude::*;
-    let figs = if paper_figures { compare_figures(outs) } else { scenario_figures(outs) };
-    let written: Vec<[String; 2]> = figs.par_iter().map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels)).collect::<Result<_, _>>()?;
+    let figs = if paper_figures {
+        compare_figures(outs)
+    } else {
+        scenario_figures(outs)
+    };
+    let written: Vec<[String; 2]> = figs
+        .par_iter()
+        .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
+        .collect::<Result<_, _>>()?;
 
     let mut html = String::new();
     let _ = write!(
@@ -349,7 +551,14 @@ pub fn write_outputs(
         s = html_escape(text_summary)
     );
     for (f, names) in figs.iter().zip(&written) {
-        let _ = writeln!(html, "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} (<a href=\"{}\">SVG</a>)</figcaption></figure>", names[0], html_escape(&f.title), html_escape(&f.caption), names[1]);
+        let _ = writeln!(
+            html,
+            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} (<a href=\"{}\">SVG</a>)</figcaption></figure>",
+            names[0],
+            html_escape(&f.title),
+            html_escape(&f.caption),
+            names[1]
+        );
     }
     html.push_str("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p></body></html>\n");
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
@@ -357,7 +566,10 @@ pub fn write_outputs(
     let runs: Vec<RunSummary> = outs
         .iter()
         .map(|o| {
-            let sc = scenarios.iter().find(|s| s.file.name == o.scenario).expect("outcome of a known scenario");
+            let sc = scenarios
+                .iter()
+                .find(|s| s.file.name == o.scenario)
+                .expect("outcome of a known scenario");
             RunSummary::new(o, sc)
         })
         .collect();
@@ -372,7 +584,10 @@ pub fn write_outputs(
     if let (Some(obj), serde_json::Value::Object(more)) = (summary.as_object_mut(), extra) {
         obj.extend(more);
     }
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| HarnessError::Output { path: dir.join("summary.json"), msg: e.to_string() })?;
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| HarnessError::Output {
+        path: dir.join("summary.json"),
+        msg: e.to_string(),
+    })?;
     write_atomic(&dir.join("summary.json"), text.as_bytes())?;
 
     let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();

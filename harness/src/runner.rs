@@ -48,7 +48,10 @@ pub fn outside(names: &[String], truth: &[Option<f64>], bounds: &Option<(Vec<f64
         .iter()
         .zip(truth)
         .enumerate()
-        .filter_map(|(i, (n, t))| t.filter(|t| i < lo.len() && (*t < lo[i] || *t > hi[i])).map(|t| format!("{n} = {t:.4} not in [{}, {}]", lo[i], hi[i])))
+        .filter_map(|(i, (n, t))| {
+            t.filter(|t| i < lo.len() && (*t < lo[i] || *t > hi[i]))
+                .map(|t| format!("{n} = {t:.4} not in [{}, {}]", lo[i], hi[i]))
+        })
         .collect()
 }
 
@@ -62,7 +65,10 @@ impl RunOutcome {
 
 /// SHA-256 of a file, hex.
 pub fn sha256_file(path: &std::path::Path) -> Result<String, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
+    let bytes = std::fs::read(path).map_err(|err| HarnessError::Io {
+        path: path.to_path_buf(),
+        err,
+    })?;
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
@@ -91,7 +97,13 @@ pub fn run_all_logged(
     logging: Option<&Logging>,
     progress: &(dyn Fn(&RunOutcome) + Sync),
 ) -> Result<Vec<RunOutcome>, HarnessError> {
-    run_all_with(scenarios, substeps, logging, &|s: &Scenario, i: usize| s.controller(i), progress)
+    run_all_with(
+        scenarios,
+        substeps,
+        logging,
+        &|s: &Scenario, i: usize| s.controller(i),
+        progress,
+    )
 }
 
 /// Builds the controller of entry `i` of a scenario.
@@ -118,8 +130,11 @@ pub fn run_all_with(
         let sha = sha256_file(&s.model_path)?;
         models.push((g, sha));
     }
-    let jobs: Vec<(usize, usize)> =
-        scenarios.iter().enumerate().flat_map(|(si, s)| (0..s.file.controllers.len()).map(move |ci| (si, ci))).collect();
+    let jobs: Vec<(usize, usize)> = scenarios
+        .iter()
+        .enumerate()
+        .flat_map(|(si, s)| (0..s.file.controllers.len()).map(move |ci| (si, ci)))
+        .collect();
     jobs.par_iter()
         .map(|&(si, ci)| {
             let s = &scenarios[si];
@@ -296,7 +311,11 @@ impl RunSummary {
             paper: paper_table(&o.scenario, &o.controller),
             truth_outside_omega: o.truth_outside_omega.clone(),
             cross_axis: o.cross.clone(),
-            mcap: o.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
+            mcap: o
+                .log
+                .as_ref()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().to_string()),
             settings,
         }
     }

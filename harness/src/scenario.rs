@@ -22,14 +22,16 @@
 use std::path::{Path, PathBuf};
 
 use rust_ctrl::reference::Trajectory;
-use rust_ctrl::{Controller, DeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams, RobustAdaptive, RobustParams};
+use rust_ctrl::{
+    Controller, DeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams, RobustAdaptive, RobustParams,
+};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
+use crate::effects::Effects;
 use crate::model::{AxisTruth, Gantry, Substeps};
 use crate::sim::{Disturbance, LoopSpec, XLoopSpec};
-use crate::effects::Effects;
 use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// The kinds of controller a scenario can run.
@@ -78,7 +80,9 @@ pub struct Control {
 
 impl Default for Control {
     fn default() -> Self {
-        Self { ts: rust_ctrl::TS_PAPER }
+        Self {
+            ts: rust_ctrl::TS_PAPER,
+        }
     }
 }
 
@@ -104,7 +108,11 @@ pub struct SensorSpec {
 
 impl Default for SensorSpec {
     fn default() -> Self {
-        Self { resolution: 0.5e-6, noise_std: 0.0, seed: 0 }
+        Self {
+            resolution: 0.5e-6,
+            noise_std: 0.0,
+            seed: 0,
+        }
     }
 }
 
@@ -176,7 +184,13 @@ fn hold_at_zero() -> Trajectory {
 
 /// C1's defaults on the X axis (see [`XAxisEntry`]).
 pub fn x_axis_c1(ts: f64) -> LumpedParams {
-    LumpedParams { ts, theta0: [0.8, 0.25, 1.0, 0.0], theta_min: [0.5, 0.1, 0.8, -2.0], theta_max: [1.5, 0.4, 1.6, 2.0], ..LumpedParams::c1() }
+    LumpedParams {
+        ts,
+        theta0: [0.8, 0.25, 1.0, 0.0],
+        theta_min: [0.5, 0.1, 0.8, -2.0],
+        theta_max: [1.5, 0.4, 1.6, 2.0],
+        ..LumpedParams::c1()
+    }
 }
 
 /// A scenario file as written (defaults filled in).
@@ -236,7 +250,11 @@ pub struct Scenario {
 }
 
 fn key_error(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError {
-    HarnessError::Scenario { path: path.to_path_buf(), key: key.to_string(), msg: msg.to_string() }
+    HarnessError::Scenario {
+        path: path.to_path_buf(),
+        key: key.to_string(),
+        msg: msg.to_string(),
+    }
 }
 
 /// A setting error raised while building this scenario's model or loop, restated as an
@@ -253,13 +271,20 @@ pub(crate) fn from_toml<T: DeserializeOwned>(text: &str, file: &Path) -> Result<
     let de = toml::Deserializer::parse(text).map_err(|e| key_error(file, "(syntax)", e.to_string().trim_end()))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
-        key_error(file, if key == "." { "(top level)" } else { &key }, e.into_inner().message())
+        key_error(
+            file,
+            if key == "." { "(top level)" } else { &key },
+            e.into_inner().message(),
+        )
     })
 }
 
 impl Scenario {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io {
+            path: path.to_path_buf(),
+            err,
+        })?;
         Self::parse(&text, path)
     }
 
@@ -271,7 +296,12 @@ impl Scenario {
         } else {
             path.parent().unwrap_or(Path::new(".")).join(&file.model)
         };
-        let s = Self { file, path: path.to_path_buf(), model_path, text: text.to_string() };
+        let s = Self {
+            file,
+            path: path.to_path_buf(),
+            model_path,
+            text: text.to_string(),
+        };
         s.check_keys()?;
         Ok(s)
     }
@@ -281,57 +311,108 @@ impl Scenario {
         let f = &self.file;
         let p = &self.path;
         let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(key_error(p, key, format!("{v} must be a positive number"))) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(key_error(p, key, format!("{v} must be a positive number")))
+            }
         };
-        if f.name.is_empty() || !f.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-            return Err(key_error(p, "name", format!("'{}' must be non-empty letters, digits, '_' or '-'", f.name)));
+        if f.name.is_empty()
+            || !f
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(key_error(
+                p,
+                "name",
+                format!("'{}' must be non-empty letters, digits, '_' or '-'", f.name),
+            ));
         }
         positive("duration", f.duration)?;
         positive("metric_period", f.metric_period)?;
         positive("control.ts", f.control.ts)?;
         if f.metric_period > f.duration {
-            return Err(key_error(p, "metric_period", format!("{} is longer than duration = {}", f.metric_period, f.duration)));
+            return Err(key_error(
+                p,
+                "metric_period",
+                format!("{} is longer than duration = {}", f.metric_period, f.duration),
+            ));
         }
         if f.physics.substeps.is_some() && f.physics.timestep.is_some() {
             return Err(key_error(p, "physics", "give substeps or timestep, not both"));
         }
         if !(f.sensor.resolution.is_finite() && f.sensor.resolution >= 0.0) {
-            return Err(key_error(p, "sensor.resolution", format!("{} must be >= 0 (m)", f.sensor.resolution)));
+            return Err(key_error(
+                p,
+                "sensor.resolution",
+                format!("{} must be >= 0 (m)", f.sensor.resolution),
+            ));
         }
         if !(f.sensor.noise_std.is_finite() && f.sensor.noise_std >= 0.0) {
-            return Err(key_error(p, "sensor.noise_std", format!("{} must be >= 0 (m)", f.sensor.noise_std)));
+            return Err(key_error(
+                p,
+                "sensor.noise_std",
+                format!("{} must be >= 0 (m)", f.sensor.noise_std),
+            ));
         }
-        f.dead_zone.validate("dead_zone").map_err(|e| key_error(p, "dead_zone", e))?;
-        f.trajectory.validate("trajectory").map_err(|e| key_error(p, "trajectory", e))?;
+        f.dead_zone
+            .validate("dead_zone")
+            .map_err(|e| key_error(p, "dead_zone", e))?;
+        f.trajectory
+            .validate("trajectory")
+            .map_err(|e| key_error(p, "trajectory", e))?;
         for (i, pl) in f.payloads.iter().enumerate() {
             if !(pl.mass.is_finite() && pl.mass > 0.0) {
-                return Err(key_error(p, &format!("payloads[{i}].mass"), format!("{} must be a positive mass (kg)", pl.mass)));
+                return Err(key_error(
+                    p,
+                    &format!("payloads[{i}].mass"),
+                    format!("{} must be a positive mass (kg)", pl.mass),
+                ));
             }
             if !pl.offset.iter().all(|v| v.is_finite()) {
-                return Err(key_error(p, &format!("payloads[{i}].offset"), format!("{:?} must be finite (m)", pl.offset)));
+                return Err(key_error(
+                    p,
+                    &format!("payloads[{i}].offset"),
+                    format!("{:?} must be finite (m)", pl.offset),
+                ));
             }
         }
         f.mechanisms.validate("mechanisms").map_err(|e| in_file(p, e))?;
         f.effects.validate().map_err(|e| in_file(p, e))?;
         if let Some(xa) = &f.x_axis {
-            xa.trajectory.validate("x_axis.trajectory").map_err(|e| key_error(p, "x_axis.trajectory", e))?;
+            xa.trajectory
+                .validate("x_axis.trajectory")
+                .map_err(|e| key_error(p, "x_axis.trajectory", e))?;
             if let Some(c) = &xa.controller
-                && !matches!(c.kind, Kind::C1 | Kind::Pd) {
-                    return Err(key_error(
-                        p,
-                        "x_axis.controller.kind",
-                        format!("{}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"", format!("{:?}", c.kind).to_lowercase()),
-                    ));
-                }
+                && !matches!(c.kind, Kind::C1 | Kind::Pd)
+            {
+                return Err(key_error(
+                    p,
+                    "x_axis.controller.kind",
+                    format!(
+                        "{}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone) or \"pd\"",
+                        format!("{:?}", c.kind).to_lowercase()
+                    ),
+                ));
+            }
         }
         if f.controllers.is_empty() {
-            return Err(key_error(p, "controllers", "at least one [[controllers]] entry is needed"));
+            return Err(key_error(
+                p,
+                "controllers",
+                "at least one [[controllers]] entry is needed",
+            ));
         }
         let mut names = std::collections::BTreeSet::new();
         for i in 0..f.controllers.len() {
             let name = self.controller_name(i);
             if !names.insert(name.clone()) {
-                return Err(key_error(p, &format!("controllers[{i}].name"), format!("'{name}' is used twice")));
+                return Err(key_error(
+                    p,
+                    &format!("controllers[{i}].name"),
+                    format!("'{name}' is used twice"),
+                ));
             }
         }
         Ok(())
@@ -363,7 +444,9 @@ impl Scenario {
             trajectory: f.trajectory.clone(),
             disturbance: f.disturbance,
             effects: f.effects.clone(),
-            x_axis: f.x_axis.as_ref().map(|x| XLoopSpec { trajectory: x.trajectory.clone() }),
+            x_axis: f.x_axis.as_ref().map(|x| XLoopSpec {
+                trajectory: x.trajectory.clone(),
+            }),
         }
     }
 
@@ -374,7 +457,11 @@ impl Scenario {
                 .file
                 .payloads
                 .iter()
-                .map(|p| PayloadSpec { body: p.carriage.body().to_string(), mass: p.mass, offset: p.offset })
+                .map(|p| PayloadSpec {
+                    body: p.carriage.body().to_string(),
+                    mass: p.mass,
+                    offset: p.offset,
+                })
                 .collect(),
             mechanisms: self.file.mechanisms,
             resonance: self.file.effects.resonance,
@@ -385,8 +472,15 @@ impl Scenario {
     pub fn x_controller(&self) -> Result<Option<Box<dyn Controller>>, HarnessError> {
         let Some(xa) = &self.file.x_axis else { return Ok(None) };
         let ts = self.file.control.ts;
-        let entry = xa.controller.clone().unwrap_or(ControllerEntry { kind: Kind::C1, name: None, params: None });
-        let name = entry.name.clone().unwrap_or_else(|| format!("X-{}", entry.kind.default_name()));
+        let entry = xa.controller.clone().unwrap_or(ControllerEntry {
+            kind: Kind::C1,
+            name: None,
+            params: None,
+        });
+        let name = entry
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("X-{}", entry.kind.default_name()));
         let p = &self.path;
         let map_err = |e: rust_ctrl::ParamError| key_error(p, "x_axis.controller.params", e);
         let (key, over) = ("x_axis.controller.params", entry.params.as_ref());
@@ -399,8 +493,13 @@ impl Scenario {
     /// Loads and configures the scenario's model.
     /// Settings errors name this scenario file and the key.
     pub fn gantry(&self, substeps: Option<Substeps>) -> Result<Gantry, HarnessError> {
-        Gantry::load_variant(&self.model_path, &self.variant(), self.file.control.ts, substeps.unwrap_or_else(|| self.substeps()))
-            .map_err(|e| in_file(&self.path, e))
+        Gantry::load_variant(
+            &self.model_path,
+            &self.variant(),
+            self.file.control.ts,
+            substeps.unwrap_or_else(|| self.substeps()),
+        )
+        .map_err(|e| in_file(&self.path, e))
     }
 
     /// Checks the loop settings against the model, errors naming this file.
@@ -417,19 +516,56 @@ impl Scenario {
         let p = &self.path;
         let map_err = |e: rust_ctrl::ParamError| key_error(p, &key, e);
         Ok(match c.kind {
-            Kind::C1 => Box::new(LumpedDiarc::new(&name, self.params(i, LumpedParams { ts, ..LumpedParams::c1() })?).map_err(map_err)?),
+            Kind::C1 => Box::new(
+                LumpedDiarc::new(
+                    &name,
+                    self.params(
+                        i,
+                        LumpedParams {
+                            ts,
+                            ..LumpedParams::c1()
+                        },
+                    )?,
+                )
+                .map_err(map_err)?,
+            ),
             Kind::C2 => {
                 let nominal = DiarcParams::default().theta0;
-                let base = LumpedParams { ts, ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]]) };
+                let base = LumpedParams {
+                    ts,
+                    ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]])
+                };
                 Box::new(LumpedDiarc::new(&name, self.params(i, base)?).map_err(map_err)?)
             }
-            Kind::C3 => Box::new(Diarc::named(&name, self.params(i, DiarcParams { ts, ..DiarcParams::default() })?).map_err(map_err)?),
+            Kind::C3 => Box::new(
+                Diarc::named(
+                    &name,
+                    self.params(
+                        i,
+                        DiarcParams {
+                            ts,
+                            ..DiarcParams::default()
+                        },
+                    )?,
+                )
+                .map_err(map_err)?,
+            ),
             Kind::C4 => {
-                let base = LumpedParams { ts, ..LumpedParams::c4(self.file.dead_zone) };
+                let base = LumpedParams {
+                    ts,
+                    ..LumpedParams::c4(self.file.dead_zone)
+                };
                 Box::new(LumpedDiarc::new(&name, self.params(i, base)?).map_err(map_err)?)
             }
             Kind::C5 => {
-                let mut r = RobustAdaptive::new(self.params(i, RobustParams { ts, ..RobustParams::default() })?).map_err(map_err)?;
+                let mut r = RobustAdaptive::new(self.params(
+                    i,
+                    RobustParams {
+                        ts,
+                        ..RobustParams::default()
+                    },
+                )?)
+                .map_err(map_err)?;
                 r.set_name(&name);
                 Box::new(r)
             }
@@ -439,12 +575,23 @@ impl Scenario {
 
     /// C3's parameters of entry `i` (Section IV's overlaid with the entry's `params`).
     pub fn diarc_params(&self, i: usize) -> Result<DiarcParams, HarnessError> {
-        self.params(i, DiarcParams { ts: self.file.control.ts, ..DiarcParams::default() })
+        self.params(
+            i,
+            DiarcParams {
+                ts: self.file.control.ts,
+                ..DiarcParams::default()
+            },
+        )
     }
 
     /// The default parameters overlaid with entry `i`'s `params` table.
     fn params<T: Serialize + DeserializeOwned>(&self, i: usize, base: T) -> Result<T, HarnessError> {
-        overlaid(&self.path, &format!("controllers[{i}].params"), base, self.file.controllers[i].params.as_ref())
+        overlaid(
+            &self.path,
+            &format!("controllers[{i}].params"),
+            base,
+            self.file.controllers[i].params.as_ref(),
+        )
     }
 
     /// The ground truth of controller `i`'s estimates, in its own parameterisation
@@ -454,18 +601,29 @@ impl Scenario {
             Kind::C3 => truth.theta(&self.file.dead_zone).iter().map(|&v| Some(v)).collect(),
             Kind::C1 | Kind::C2 | Kind::C4 => vec![Some(truth.b), Some(truth.a), Some(truth.e), Some(0.0)],
             // C5's ê estimates the inverse slope 1/(E·m) of the (symmetric) dead-zone.
-            Kind::C5 => vec![Some(truth.b), Some(truth.a), Some(1.0 / (truth.e * self.file.dead_zone.m_r)), None],
+            Kind::C5 => vec![
+                Some(truth.b),
+                Some(truth.a),
+                Some(1.0 / (truth.e * self.file.dead_zone.m_r)),
+                None,
+            ],
             Kind::Pd => vec![],
         }
     }
 }
 
 /// `base` overlaid with the `over` table (key `key` of `path` in errors).
-fn overlaid<T: Serialize + DeserializeOwned>(path: &Path, key: &str, base: T, over: Option<&toml::Table>) -> Result<T, HarnessError> {
+fn overlaid<T: Serialize + DeserializeOwned>(
+    path: &Path,
+    key: &str,
+    base: T,
+    over: Option<&toml::Table>,
+) -> Result<T, HarnessError> {
     let Some(over) = over else { return Ok(base) };
     let mut table = toml::Table::try_from(&base).map_err(|e| key_error(path, key, e))?;
     overlay(&mut table, over);
-    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| key_error(path, &format!("{key}.{}", e.path()), e.into_inner().message()))
+    serde_path_to_error::deserialize(toml::Value::Table(table))
+        .map_err(|e| key_error(path, &format!("{key}.{}", e.path()), e.into_inner().message()))
 }
 
 /// Recursively overlays `over` onto `base` (tables merge, other values replace).
@@ -503,11 +661,15 @@ mod tests {
     fn unknown_keys_and_wrong_types_name_the_key() {
         let e = parse(&format!("{MIN}durration = 3.0\n")).unwrap_err().to_string();
         assert!(e.contains("durration") && e.contains("test.toml"), "{e}");
-        let e = parse("name = \"t\"\nduration = \"long\"\n[[controllers]]\nkind = \"c3\"\n").unwrap_err().to_string();
-        assert!(e.contains("duration"), "{e}");
-        let e = parse("name = \"t\"\n[dead_zone]\nm_r = 0.9\nb_r = 1.2\nm_l = 1.0\nb_l = 1.0\n[[controllers]]\nkind = \"c3\"\n")
+        let e = parse("name = \"t\"\nduration = \"long\"\n[[controllers]]\nkind = \"c3\"\n")
             .unwrap_err()
             .to_string();
+        assert!(e.contains("duration"), "{e}");
+        let e = parse(
+            "name = \"t\"\n[dead_zone]\nm_r = 0.9\nb_r = 1.2\nm_l = 1.0\nb_l = 1.0\n[[controllers]]\nkind = \"c3\"\n",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("dead_zone.b_l"), "{e}");
         let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_z = 1.0 }\n").unwrap();
         let e = s.controller(0).err().unwrap().to_string();
@@ -521,7 +683,9 @@ mod tests {
 
     #[test]
     fn params_overlay_only_changes_the_given_keys() {
-        let s = parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = 150.0, ls = { tau_f = 0.02 } }\n").unwrap();
+        let s =
+            parse("name = \"t\"\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = 150.0, ls = { tau_f = 0.02 } }\n")
+                .unwrap();
         let p: DiarcParams = s.params(0, DiarcParams::default()).unwrap();
         assert_eq!(p.k_s, 150.0);
         assert_eq!(p.ls.tau_f, 0.02);

@@ -37,13 +37,25 @@ impl Sensor {
     /// `resolution` (m, 0 = no quantization), `noise_std` (m, ≥ 0), `seed` of the noise.
     pub fn new(resolution: f64, ts: f64, noise_std: f64, seed: u64) -> Result<Self, HarnessError> {
         if !(resolution.is_finite() && resolution >= 0.0) {
-            return Err(HarnessError::setting("sensor.resolution", resolution, "must be a finite number >= 0 (m)"));
+            return Err(HarnessError::setting(
+                "sensor.resolution",
+                resolution,
+                "must be a finite number >= 0 (m)",
+            ));
         }
         if !(noise_std.is_finite() && noise_std >= 0.0) {
-            return Err(HarnessError::setting("sensor.noise_std", noise_std, "must be a finite number >= 0 (m)"));
+            return Err(HarnessError::setting(
+                "sensor.noise_std",
+                noise_std,
+                "must be a finite number >= 0 (m)",
+            ));
         }
         let noise = (noise_std > 0.0).then(|| (Normal::new(0.0, noise_std).unwrap(), ChaCha8Rng::seed_from_u64(seed)));
-        Ok(Self { encoder: Encoder::new(resolution, ts), noise, velocity: None })
+        Ok(Self {
+            encoder: Encoder::new(resolution, ts),
+            noise,
+            velocity: None,
+        })
     }
 
     /// The velocity from a difference over `window` periods (1 = the backward difference),
@@ -69,13 +81,23 @@ impl Sensor {
             Some((dist, rng)) => x_true + dist.sample(rng),
             None => x_true,
         };
-        let Some(v) = &mut self.velocity else { return self.encoder.read(x) };
+        let Some(v) = &mut self.velocity else {
+            return self.encoder.read(x);
+        };
         let q = self.encoder.quantize(x);
         let n = v.history.len();
         // The oldest stored position is N periods back (or the first one, early on).
         let slot = v.seen % n;
-        let (back, periods) = if v.seen >= n { (v.history[slot], n) } else { (v.history[0], v.seen) };
-        let raw = if periods == 0 { 0.0 } else { (q - back) / (periods as f64 * v.ts) };
+        let (back, periods) = if v.seen >= n {
+            (v.history[slot], n)
+        } else {
+            (v.history[0], v.seen)
+        };
+        let raw = if periods == 0 {
+            0.0
+        } else {
+            (q - back) / (periods as f64 * v.ts)
+        };
         v.history[slot] = q;
         v.seen += 1;
         let vel = match v.lowpass {
@@ -122,10 +144,15 @@ mod tests {
         }
         // A step: the 4-period window spreads it over 4 readings.
         let mut s = Sensor::new(0.0, 1.0, 0.0, 0).unwrap().with_velocity(4, None, 1.0);
-        let vs: Vec<f64> = [0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0, 4.0, 4.0, 4.0].iter().map(|&x| s.read(x).1).collect();
+        let vs: Vec<f64> = [0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0, 4.0, 4.0, 4.0]
+            .iter()
+            .map(|&x| s.read(x).1)
+            .collect();
         assert_eq!(&vs[5..], &[1.0, 1.0, 1.0, 1.0, 0.0]);
         // The low-pass converges to a constant velocity.
-        let mut s = Sensor::new(0.0, 2e-4, 0.0, 0).unwrap().with_velocity(1, Some(100.0), 2e-4);
+        let mut s = Sensor::new(0.0, 2e-4, 0.0, 0)
+            .unwrap()
+            .with_velocity(1, Some(100.0), 2e-4);
         let v = (0..2000).map(|k| s.read(k as f64 * 1e-4).1).last().unwrap();
         assert!((v - 0.5).abs() < 1e-6, "{v}");
     }

@@ -21,9 +21,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use mujoco_rs::mujoco_c::mjtWarning;
 use mujoco_rs::prelude::*;
+use rust_ctrl::DeadZone;
 use rust_ctrl::interface::{Breakdown, Controller, Input, Measurement, Reference};
 use rust_ctrl::reference::Trajectory;
-use rust_ctrl::DeadZone;
 use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
@@ -132,16 +132,28 @@ impl LoopSpec {
 
     pub fn validate(&self, g: &Gantry) -> Result<(), HarnessError> {
         let pos = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(HarnessError::setting(key, v, "must be a positive number")) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(HarnessError::setting(key, v, "must be a positive number"))
+            }
         };
         pos("control.ts", self.ts)?;
         pos("duration", self.duration)?;
         pos("metric_period", self.metric_period)?;
         if self.duration < self.ts {
-            return Err(HarnessError::setting("duration", self.duration, "shorter than one control period"));
+            return Err(HarnessError::setting(
+                "duration",
+                self.duration,
+                "shorter than one control period",
+            ));
         }
         if self.metric_period > self.duration {
-            return Err(HarnessError::setting("metric_period", self.metric_period, "longer than the run's duration"));
+            return Err(HarnessError::setting(
+                "metric_period",
+                self.metric_period,
+                "longer than the run's duration",
+            ));
         }
         self.dead_zone.validate("dead_zone")?;
         self.trajectory.validate("trajectory")?;
@@ -174,7 +186,11 @@ impl LoopSpec {
             xl.trajectory.validate("x_axis.trajectory")?;
             within("x_axis.trajectory", "X", &xl.trajectory, g.x.range)?;
             if g.tool_site.is_none() {
-                return Err(HarnessError::setting("x_axis", "a two-axis run", format!("needs a site named 'tool' in {}", g.path.display())));
+                return Err(HarnessError::setting(
+                    "x_axis",
+                    "a two-axis run",
+                    format!("needs a site named 'tool' in {}", g.path.display()),
+                ));
             }
         }
         Ok(())
@@ -297,15 +313,30 @@ pub struct AxisLoop<'g> {
 }
 
 const BAD_WARNINGS: [(mjtWarning, &str); 4] = [
-    (mjtWarning::mjWARN_BADQPOS, "MuJoCo reported a bad qpos (NaN, Inf or huge)"),
-    (mjtWarning::mjWARN_BADQVEL, "MuJoCo reported a bad qvel (NaN, Inf or huge)"),
-    (mjtWarning::mjWARN_BADQACC, "MuJoCo reported a bad qacc (NaN, Inf or huge)"),
-    (mjtWarning::mjWARN_BADCTRL, "MuJoCo reported a bad ctrl (NaN, Inf or huge)"),
+    (
+        mjtWarning::mjWARN_BADQPOS,
+        "MuJoCo reported a bad qpos (NaN, Inf or huge)",
+    ),
+    (
+        mjtWarning::mjWARN_BADQVEL,
+        "MuJoCo reported a bad qvel (NaN, Inf or huge)",
+    ),
+    (
+        mjtWarning::mjWARN_BADQACC,
+        "MuJoCo reported a bad qacc (NaN, Inf or huge)",
+    ),
+    (
+        mjtWarning::mjWARN_BADCTRL,
+        "MuJoCo reported a bad ctrl (NaN, Inf or huge)",
+    ),
 ];
 
 impl<'g> AxisLoop<'g> {
     pub fn new(gantry: &'g Gantry) -> Self {
-        Self { gantry, data: MjData::new(gantry.model.clone()) }
+        Self {
+            gantry,
+            data: MjData::new(gantry.model.clone()),
+        }
     }
 
     /// Runs `ctrl` from the model's initial state (X(0) = [0, 0]) for `spec.duration`.
@@ -314,7 +345,12 @@ impl<'g> AxisLoop<'g> {
     }
 
     /// As [`AxisLoop::run`], handing every tick to `sink` as it happens.
-    pub fn run_with<S: TickSink>(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller, sink: &mut S) -> Result<RunResult, HarnessError> {
+    pub fn run_with<S: TickSink>(
+        &mut self,
+        spec: &LoopSpec,
+        ctrl: &mut dyn Controller,
+        sink: &mut S,
+    ) -> Result<RunResult, HarnessError> {
         self.run_axes(spec, ctrl, None, sink)
     }
 
@@ -330,7 +366,11 @@ impl<'g> AxisLoop<'g> {
     ) -> Result<RunResult, HarnessError> {
         spec.validate(self.gantry)?;
         if ctrl_x.is_some() != spec.x_axis.is_some() {
-            return Err(HarnessError::setting("x_axis", "", "a two-axis run needs both the X reference and the X controller"));
+            return Err(HarnessError::setting(
+                "x_axis",
+                "",
+                "a two-axis run needs both the X reference and the X controller",
+            ));
         }
         let g = self.gantry;
         let n = spec.steps();
@@ -338,8 +378,11 @@ impl<'g> AxisLoop<'g> {
         let fx = &spec.effects;
         // The sensor's own noise and the effect's are independent: their variances add.
         let noise = spec.noise_std.hypot(fx.noise_std);
-        let mut sensor =
-            Sensor::new(spec.resolution, spec.ts, noise, spec.seed)?.with_velocity(fx.velocity_window.unwrap_or(1), fx.velocity_cutoff_hz, spec.ts);
+        let mut sensor = Sensor::new(spec.resolution, spec.ts, noise, spec.seed)?.with_velocity(
+            fx.velocity_window.unwrap_or(1),
+            fx.velocity_cutoff_hz,
+            spec.ts,
+        );
         let mut trace = Vec::with_capacity(n);
         self.data.reset();
         ctrl.reset();
@@ -382,9 +425,17 @@ impl<'g> AxisLoop<'g> {
             let x = self.data.qpos()[iq];
             let xdot = self.data.qvel()[idof];
             let (q, qv) = sensor.read(x);
-            let out = ctrl.step(&Input { t, reference: r, measured: Measurement { x: q, v: qv } });
+            let out = ctrl.step(&Input {
+                t,
+                reference: r,
+                measured: Measurement { x: q, v: qv },
+            });
             if !out.v.is_finite() {
-                return Err(HarnessError::Diverged { step: k, t, what: format!("controller {} output v = {}", ctrl.name(), out.v) });
+                return Err(HarnessError::Diverged {
+                    step: k,
+                    t,
+                    what: format!("controller {} output v = {}", ctrl.name(), out.v),
+                });
             }
             let mut w = spec.dead_zone.apply(out.v);
             if delay > 0 {
@@ -399,17 +450,35 @@ impl<'g> AxisLoop<'g> {
                 let rx = xl.spec.trajectory.at(t);
                 let xx = self.data.qpos()[g.x.qpos];
                 let (qx, vx) = xl.sensor.read(xx);
-                let ox = xl.ctrl.step(&Input { t, reference: rx, measured: Measurement { x: qx, v: vx } });
+                let ox = xl.ctrl.step(&Input {
+                    t,
+                    reference: rx,
+                    measured: Measurement { x: qx, v: vx },
+                });
                 if !ox.v.is_finite() {
-                    return Err(HarnessError::Diverged { step: k, t, what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.v) });
+                    return Err(HarnessError::Diverged {
+                        step: k,
+                        t,
+                        what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.v),
+                    });
                 }
                 self.data.ctrl_mut()[g.x.actuator] = ox.v;
                 xl.last = ox.breakdown;
-                let xt = XTick { reference: rx, x: xx, q: qx, v: ox.v, tool };
+                let xt = XTick {
+                    reference: rx,
+                    x: xx,
+                    q: qx,
+                    v: ox.v,
+                    tool,
+                };
                 sink.x_tick(k, &xt)?;
                 xl.trace.push(xt);
             }
-            let f_u = if has_fu { spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t)) } else { 0.0 };
+            let f_u = if has_fu {
+                spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t))
+            } else {
+                0.0
+            };
             if has_fu {
                 self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
             }
@@ -425,11 +494,25 @@ impl<'g> AxisLoop<'g> {
             if xs.is_some() {
                 self.check_travel(k, t + spec.ts, "x", g.x.qpos, xrange)?;
             }
-            let tick = Tick { t, reference: r, x, xdot, q, qv, v: out.v, w, f_u, breakdown: out.breakdown };
+            let tick = Tick {
+                t,
+                reference: r,
+                x,
+                xdot,
+                q,
+                qv,
+                v: out.v,
+                w,
+                f_u,
+                breakdown: out.breakdown,
+            };
             sink.tick(k, &tick)?;
             trace.push(tick);
             if STOP.load(Ordering::Relaxed) {
-                return Err(HarnessError::Interrupted { step: k, t: t + spec.ts });
+                return Err(HarnessError::Interrupted {
+                    step: k,
+                    t: t + spec.ts,
+                });
             }
         }
         let last = &trace[n - n_metric..];
@@ -437,9 +520,20 @@ impl<'g> AxisLoop<'g> {
         let measured = Norms::of(last.iter().map(|tk| tk.q - tk.reference.x));
         let x_axis = xs.map(|xl| {
             let truth = Norms::of(xl.trace[n - n_metric..].iter().map(|tk| tk.x - tk.reference.x));
-            XResult { controller: xl.ctrl.name().to_string(), trace: xl.trace, truth, last: xl.last }
+            XResult {
+                controller: xl.ctrl.name().to_string(),
+                trace: xl.trace,
+                truth,
+                last: xl.last,
+            }
         });
-        Ok(RunResult { trace, truth, measured, n_metric, x_axis })
+        Ok(RunResult {
+            trace,
+            truth,
+            measured,
+            n_metric,
+            x_axis,
+        })
     }
 
     #[inline]
@@ -447,7 +541,11 @@ impl<'g> AxisLoop<'g> {
         let warnings = self.data.warning();
         for (w, what) in BAD_WARNINGS {
             if warnings[w as usize].number > 0 {
-                return Err(HarnessError::Diverged { step, t, what: what.into() });
+                return Err(HarnessError::Diverged {
+                    step,
+                    t,
+                    what: what.into(),
+                });
             }
         }
         self.check_travel(step, t, "y", iq, range)
@@ -458,13 +556,20 @@ impl<'g> AxisLoop<'g> {
     fn check_travel(&self, step: usize, t: f64, name: &str, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
         let x = self.data.qpos()[iq];
         if !x.is_finite() {
-            return Err(HarnessError::Diverged { step, t, what: format!("{name} position = {x}") });
+            return Err(HarnessError::Diverged {
+                step,
+                t,
+                what: format!("{name} position = {x}"),
+            });
         }
         if x < range[0] || x > range[1] {
             return Err(HarnessError::Diverged {
                 step,
                 t,
-                what: format!("{name} position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1]),
+                what: format!(
+                    "{name} position {x:.6} m reached the end of travel [{}, {}] m",
+                    range[0], range[1]
+                ),
             });
         }
         Ok(())

@@ -152,7 +152,10 @@ impl std::str::FromStr for Shard {
     fn from_str(s: &str) -> Result<Self, String> {
         let bad = || format!("'{s}': expected I/N with 1 <= I <= N, for example 1/4");
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (index, count): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
         if count == 0 || index == 0 || index > count {
             return Err(bad());
         }
@@ -180,7 +183,11 @@ pub struct Plan {
 }
 
 fn key_error(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError {
-    HarnessError::Scenario { path: path.to_path_buf(), key: key.to_string(), msg: msg.to_string() }
+    HarnessError::Scenario {
+        path: path.to_path_buf(),
+        key: key.to_string(),
+        msg: msg.to_string(),
+    }
 }
 
 enum Seg {
@@ -214,11 +221,14 @@ fn parse_key(key: &str) -> Option<Vec<Seg>> {
 
 /// Sets `key` (a path) in `table` to `value`, creating missing tables and array entries.
 fn set_path(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
-    let segs = parse_key(key).ok_or_else(|| format!("'{key}' is not a key path (for example dead_zone.m_r or payloads[0].mass)"))?;
+    let segs = parse_key(key)
+        .ok_or_else(|| format!("'{key}' is not a key path (for example dead_zone.m_r or payloads[0].mass)"))?;
     let mut cur = &mut *table;
     let mut i = 0;
     loop {
-        let Seg::Key(k) = &segs[i] else { unreachable!("paths start with a key") };
+        let Seg::Key(k) = &segs[i] else {
+            unreachable!("paths start with a key")
+        };
         let last = i + 1 == segs.len();
         if last {
             cur.insert(k.clone(), value);
@@ -230,22 +240,31 @@ fn set_path(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()
         });
         i += 1;
         while let Seg::Index(ix) = segs[i] {
-            let arr = slot.as_array_mut().ok_or_else(|| format!("'{key}': the base's value before [{ix}] is not an array"))?;
+            let arr = slot
+                .as_array_mut()
+                .ok_or_else(|| format!("'{key}': the base's value before [{ix}] is not an array"))?;
             if ix == arr.len() {
                 arr.push(toml::Value::Table(toml::Table::new()));
             }
             let n = arr.len();
-            slot = arr.get_mut(ix).ok_or_else(|| format!("'{key}': index {ix} is past the end (the base has {n} entries)"))?;
+            slot = arr
+                .get_mut(ix)
+                .ok_or_else(|| format!("'{key}': index {ix} is past the end (the base has {n} entries)"))?;
             if i + 1 == segs.len() {
                 *slot = value;
                 return Ok(());
             }
             i += 1;
         }
-        cur = slot.as_table_mut().ok_or_else(|| format!("'{key}': the base's value before '.{}' is not a table", match &segs[i] {
-            Seg::Key(k) => k.as_str(),
-            Seg::Index(_) => "",
-        }))?;
+        cur = slot.as_table_mut().ok_or_else(|| {
+            format!(
+                "'{key}': the base's value before '.{}' is not a table",
+                match &segs[i] {
+                    Seg::Key(k) => k.as_str(),
+                    Seg::Index(_) => "",
+                }
+            )
+        })?;
     }
 }
 
@@ -255,22 +274,41 @@ fn to_json(v: &toml::Value) -> serde_json::Value {
 
 impl Plan {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io { path: path.to_path_buf(), err })?;
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io {
+            path: path.to_path_buf(),
+            err,
+        })?;
         let file: SweepFile = from_toml(&text, path)?;
         let p = path;
-        if file.name.is_empty() || !file.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-            return Err(key_error(p, "name", format!("'{}' must be non-empty letters, digits, '_' or '-'", file.name)));
+        if file.name.is_empty()
+            || !file
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(key_error(
+                p,
+                "name",
+                format!("'{}' must be non-empty letters, digits, '_' or '-'", file.name),
+            ));
         }
         if !METRICS.contains(&file.metric.as_str()) {
-            return Err(key_error(p, "metric", format!("'{}' is not one of {}", file.metric, METRICS.join(", "))));
+            return Err(key_error(
+                p,
+                "metric",
+                format!("'{}' is not one of {}", file.metric, METRICS.join(", ")),
+            ));
         }
         let base_path = p.parent().unwrap_or(Path::new(".")).join(&file.base);
-        let base_text = std::fs::read_to_string(&base_path).map_err(|e| key_error(p, "base", format!("{}: {e}", base_path.display())))?;
+        let base_text = std::fs::read_to_string(&base_path)
+            .map_err(|e| key_error(p, "base", format!("{}: {e}", base_path.display())))?;
         let base = Scenario::parse(&base_text, &base_path)?;
         // The base with every default filled in, so that a row can set one key of a table
         // the base file leaves out (dead_zone.m_r of a file without [dead_zone]).
         let base_table = toml::Table::try_from(&base.file).map_err(|e| key_error(&base_path, "(top level)", e))?;
-        let all: Vec<String> = (0..base.file.controllers.len()).map(|i| base.controller_name(i)).collect();
+        let all: Vec<String> = (0..base.file.controllers.len())
+            .map(|i| base.controller_name(i))
+            .collect();
         let controllers = match &file.controllers {
             None => all.clone(),
             Some(list) => {
@@ -279,7 +317,15 @@ impl Plan {
                 }
                 for (i, c) in list.iter().enumerate() {
                     if !all.contains(c) {
-                        return Err(key_error(p, &format!("controllers[{i}]"), format!("'{c}' is not a controller of {} ({})", base_path.display(), all.join(", "))));
+                        return Err(key_error(
+                            p,
+                            &format!("controllers[{i}]"),
+                            format!(
+                                "'{c}' is not a controller of {} ({})",
+                                base_path.display(),
+                                all.join(", ")
+                            ),
+                        ));
                     }
                 }
                 list.clone()
@@ -300,30 +346,52 @@ impl Plan {
                 let params: Vec<String> = g.keys().cloned().collect();
                 let mut variants: Vec<Vec<toml::Value>> = vec![vec![]];
                 for k in &params {
-                    variants = variants.into_iter().flat_map(|v| g[k].iter().map(move |x| [v.clone(), vec![x.clone()]].concat())).collect();
+                    variants = variants
+                        .into_iter()
+                        .flat_map(|v| g[k].iter().map(move |x| [v.clone(), vec![x.clone()]].concat()))
+                        .collect();
                 }
                 (params, variants)
             }
             (None, Some(r)) => {
                 if r.samples == 0 || r.params.is_empty() {
-                    return Err(key_error(p, "random", "needs samples >= 1 and at least one entry in params"));
+                    return Err(key_error(
+                        p,
+                        "random",
+                        "needs samples >= 1 and at least one entry in params",
+                    ));
                 }
                 for (k, d) in &r.params {
-                    let forms = [d.min.is_some() || d.max.is_some(), d.integers.is_some(), d.choice.is_some()];
+                    let forms = [
+                        d.min.is_some() || d.max.is_some(),
+                        d.integers.is_some(),
+                        d.choice.is_some(),
+                    ];
                     let key = format!("random.params.\"{k}\"");
                     if forms.iter().filter(|f| **f).count() != 1 {
-                        return Err(key_error(p, &key, "give exactly one of { min, max }, { integers = [lo, hi] }, { choice = [...] }"));
+                        return Err(key_error(
+                            p,
+                            &key,
+                            "give exactly one of { min, max }, { integers = [lo, hi] }, { choice = [...] }",
+                        ));
                     }
                     if forms[0] {
                         match (d.min, d.max) {
                             (Some(a), Some(b)) if a.is_finite() && b.is_finite() && a <= b => {}
-                            _ => return Err(key_error(p, &key, format!("min = {:?}, max = {:?}: need finite min <= max", d.min, d.max))),
+                            _ => {
+                                return Err(key_error(
+                                    p,
+                                    &key,
+                                    format!("min = {:?}, max = {:?}: need finite min <= max", d.min, d.max),
+                                ));
+                            }
                         }
                     }
                     if let Some([a, b]) = d.integers
-                        && a > b {
-                            return Err(key_error(p, &key, format!("integers = [{a}, {b}]: need lo <= hi")));
-                        }
+                        && a > b
+                    {
+                        return Err(key_error(p, &key, format!("integers = [{a}, {b}]: need lo <= hi")));
+                    }
                     if d.choice.as_ref().is_some_and(|c| c.is_empty()) {
                         return Err(key_error(p, &key, "an empty choice"));
                     }
@@ -355,55 +423,98 @@ impl Plan {
         };
         let plot_x = file.plot_x.clone().unwrap_or_else(|| params[0].clone());
         if !params.contains(&plot_x) {
-            return Err(key_error(p, "plot_x", format!("'{plot_x}' is not a swept parameter ({})", params.join(", "))));
+            return Err(key_error(
+                p,
+                "plot_x",
+                format!("'{plot_x}' is not a swept parameter ({})", params.join(", ")),
+            ));
         }
         let mut rows = Vec::with_capacity(variants.len() * controllers.len());
         for values in variants {
             for c in &controllers {
                 let i = rows.len();
                 let mut t = base_table.clone();
-                let row_desc = params.iter().zip(&values).map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ");
+                let row_desc = params
+                    .iter()
+                    .zip(&values)
+                    .map(|(k, v)| format!("{k} = {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 for (k, v) in params.iter().zip(&values) {
-                    set_path(&mut t, k, v.clone()).map_err(|e| key_error(p, &format!("row {i} ({row_desc}) {k}"), e))?;
+                    set_path(&mut t, k, v.clone())
+                        .map_err(|e| key_error(p, &format!("row {i} ({row_desc}) {k}"), e))?;
                 }
                 t.insert("name".into(), toml::Value::String(format!("{}-{i}", file.name)));
                 // The controller's entry as the row's values left it (a row may set
                 // `controllers[0].params.k_s`), named as in the base.
-                let j = (0..base.file.controllers.len()).find(|j| &base.controller_name(*j) == c).unwrap();
+                let j = (0..base.file.controllers.len())
+                    .find(|j| &base.controller_name(*j) == c)
+                    .unwrap();
                 let mut entry = t
                     .get("controllers")
                     .and_then(|v| v.as_array())
                     .and_then(|a| a.get(j))
                     .and_then(|v| v.as_table())
                     .cloned()
-                    .ok_or_else(|| key_error(p, &format!("row {i}"), "the row's values removed the base's [[controllers]] entries"))?;
+                    .ok_or_else(|| {
+                        key_error(
+                            p,
+                            &format!("row {i}"),
+                            "the row's values removed the base's [[controllers]] entries",
+                        )
+                    })?;
                 entry.insert("name".into(), toml::Value::String(c.clone()));
-                t.insert("controllers".into(), toml::Value::Array(vec![toml::Value::Table(entry)]));
+                t.insert(
+                    "controllers".into(),
+                    toml::Value::Array(vec![toml::Value::Table(entry)]),
+                );
                 let text = toml::to_string(&t).map_err(|e| key_error(p, "grid", e))?;
-                let s = Scenario::parse(&text, &base_path).map_err(|e| key_error(p, &format!("row {i} ({row_desc})"), e))?;
+                let s = Scenario::parse(&text, &base_path)
+                    .map_err(|e| key_error(p, &format!("row {i} ({row_desc})"), e))?;
                 rows.push((values.clone(), c.clone(), s));
             }
         }
         // Every row's model and loop are checked before any run starts.
-        rows.par_iter().enumerate().try_for_each(|(i, (_, _, s))| -> Result<(), HarnessError> {
-            let err = |e: HarnessError| key_error(p, &format!("row {i}"), e);
-            let g = s.gantry(None).map_err(err)?;
-            s.validate_loop(&g).map_err(err)?;
-            s.controller(0).map_err(err)?;
-            s.x_controller().map_err(err)?;
-            Ok(())
-        })?;
-        let sha = Sha256::digest(format!("{text}\u{0}{base_text}").as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
-        Ok(Self { file, path: path.to_path_buf(), base_path, sha256: sha, params, plot_x, rows })
+        rows.par_iter()
+            .enumerate()
+            .try_for_each(|(i, (_, _, s))| -> Result<(), HarnessError> {
+                let err = |e: HarnessError| key_error(p, &format!("row {i}"), e);
+                let g = s.gantry(None).map_err(err)?;
+                s.validate_loop(&g).map_err(err)?;
+                s.controller(0).map_err(err)?;
+                s.x_controller().map_err(err)?;
+                Ok(())
+            })?;
+        let sha = Sha256::digest(format!("{text}\u{0}{base_text}").as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        Ok(Self {
+            file,
+            path: path.to_path_buf(),
+            base_path,
+            sha256: sha,
+            params,
+            plot_x,
+            rows,
+        })
     }
 
     /// Runs the rows of `shard` (all without one) in parallel on rayon's pool, with a
     /// progress bar and ETA on stderr when it is a terminal (`progress`).
     pub fn run(&self, shard: Option<Shard>, progress: bool) -> Result<Table, HarnessError> {
-        let todo: Vec<usize> = (0..self.rows.len()).filter(|i| shard.is_none_or(|s| s.contains(*i))).collect();
-        let bar = if progress { ProgressBar::new(todo.len() as u64) } else { ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::hidden()) };
+        let todo: Vec<usize> = (0..self.rows.len())
+            .filter(|i| shard.is_none_or(|s| s.contains(*i)))
+            .collect();
+        let bar = if progress {
+            ProgressBar::new(todo.len() as u64)
+        } else {
+            ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::hidden())
+        };
         bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:36}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "),
+            ProgressStyle::with_template("{msg} [{bar:36}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
         );
         bar.set_message(self.file.name.clone());
         let rows: Result<Vec<Row>, HarnessError> = todo
@@ -420,8 +531,20 @@ impl Plan {
 
     fn run_row(&self, i: usize) -> Result<Row, HarnessError> {
         let (values, controller, s) = &self.rows[i];
-        let params = self.params.iter().zip(values).map(|(k, v)| (k.clone(), to_json(v))).collect();
-        let mut row = Row { row: i, controller: controller.clone(), params, status: "ok".into(), metrics: BTreeMap::new(), truth_outside_omega: vec![] };
+        let params = self
+            .params
+            .iter()
+            .zip(values)
+            .map(|(k, v)| (k.clone(), to_json(v)))
+            .collect();
+        let mut row = Row {
+            row: i,
+            controller: controller.clone(),
+            params,
+            status: "ok".into(),
+            metrics: BTreeMap::new(),
+            truth_outside_omega: vec![],
+        };
         match runner::run_all(std::slice::from_ref(s), None, &|_| {}) {
             Ok(mut outs) => {
                 let o = outs.remove(0);
@@ -481,17 +604,32 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
     let mut tables = vec![];
     for p in parts {
         let file = if p.is_dir() { p.join("sweep.json") } else { p.clone() };
-        let text = std::fs::read_to_string(&file).map_err(|err| HarnessError::Io { path: file.clone(), err })?;
-        let t: Table = serde_json::from_str(&text).map_err(|e| key_error(&file, "(json)", format!("not a sweep table: {e}")))?;
+        let text = std::fs::read_to_string(&file).map_err(|err| HarnessError::Io {
+            path: file.clone(),
+            err,
+        })?;
+        let t: Table =
+            serde_json::from_str(&text).map_err(|e| key_error(&file, "(json)", format!("not a sweep table: {e}")))?;
         tables.push((file, t));
     }
     let Some((first_path, first)) = tables.first() else {
-        return Err(HarnessError::setting("merge", "no parts", "give the shards' sweep.json files or folders"));
+        return Err(HarnessError::setting(
+            "merge",
+            "no parts",
+            "give the shards' sweep.json files or folders",
+        ));
     };
     let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
     for (path, t) in &tables {
         if t.sweep_sha256 != first.sweep_sha256 || t.rows_total != first.rows_total || t.params != first.params {
-            return Err(key_error(path, "sweep_sha256", format!("a part of another sweep (or of another version of it) than {}", first_path.display())));
+            return Err(key_error(
+                path,
+                "sweep_sha256",
+                format!(
+                    "a part of another sweep (or of another version of it) than {}",
+                    first_path.display()
+                ),
+            ));
         }
         for r in &t.rows {
             if rows.insert(r.row, r.clone()).is_some() {
@@ -502,13 +640,29 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
     let missing: Vec<usize> = (0..first.rows_total).filter(|i| !rows.contains_key(i)).collect();
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(8).map(|i| i.to_string()).collect();
-        return Err(HarnessError::setting("merge", format!("{} of {} rows missing", missing.len(), first.rows_total), format!("no part has rows {}{}", shown.join(", "), if missing.len() > 8 { ", …" } else { "" })));
+        return Err(HarnessError::setting(
+            "merge",
+            format!("{} of {} rows missing", missing.len(), first.rows_total),
+            format!(
+                "no part has rows {}{}",
+                shown.join(", "),
+                if missing.len() > 8 { ", …" } else { "" }
+            ),
+        ));
     }
-    Ok(Table { shard: None, rows: rows.into_values().collect(), ..first.clone() })
+    Ok(Table {
+        shard: None,
+        rows: rows.into_values().collect(),
+        ..first.clone()
+    })
 }
 
 fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 fn json_scalar(v: &serde_json::Value) -> String {
@@ -529,9 +683,20 @@ impl Table {
         let _ = writeln!(s, "{}", head.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(","));
         for r in &self.rows {
             let mut f = vec![r.row.to_string(), csv_field(&r.controller)];
-            f.extend(self.params.iter().map(|k| csv_field(&r.params.get(k).map(json_scalar).unwrap_or_default())));
+            f.extend(
+                self.params
+                    .iter()
+                    .map(|k| csv_field(&r.params.get(k).map(json_scalar).unwrap_or_default())),
+            );
             f.push(csv_field(&r.status));
-            f.extend(METRICS.iter().map(|m| r.metrics.get(*m).copied().flatten().map(|v| v.to_string()).unwrap_or_default()));
+            f.extend(METRICS.iter().map(|m| {
+                r.metrics
+                    .get(*m)
+                    .copied()
+                    .flatten()
+                    .map(|v| v.to_string())
+                    .unwrap_or_default()
+            }));
             f.push(csv_field(&r.truth_outside_omega.join("; ")));
             let _ = writeln!(s, "{}", f.join(","));
         }
@@ -551,7 +716,13 @@ impl Table {
             }
             g
         };
-        let n_groups = |w| self.rows.iter().map(|r| group_of(r, w)).collect::<std::collections::BTreeSet<_>>().len();
+        let n_groups = |w| {
+            self.rows
+                .iter()
+                .map(|r| group_of(r, w))
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+        };
         let with_others = !others.is_empty() && n_groups(true) <= 6;
         let scatter = !with_others && !others.is_empty();
         let mut groups: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
@@ -567,11 +738,25 @@ impl Table {
             .enumerate()
             .map(|(i, (label, mut pts))| {
                 pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                if scatter { Series::points(label, pts, PALETTE[i % 6]) } else { Series::line(label, pts, PALETTE[i % 6]) }
+                if scatter {
+                    Series::points(label, pts, PALETTE[i % 6])
+                } else {
+                    Series::line(label, pts, PALETTE[i % 6])
+                }
             })
             .collect();
-        let panel = Panel { title: format!("{} against {}", self.metric, self.plot_x), y_label: self.metric.clone(), series, x_label: Some(self.plot_x.clone()) };
-        plots::figure(dir, &format!("sweep_{}", self.metric), &format!("sweep {}: {} rows", self.sweep, self.rows.len()), &[panel])
+        let panel = Panel {
+            title: format!("{} against {}", self.metric, self.plot_x),
+            y_label: self.metric.clone(),
+            series,
+            x_label: Some(self.plot_x.clone()),
+        };
+        plots::figure(
+            dir,
+            &format!("sweep_{}", self.metric),
+            &format!("sweep {}: {} rows", self.sweep, self.rows.len()),
+            &[panel],
+        )
     }
 
     /// Writes sweep.json and sweep.csv (and, for a whole sweep, the plot) into `dir`;
@@ -585,7 +770,10 @@ impl Table {
         }
         write_atomic(&dir.join("sweep.csv"), self.csv().as_bytes())?;
         files.push(dir.join("sweep.csv"));
-        let json = serde_json::to_string_pretty(self).map_err(|e| HarnessError::Output { path: dir.join("sweep.json"), msg: e.to_string() })?;
+        let json = serde_json::to_string_pretty(self).map_err(|e| HarnessError::Output {
+            path: dir.join("sweep.json"),
+            msg: e.to_string(),
+        })?;
         write_atomic(&dir.join("sweep.json"), format!("{json}\n").as_bytes())?;
         files.push(dir.join("sweep.json"));
         Ok(files)
@@ -594,11 +782,32 @@ impl Table {
     /// A short text view: the swept values and the chosen metric per row.
     pub fn summary(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "{:>5}  {:<8}{}  {:>14}  status", "row", "ctrl", self.params.iter().map(|k| format!("{k:>24}")).collect::<String>(), self.metric);
+        let _ = writeln!(
+            s,
+            "{:>5}  {:<8}{}  {:>14}  status",
+            "row",
+            "ctrl",
+            self.params.iter().map(|k| format!("{k:>24}")).collect::<String>(),
+            self.metric
+        );
         for r in &self.rows {
-            let vals: String = self.params.iter().map(|k| format!("{:>24}", r.params.get(k).map(json_scalar).unwrap_or_default())).collect();
-            let m = r.metrics.get(&self.metric).copied().flatten().map(|v| format!("{v:>14.4}")).unwrap_or(format!("{:>14}", "-"));
-            let st = if r.status == "ok" { "ok".to_string() } else { r.status.chars().take(60).collect() };
+            let vals: String = self
+                .params
+                .iter()
+                .map(|k| format!("{:>24}", r.params.get(k).map(json_scalar).unwrap_or_default()))
+                .collect();
+            let m = r
+                .metrics
+                .get(&self.metric)
+                .copied()
+                .flatten()
+                .map(|v| format!("{v:>14.4}"))
+                .unwrap_or(format!("{:>14}", "-"));
+            let st = if r.status == "ok" {
+                "ok".to_string()
+            } else {
+                r.status.chars().take(60).collect()
+            };
             let _ = writeln!(s, "{:>5}  {:<8}{vals}  {m}  {st}", r.row, r.controller);
         }
         s
@@ -620,7 +829,12 @@ mod tests {
         set_path(&mut t, "payloads[0].mass", toml::Value::Float(2.5)).unwrap();
         set_path(&mut t, "payloads[1].mass", toml::Value::Float(1.0)).unwrap();
         set_path(&mut t, "mechanisms.yaw.stiffness", toml::Value::Float(1e6)).unwrap();
-        set_path(&mut t, "payloads[0].offset", toml::Value::Array(vec![toml::Value::Float(0.0); 3])).unwrap();
+        set_path(
+            &mut t,
+            "payloads[0].offset",
+            toml::Value::Array(vec![toml::Value::Float(0.0); 3]),
+        )
+        .unwrap();
         assert_eq!(t["dead_zone"]["m_r"].as_float(), Some(0.95));
         assert_eq!(t["payloads"][0]["mass"].as_float(), Some(2.5));
         assert_eq!(t["payloads"][0]["carriage"].as_str(), Some("y"));
@@ -637,9 +851,21 @@ mod tests {
     #[test]
     fn bad_key_paths_say_why() {
         let mut t = table("[[payloads]]\nmass = 5.0\nname = \"p\"\n");
-        assert!(set_path(&mut t, "payloads[3].mass", toml::Value::Float(1.0)).unwrap_err().contains("past the end"));
-        assert!(set_path(&mut t, "payloads[0].name.first", toml::Value::Float(1.0)).unwrap_err().contains("not a table"));
-        assert!(set_path(&mut t, "payloads[0].mass[0]", toml::Value::Float(1.0)).unwrap_err().contains("not an array"));
+        assert!(
+            set_path(&mut t, "payloads[3].mass", toml::Value::Float(1.0))
+                .unwrap_err()
+                .contains("past the end")
+        );
+        assert!(
+            set_path(&mut t, "payloads[0].name.first", toml::Value::Float(1.0))
+                .unwrap_err()
+                .contains("not a table")
+        );
+        assert!(
+            set_path(&mut t, "payloads[0].mass[0]", toml::Value::Float(1.0))
+                .unwrap_err()
+                .contains("not an array")
+        );
         for bad in ["", "a..b", "a[x]", "a[0", "a]0[", "a-b"] {
             assert!(set_path(&mut t, bad, toml::Value::Float(1.0)).is_err(), "{bad:?}");
         }

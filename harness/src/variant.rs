@@ -92,24 +92,46 @@ impl Mechanisms {
     pub fn validate(&self, prefix: &str) -> Result<(), HarnessError> {
         let s = self.squareness;
         if !(s.is_finite() && s.abs() < 0.1) {
-            return Err(HarnessError::setting(format!("{prefix}.squareness"), s, "must be a finite angle below 0.1 rad in magnitude"));
+            return Err(HarnessError::setting(
+                format!("{prefix}.squareness"),
+                s,
+                "must be a finite angle below 0.1 rad in magnitude",
+            ));
         }
         if let Some(y) = &self.yaw {
             if !(y.stiffness.is_finite() && y.stiffness > 0.0) {
-                return Err(HarnessError::setting(format!("{prefix}.yaw.stiffness"), y.stiffness, "must be a positive stiffness (N m/rad)"));
+                return Err(HarnessError::setting(
+                    format!("{prefix}.yaw.stiffness"),
+                    y.stiffness,
+                    "must be a positive stiffness (N m/rad)",
+                ));
             }
             if !(y.damping.is_finite() && y.damping >= 0.0) {
-                return Err(HarnessError::setting(format!("{prefix}.yaw.damping"), y.damping, "must be >= 0 (N m s/rad)"));
+                return Err(HarnessError::setting(
+                    format!("{prefix}.yaw.damping"),
+                    y.damping,
+                    "must be >= 0 (N m s/rad)",
+                ));
             }
             if let Some(p) = y.pivot
-                && !p.iter().all(|v| v.is_finite()) {
-                    return Err(HarnessError::setting(format!("{prefix}.yaw.pivot"), format!("{p:?}"), "must be finite (m)"));
-                }
+                && !p.iter().all(|v| v.is_finite())
+            {
+                return Err(HarnessError::setting(
+                    format!("{prefix}.yaw.pivot"),
+                    format!("{p:?}"),
+                    "must be finite (m)",
+                ));
+            }
         }
         if let Some(t) = self.tool_offset
-            && !t.iter().all(|v| v.is_finite()) {
-                return Err(HarnessError::setting(format!("{prefix}.tool_offset"), format!("{t:?}"), "must be finite (m)"));
-            }
+            && !t.iter().all(|v| v.is_finite())
+        {
+            return Err(HarnessError::setting(
+                format!("{prefix}.tool_offset"),
+                format!("{t:?}"),
+                "must be finite (m)",
+            ));
+        }
         Ok(())
     }
 }
@@ -147,14 +169,22 @@ pub const TOOL_SITE: &str = "tool";
 
 /// Builds the variant of the model at `path` with MjSpec and compiles it.
 pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
-    let err = |msg: String| HarnessError::ModelLoad { path: path.to_path_buf(), msg };
+    let err = |msg: String| HarnessError::ModelLoad {
+        path: path.to_path_buf(),
+        msg,
+    };
     if !path.is_file() {
         return Err(err("no such file".into()));
     }
     v.mechanisms.validate("mechanisms")?;
     let mut spec = MjSpec::from_xml(path).map_err(|e| err(e.to_string()))?;
     for (i, p) in v.payloads.iter().enumerate() {
-        let parent = spec.body_mut(&p.body).ok_or_else(|| err(format!("payloads[{i}]: no body named '{}' to carry the payload", p.body)))?;
+        let parent = spec.body_mut(&p.body).ok_or_else(|| {
+            err(format!(
+                "payloads[{i}]: no body named '{}' to carry the payload",
+                p.body
+            ))
+        })?;
         let b = parent.add_body();
         b.set_name(&format!("payload_{i}")).map_err(|e| err(e.to_string()))?;
         *b.pos_mut() = p.offset;
@@ -167,18 +197,24 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     }
     let m = &v.mechanisms;
     if m.squareness != 0.0 {
-        let j = spec.joint_mut("y").ok_or_else(|| err("mechanisms.squareness: no joint named 'y' to tilt".into()))?;
+        let j = spec
+            .joint_mut("y")
+            .ok_or_else(|| err("mechanisms.squareness: no joint named 'y' to tilt".into()))?;
         *j.axis_mut() = [-m.squareness.sin(), m.squareness.cos(), 0.0];
     }
     if let Some(yaw) = m.yaw {
         let pivot = match yaw.pivot {
             Some(p) => p,
             None => {
-                let b = spec.body_mut("x_carriage").ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
+                let b = spec
+                    .body_mut("x_carriage")
+                    .ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
                 *b.ipos_mut()
             }
         };
-        let b = spec.body_mut("x_carriage").ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
+        let b = spec
+            .body_mut("x_carriage")
+            .ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
         // Added after the body's slide `x`: MuJoCo composes a body's joints in order, so
         // the carriage first slides, then yaws about the pivot.
         let h = b.add_joint();
@@ -194,7 +230,9 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     }
     if let Some(r) = v.resonance {
         // The load's own mass from the spec: the spring is set for its natural frequency.
-        let b = spec.body_mut("load").ok_or_else(|| err("effects.resonance: no body named 'load' to mount compliantly".into()))?;
+        let b = spec
+            .body_mut("load")
+            .ok_or_else(|| err("effects.resonance: no body named 'load' to mount compliantly".into()))?;
         let mass = b.mass();
         let w = std::f64::consts::TAU * r.frequency_hz;
         let (k, c) = (mass * w * w, 2.0 * r.damping_ratio * mass * w);
@@ -210,10 +248,16 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
         j.set_limited(mjtLimited::mjLIMITED_FALSE);
     }
     if let Some(t) = m.tool_offset {
-        let load_pos = *spec.body_mut("load").ok_or_else(|| err("mechanisms.tool_offset: no body named 'load'".into()))?.pos_mut();
-        let s = spec.site_mut(TOOL_SITE).ok_or_else(|| err(format!("mechanisms.tool_offset: no site named '{TOOL_SITE}'")))?;
+        let load_pos = *spec
+            .body_mut("load")
+            .ok_or_else(|| err("mechanisms.tool_offset: no body named 'load'".into()))?
+            .pos_mut();
+        let s = spec
+            .site_mut(TOOL_SITE)
+            .ok_or_else(|| err(format!("mechanisms.tool_offset: no site named '{TOOL_SITE}'")))?;
         // The site lives on the load body; the offset is given from the Y carriage.
         *s.pos_mut() = [t[0] - load_pos[0], t[1] - load_pos[1], t[2] - load_pos[2]];
     }
-    spec.compile().map_err(|e| err(format!("the variant does not compile: {e}")))
+    spec.compile()
+        .map_err(|e| err(format!("the variant does not compile: {e}")))
 }

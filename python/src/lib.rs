@@ -13,8 +13,8 @@ use rust_ctrl::interface::{Breakdown, Input, Measurement, Reference};
 use rust_ctrl::reference::{Sine, Sinusoids, Trajectory as RTrajectory};
 use rust_ctrl::sensor::Encoder as REncoder;
 use rust_ctrl::{
-    Controller as RController, DeadZone as RDeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams, RobustAdaptive,
-    RobustParams,
+    Controller as RController, DeadZone as RDeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams,
+    RobustAdaptive, RobustParams,
 };
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -83,7 +83,10 @@ impl DeadZone {
         self.0.scaled(gain).products()
     }
     fn __repr__(&self) -> String {
-        format!("DeadZone(m_r={}, b_r={}, m_l={}, b_l={})", self.0.m_r, self.0.b_r, self.0.m_l, self.0.b_l)
+        format!(
+            "DeadZone(m_r={}, b_r={}, m_l={}, b_l={})",
+            self.0.m_r, self.0.b_r, self.0.m_l, self.0.b_l
+        )
     }
 }
 
@@ -102,7 +105,17 @@ impl Trajectory {
     /// offset + Σ amplitude·sin(omega·t + phase); `terms` = [(amplitude, omega, phase), …].
     #[staticmethod]
     fn sinusoids(offset: f64, terms: Vec<(f64, f64, f64)>) -> PyResult<Self> {
-        let s = Sinusoids { offset, terms: terms.into_iter().map(|(amplitude, omega, phase)| Sine { amplitude, omega, phase }).collect() };
+        let s = Sinusoids {
+            offset,
+            terms: terms
+                .into_iter()
+                .map(|(amplitude, omega, phase)| Sine {
+                    amplitude,
+                    omega,
+                    phase,
+                })
+                .collect(),
+        };
         s.validate("trajectory").map_err(err)?;
         Ok(Self(RTrajectory::Sinusoids(s)))
     }
@@ -133,20 +146,78 @@ impl Encoder {
     }
 }
 
-fn build(kind: &str, params_json: &str, name: Option<&str>, ts: f64, dead_zone: Option<&DeadZone>) -> PyResult<Box<dyn RController>> {
+fn build(
+    kind: &str,
+    params_json: &str,
+    name: Option<&str>,
+    ts: f64,
+    dead_zone: Option<&DeadZone>,
+) -> PyResult<Box<dyn RController>> {
     let dz = dead_zone.map_or(RDeadZone::EXP1, |d| d.0);
     let nominal = DiarcParams::default().theta0;
     let n = |d: &str| name.unwrap_or(d).to_string();
     Ok(match kind.to_ascii_lowercase().as_str() {
-        "c1" => Box::new(LumpedDiarc::new(&n("C1"), params(LumpedParams { ts, ..LumpedParams::c1() }, params_json)?).map_err(err)?),
-        "c2" => Box::new(
-            LumpedDiarc::new(&n("C2"), params(LumpedParams { ts, ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]]) }, params_json)?)
-                .map_err(err)?,
+        "c1" => Box::new(
+            LumpedDiarc::new(
+                &n("C1"),
+                params(
+                    LumpedParams {
+                        ts,
+                        ..LumpedParams::c1()
+                    },
+                    params_json,
+                )?,
+            )
+            .map_err(err)?,
         ),
-        "c3" => Box::new(Diarc::named(&n("C3"), params(DiarcParams { ts, ..DiarcParams::default() }, params_json)?).map_err(err)?),
-        "c4" => Box::new(LumpedDiarc::new(&n("C4"), params(LumpedParams { ts, ..LumpedParams::c4(dz) }, params_json)?).map_err(err)?),
+        "c2" => Box::new(
+            LumpedDiarc::new(
+                &n("C2"),
+                params(
+                    LumpedParams {
+                        ts,
+                        ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]])
+                    },
+                    params_json,
+                )?,
+            )
+            .map_err(err)?,
+        ),
+        "c3" => Box::new(
+            Diarc::named(
+                &n("C3"),
+                params(
+                    DiarcParams {
+                        ts,
+                        ..DiarcParams::default()
+                    },
+                    params_json,
+                )?,
+            )
+            .map_err(err)?,
+        ),
+        "c4" => Box::new(
+            LumpedDiarc::new(
+                &n("C4"),
+                params(
+                    LumpedParams {
+                        ts,
+                        ..LumpedParams::c4(dz)
+                    },
+                    params_json,
+                )?,
+            )
+            .map_err(err)?,
+        ),
         "c5" => {
-            let mut c = RobustAdaptive::new(params(RobustParams { ts, ..RobustParams::default() }, params_json)?).map_err(err)?;
+            let mut c = RobustAdaptive::new(params(
+                RobustParams {
+                    ts,
+                    ..RobustParams::default()
+                },
+                params_json,
+            )?)
+            .map_err(err)?;
             c.set_name(&n("C5"));
             Box::new(c)
         }
@@ -187,7 +258,10 @@ impl Controller {
     #[new]
     #[pyo3(signature = (kind, params_json = "{}", name = None, ts = 2e-4, dead_zone = None))]
     fn new(kind: &str, params_json: &str, name: Option<&str>, ts: f64, dead_zone: Option<&DeadZone>) -> PyResult<Self> {
-        Ok(Self { inner: build(kind, params_json, name, ts, dead_zone)?, last: (0.0, Breakdown::default()) })
+        Ok(Self {
+            inner: build(kind, params_json, name, ts, dead_zone)?,
+            last: (0.0, Breakdown::default()),
+        })
     }
     #[getter]
     fn name(&self) -> String {
@@ -199,7 +273,11 @@ impl Controller {
     }
     /// One control tick: returns the command v (V).
     fn step(&mut self, t: f64, x_d: f64, v_d: f64, a_d: f64, x: f64, v: f64) -> f64 {
-        let out = self.inner.step(&Input { t, reference: Reference { x: x_d, v: v_d, a: a_d }, measured: Measurement { x, v } });
+        let out = self.inner.step(&Input {
+            t,
+            reference: Reference { x: x_d, v: v_d, a: a_d },
+            measured: Measurement { x, v },
+        });
         self.last = (out.v, out.breakdown);
         out.v
     }
@@ -236,8 +314,23 @@ struct Loop {
 impl Loop {
     #[new]
     #[pyo3(signature = (controller, dead_zone, trajectory, ts = 2e-4, resolution = 0.5e-6))]
-    fn new(controller: Py<Controller>, dead_zone: &DeadZone, trajectory: &Trajectory, ts: f64, resolution: f64) -> Self {
-        Self { ctrl: controller, dz: dead_zone.0, traj: trajectory.0.clone(), enc: REncoder::new(resolution, ts), ts, k: 0, errors: vec![], measured_errors: vec![] }
+    fn new(
+        controller: Py<Controller>,
+        dead_zone: &DeadZone,
+        trajectory: &Trajectory,
+        ts: f64,
+        resolution: f64,
+    ) -> Self {
+        Self {
+            ctrl: controller,
+            dz: dead_zone.0,
+            traj: trajectory.0.clone(),
+            enc: REncoder::new(resolution, ts),
+            ts,
+            k: 0,
+            errors: vec![],
+            measured_errors: vec![],
+        }
     }
     /// Takes the true position x at t_k, returns the motor voltage w for this period.
     fn tick(&mut self, py: Python<'_>, x: f64) -> f64 {
@@ -245,7 +338,11 @@ impl Loop {
         let r = self.traj.at(t);
         let (q, qv) = self.enc.read(x);
         let mut c = self.ctrl.borrow_mut(py);
-        let out = c.inner.step(&Input { t, reference: r, measured: Measurement { x: q, v: qv } });
+        let out = c.inner.step(&Input {
+            t,
+            reference: r,
+            measured: Measurement { x: q, v: qv },
+        });
         c.last = (out.v, out.breakdown);
         self.errors.push(x - r.x);
         self.measured_errors.push(q - r.x);
@@ -273,7 +370,14 @@ fn norms_of(e: &[f64]) -> (f64, f64) {
         sum2 += x * x;
         max = max.max(x.abs());
     }
-    (if e.is_empty() { 0.0 } else { (sum2 / e.len() as f64).sqrt() }, max)
+    (
+        if e.is_empty() {
+            0.0
+        } else {
+            (sum2 / e.len() as f64).sqrt()
+        },
+        max,
+    )
 }
 
 #[pyfunction]

@@ -1,8 +1,8 @@
 //! Per-step cost of each controller (criterion). Target: C3 ≤ 0.3 µs on this machine.
 use criterion::{Criterion, criterion_group, criterion_main};
-use std::hint::black_box;
 use rust_ctrl::reference::Sinusoids;
 use rust_ctrl::{Controller, Input, Measurement};
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let dz = rust_ctrl::DeadZone::EXP1;
@@ -21,7 +21,11 @@ fn bench(c: &mut Criterion) {
             let t = 1.0 + k as f64 * 2e-4;
             let r = traj.at(t);
             let q = ((r.x + 1e-6 * (7.0 * t).sin()) / 0.5e-6).round() * 0.5e-6;
-            Input { t, reference: r, measured: Measurement { x: q, v: r.v } }
+            Input {
+                t,
+                reference: r,
+                measured: Measurement { x: q, v: r.v },
+            }
         })
         .collect();
     let mut group = c.benchmark_group("controller_step");

@@ -18,6 +18,13 @@ fn main() {
     for c in cs.iter_mut() {
         let r = run_closed_loop(c.as_mut(), plant, &Sinusoids::paper(), TS_PAPER, 20.0, 10.0);
         let th = &r.last.breakdown.theta[..r.last.breakdown.n_theta as usize];
-        println!("{:3} ‖e‖₂ {:8.3} µm  ‖e‖∞ {:8.3} µm  θ̂ {:?} ({:?})", c.name(), r.rms * 1e6, r.max * 1e6, th, c.theta_names());
+        println!(
+            "{:3} ‖e‖₂ {:8.3} µm  ‖e‖∞ {:8.3} µm  θ̂ {:?} ({:?})",
+            c.name(),
+            r.rms * 1e6,
+            r.max * 1e6,
+            th,
+            c.theta_names()
+        );
     }
 }

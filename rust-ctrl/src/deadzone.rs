@@ -50,7 +50,12 @@ impl DeadZone {
 
     /// From the paper's dead-zone part of θ, `[m_r, m_r·b_r, m_l, m_l·b_l]`.
     pub fn from_products(p: [f64; 4]) -> Self {
-        Self { m_r: p[0], b_r: p[1] / p[0], m_l: p[2], b_l: p[3] / p[2] }
+        Self {
+            m_r: p[0],
+            b_r: p[1] / p[0],
+            m_l: p[2],
+            b_l: p[3] / p[2],
+        }
     }
 
     /// The paper's dead-zone part of θ, `[m_r, m_r·b_r, m_l, m_l·b_l]`.
@@ -60,13 +65,28 @@ impl DeadZone {
 
     /// The same dead-zone with its slopes multiplied by a gain (the paper folds `E` in: (36)→(37)).
     pub fn scaled(&self, gain: f64) -> Self {
-        Self { m_r: self.m_r * gain, b_r: self.b_r, m_l: self.m_l * gain, b_l: self.b_l }
+        Self {
+            m_r: self.m_r * gain,
+            b_r: self.b_r,
+            m_l: self.m_l * gain,
+            b_l: self.b_l,
+        }
     }
 
     /// Eq. (36): the unknown, unequal-slope dead-zone of Experiment I (without E).
-    pub const EXP1: Self = Self { m_r: 0.9, b_r: 1.2, m_l: 1.0, b_l: -1.0 };
+    pub const EXP1: Self = Self {
+        m_r: 0.9,
+        b_r: 1.2,
+        m_l: 1.0,
+        b_l: -1.0,
+    };
     /// Eq. (39) divided by E = 1.55: the equal-slope dead-zone of Experiment II.
-    pub const EXP2: Self = Self { m_r: 0.9, b_r: 1.2, m_l: 0.9, b_l: -1.0 };
+    pub const EXP2: Self = Self {
+        m_r: 0.9,
+        b_r: 1.2,
+        m_l: 0.9,
+        b_l: -1.0,
+    };
 
     /// `w = D(v)`, eq. (2).
     #[inline]
@@ -83,7 +103,14 @@ impl DeadZone {
     /// `v = D_I(w_d)`, eqs. (4)-(6); `v_prev` is `v(t₋)`, used only for the tie at `w_d = 0`.
     #[inline]
     pub fn inverse(&self, w_d: f64, v_prev: f64) -> f64 {
-        inverse_products(self.m_r, self.m_r * self.b_r, self.m_l, self.m_l * self.b_l, w_d, v_prev)
+        inverse_products(
+            self.m_r,
+            self.m_r * self.b_r,
+            self.m_l,
+            self.m_l * self.b_l,
+            w_d,
+            v_prev,
+        )
     }
 }
 
@@ -140,9 +167,18 @@ mod tests {
 
     #[test]
     fn new_rejects_wrong_signs() {
-        assert!(matches!(DeadZone::new(0.9, 1.2, 1.0, 1.0), Err(ParamError::NotNegative { .. })));
-        assert!(matches!(DeadZone::new(-0.9, 1.2, 1.0, -1.0), Err(ParamError::NotPositive { .. })));
-        assert!(matches!(DeadZone::new(0.9, f64::NAN, 1.0, -1.0), Err(ParamError::NonFinite { .. })));
+        assert!(matches!(
+            DeadZone::new(0.9, 1.2, 1.0, 1.0),
+            Err(ParamError::NotNegative { .. })
+        ));
+        assert!(matches!(
+            DeadZone::new(-0.9, 1.2, 1.0, -1.0),
+            Err(ParamError::NotPositive { .. })
+        ));
+        assert!(matches!(
+            DeadZone::new(0.9, f64::NAN, 1.0, -1.0),
+            Err(ParamError::NonFinite { .. })
+        ));
     }
 
     proptest! {

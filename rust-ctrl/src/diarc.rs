@@ -95,7 +95,11 @@ impl DiarcParams {
         p.ls.validate(&format!("{prefix}.ls"))?;
         let omega = BoxSet::new(p.theta_min, p.theta_max, &THETA_NAMES, prefix)?;
         // Assumption 2: slopes and m_r·b_r strictly positive, m_l·b_l strictly negative, over Ω.
-        for (i, field) in [(2usize, "theta_min[m_r]"), (3, "theta_min[m_r*b_r]"), (4, "theta_min[m_l]")] {
+        for (i, field) in [
+            (2usize, "theta_min[m_r]"),
+            (3, "theta_min[m_r*b_r]"),
+            (4, "theta_min[m_l]"),
+        ] {
             check::positive(&format!("{prefix}.{field}"), p.theta_min[i])?;
         }
         check::negative(&format!("{prefix}.theta_max[m_l*b_l]"), p.theta_max[5])?;
@@ -103,7 +107,9 @@ impl DiarcParams {
         for (i, &g) in p.gamma0.iter().enumerate() {
             check::finite(&format!("{prefix}.gamma0[{i}]"), g)?;
             if g <= 0.0 {
-                return Err(ParamError::NotPositiveDefinite { field: format!("{prefix}.gamma0 (Γ(0))") });
+                return Err(ParamError::NotPositiveDefinite {
+                    field: format!("{prefix}.gamma0 (Γ(0))"),
+                });
             }
         }
         Ok(Validated { p, omega })
@@ -168,7 +174,15 @@ impl Diarc {
         let Validated { p, omega } = params.validate(name)?;
         let ls = FilteredLs::new(p.ts, p.ls, omega, SVector::from(p.theta0), SVector::from(p.gamma0));
         let law = Law::new(p.lambda, p.k_s, p.gamma, p.d_cm, p.ts);
-        Ok(Self { name: name.into(), faults: Faults::default(), diff: Differences::new(p.ts), p, ls, law, v_prev: 0.0 })
+        Ok(Self {
+            name: name.into(),
+            faults: Faults::default(),
+            diff: Differences::new(p.ts),
+            p,
+            ls,
+            law,
+            v_prev: 0.0,
+        })
     }
 
     /// The same controller with deliberate defects (tests of the suite only).
@@ -193,7 +207,11 @@ impl Diarc {
     fn faulty_inverse(th: &SVector<f64, 6>, w_d: f64, v_prev: f64, f: Faults) -> f64 {
         let sign = if f.inverse_sign { -1.0 } else { 1.0 };
         let plus = crate::deadzone::kappa_plus(w_d, v_prev, th[3] / th[2], th[5] / th[4]) != f.kappa_swapped;
-        if plus { (w_d + sign * th[3]) / th[2] } else { (w_d + sign * th[5]) / th[4] }
+        if plus {
+            (w_d + sign * th[3]) / th[2]
+        } else {
+            (w_d + sign * th[5]) / th[4]
+        }
     }
 
     /// The zero-padded 6-parameter regression of one sample (see [`crate::estimator`]).
@@ -317,16 +335,32 @@ mod tests {
     #[test]
     fn invalid_parameters_are_named() {
         assert!(matches!(bad(|p| p.theta_min[0] = 1.5), ParamError::BoundsOrder { field, .. } if field == "C3.B"));
-        assert!(matches!(bad(|p| p.theta0[2] = 1.8), ParamError::OutsideBounds { field, .. } if field == "C3.theta0[m_r]"));
-        assert!(matches!(bad(|p| { p.theta_min[2] = -0.1; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r]"));
-        assert!(matches!(bad(|p| { p.theta_min[3] = 0.0; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r*b_r]"));
-        assert!(matches!(bad(|p| { p.theta_max[5] = 0.1; }), ParamError::NotNegative { field, .. } if field == "C3.theta_max[m_l*b_l]"));
-        assert!(matches!(bad(|p| p.gamma0[3] = 0.0), ParamError::NotPositiveDefinite { .. }));
+        assert!(
+            matches!(bad(|p| p.theta0[2] = 1.8), ParamError::OutsideBounds { field, .. } if field == "C3.theta0[m_r]")
+        );
+        assert!(
+            matches!(bad(|p| { p.theta_min[2] = -0.1; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r]")
+        );
+        assert!(
+            matches!(bad(|p| { p.theta_min[3] = 0.0; }), ParamError::NotPositive { field, .. } if field == "C3.theta_min[m_r*b_r]")
+        );
+        assert!(
+            matches!(bad(|p| { p.theta_max[5] = 0.1; }), ParamError::NotNegative { field, .. } if field == "C3.theta_max[m_l*b_l]")
+        );
+        assert!(matches!(
+            bad(|p| p.gamma0[3] = 0.0),
+            ParamError::NotPositiveDefinite { .. }
+        ));
         assert!(matches!(bad(|p| p.ls.alpha = -0.1), ParamError::Negative { field, .. } if field == "C3.ls.alpha"));
         assert!(matches!(bad(|p| p.h = 0.0), ParamError::NotPositive { field, .. } if field == "C3.h"));
         assert!(matches!(bad(|p| p.ts = 0.0), ParamError::NotPositive { field, .. } if field == "C3.ts"));
-        assert!(matches!(bad(|p| p.lambda = f64::INFINITY), ParamError::NonFinite { field, .. } if field == "C3.lambda"));
-        assert!(matches!(bad(|p| p.theta_max[1] = f64::NAN), ParamError::NonFinite { .. }));
+        assert!(
+            matches!(bad(|p| p.lambda = f64::INFINITY), ParamError::NonFinite { field, .. } if field == "C3.lambda")
+        );
+        assert!(matches!(
+            bad(|p| p.theta_max[1] = f64::NAN),
+            ParamError::NonFinite { .. }
+        ));
     }
 
     #[test]

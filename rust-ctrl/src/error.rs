@@ -14,7 +14,12 @@ pub enum ParamError {
     #[error("bounds of {field}: min {min} > max {max}")]
     BoundsOrder { field: String, min: f64, max: f64 },
     #[error("{field} = {value} lies outside its bounds [{min}, {max}]")]
-    OutsideBounds { field: String, value: f64, min: f64, max: f64 },
+    OutsideBounds {
+        field: String,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     #[error("{field} is not positive definite")]
     NotPositiveDefinite { field: String },
     #[error("{field} has length {len}, expected {expected}")]
@@ -29,23 +34,47 @@ pub(crate) mod check {
         if value.is_finite() {
             Ok(value)
         } else {
-            Err(ParamError::NonFinite { field: field.into(), value })
+            Err(ParamError::NonFinite {
+                field: field.into(),
+                value,
+            })
         }
     }
 
     pub fn positive(field: &str, value: f64) -> Result<f64, ParamError> {
         finite(field, value)?;
-        if value > 0.0 { Ok(value) } else { Err(ParamError::NotPositive { field: field.into(), value }) }
+        if value > 0.0 {
+            Ok(value)
+        } else {
+            Err(ParamError::NotPositive {
+                field: field.into(),
+                value,
+            })
+        }
     }
 
     pub fn non_negative(field: &str, value: f64) -> Result<f64, ParamError> {
         finite(field, value)?;
-        if value >= 0.0 { Ok(value) } else { Err(ParamError::Negative { field: field.into(), value }) }
+        if value >= 0.0 {
+            Ok(value)
+        } else {
+            Err(ParamError::Negative {
+                field: field.into(),
+                value,
+            })
+        }
     }
 
     pub fn negative(field: &str, value: f64) -> Result<f64, ParamError> {
         finite(field, value)?;
-        if value < 0.0 { Ok(value) } else { Err(ParamError::NotNegative { field: field.into(), value }) }
+        if value < 0.0 {
+            Ok(value)
+        } else {
+            Err(ParamError::NotNegative {
+                field: field.into(),
+                value,
+            })
+        }
     }
 
     pub fn all_finite(field: &str, values: &[f64]) -> Result<(), ParamError> {

@@ -95,7 +95,14 @@ pub struct LsParams {
 
 impl Default for LsParams {
     fn default() -> Self {
-        Self { alpha: 0.1, rho_m: 1e4, nu: 0.0, tau_f: 0.01, unsure_tol: 0.1, v_min: 0.0 }
+        Self {
+            alpha: 0.1,
+            rho_m: 1e4,
+            nu: 0.0,
+            tau_f: 0.01,
+            unsure_tol: 0.1,
+            v_min: 0.0,
+        }
     }
 }
 
@@ -139,7 +146,10 @@ pub struct Differences {
 
 impl Differences {
     pub fn new(ts: f64) -> Self {
-        Self { inv_ts: 1.0 / ts, ..Default::default() }
+        Self {
+            inv_ts: 1.0 / ts,
+            ..Default::default()
+        }
     }
 
     pub fn reset(&mut self) {
@@ -192,13 +202,7 @@ pub struct FilteredLs<const N: usize> {
 
 impl<const N: usize> FilteredLs<N> {
     /// `theta0` must lie in `omega` and `gamma0_diag` be positive (Γ(0) positive definite).
-    pub fn new(
-        ts: f64,
-        ls: LsParams,
-        omega: BoxSet<N>,
-        theta0: SVector<f64, N>,
-        gamma0_diag: SVector<f64, N>,
-    ) -> Self {
+    pub fn new(ts: f64, ls: LsParams, omega: BoxSet<N>, theta0: SVector<f64, N>, gamma0_diag: SVector<f64, N>) -> Self {
         let gamma0 = SMatrix::from_diagonal(&gamma0_diag);
         let mut s = Self {
             ts,
@@ -286,7 +290,11 @@ impl<const N: usize> FilteredLs<N> {
     #[inline]
     fn update(&mut self) {
         let phi = self.phi_f;
-        let f = if self.cov_bound <= self.ls.rho_m { 1.0 / (1.0 - self.ls.alpha * self.ts) } else { 1.0 };
+        let f = if self.cov_bound <= self.ls.rho_m {
+            1.0 / (1.0 - self.ls.alpha * self.ts)
+        } else {
+            1.0
+        };
         let g0 = self.gamma * phi; // Γφ before forgetting
         let phig0 = phi.dot(&g0);
         let c = self.ts / (1.0 + self.ls.nu * f * phig0);
@@ -316,7 +324,9 @@ impl<const N: usize> FilteredLs<N> {
 
 /// `max_i Σ_j |M_ij|`, an upper bound of the largest eigenvalue of a symmetric matrix.
 pub fn gershgorin<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
-    (0..N).map(|i| (0..N).map(|j| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max)
+    (0..N)
+        .map(|i| (0..N).map(|j| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -332,7 +342,10 @@ mod tests {
         let truth = SVector::<f64, 4>::new(0.8, 0.23, 1.55, -0.3);
         let mut ls = FilteredLs::new(
             1e-3,
-            LsParams { tau_f: 0.005, ..LsParams::default() },
+            LsParams {
+                tau_f: 0.005,
+                ..LsParams::default()
+            },
             omega,
             SVector::from([0.0; 4]),
             SVector::from([1000.0; 4]),
@@ -340,7 +353,9 @@ mod tests {
         // A deterministic pseudo-random noise (LCG), uniform in ±0.5.
         let mut state: u64 = 12345;
         let mut noise = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
         for k in 0..200_000 {
@@ -364,7 +379,13 @@ mod tests {
     fn unsure_samples_hold_the_estimate() {
         let names = ["a", "b"];
         let omega = BoxSet::new([-5.0; 2], [5.0; 2], &names, "t").unwrap();
-        let mut ls = FilteredLs::new(1e-3, LsParams::default(), omega, SVector::from([0.5, 0.5]), SVector::from([1000.0; 2]));
+        let mut ls = FilteredLs::new(
+            1e-3,
+            LsParams::default(),
+            omega,
+            SVector::from([0.5, 0.5]),
+            SVector::from([1000.0; 2]),
+        );
         for _ in 0..1000 {
             assert!(!ls.push(&SVector::from([1.0, 2.0]), 7.0, false));
         }

@@ -36,7 +36,14 @@ pub(crate) struct Terms {
 
 impl Law {
     pub fn new(lambda: f64, k_s: f64, gamma: f64, d_cm: f64, ts: f64) -> Self {
-        Self { lambda, k_s, gamma, d_cm, ts, d_c: 0.0 }
+        Self {
+            lambda,
+            k_s,
+            gamma,
+            d_cm,
+            ts,
+            d_c: 0.0,
+        }
     }
 
     /// The law's terms with estimates `b`, `a` and the nominal force `f_n`.
@@ -49,7 +56,13 @@ impl Law {
         let w_da1 = -(self.lambda * edot - r.a) + b * r.v + a * s_f(r.v) - f_n;
         let w_da2 = -self.d_c;
         let w_ds = -self.k_s * s;
-        Terms { s, w_da1, w_da2, w_ds, w_d: w_da1 + w_da2 + w_ds }
+        Terms {
+            s,
+            w_da1,
+            w_da2,
+            w_ds,
+            w_d: w_da1 + w_da2 + w_ds,
+        }
     }
 
     /// Fast adaptation (18) with this tick's `s` (explicit Euler: used from the next tick).

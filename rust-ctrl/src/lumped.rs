@@ -99,12 +99,20 @@ impl LumpedParams {
     /// C2: inverse fixed at the nominal E-folded products `[m_r, m_r b_r, m_l, m_l b_l]`.
     pub fn c2(nominal_products: [f64; 4]) -> Self {
         let dz = DeadZone::from_products(nominal_products).scaled(1.0 / Self::E_NOMINAL);
-        Self { inverse: InverseMode::Fixed { dead_zone: dz }, ..Self::default() }
+        Self {
+            inverse: InverseMode::Fixed { dead_zone: dz },
+            ..Self::default()
+        }
     }
 
     /// C4: inverse of the true dead-zone (volts, without E).
     pub fn c4(true_dead_zone: DeadZone) -> Self {
-        Self { inverse: InverseMode::Fixed { dead_zone: true_dead_zone }, ..Self::default() }
+        Self {
+            inverse: InverseMode::Fixed {
+                dead_zone: true_dead_zone,
+            },
+            ..Self::default()
+        }
     }
 
     fn validate(&self, prefix: &str) -> Result<BoxSet<4>, ParamError> {
@@ -120,7 +128,9 @@ impl LumpedParams {
         for (i, &g) in self.gamma0.iter().enumerate() {
             check::finite(&format!("{prefix}.gamma0[{i}]"), g)?;
             if g <= 0.0 {
-                return Err(ParamError::NotPositiveDefinite { field: format!("{prefix}.gamma0 (Γ(0))") });
+                return Err(ParamError::NotPositiveDefinite {
+                    field: format!("{prefix}.gamma0 (Γ(0))"),
+                });
             }
         }
         if let InverseMode::Fixed { dead_zone } = &self.inverse {
@@ -144,9 +154,22 @@ pub struct LumpedDiarc {
 impl LumpedDiarc {
     pub fn new(name: &str, params: LumpedParams) -> Result<Self, ParamError> {
         let omega = params.validate(name)?;
-        let ls = FilteredLs::new(params.ts, params.ls, omega, SVector::from(params.theta0), SVector::from(params.gamma0));
+        let ls = FilteredLs::new(
+            params.ts,
+            params.ls,
+            omega,
+            SVector::from(params.theta0),
+            SVector::from(params.gamma0),
+        );
         let law = Law::new(params.lambda, params.k_s, params.gamma, params.d_cm, params.ts);
-        Ok(Self { name: name.into(), diff: Differences::new(params.ts), p: params, ls, law, v_prev: 0.0 })
+        Ok(Self {
+            name: name.into(),
+            diff: Differences::new(params.ts),
+            p: params,
+            ls,
+            law,
+            v_prev: 0.0,
+        })
     }
 
     pub fn params(&self) -> &LumpedParams {
@@ -227,7 +250,9 @@ mod tests {
     #[test]
     fn c2_nominal_inverse_in_volts() {
         let p = LumpedParams::c2([1.6, 1.8, 1.8, -1.4]);
-        let InverseMode::Fixed { dead_zone } = p.inverse else { panic!("C2 has an inverse") };
+        let InverseMode::Fixed { dead_zone } = p.inverse else {
+            panic!("C2 has an inverse")
+        };
         assert!((dead_zone.m_r - 1.6 / 1.55).abs() < 1e-12);
         assert!((dead_zone.b_r - 1.125).abs() < 1e-12);
         assert!((dead_zone.b_l + 1.4 / 1.8).abs() < 1e-12);
@@ -237,11 +262,26 @@ mod tests {
     fn invalid_parameters_are_named() {
         let mut p = LumpedParams::c1();
         p.theta0[2] = 2.5;
-        assert!(matches!(LumpedDiarc::new("C1", p).unwrap_err(), ParamError::OutsideBounds { field, .. } if field == "C1.theta0[E]"));
-        let mut p = LumpedParams::c4(DeadZone { m_r: 0.9, b_r: -1.2, m_l: 1.0, b_l: -1.0 });
+        assert!(
+            matches!(LumpedDiarc::new("C1", p).unwrap_err(), ParamError::OutsideBounds { field, .. } if field == "C1.theta0[E]")
+        );
+        let mut p = LumpedParams::c4(DeadZone {
+            m_r: 0.9,
+            b_r: -1.2,
+            m_l: 1.0,
+            b_l: -1.0,
+        });
         p.ts = 2e-4;
-        assert!(matches!(LumpedDiarc::new("C4", p).unwrap_err(), ParamError::NotPositive { field, .. } if field == "C4.inverse.dead_zone.b_r"));
-        let p = LumpedParams { gamma0: [1.0, 1.0, -1.0, 1.0], ..LumpedParams::c1() };
-        assert!(matches!(LumpedDiarc::new("C1", p).unwrap_err(), ParamError::NotPositiveDefinite { .. }));
+        assert!(
+            matches!(LumpedDiarc::new("C4", p).unwrap_err(), ParamError::NotPositive { field, .. } if field == "C4.inverse.dead_zone.b_r")
+        );
+        let p = LumpedParams {
+            gamma0: [1.0, 1.0, -1.0, 1.0],
+            ..LumpedParams::c1()
+        };
+        assert!(matches!(
+            LumpedDiarc::new("C1", p).unwrap_err(),
+            ParamError::NotPositiveDefinite { .. }
+        ));
     }
 }

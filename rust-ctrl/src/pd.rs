@@ -26,7 +26,12 @@ pub struct PdParams {
 impl Default for PdParams {
     fn default() -> Self {
         // A critically damped pair at 100 rad/s.
-        Self { k_p: 1e4, k_d: 200.0, k_ff: 1.0, e_n: 1.55 }
+        Self {
+            k_p: 1e4,
+            k_d: 200.0,
+            k_ff: 1.0,
+            e_n: 1.55,
+        }
     }
 }
 
@@ -62,7 +67,13 @@ impl Controller for Pd {
         let w_d = self.p.k_ff * r.a - self.p.k_p * e - self.p.k_d * edot;
         Output {
             v: w_d / self.p.e_n,
-            breakdown: Breakdown { w_da1: self.p.k_ff * r.a, w_ds: w_d - self.p.k_ff * r.a, w_d, s: edot, ..Default::default() },
+            breakdown: Breakdown {
+                w_da1: self.p.k_ff * r.a,
+                w_ds: w_d - self.p.k_ff * r.a,
+                w_d,
+                s: edot,
+                ..Default::default()
+            },
         }
     }
 

@@ -26,7 +26,13 @@ pub struct PlantParams {
 
 impl Default for PlantParams {
     fn default() -> Self {
-        Self { e: 1.55, b: 0.8, a: 0.23, f_u: 0.0, dead_zone: DeadZone::EXP1 }
+        Self {
+            e: 1.55,
+            b: 0.8,
+            a: 0.23,
+            f_u: 0.0,
+            dead_zone: DeadZone::EXP1,
+        }
     }
 }
 
@@ -74,7 +80,11 @@ pub fn run_closed_loop(
             max = max.max(e.abs());
         }
         let (q, qv) = enc.read(x);
-        last = ctrl.step(&Input { t, reference: r, measured: Measurement { x: q, v: qv } });
+        last = ctrl.step(&Input {
+            t,
+            reference: r,
+            measured: Measurement { x: q, v: qv },
+        });
         let w = plant.dead_zone.apply(last.v);
         let f = |v: f64| plant.e * w - plant.b * v - plant.a * s_f(v) + plant.f_u;
         for _ in 0..SUBSTEPS {
@@ -86,5 +96,9 @@ pub fn run_closed_loop(
             xd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
         }
     }
-    LoopResult { rms: (sum2 / n_last.min(n) as f64).sqrt(), max, last }
+    LoopResult {
+        rms: (sum2 / n_last.min(n) as f64).sqrt(),
+        max,
+        last,
+    }
 }

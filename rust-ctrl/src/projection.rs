@@ -6,8 +6,8 @@
 //! P2 (11) is a continuous-time property of the Γ-weighted projection used in the proof.
 //! For a box and a well-conditioned Γ the two agree whenever no bound is active, and the
 //! clamp is what a real-time implementation does.
-use nalgebra::SVector;
 use crate::error::{ParamError, check};
+use nalgebra::SVector;
 
 /// A box `[min, max]` in `R^N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,7 +30,10 @@ impl<const N: usize> BoxSet<N> {
                 });
             }
         }
-        Ok(Self { min: SVector::from(min), max: SVector::from(max) })
+        Ok(Self {
+            min: SVector::from(min),
+            max: SVector::from(max),
+        })
     }
 
     /// Componentwise clamp onto the box.
@@ -72,7 +75,6 @@ pub fn dc_step(d_c: f64, gamma: f64, s: f64, ts: f64, d_cm: f64) -> f64 {
     (d_c + ts * gamma * s).clamp(-d_cm, d_cm)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,13 +83,26 @@ mod tests {
     const NAMES: [&str; 6] = ["B", "A", "m_r", "m_r*b_r", "m_l", "m_l*b_l"];
 
     fn omega() -> BoxSet<6> {
-        BoxSet::new([0.7, 0.1, 1.2, 1.4, 1.2, -1.8], [1.0, 0.4, 1.7, 1.9, 1.9, -1.2], &NAMES, "c3").unwrap()
+        BoxSet::new(
+            [0.7, 0.1, 1.2, 1.4, 1.2, -1.8],
+            [1.0, 0.4, 1.7, 1.9, 1.9, -1.2],
+            &NAMES,
+            "c3",
+        )
+        .unwrap()
     }
 
     #[test]
     fn min_above_max_is_named() {
         let e = BoxSet::new([1.0, 0.0], [0.5, 1.0], &["B", "A"], "c3").unwrap_err();
-        assert_eq!(e, ParamError::BoundsOrder { field: "c3.B".into(), min: 1.0, max: 0.5 });
+        assert_eq!(
+            e,
+            ParamError::BoundsOrder {
+                field: "c3.B".into(),
+                min: 1.0,
+                max: 0.5
+            }
+        );
     }
 
     proptest! {

@@ -39,8 +39,15 @@ impl Sinusoids {
     /// Trajectory (35).
     pub fn paper() -> Self {
         use std::f64::consts::{FRAC_PI_2, PI};
-        let t = |amplitude, omega| Sine { amplitude, omega, phase: -FRAC_PI_2 };
-        Self { offset: 0.21, terms: vec![t(0.08, PI), t(0.07, 0.8 * PI), t(0.06, 1.2 * PI)] }
+        let t = |amplitude, omega| Sine {
+            amplitude,
+            omega,
+            phase: -FRAC_PI_2,
+        };
+        Self {
+            offset: 0.21,
+            terms: vec![t(0.08, PI), t(0.07, 0.8 * PI), t(0.06, 1.2 * PI)],
+        }
     }
 
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
@@ -56,7 +63,11 @@ impl Sinusoids {
     /// `(x_d, ẋ_d, ẍ_d)` at time `t`.
     #[inline]
     pub fn at(&self, t: f64) -> Reference {
-        let mut r = Reference { x: self.offset, v: 0.0, a: 0.0 };
+        let mut r = Reference {
+            x: self.offset,
+            v: 0.0,
+            a: 0.0,
+        };
         for s in &self.terms {
             let (sin, cos) = (s.omega * t + s.phase).sin_cos();
             r.x += s.amplitude * sin;
@@ -108,7 +119,11 @@ impl PointToPoint {
     pub fn at(&self, t: f64) -> Reference {
         let n = self.points.len();
         if n == 0 || t <= 0.0 {
-            return Reference { x: self.start, v: 0.0, a: 0.0 };
+            return Reference {
+                x: self.start,
+                v: 0.0,
+                a: 0.0,
+            };
         }
         let seg = self.move_time + self.dwell;
         let mut t = t;
@@ -118,7 +133,11 @@ impl PointToPoint {
         let i = (t / seg).floor() as usize;
         let moves = n + usize::from(self.repeat);
         if i >= moves {
-            return Reference { x: if self.repeat { self.start } else { self.points[n - 1] }, v: 0.0, a: 0.0 };
+            return Reference {
+                x: if self.repeat { self.start } else { self.points[n - 1] },
+                v: 0.0,
+                a: 0.0,
+            };
         }
         let from = if i == 0 { self.start } else { self.points[i - 1] };
         let to = if i < n { self.points[i] } else { self.start };
@@ -138,7 +157,9 @@ impl PointToPoint {
 
     /// `(min, max)` of the positions it visits.
     pub fn range(&self) -> (f64, f64) {
-        self.points.iter().fold((self.start, self.start), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+        self.points
+            .iter()
+            .fold((self.start, self.start), |(lo, hi), &p| (lo.min(p), hi.max(p)))
     }
 }
 
@@ -158,7 +179,10 @@ impl Trajectory {
 
     /// Holding still at `x` (a sinusoid sum without terms).
     pub fn hold(x: f64) -> Self {
-        Self::Sinusoids(Sinusoids { offset: x, terms: vec![] })
+        Self::Sinusoids(Sinusoids {
+            offset: x,
+            terms: vec![],
+        })
     }
 
     #[inline]
@@ -205,7 +229,13 @@ mod tests {
 
     #[test]
     fn point_to_point_rests_at_its_points_and_has_consistent_derivatives() {
-        let p = PointToPoint { start: 0.0, points: vec![0.2, 0.05], move_time: 1.0, dwell: 0.5, repeat: false };
+        let p = PointToPoint {
+            start: 0.0,
+            points: vec![0.2, 0.05],
+            move_time: 1.0,
+            dwell: 0.5,
+            repeat: false,
+        };
         assert_eq!(p.at(1.2).x, 0.2);
         assert_eq!(p.at(1.2).v, 0.0);
         assert_relative_eq!(p.at(2.5).x, 0.05, epsilon = 1e-15);

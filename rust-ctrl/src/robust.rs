@@ -90,7 +90,9 @@ impl RobustAdaptive {
         for (i, &g) in params.gamma.iter().enumerate() {
             check::finite(&format!("{n}.gamma[{i}]"), g)?;
             if g <= 0.0 {
-                return Err(ParamError::NotPositiveDefinite { field: format!("{n}.gamma (Γ)") });
+                return Err(ParamError::NotPositiveDefinite {
+                    field: format!("{n}.gamma (Γ)"),
+                });
             }
         }
         if params.e_projection {
@@ -98,14 +100,31 @@ impl RobustAdaptive {
             check::positive(&format!("{n}.e_min"), lo)?;
             check::finite(&format!("{n}.e_max"), hi)?;
             if lo > hi {
-                return Err(ParamError::BoundsOrder { field: format!("{n}.e"), min: lo, max: hi });
+                return Err(ParamError::BoundsOrder {
+                    field: format!("{n}.e"),
+                    min: lo,
+                    max: hi,
+                });
             }
             if params.e0 < lo || params.e0 > hi {
-                return Err(ParamError::OutsideBounds { field: format!("{n}.e0"), value: params.e0, min: lo, max: hi });
+                return Err(ParamError::OutsideBounds {
+                    field: format!("{n}.e0"),
+                    value: params.e0,
+                    min: lo,
+                    max: hi,
+                });
             }
         }
         let gamma = SMatrix::from_diagonal(&SVector::from(params.gamma));
-        let mut c = Self { name: n.into(), p: params, gamma, e_hat: 0.0, d_hat: 0.0, theta_p: SVector::zeros(), first: true };
+        let mut c = Self {
+            name: n.into(),
+            p: params,
+            gamma,
+            e_hat: 0.0,
+            d_hat: 0.0,
+            theta_p: SVector::zeros(),
+            first: true,
+        };
         c.reset();
         Ok(c)
     }
@@ -135,7 +154,13 @@ impl Controller for RobustAdaptive {
         let z1dot = xdot - r.v;
         let z2 = z1dot + p.c1 * z1;
         let phi = SVector::<f64, 2>::new(-xdot, -s_f(xdot));
-        let sgn = if z2 > 0.0 { 1.0 } else if z2 < 0.0 { -1.0 } else { 0.0 };
+        let sgn = if z2 > 0.0 {
+            1.0
+        } else if z2 < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
         let w_da1 = r.a - p.c1 * z1dot - phi.dot(&self.theta_p);
         let w_ds = -p.c2 * z2 - z1;
         let w_da2 = -sgn * self.d_hat;

@@ -21,7 +21,11 @@ impl Encoder {
     pub const RESOLUTION_PAPER: f64 = 0.5e-6;
 
     pub fn new(resolution: f64, ts: f64) -> Self {
-        Self { resolution, inv_ts: 1.0 / ts, prev: None }
+        Self {
+            resolution,
+            inv_ts: 1.0 / ts,
+            prev: None,
+        }
     }
 
     pub fn resolution(&self) -> f64 {
@@ -35,7 +39,11 @@ impl Encoder {
     /// Quantizes a position.
     #[inline]
     pub fn quantize(&self, x: f64) -> f64 {
-        if self.resolution > 0.0 { (x / self.resolution).round() * self.resolution } else { x }
+        if self.resolution > 0.0 {
+            (x / self.resolution).round() * self.resolution
+        } else {
+            x
+        }
     }
 
     /// Reads position `x` (m, with any noise already added): `(q_k, v_k)`.

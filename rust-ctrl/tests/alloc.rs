@@ -24,7 +24,11 @@ fn no_controller_allocates_in_step() {
             let t = k as f64 * 2e-4;
             let r = traj.at(t);
             let q = ((r.x + 2e-6 * (9.0 * t).sin()) / 0.5e-6).round() * 0.5e-6;
-            Input { t, reference: r, measured: Measurement { x: q, v: r.v } }
+            Input {
+                t,
+                reference: r,
+                measured: Measurement { x: q, v: r.v },
+            }
         })
         .collect();
     for c in ctrls.iter_mut() {

@@ -20,7 +20,11 @@ fn c3_tracks_to_a_micrometre_and_learns_theta() {
     let truth = plant.theta();
     for i in 0..6 {
         let est = r.last.breakdown.theta[i];
-        assert!(((est - truth[i]) / truth[i]).abs() < 0.03, "θ[{i}] = {est}, truth {}", truth[i]);
+        assert!(
+            ((est - truth[i]) / truth[i]).abs() < 0.03,
+            "θ[{i}] = {est}, truth {}",
+            truth[i]
+        );
     }
 }
 
@@ -40,7 +44,11 @@ fn c1_c2_c5_track_with_bounded_error() {
     let mut c1 = LumpedDiarc::new("C1", LumpedParams::c1()).unwrap();
     let mut c2 = LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap();
     let mut c5 = RobustAdaptive::new(RobustParams::default()).unwrap();
-    for (c, bound) in [(&mut c1 as &mut dyn Controller, 200e-6), (&mut c2, 100e-6), (&mut c5, 300e-6)] {
+    for (c, bound) in [
+        (&mut c1 as &mut dyn Controller, 200e-6),
+        (&mut c2, 100e-6),
+        (&mut c5, 300e-6),
+    ] {
         let r = run(c, plant, 20.0);
         assert!(r.rms.is_finite() && r.max < bound, "{} max {} m", c.name(), r.max);
     }
@@ -55,4 +63,3 @@ fn reset_restores_the_initial_state() {
     let b = run(&mut c3, plant, 2.0);
     assert_eq!(a, b);
 }
-

@@ -11,5 +11,8 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 
 /// The default model at one substep and Exp. I's loop settings: the closed-loop benchmarks' plant.
 pub fn paper_plant() -> (Gantry, LoopSpec) {
-    (Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap(), LoopSpec::paper())
+    (
+        Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap(),
+        LoopSpec::paper(),
+    )
 }
