@@ -6,7 +6,7 @@
 //!   and `compare`: each run's `rms_um`, `max_um`, `rms_measured_um`, `max_measured_um`,
 //!   `final_estimates`, `true_theta`, `cross_axis` (every figure as an exact f64), and a
 //!   SHA-256 of every MCAP log's messages and metadata, leaving out the fields that name
-//!   versions or the commit;
+//!   versions, the commit or paths (a fresh clone lives elsewhere);
 //! - `check specs/paper.toml`: its exit code and every bar's line;
 //! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths;
 //! - `ablation`: ablation.csv and ablation.txt byte for byte;
@@ -49,8 +49,16 @@ fn suite(dir: &Path, args: &[&str]) -> Ran {
     }
 }
 
-/// Metadata keys that name versions or the commit (allowed to change).
-const VERSION_KEYS: [&str; 4] = ["suite_version", "mujoco_rs_version", "mujoco_version", "git_commit"];
+/// Metadata keys that name versions, the commit or where the files were (allowed to change:
+/// a fresh clone lives elsewhere).
+const VERSION_KEYS: [&str; 6] = [
+    "suite_version",
+    "mujoco_rs_version",
+    "mujoco_version",
+    "git_commit",
+    "scenario_path",
+    "model_path",
+];
 
 /// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
 /// metadata record (name, entries but the version keys) of an MCAP file, in file order.
@@ -215,10 +223,11 @@ fn record_all() -> BTreeMap<String, Value> {
             args.extend(["--out", &out]);
         }
         let ran = suite(&dir, &args);
-        g.insert(
-            format!("bad/{}", c.name),
-            json!({ "exit": ran.code, "stderr": ran.stderr.replace(&out, "<OUT>") }),
-        );
+        let stderr = ran
+            .stderr
+            .replace(&out, "<OUT>")
+            .replace(&format!("{}/", r.display()), "<ROOT>/");
+        g.insert(format!("bad/{}", c.name), json!({ "exit": ran.code, "stderr": stderr }));
     }
     g
 }
