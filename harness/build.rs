@@ -15,6 +15,10 @@
 //!
 //! `MUJOCO_DYNAMIC_LINK_DIR=/abs/path/to/mujoco-3.17.0/lib` (mujoco-rs's own variable) uses
 //! your MuJoCo instead: no fetch, and the rpath points there.
+//!
+//! It also captures the build's git commit (`GANTRY_GIT_COMMIT`, "unknown" outside a git
+//! checkout), which every log records: the commit the binary was built from, not the one the
+//! checkout happens to be at when it runs.
 use std::env;
 use std::fs;
 use std::io::Read;
@@ -34,6 +38,7 @@ fn main() {
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     println!("cargo::rerun-if-env-changed=PYTHON");
 
+    build_info();
     if env::var("DOCS_RS").is_ok() {
         return;
     }
@@ -54,6 +59,34 @@ fn main() {
     };
     println!("cargo::rustc-link-arg=-Wl,-rpath,{}", libdir.display());
     println!("cargo::metadata=libdir={}", libdir.display());
+}
+
+/// `GANTRY_GIT_COMMIT`: `git rev-parse HEAD` of the workspace, rerun when HEAD moves.
+fn build_info() {
+    let ws = PathBuf::from(env::var("CARGO_MANIFEST_DIR").unwrap())
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let commit = Command::new("git")
+        .arg("-C")
+        .arg(&ws)
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into());
+    println!("cargo::rustc-env=GANTRY_GIT_COMMIT={commit}");
+    let git = ws.join(".git");
+    if git.is_dir() {
+        println!("cargo::rerun-if-changed={}", git.join("HEAD").display());
+        if let Ok(head) = fs::read_to_string(git.join("HEAD"))
+            && let Some(r) = head.trim().strip_prefix("ref: ")
+        {
+            println!("cargo::rerun-if-changed={}", git.join(r).display());
+        }
+        println!("cargo::rerun-if-changed={}", git.join("packed-refs").display());
+    }
 }
 
 fn fail(msg: &str) -> ! {

@@ -1,4 +1,4 @@
-//! The suite's command line: see `harness::cli`.
+//! The suite's command line: see the `gantry_suite` library.
 fn main() -> std::process::ExitCode {
-    harness::cli::main()
+    gantry_suite::main()
 }

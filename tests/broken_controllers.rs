@@ -1,25 +1,28 @@
 //! The suite catches broken controllers: C3 with one deliberate defect each (rust-ctrl's
 //! `faults` feature) fails the default spec (specs/paper.toml), and the failure names the
 //! bar. The spec is used as shipped; nothing here loosens or edits it.
-use harness::HarnessError;
 use harness::check::{self, BarResult, Spec};
-use harness::scenario::{Kind, Scenario};
-use rust_ctrl::{Controller, Diarc, Faults};
+use harness::experiment::Context;
+use harness::runner::RunOptions;
+use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
+
+mod support;
 
 fn failed_bars(faults: Faults) -> Vec<BarResult> {
-    let spec = Spec::load(&check::default_spec_path()).unwrap();
-    let factory = move |s: &Scenario, i: usize| -> Result<Box<dyn Controller>, HarnessError> {
-        if s.file.controllers[i].kind == Kind::C3 {
-            Ok(Box::new(
-                Diarc::named(&s.controller_name(i), s.diarc_params(i)?)?.with_faults(faults),
-            ))
-        } else {
-            s.controller(i)
-        }
-    };
+    // The registry's C3 swapped for a broken copy: the spec and its scenarios as shipped.
+    let mut registry = Registry::builtin();
+    registry.replace("c3", "C3", move |a| {
+        let p = a.overlay(DiarcParams {
+            ts: a.ts,
+            ..DiarcParams::default()
+        })?;
+        Ok(Diarc::new(a.name, p)?.with_faults(faults))
+    });
+    let ctx = Context::new(registry, support::defaults().model);
+    let spec = Spec::load(&support::defaults().spec, &ctx).unwrap();
     // A broken controller may also make the run diverge: that is a failure too, and the
     // error must say so; here every fault below still runs to the end.
-    let results = check::evaluate(&spec, &factory, &|_| {}).expect("the spec runs");
+    let results = check::evaluate(&spec, &RunOptions::default()).expect("the spec runs");
     let text = check::summary_text(&spec, &results);
     let failed: Vec<BarResult> = results.into_iter().filter(|r| !r.pass).collect();
     assert!(!failed.is_empty(), "{faults:?} passed the spec:\n{text}");

@@ -4,8 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use harness::crossaxis::CrossAxis;
+use harness::runner::RunOptions;
 use harness::runner::{self, RunOutcome};
-use harness::scenario::Scenario;
+
+mod support;
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
@@ -13,8 +15,8 @@ fn scenarios_dir() -> PathBuf {
 
 /// Runs scenario text as if it were a file in scenarios/ (so `model = "../models/…"` resolves).
 fn run_text(name: &str, text: &str) -> Vec<RunOutcome> {
-    let s = Scenario::parse(text, &scenarios_dir().join(format!("{name}.toml"))).unwrap();
-    runner::run_all(&[s], None, &|_| {}).unwrap()
+    let s = support::parse(text, &scenarios_dir().join(format!("{name}.toml"))).unwrap();
+    runner::run(&[s], &RunOptions::default()).unwrap()
 }
 
 fn run_file(name: &str) -> Vec<RunOutcome> {
@@ -198,7 +200,7 @@ fn the_contour_error_of_a_circle_is_its_radial_error() {
             let p = tx[k].tool;
             ((p[0] - centre[0]).hypot(p[1] - centre[1]) - 0.1) * 1e6
         }));
-        println!("{}: contour {:?}, radial {:?}", o.controller, c.contour, radial);
+        println!("{}: contour {:?}, radial {:?}", o.controller(), c.contour, radial);
         assert!(
             (c.contour.rms / radial.rms - 1.0).abs() < 0.02,
             "{:?} vs {:?}",
@@ -222,12 +224,16 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
     let text = std::fs::read_to_string(scenarios_dir().join("cross_yaw.toml"))
         .unwrap()
         .replace("[mechanisms]", "duration = 0.5\nmetric_period = 0.25\n[mechanisms]");
-    let s = Scenario::parse(&text, &scenarios_dir().join("cross_yaw.toml")).unwrap();
+    let s = support::parse(&text, &scenarios_dir().join("cross_yaw.toml")).unwrap();
     let logging = runner::Logging {
         dir: dir.path().to_path_buf(),
         options: Default::default(),
     };
-    let outs = runner::run_all_logged(&[s], None, Some(&logging), &|_| {}).unwrap();
+    let opts = RunOptions {
+        logging: Some(&logging),
+        ..RunOptions::default()
+    };
+    let outs = runner::run(&[s], &opts).unwrap();
     let log = harness::mcaplog::read_log(outs[0].log.as_ref().unwrap()).unwrap();
     assert!(log.header.two_axis);
     assert_eq!(log.counts.get("/x_axis"), Some(&2500), "{:?}", log.counts);
@@ -248,8 +254,8 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
 fn squareness_couples_the_mass_matrix_as_derived() {
     // variant.rs: the tilted Y rail gives M_xy = −m_Y·sin α (m_Y: all that Y carries, 20 kg).
     let text = std::fs::read_to_string(scenarios_dir().join("cross_squareness.toml")).unwrap();
-    let s = Scenario::parse(&text, &scenarios_dir().join("cross_squareness.toml")).unwrap();
-    let g = s.gantry(None).unwrap();
+    let s = support::parse(&text, &scenarios_dir().join("cross_squareness.toml")).unwrap();
+    let g = &s.gantry;
     let mut d = harness::mujoco_rs::prelude::MjData::new(g.model.clone());
     d.forward();
     let nv = g.model.ffi().nv as usize;
@@ -260,13 +266,7 @@ fn squareness_couples_the_mass_matrix_as_derived() {
     println!("M_xy = {} (derived {want})", m[ix * nv + iy]);
     approx::assert_relative_eq!(m[ix * nv + iy], want, max_relative = 1e-9);
     // The ideal model's is exactly zero: nothing couples its axes.
-    let g0 = Scenario::parse(
-        &std::fs::read_to_string(scenarios_dir().join("cross_ideal.toml")).unwrap(),
-        &scenarios_dir().join("cross_ideal.toml"),
-    )
-    .unwrap()
-    .gantry(None)
-    .unwrap();
+    let g0 = support::scenario("cross_ideal").gantry.clone();
     let mut d0 = harness::mujoco_rs::prelude::MjData::new(g0.model.clone());
     d0.forward();
     let mut m0 = vec![0.0; 4];

@@ -11,8 +11,10 @@ use rust_ctrl::{DeadZone, Diarc, DiarcParams};
 
 const TS: f64 = 2e-4;
 
+mod support;
+
 fn default_model() -> PathBuf {
-    harness::default_model_path()
+    support::defaults().model
 }
 
 /// Isolates the MJCF: open-loop voltage in, simulated motion out, least squares on
@@ -78,7 +80,7 @@ fn one_and_four_substeps_give_the_same_tracking() {
     let mut figs = vec![];
     for n in [1, 4] {
         let g = Gantry::load(&default_model(), TS, Substeps::Count(n)).unwrap();
-        let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+        let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();
         let r = AxisLoop::new(&g).run(&spec, &mut c3).unwrap();
         figs.push(r.truth.scaled(1e6));
     }
@@ -104,7 +106,13 @@ fn bad_models_and_substeps_are_clear_errors() {
     let missing = dir.path().join("nope.xml");
     let e = Gantry::load(&missing, TS, Substeps::FromModel).unwrap_err();
     assert!(
-        matches!(&e, HarnessError::ModelLoad { msg, .. } if msg.contains("no such file")),
+        matches!(
+            &e,
+            HarnessError::ModelLoad {
+                err: harness::error::LoadError::NoSuchFile,
+                ..
+            }
+        ),
         "{e}"
     );
     assert!(e.to_string().contains("nope.xml"));
@@ -195,16 +203,14 @@ fn cli_reports_bad_input_with_exit_code_2() {
 /// (here the carriage leaving its travel), instead of running on or resetting silently.
 #[test]
 fn literal_c5_diverges_and_the_loop_says_where() {
-    use harness::scenario::Scenario;
-    let path = harness::cli::default_scenarios_dir().join("exp2.toml");
+    let path = support::defaults().scenarios.join("exp2.toml");
     let text = std::fs::read_to_string(&path)
         .unwrap()
         .replace("kind = \"c5\"", "kind = \"c5\"\nparams = { e_projection = false }");
-    let s = Scenario::parse(&text, &path).unwrap();
-    let g = s.gantry(None).unwrap();
-    let mut c5 = s.controller(0).unwrap();
+    let s = support::parse(&text, &path).unwrap();
+    let mut c5 = s.controllers[0].build();
     assert_eq!(c5.name(), "C5");
-    let e = AxisLoop::new(&g).run(&s.loop_spec(), c5.as_mut()).unwrap_err();
+    let e = AxisLoop::new(&s.gantry).run(&s.loop_spec, c5.as_mut()).unwrap_err();
     let HarnessError::Diverged { step, t, what } = &e else {
         panic!("expected divergence, got {e}")
     };
@@ -212,9 +218,6 @@ fn literal_c5_diverges_and_the_loop_says_where() {
     assert_eq!(*step, (t / TS).round() as usize - 1, "{e}");
     assert!(what.contains("y position") || what.contains("MuJoCo"), "{e}");
     // The safeguarded law (the default) runs the same scenario to the end.
-    let mut safe = Scenario::parse(&std::fs::read_to_string(&path).unwrap(), &path)
-        .unwrap()
-        .controller(0)
-        .unwrap();
-    assert!(AxisLoop::new(&g).run(&s.loop_spec(), safe.as_mut()).is_ok());
+    let mut safe = support::load(&path).controllers[0].build();
+    assert!(AxisLoop::new(&s.gantry).run(&s.loop_spec, safe.as_mut()).is_ok());
 }

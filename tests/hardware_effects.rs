@@ -1,16 +1,16 @@
 //! The hardware effects act as modelled, leave the ground truth alone, and the ablation
 //! (Table I under each effect of scenarios/hardware_like.toml and all together) runs.
-use std::path::Path;
+use std::sync::Arc;
 
 use harness::ablation::{self, Profile};
-use harness::scenario::Scenario;
+use harness::check::SpecFile;
+use harness::experiment::Experiment;
+use harness::runner::{self, RunOptions};
 
-fn scenario(text: &str) -> Scenario {
-    Scenario::parse(
-        text,
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join("t.toml"),
-    )
-    .unwrap()
+mod support;
+
+fn scenario(text: &str) -> Arc<Experiment> {
+    support::parse(text, &support::repo("scenarios/t.toml")).unwrap()
 }
 
 #[test]
@@ -18,7 +18,7 @@ fn a_delay_of_one_period_applies_the_previous_output() {
     let s = scenario(
         "name = \"d\"\nduration = 0.5\nmetric_period = 0.25\n[effects]\ndelay = 1\n[[controllers]]\nkind = \"c3\"\n",
     );
-    let o = &harness::runner::run_all(std::slice::from_ref(&s), None, &|_| {}).unwrap()[0];
+    let o = &runner::run(std::slice::from_ref(&s), &RunOptions::default()).unwrap()[0];
     let tr = &o.result.trace;
     assert_eq!(tr[0].w, 0.0);
     for k in 1..tr.len() {
@@ -31,7 +31,7 @@ fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
     let s = scenario(
         "name = \"r\"\n[effects]\nresonance = { frequency_hz = 150.0, damping_ratio = 0.02 }\n[[controllers]]\nkind = \"c3\"\n",
     );
-    let g = s.gantry(None).unwrap();
+    let g = &s.gantry;
     let th = g.truth_y.theta(&s.file.dead_zone);
     let want = [0.8, 0.23, 1.395, 1.674, 1.55, -1.55];
     for i in 0..6 {
@@ -41,7 +41,7 @@ fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
     let j = m
         .name_to_id(
             harness::mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT,
-            harness::variant::LOAD_MOUNT_JOINT,
+            harness::mjcf::LOAD_MOUNT_JOINT,
         )
         .expect("the mount joint");
     let body = m.jnt_bodyid()[j] as usize;
@@ -63,7 +63,7 @@ fn cogging_pushes_a_resting_carriage_as_its_force_says() {
                 [effects]\ncogging = { amplitude = 20.0, pitch = 0.03, phase = 1.5707963267948966 }\n\
                 [[controllers]]\nkind = \"pd\"\nparams = { k_p = 0.0, k_d = 0.0, k_ff = 0.0 }\n";
     let s = scenario(text);
-    let o = &harness::runner::run_all(&[s], None, &|_| {}).unwrap()[0];
+    let o = &runner::run(&[s], &RunOptions::default()).unwrap()[0];
     let last = o.result.trace.last().unwrap();
     // F = 20·sin(π/2) = 20 N at y = 0, net of friction 15.4 N on 20 kg: 0.77 m/s², 0.02 s → 154 µm.
     let want = 0.5 * (20.0 - 4.6) / 20.0 * 0.02f64.powi(2);
@@ -76,11 +76,27 @@ fn cogging_pushes_a_resting_carriage_as_its_force_says() {
 
 #[test]
 fn the_ablation_runs_every_effect_alone_and_together() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let profile = Profile::load(&dir.join("hardware_like.toml")).unwrap();
-    let exp1 = Scenario::load(&dir.join("exp1.toml")).unwrap();
-    let exp2 = Scenario::load(&dir.join("exp2.toml")).unwrap();
-    let rows = ablation::run(&exp1, &exp2, &profile).unwrap();
+    let d = support::defaults();
+    let dir = d.scenarios.clone();
+    let profile = Profile::load(&d.profile).unwrap();
+    let (exp1, exp2) = (support::scenario("exp1"), support::scenario("exp2"));
+    let ordering = SpecFile::load(&d.spec).unwrap().ordering;
+    assert_eq!(
+        ordering.len(),
+        4,
+        "the paper's ordering: C3 ≈ C4, C3 < C2 < C1, C3 < C5"
+    );
+    let table = ablation::run(
+        &support::context(),
+        &exp1,
+        &exp2,
+        &profile,
+        &ordering,
+        &RunOptions::default(),
+    )
+    .unwrap();
+    assert!(table.warnings.is_empty(), "{:?}", table.warnings);
+    let rows = table.rows;
     let text = ablation::text(&rows);
     println!("{text}");
     assert_eq!(rows.len(), profile.rows().len());

@@ -2,15 +2,29 @@
 //! by a copied file, and their ground truth comes from the compiled variant; a run whose
 //! truth lies outside its Ω warns and records it.
 use harness::model::{Gantry, Substeps};
-use harness::scenario::Scenario;
+use harness::runner::{self, RunOptions};
+use harness::variant::{PayloadSpec, Variant};
+
+mod support;
+
+fn with_payload(body: &str, mass: f64, offset: [f64; 3]) -> Variant {
+    Variant {
+        payloads: vec![PayloadSpec {
+            body: body.into(),
+            mass,
+            offset,
+        }],
+        ..Variant::default()
+    }
+}
 
 #[test]
 fn a_payload_changes_the_compiled_mass_and_so_the_truth() {
-    let path = harness::default_model_path();
+    let path = support::defaults().model;
     let before = std::fs::read(&path).unwrap();
-    let g = Gantry::load_with_payloads(
+    let g = Gantry::load_variant(
         &path,
-        &[("y_carriage", 5.0, [0.0, 0.0, 0.08])],
+        &with_payload("y_carriage", 5.0, [0.0, 0.0, 0.08]),
         2e-4,
         Substeps::FromModel,
     )
@@ -30,7 +44,13 @@ fn a_payload_changes_the_compiled_mass_and_so_the_truth() {
     for i in 0..6 {
         approx::assert_relative_eq!(th[i], want[i], max_relative = 1e-12);
     }
-    let e = Gantry::load_with_payloads(&path, &[("z_carriage", 1.0, [0.0; 3])], 2e-4, Substeps::FromModel).unwrap_err();
+    let e = Gantry::load_variant(
+        &path,
+        &with_payload("z_carriage", 1.0, [0.0; 3]),
+        2e-4,
+        Substeps::FromModel,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("z_carriage"), "{e}");
 }
 
@@ -39,15 +59,16 @@ fn truth_outside_omega_is_warned_and_recorded() {
     // +5 kg with the paper's Ω (38): B = 0.64 < 0.7, m_r = 1.116 < 1.2, m_r·b_r = 1.339 < 1.4.
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("heavy.toml");
-    let model = harness::default_model_path();
+    let model = support::defaults().model;
     std::fs::write(
         &f,
         format!("name = \"heavy\"\nmodel = {:?}\nduration = 1.0\nmetric_period = 0.5\n[[payloads]]\ncarriage = \"y\"\nmass = 5.0\n[[controllers]]\nkind = \"c3\"\n", model.display().to_string()),
     )
     .unwrap();
-    let s = Scenario::load(&f).unwrap();
-    let outs = harness::runner::run_all(&[s], None, &|_| {}).unwrap();
-    let bad = &outs[0].truth_outside_omega;
+    let s = support::load(&f);
+    assert_eq!(s.warnings().len(), 1, "{:?}", s.warnings());
+    let outs = runner::run(&[s], &RunOptions::default()).unwrap();
+    let bad = &outs[0].plan().truth_outside_omega;
     assert_eq!(bad.len(), 3, "{bad:?}");
     assert!(bad[0].starts_with("B = 0.6400"), "{bad:?}");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
@@ -69,38 +90,34 @@ fn truth_outside_omega_is_warned_and_recorded() {
 /// range): C3's final estimates within 5 % of each variant's own truth, and C3 ahead of C2.
 #[test]
 fn c3_learns_each_load_variant_and_stays_ahead_of_c2() {
-    let dir = harness::cli::default_scenarios_dir();
-    let list: Vec<Scenario> = ["load_y_0kg", "load_y_2p5kg", "load_y_5kg"]
+    let list: Vec<_> = ["load_y_0kg", "load_y_2p5kg", "load_y_5kg"]
         .iter()
-        .map(|n| Scenario::load(&dir.join(format!("{n}.toml"))).unwrap())
+        .map(|n| support::scenario(n))
         .collect();
-    let outs = harness::runner::run_all(&list, None, &|_| {}).unwrap();
+    let outs = runner::run(&list, &RunOptions::default()).unwrap();
     for s in &list {
-        let get = |c: &str| {
-            outs.iter()
-                .find(|o| o.scenario == s.file.name && o.controller == c)
-                .unwrap()
-        };
+        let get = |c: &str| runner::find(&outs, &s.name, c).unwrap();
         let (c2, c3) = (get("C2"), get("C3"));
+        let p = c3.plan();
         assert!(
-            c3.truth_outside_omega.is_empty(),
+            p.truth_outside_omega.is_empty(),
             "{}: {:?}",
-            s.file.name,
-            c3.truth_outside_omega
+            s.name,
+            p.truth_outside_omega
         );
-        for (i, (e, t)) in c3.final_estimates().iter().zip(&c3.truth).enumerate() {
+        for (i, (e, t)) in c3.final_estimates().iter().zip(&p.truth).enumerate() {
             let t = t.unwrap();
             assert!(
                 ((e - t) / t).abs() <= 0.05,
                 "{}: C3 {} = {e}, variant truth {t}",
-                s.file.name,
-                c3.theta_names[i]
+                s.name,
+                p.theta_names[i]
             );
         }
         assert!(
             c3.result.truth.rms < c2.result.truth.rms,
             "{}: C3 {} ≥ C2 {} m",
-            s.file.name,
+            s.name,
             c3.result.truth.rms,
             c2.result.truth.rms
         );

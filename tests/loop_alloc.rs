@@ -6,15 +6,17 @@ use harness::model::{Gantry, Substeps};
 use harness::sim::{AxisLoop, LoopSpec};
 use rust_ctrl::{Diarc, DiarcParams};
 
+mod support;
+
 #[path = "../rust-ctrl/tests/support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::allocations_in;
 
 #[test]
 fn allocations_do_not_grow_with_run_length() {
-    let g = Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap();
+    let g = Gantry::load(&support::defaults().model, 2e-4, Substeps::Count(1)).unwrap();
     let mut lp = AxisLoop::new(&g);
-    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();
     let mut count = |duration: f64| {
         let spec = LoopSpec {
             duration,

@@ -6,8 +6,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use harness::scenario::Scenario;
 use harness::sim::AxisLoop;
+
+mod support;
 
 fn python() -> Option<String> {
     let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
@@ -42,14 +43,10 @@ fn python_api_checks_pass() {
 #[test]
 fn official_mujoco_through_the_bindings_matches_the_native_harness() {
     let Some(py) = python() else { return };
-    let path = harness::cli::default_scenarios_dir().join("exp1.toml");
-    let s = Scenario::load(&path).unwrap();
-    let i = (0..s.file.controllers.len())
-        .find(|&i| s.controller_name(i) == "C3")
-        .unwrap();
-    let g = s.gantry(None).unwrap();
-    let mut c3 = s.controller(i).unwrap();
-    let r = AxisLoop::new(&g).run(&s.loop_spec(), c3.as_mut()).unwrap();
+    let path = support::defaults().scenarios.join("exp1.toml");
+    let s = support::load(&path);
+    let mut c3 = s.controller("C3").unwrap().build();
+    let r = AxisLoop::new(&s.gantry).run(&s.loop_spec, c3.as_mut()).unwrap();
     let native = [r.truth.rms * 1e6, r.truth.max * 1e6];
     let est = r.last().theta;
 

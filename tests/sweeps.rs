@@ -3,6 +3,8 @@
 use std::path::Path;
 use std::process::Command;
 
+mod support;
+
 fn suite(args: &[&str], dir: &Path) -> std::process::Output {
     let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
         .args(args)
@@ -24,7 +26,7 @@ fn ok(args: &[&str], dir: &Path) -> String {
 }
 
 fn setup(dir: &Path) {
-    let model = harness::default_model_path().display().to_string();
+    let model = support::defaults().model.display().to_string();
     std::fs::write(
         dir.join("base.toml"),
         format!("name = \"base\"\nmodel = {model:?}\nduration = 1.0\nmetric_period = 0.5\n[sensor]\nnoise_std = 0.1e-6\n[[controllers]]\nkind = \"c2\"\n[[controllers]]\nkind = \"c3\"\n"),
@@ -57,7 +59,7 @@ fn rows_do_not_depend_on_threads_or_shards() {
     let t: harness::sweep::Table = serde_json::from_str(&json).unwrap();
     let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
     assert!(rms.windows(2).any(|w| w[0] != w[1]));
-    assert!(t.rows.iter().all(|r| r.status == "ok"));
+    assert!(t.rows.iter().all(|r| r.status.is_ok()));
 
     for i in 1..=3 {
         ok(

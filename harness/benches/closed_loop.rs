@@ -20,7 +20,7 @@ fn main() {
     let mut lp = AxisLoop::new(&g);
     let mut ctrls: Vec<Box<dyn Controller>> = vec![
         Box::new(Pd::new("PD", PdParams::default()).unwrap()),
-        Box::new(Diarc::new(DiarcParams::default()).unwrap()),
+        Box::new(Diarc::new("C3", DiarcParams::default()).unwrap()),
         Box::new(LumpedDiarc::new("C4", LumpedParams::c4(rust_ctrl::DeadZone::EXP1)).unwrap()),
     ];
     let voltages: Vec<Vec<f64>> = ctrls

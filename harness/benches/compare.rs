@@ -8,20 +8,35 @@
 //! threads), pinned to one thread, and without logs. Medians of 5 rounds.
 use std::time::Instant;
 
-use harness::report;
-use harness::runner;
-use harness::scenario::Scenario;
-use harness::sim::AxisLoop;
+use std::sync::Arc;
 
-fn compare_once(list: &[Scenario], out: &std::path::Path, mcap: bool) -> usize {
+use harness::check::{Bar, SpecFile};
+use harness::experiment::Experiment;
+use harness::runner::{self, RunOptions};
+use harness::sim::AxisLoop;
+use harness::{paper, report};
+
+fn compare_once(
+    list: &[Arc<Experiment>],
+    bars: &[Bar],
+    out: &std::path::Path,
+    mcap: bool,
+    pool: Option<&rayon::ThreadPool>,
+) -> usize {
     let logging = runner::Logging {
         dir: out.to_path_buf(),
         options: Default::default(),
     };
-    let outs = runner::run_all_logged(list, None, mcap.then_some(&logging), &|_| {}).unwrap();
+    let opts = RunOptions {
+        logging: mcap.then_some(&logging),
+        pool,
+        ..RunOptions::default()
+    };
+    let outs = runner::run(list, &opts).unwrap();
     let mut text = report::table_one(&outs);
-    text.push_str(&report::findings_text(&report::findings(&outs)));
-    report::write_outputs(out, "bench", list, &outs, true, &text, serde_json::json!({}))
+    let findings = paper::findings(bars, &outs);
+    text.push_str(&paper::findings_text(&findings));
+    report::write_outputs(out, "bench", &outs, true, &text, &findings)
         .unwrap()
         .len()
 }
@@ -30,42 +45,36 @@ mod common;
 use common::median;
 
 fn main() {
-    let dir = harness::cli::default_scenarios_dir();
     let list = vec![
-        Scenario::load(&dir.join("exp1.toml")).unwrap(),
-        Scenario::load(&dir.join("exp2.toml")).unwrap(),
+        common::experiment("scenarios/exp1.toml"),
+        common::experiment("scenarios/exp2.toml"),
     ];
-    let outs = runner::run_all(&list, None, &|_| {}).unwrap();
-    let voltages: Vec<(usize, Vec<f64>)> = outs
+    let bars = SpecFile::load(&common::repo("specs/paper.toml")).unwrap().bars;
+    let outs = runner::run(&list, &RunOptions::default()).unwrap();
+    let voltages: Vec<(Arc<Experiment>, Vec<f64>)> = outs
         .iter()
-        .map(|o| {
-            (
-                list.iter().position(|s| s.file.name == o.scenario).unwrap(),
-                o.result.trace.iter().map(|t| t.w).collect(),
-            )
-        })
+        .map(|o| (o.experiment.clone(), o.result.trace.iter().map(|t| t.w).collect()))
         .collect();
     let steps: usize = voltages.iter().map(|(_, w)| w.len()).sum();
-    let gantries: Vec<_> = list.iter().map(|s| s.gantry(None).unwrap()).collect();
     let tmp = std::env::temp_dir().join(format!("gantry-bench-{}", std::process::id()));
-    report::prepare_out_dir(&tmp).unwrap();
+    harness::output::prepare_out_dir(&tmp).unwrap();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
 
     let (mut bare, mut cmp, mut cmp1, mut cmp_nolog) = (vec![], vec![], vec![], vec![]);
     for _ in 0..5 {
         let t0 = Instant::now();
-        for (si, w) in &voltages {
-            AxisLoop::new(&gantries[*si]).bare_replay(w);
+        for (e, w) in &voltages {
+            AxisLoop::new(&e.gantry).bare_replay(w);
         }
         bare.push(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
-        compare_once(&list, &tmp, true);
+        compare_once(&list, &bars, &tmp, true, None);
         cmp.push(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
-        one.install(|| compare_once(&list, &tmp, true));
+        compare_once(&list, &bars, &tmp, true, Some(&one));
         cmp1.push(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
-        compare_once(&list, &tmp, false);
+        compare_once(&list, &bars, &tmp, false, None);
         cmp_nolog.push(t0.elapsed().as_secs_f64());
     }
     let _ = std::fs::remove_dir_all(&tmp);

@@ -14,7 +14,7 @@ fn main() {
     let (g, spec) = common::paper_plant();
     let n = spec.steps();
     let mut lp = AxisLoop::new(&g);
-    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();
     let dir = std::env::temp_dir().join(format!("gantry-logbench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let header = LogHeader {
@@ -47,16 +47,12 @@ fn main() {
         for (i, (name, comp)) in variants.iter().enumerate() {
             let path = dir.join(format!("{name}.mcap"));
             let t0 = Instant::now();
-            let mut sink = McapSink::create(
-                &path,
-                &header,
-                LogOptions {
-                    compression: *comp,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            std::hint::black_box(lp.run_with(&spec, &mut c3, &mut sink).unwrap().truth);
+            let mut sink = McapSink::create(&path, &header, LogOptions::default().with_compression(*comp)).unwrap();
+            std::hint::black_box(
+                lp.run_axes(&spec, &mut c3, None, &mut sink, &harness::sim::NEVER_STOP)
+                    .unwrap()
+                    .truth,
+            );
             sink.finish("complete", "").unwrap();
             on[i].push(t0.elapsed().as_secs_f64() / n as f64);
             sizes[i] = std::fs::metadata(&path).unwrap().len();

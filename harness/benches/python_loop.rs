@@ -4,25 +4,21 @@
 use std::process::Command;
 use std::time::Instant;
 
-use harness::scenario::Scenario;
 use harness::sim::AxisLoop;
 
 mod common;
 
 fn main() {
-    let path = harness::cli::default_scenarios_dir().join("exp1.toml");
-    let s = Scenario::load(&path).unwrap();
-    let i = (0..s.file.controllers.len())
-        .find(|&i| s.controller_name(i) == "C3")
-        .unwrap();
-    let g = s.gantry(None).unwrap();
-    let spec = s.loop_spec();
+    let path = common::repo("scenarios/exp1.toml");
+    let e = common::experiment("scenarios/exp1.toml");
+    let c3_plan = e.controller("C3").unwrap();
+    let (g, spec) = (&e.gantry, &e.loop_spec);
     let n = spec.steps() as f64;
     let mut times = vec![];
     for _ in 0..5 {
-        let mut c3 = s.controller(i).unwrap();
+        let mut c3 = c3_plan.build();
         let t0 = Instant::now();
-        std::hint::black_box(AxisLoop::new(&g).run(&spec, c3.as_mut()).unwrap().truth);
+        std::hint::black_box(AxisLoop::new(g).run(spec, c3.as_mut()).unwrap().truth);
         times.push(t0.elapsed().as_secs_f64() / n);
     }
     let native = common::median(times);

@@ -7,27 +7,32 @@
 //! machine load) and its median over 7 rounds is reported with the median throughputs.
 use std::time::Instant;
 
+use harness::runner::RunOptions;
 use harness::sweep::Plan;
 
 mod common;
 use common::median;
 
 fn main() {
-    let path = harness::cli::default_scenarios_dir().join("sweeps").join("bench.toml");
-    let plan = Plan::load(&path).unwrap();
+    let path = common::repo("scenarios/sweeps/bench.toml");
+    let plan = Plan::load(&path, &common::context()).unwrap();
     let rows = plan.rows.len() as f64;
     let pools: Vec<_> = [1, 2]
         .iter()
         .map(|&n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap())
         .collect();
     // Warm-up (page cache, lazy MuJoCo initialisation), and the reference table.
-    let reference = pools[1].install(|| plan.run(None, false)).unwrap();
+    let on = |pool| RunOptions {
+        pool: Some(pool),
+        ..RunOptions::default()
+    };
+    let reference = plan.run(None, &on(&pools[1]), &|_| {}).unwrap();
     let (mut t1, mut t2, mut ratio) = (vec![], vec![], vec![]);
     for _ in 0..7 {
         let mut times = [0.0; 2];
         for (i, pool) in pools.iter().enumerate() {
             let t0 = Instant::now();
-            let table = pool.install(|| plan.run(None, false)).unwrap();
+            let table = plan.run(None, &on(pool), &|_| {}).unwrap();
             times[i] = t0.elapsed().as_secs_f64();
             assert_eq!(table, reference, "a sweep's rows must not depend on the thread count");
         }

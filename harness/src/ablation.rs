@@ -6,19 +6,26 @@
 //! A profile file (`scenarios/hardware_like.toml`) holds `[effects]` (the profile) and
 //! optional `[[extra]]` rows `{ name, effects }`. Every row runs `scenarios/exp1.toml` and
 //! `scenarios/exp2.toml` with its effects; the table gives ‖e‖₂/‖e‖∞ per controller, whether
-//! the paper's ordering holds (C3 ≈ C4 within 20 %, C3 < C2 < C1, C3 < C5), C3's worst
-//! estimate error against the ground truth, and for the profile the ratio of each entry to
-//! the paper's hardware figure.
+//! the paper's ordering holds (the `[[ordering]]` bars of the default spec: C3 ≈ C4 within
+//! 20 %, C3 < C2 < C1, C3 < C5), C3's worst estimate error against the ground truth, and for
+//! the profile the ratio of each entry to the paper's hardware figure.
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Arc;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::HarnessError;
+use crate::check::Bar;
 use crate::effects::Effects;
-use crate::report::{estimate_errors, find, worst_estimate_error, write_atomic};
-use crate::runner::{self, RunOutcome, paper_table};
-use crate::scenario::{Scenario, from_toml};
+use crate::error::{HarnessError, SettingError};
+use crate::experiment::{Context, Experiment, Overrides};
+use crate::metrics::{estimate_errors, worst_estimate_error};
+use crate::output::{read_text, write_atomic};
+use crate::paper::{PaperFigures, TABLE_ONE, table_one as paper_table};
+use crate::report::TraceView;
+use crate::runner::{self, RunOptions, RunOutcome, find};
+use crate::scenario::from_toml;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,22 +47,16 @@ pub struct Profile {
 
 impl Profile {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io {
-            path: path.to_path_buf(),
-            err,
-        })?;
-        let p: Profile = from_toml(&text, path)?;
-        let in_file = |e: HarnessError, prefix: &str| match e {
-            HarnessError::BadSetting { key, value, reason } => HarnessError::Scenario {
-                path: path.to_path_buf(),
-                key: format!("{prefix}{key}"),
-                msg: format!("{value}: {reason}"),
-            },
-            other => other,
-        };
-        p.effects.validate().map_err(|e| in_file(e, ""))?;
+        let p: Profile = from_toml(&read_text(path)?, path)?;
+        p.effects.validate().map_err(|e| e.in_file(path))?;
         for (i, x) in p.extra.iter().enumerate() {
-            x.effects.validate().map_err(|e| in_file(e, &format!("extra[{i}].")))?;
+            x.effects.validate().map_err(|e| {
+                SettingError {
+                    key: format!("extra[{i}].{}", e.key),
+                    ..e
+                }
+                .in_file(path)
+            })?;
         }
         Ok(p)
     }
@@ -137,14 +138,7 @@ impl Profile {
 }
 
 /// Table I's columns: (experiment, controller).
-pub const COLUMNS: [(&str, &str); 6] = [
-    ("exp1", "C1"),
-    ("exp1", "C2"),
-    ("exp1", "C3"),
-    ("exp1", "C4"),
-    ("exp2", "C5"),
-    ("exp2", "C3"),
-];
+pub const COLUMNS: [(&str, &str); 6] = TABLE_ONE;
 
 /// One row of the ablation.
 #[derive(Debug, Serialize)]
@@ -167,33 +161,25 @@ pub struct Row {
 }
 
 impl Row {
-    fn of(name: String, effects: Effects, outs: &[RunOutcome]) -> Self {
+    fn of(name: String, effects: Effects, ordering: &[Bar], outs: &[RunOutcome]) -> Self {
         let cells: Vec<Option<&RunOutcome>> = COLUMNS.iter().map(|(e, c)| find(outs, e, c)).collect();
         let rms: Vec<Option<f64>> = cells.iter().map(|o| o.map(|o| o.result.truth.rms * 1e6)).collect();
         let max = cells.iter().map(|o| o.map(|o| o.result.truth.max * 1e6)).collect();
         let c3 = cells[2];
-        let lt = |a: Option<f64>, b: Option<f64>| matches!((a, b), (Some(a), Some(b)) if a < b);
-        let ordering = vec![
-            (
-                "C3 ≈ C4 (±20 %)".to_string(),
-                matches!((rms[2], rms[3]), (Some(a), Some(b)) if (a / b - 1.0).abs() <= 0.2),
-            ),
-            ("C3 < C2".to_string(), lt(rms[2], rms[1])),
-            ("C2 < C1".to_string(), lt(rms[1], rms[0])),
-            ("C3 < C5 (Exp. II)".to_string(), lt(rms[5], rms[4])),
-        ];
+        let errors = |o: &RunOutcome| estimate_errors(&o.final_estimates(), &o.plan().truth);
+        let worst = |o: &RunOutcome| worst_estimate_error(&o.final_estimates(), &o.plan().truth);
         Self {
             name,
             effects,
             rms_um: rms,
             max_um: max,
             c3_estimates: c3.map(|o| o.final_estimates()).unwrap_or_default(),
-            c3_errors_pct: c3.map(estimate_errors).unwrap_or_default(),
-            c3_worst_error_pct: [
-                c3.and_then(worst_estimate_error),
-                cells[5].and_then(worst_estimate_error),
-            ],
-            ordering,
+            c3_errors_pct: c3.map(errors).unwrap_or_default(),
+            c3_worst_error_pct: [c3.and_then(worst), cells[5].and_then(worst)],
+            ordering: ordering
+                .iter()
+                .map(|b| (b.name.clone(), b.passes(b.measure(outs))))
+                .collect(),
             broken_runs: vec![],
         }
     }
@@ -203,42 +189,70 @@ impl Row {
     }
 }
 
-/// Runs every row (all runs in parallel); `exp1`, `exp2` are the paper's two scenarios.
-/// A run that diverges leaves its cells empty (and is reported on stderr); other errors stop.
-pub fn run(exp1: &Scenario, exp2: &Scenario, profile: &Profile) -> Result<Vec<Row>, HarnessError> {
+/// The ablation's table and what did not stop it.
+#[derive(Debug)]
+pub struct Ablation {
+    pub rows: Vec<Row>,
+    /// Rows whose runs diverged (their cells are empty).
+    pub warnings: Vec<String>,
+}
+
+/// Runs every row (all runs in parallel on the pool of `opts`); `exp1`, `exp2` are the
+/// paper's two experiments, `ordering` the bars of the paper's ordering (the default spec's
+/// `[[ordering]]`). A row whose run diverges leaves its cells empty, with a warning; other
+/// errors stop.
+pub fn run(
+    ctx: &Context,
+    exp1: &Experiment,
+    exp2: &Experiment,
+    profile: &Profile,
+    ordering: &[Bar],
+    opts: &RunOptions,
+) -> Result<Ablation, HarnessError> {
     let rows = profile.rows();
-    let mut list = vec![];
-    for (_, e) in &rows {
+    // Every row's two experiments are built (and checked) before any run starts.
+    let mut pairs = vec![];
+    for (_, effects) in &rows {
+        let mut pair = vec![];
         for base in [exp1, exp2] {
-            let mut s = base.clone();
-            s.file.effects = e.clone();
-            list.push(s);
+            let mut file = base.file.clone();
+            file.effects = effects.clone();
+            let e = Experiment::from_file(file, base.text.clone(), &base.path, ctx, &Overrides::default())?;
+            pair.push(Arc::new(e));
         }
+        pairs.push(pair);
     }
-    // One scenario pair per row; the runner keeps their order.
-    let mut out = vec![];
-    let results: Vec<Result<Vec<RunOutcome>, HarnessError>> = {
-        use rayon::prelude::*;
-        list.par_chunks(2)
-            .map(|pair| runner::run_all(pair, None, &|_| {}))
-            .collect()
+    let inner = RunOptions {
+        logging: None,
+        pool: None,
+        stop: opts.stop,
+        on_done: &|_| {},
     };
+    let all = || -> Vec<Result<Vec<RunOutcome>, HarnessError>> {
+        pairs.par_iter().map(|pair| runner::run(pair, &inner)).collect()
+    };
+    let results = match opts.pool {
+        Some(pool) => pool.install(all),
+        None => all(),
+    };
+    let mut out = vec![];
+    let mut warnings = vec![];
     for ((name, e), r) in rows.into_iter().zip(results) {
         let outs = match r {
             Ok(o) => o,
             Err(err @ HarnessError::Diverged { .. }) => {
-                eprintln!("warning: ablation row '{name}': {err}");
+                warnings.push(format!("ablation row '{name}': {err}"));
                 vec![]
             }
             Err(err) => return Err(err),
         };
-        let mut row = Row::of(name, e, &outs);
+        let mut row = Row::of(name, e, ordering, &outs);
         if !row.ordering_holds() {
-            row.broken_runs = outs.into_iter().filter(|o| o.scenario == "exp1").collect();
+            row.broken_runs = outs.into_iter().filter(|o| o.scenario() == "exp1").collect();
         }
         out.push(row);
     }
-    Ok(out)
+    Ok(Ablation { rows: out, warnings })
 }
 
 fn cell(v: Option<f64>) -> String {
@@ -257,7 +271,7 @@ pub fn text(rows: &[Row]) -> String {
         "Ablation: Table I over the last period (µm), ‖e‖₂ then ‖e‖∞; Exp. I: C1-C4, Exp. II: C5, C3"
     );
     let _ = writeln!(s, "{:<34}{head}   order  C3 est. err. I/II", "");
-    let paper = |f: &dyn Fn(crate::runner::PaperFigures) -> f64| {
+    let paper = |f: &dyn Fn(PaperFigures) -> f64| {
         COLUMNS
             .iter()
             .map(|(e, c)| cell(paper_table(e, c).map(f)))
@@ -302,11 +316,7 @@ pub fn text(rows: &[Row]) -> String {
         let mut within = 0;
         let mut n = 0;
         for (label, ours, f) in [
-            (
-                "‖e‖₂",
-                &all.rms_um,
-                (|p: crate::runner::PaperFigures| p.rms_um) as fn(_) -> f64,
-            ),
+            ("‖e‖₂", &all.rms_um, (|p: PaperFigures| p.rms_um) as fn(_) -> f64),
             ("‖e‖∞", &all.max_um, |p| p.max_um),
         ] {
             let mut line = format!("{label:<34}");
@@ -376,7 +386,7 @@ pub fn write(
     let mut written = vec![];
     let mut figs = String::new();
     for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.broken_runs.is_empty()) {
-        let refs: Vec<&RunOutcome> = r.broken_runs.iter().collect();
+        let refs: Vec<TraceView> = r.broken_runs.iter().map(TraceView::of).collect();
         let names = crate::report::run_figures(
             dir,
             &format!("ablation_row{i}"),

@@ -1,4 +1,4 @@
-//! Validation specs: scenarios and the bars they must meet, with pass/fail exit codes.
+//! Validation specs: scenarios and the bars their runs must meet, with pass/fail exit codes.
 //!
 //! ```toml
 //! name = "paper"
@@ -14,34 +14,27 @@
 //! min = 1.8
 //! ```
 //!
-//! Metrics: `rms_um`, `max_um` (MuJoCo's true position), `rms_measured_um`,
-//! `max_measured_um`, `rms_ratio`, `max_ratio` (against `over`), `estimate_error_pct` (the
-//! largest |θ̂ − θ|/|θ| over the final estimates that have a truth, in %),
-//! `estimates_outside_bounds` (the largest distance of θ̂ outside the controller's Ω at any
-//! tick: property P1 of the projection, 0 when it holds). A bar has `min`, `max` or both.
-//! `check` exits 0 when every bar passes, 1 when one fails, 2 on an error.
+//! A bar's `metric` is any [`Metric`] (a ratio needs `over`); it has `min`, `max` or both,
+//! inclusive. A figure a run does not have (a cross-axis figure of a Y-only run, an estimate
+//! error of a controller without estimates) fails its bar. `check` exits 0 when every bar
+//! passes, 1 when one fails, 2 on an error.
+//!
+//! A spec may also list `[[ordering]]` entries, bars of the same form that state who beats
+//! whom without the margins of `[[bars]]`: the ablation checks the paper's ordering with
+//! them under each hardware effect (`check` leaves them to it).
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::HarnessError;
+use crate::error::{HarnessError, Problem};
+use crate::experiment::{Context, Experiment, Overrides};
+use crate::metrics::Metric;
 use crate::model::Substeps;
-use crate::runner::{self, Factory, RunOutcome};
-use crate::scenario::Scenario;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Metric {
-    RmsUm,
-    MaxUm,
-    RmsMeasuredUm,
-    MaxMeasuredUm,
-    RmsRatio,
-    MaxRatio,
-    EstimateErrorPct,
-    EstimatesOutsideBounds,
-}
+use crate::output::read_text;
+use crate::runner::{self, RunOptions, RunOutcome, find};
+use crate::scenario::from_toml;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -56,6 +49,43 @@ pub struct Bar {
     pub min: Option<f64>,
     #[serde(default)]
     pub max: Option<f64>,
+}
+
+impl Bar {
+    /// Whether `measured` meets the bar (a NaN never does).
+    pub fn passes(&self, measured: f64) -> bool {
+        measured.is_finite() && self.min.is_none_or(|m| measured >= m) && self.max.is_none_or(|m| measured <= m)
+    }
+
+    /// `0.8 ≤ x ≤ 1.2`, `≥ 1.8`, `≤ 3`.
+    pub fn text(&self) -> String {
+        bar_text(self.min, self.max)
+    }
+
+    /// The bar's figure on `outs` (runs of its scenario); NaN when a run or figure is missing.
+    pub fn measure(&self, outs: &[RunOutcome]) -> f64 {
+        let Some(o) = find(outs, &self.scenario, &self.controller) else {
+            return f64::NAN;
+        };
+        let v = if self.metric.is_ratio() {
+            self.over
+                .as_deref()
+                .and_then(|d| find(outs, &self.scenario, d))
+                .and_then(|d| self.metric.ratio(&o.view(), &d.view()))
+        } else {
+            o.metric(self.metric)
+        };
+        v.unwrap_or(f64::NAN)
+    }
+}
+
+fn bar_text(min: Option<f64>, max: Option<f64>) -> String {
+    match (min, max) {
+        (Some(a), Some(b)) => format!("{a} ≤ x ≤ {b}"),
+        (Some(a), None) => format!("≥ {a}"),
+        (None, Some(b)) => format!("≤ {b}"),
+        (None, None) => "-".into(),
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,103 +104,132 @@ pub struct SpecFile {
     pub title: String,
     pub scenarios: Vec<SpecScenario>,
     pub bars: Vec<Bar>,
+    /// The paper's ordering for the ablation (see the module comment).
+    #[serde(default)]
+    pub ordering: Vec<Bar>,
 }
 
-/// A loaded spec with its scenarios.
-#[derive(Clone, Debug)]
-pub struct Spec {
-    pub file: SpecFile,
-    pub path: PathBuf,
-    pub scenarios: Vec<(Scenario, Vec<usize>)>,
-}
-
-fn spec_err(path: &Path, key: &str, msg: impl std::fmt::Display) -> HarnessError {
-    HarnessError::Scenario {
-        path: path.to_path_buf(),
-        key: key.into(),
-        msg: msg.to_string(),
+impl SpecFile {
+    /// Reads and parses a spec file (its bars are checked against its scenarios by
+    /// [`Spec::load`]).
+    pub fn load(path: &Path) -> Result<Self, HarnessError> {
+        from_toml(&read_text(path)?, path)
     }
 }
 
+/// One experiment of a spec, under one substep count (`None`: the scenario's own).
+#[derive(Debug)]
+pub struct SpecRun {
+    pub experiment: Arc<Experiment>,
+    pub substeps: Option<usize>,
+}
+
+/// A spec loaded and checked, with its experiments.
+#[derive(Debug)]
+pub struct Spec {
+    pub file: SpecFile,
+    pub path: PathBuf,
+    /// Per `[[scenarios]]` entry, its experiment under each substep count, in file order.
+    pub runs: Vec<SpecRun>,
+}
+
 impl Spec {
-    pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Io {
-            path: path.to_path_buf(),
-            err,
-        })?;
-        let file: SpecFile = crate::scenario::from_toml(&text, path)?;
+    pub fn load(path: &Path, ctx: &Context) -> Result<Self, HarnessError> {
+        let file = SpecFile::load(path)?;
+        let rule = |key: &str, msg: String| HarnessError::rule(path, key, msg);
         if file.scenarios.is_empty() {
-            return Err(spec_err(
-                path,
-                "scenarios",
-                "at least one [[scenarios]] entry is needed",
-            ));
+            return Err(rule("scenarios", "at least one [[scenarios]] entry is needed".into()));
         }
         if file.bars.is_empty() {
-            return Err(spec_err(path, "bars", "at least one [[bars]] entry is needed"));
+            return Err(rule("bars", "at least one [[bars]] entry is needed".into()));
         }
-        let mut scenarios = vec![];
+        let mut runs = vec![];
         for (i, s) in file.scenarios.iter().enumerate() {
             let sp = path.parent().unwrap_or(Path::new(".")).join(&s.file);
             if s.substeps.contains(&0) {
-                return Err(spec_err(
-                    path,
+                return Err(rule(
                     &format!("scenarios[{i}].substeps"),
-                    "0 is not a substep count",
+                    "0 is not a substep count".into(),
                 ));
             }
-            scenarios.push((Scenario::load(&sp)?, s.substeps.clone()));
-        }
-        for (i, b) in file.bars.iter().enumerate() {
-            let key = |k: &str| format!("bars[{i}].{k}");
-            let Some((sc, _)) = scenarios.iter().find(|(s, _)| s.file.name == b.scenario) else {
-                return Err(spec_err(
-                    path,
-                    &key("scenario"),
-                    format!("no scenario named '{}' in this spec", b.scenario),
-                ));
+            let variants: Vec<Option<usize>> = if s.substeps.is_empty() {
+                vec![None]
+            } else {
+                s.substeps.iter().copied().map(Some).collect()
             };
-            let names: Vec<String> = (0..sc.file.controllers.len()).map(|c| sc.controller_name(c)).collect();
-            for (k, c) in [("controller", Some(&b.controller)), ("over", b.over.as_ref())] {
-                if let Some(c) = c
-                    && !names.contains(c)
-                {
-                    return Err(spec_err(
-                        path,
-                        &key(k),
-                        format!("scenario '{}' has no controller '{c}' (it has {names:?})", b.scenario),
-                    ));
-                }
+            for n in variants {
+                let over = Overrides {
+                    substeps: n.map(Substeps::Count),
+                    ..Overrides::default()
+                };
+                runs.push(SpecRun {
+                    experiment: Arc::new(Experiment::load(&sp, ctx, &over)?),
+                    substeps: n,
+                });
             }
-            let ratio = matches!(b.metric, Metric::RmsRatio | Metric::MaxRatio);
-            if ratio != b.over.is_some() {
-                return Err(spec_err(
-                    path,
-                    &key("over"),
-                    if ratio {
-                        "a ratio needs `over`"
-                    } else {
-                        "`over` goes only with a ratio metric"
-                    },
-                ));
-            }
-            if b.min.is_none() && b.max.is_none() {
-                return Err(spec_err(path, &key("min"), "a bar needs `min`, `max` or both"));
-            }
-            for (k, v) in [("min", b.min), ("max", b.max)] {
-                if let Some(v) = v
-                    && !v.is_finite()
-                {
-                    return Err(spec_err(path, &key(k), format!("{v} is not a finite number")));
-                }
+        }
+        for (list, bars) in [("bars", &file.bars), ("ordering", &file.ordering)] {
+            for (i, b) in bars.iter().enumerate() {
+                check_bar(path, &format!("{list}[{i}]"), b, &runs)?;
             }
         }
         Ok(Self {
             file,
             path: path.to_path_buf(),
-            scenarios,
+            runs,
         })
     }
+
+    /// The experiments of the scenario named `name` (one per substep count).
+    pub fn experiments(&self, name: &str) -> impl Iterator<Item = &SpecRun> {
+        self.runs.iter().filter(move |r| r.experiment.name == name)
+    }
+}
+
+/// A bar's scenario and controllers exist, its metric fits `over`, its limits are numbers.
+fn check_bar(path: &Path, key: &str, b: &Bar, runs: &[SpecRun]) -> Result<(), HarnessError> {
+    let key = |k: &str| format!("{key}.{k}");
+    let rule = |k: &str, msg: String| HarnessError::rule(path, key(k), msg);
+    let Some(run) = runs.iter().find(|r| r.experiment.name == b.scenario) else {
+        return Err(rule(
+            "scenario",
+            format!("no scenario named '{}' in this spec", b.scenario),
+        ));
+    };
+    let names: Vec<&str> = run.experiment.controllers.iter().map(|c| c.name.as_str()).collect();
+    for (k, c) in [("controller", Some(&b.controller)), ("over", b.over.as_ref())] {
+        if let Some(c) = c
+            && !names.contains(&c.as_str())
+        {
+            return Err(rule(
+                k,
+                format!("scenario '{}' has no controller '{c}' (it has {names:?})", b.scenario),
+            ));
+        }
+    }
+    if b.metric.is_ratio() != b.over.is_some() {
+        let msg = if b.metric.is_ratio() {
+            "a ratio needs `over`"
+        } else {
+            "`over` goes only with a ratio metric"
+        };
+        return Err(rule("over", msg.into()));
+    }
+    if b.min.is_none() && b.max.is_none() {
+        return Err(rule("min", "a bar needs `min`, `max` or both".into()));
+    }
+    for (k, v) in [("min", b.min), ("max", b.max)] {
+        if let Some(v) = v
+            && !v.is_finite()
+        {
+            return Err(HarnessError::in_file(
+                path,
+                key(k),
+                Problem::Rule(format!("{v} is not a finite number")),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// One bar, measured.
@@ -187,6 +246,21 @@ pub struct BarResult {
 }
 
 impl BarResult {
+    /// `bar` measured on `outs`, the runs of its scenario under `substeps`.
+    pub fn of(bar: &Bar, outs: &[RunOutcome], substeps: Option<usize>) -> Self {
+        let measured = bar.measure(outs);
+        Self {
+            name: bar.name.clone(),
+            scenario: bar.scenario.clone(),
+            controller: bar.controller.clone(),
+            substeps,
+            measured,
+            min: bar.min,
+            max: bar.max,
+            pass: bar.passes(measured),
+        }
+    }
+
     pub fn label(&self) -> String {
         match self.substeps {
             Some(n) => format!("{} [substeps={n}]", self.name),
@@ -195,93 +269,23 @@ impl BarResult {
     }
 
     pub fn bar_text(&self) -> String {
-        match (self.min, self.max) {
-            (Some(a), Some(b)) => format!("{a} ≤ x ≤ {b}"),
-            (Some(a), None) => format!("≥ {a}"),
-            (None, Some(b)) => format!("≤ {b}"),
-            (None, None) => "-".into(),
-        }
+        bar_text(self.min, self.max)
     }
 }
 
-fn measure(bar: &Bar, outs: &[RunOutcome]) -> f64 {
-    let find = |c: &str| outs.iter().find(|o| o.scenario == bar.scenario && o.controller == c);
-    let Some(o) = find(&bar.controller) else {
-        return f64::NAN;
-    };
-    let um = 1e6;
-    match bar.metric {
-        Metric::RmsUm => o.result.truth.rms * um,
-        Metric::MaxUm => o.result.truth.max * um,
-        Metric::RmsMeasuredUm => o.result.measured.rms * um,
-        Metric::MaxMeasuredUm => o.result.measured.max * um,
-        Metric::RmsRatio | Metric::MaxRatio => {
-            let Some(d) = bar.over.as_deref().and_then(find) else {
-                return f64::NAN;
-            };
-            if bar.metric == Metric::RmsRatio {
-                o.result.truth.rms / d.result.truth.rms
-            } else {
-                o.result.truth.max / d.result.truth.max
-            }
-        }
-        Metric::EstimateErrorPct => crate::report::worst_estimate_error(o).unwrap_or(0.0),
-        Metric::EstimatesOutsideBounds => {
-            let Some((lo, hi)) = &o.bounds else { return 0.0 };
-            let mut worst = 0.0f64;
-            for t in &o.result.trace {
-                for i in 0..lo.len().min(t.breakdown.n_theta as usize) {
-                    let v = t.breakdown.theta[i];
-                    let out = if v.is_nan() {
-                        f64::INFINITY
-                    } else {
-                        (lo[i] - v).max(v - hi[i]).max(0.0)
-                    };
-                    worst = worst.max(out);
-                }
-            }
-            worst
-        }
-    }
-}
-
-/// Runs the spec's scenarios (controllers built by `factory`) and measures every bar.
-pub fn evaluate(
-    spec: &Spec,
-    factory: &Factory<'_>,
-    progress: &(dyn Fn(&RunOutcome) + Sync),
-) -> Result<Vec<BarResult>, HarnessError> {
+/// Runs every experiment of the spec (all at once, over the pool of `opts`) and measures
+/// every bar: per `[[scenarios]]` entry and substep count, its bars in file order.
+pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Vec<BarResult>, HarnessError> {
+    let experiments: Vec<Arc<Experiment>> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
+    let outs = runner::run(&experiments, opts)?;
+    // The runner returns the runs in the order of the experiments and their controllers.
     let mut results = vec![];
-    for (sc, variants) in &spec.scenarios {
-        let list: Vec<Option<usize>> = if variants.is_empty() {
-            vec![None]
-        } else {
-            variants.iter().copied().map(Some).collect()
-        };
-        for n in list {
-            let outs = runner::run_all_with(
-                std::slice::from_ref(sc),
-                n.map(Substeps::Count),
-                None,
-                factory,
-                progress,
-            )?;
-            for bar in spec.file.bars.iter().filter(|b| b.scenario == sc.file.name) {
-                let measured = measure(bar, &outs);
-                let pass = measured.is_finite()
-                    && bar.min.is_none_or(|m| measured >= m)
-                    && bar.max.is_none_or(|m| measured <= m);
-                results.push(BarResult {
-                    name: bar.name.clone(),
-                    scenario: bar.scenario.clone(),
-                    controller: bar.controller.clone(),
-                    substeps: n,
-                    measured,
-                    min: bar.min,
-                    max: bar.max,
-                    pass,
-                });
-            }
+    let mut first = 0;
+    for run in &spec.runs {
+        let mine = &outs[first..first + run.experiment.controllers.len()];
+        first += mine.len();
+        for bar in spec.file.bars.iter().filter(|b| b.scenario == run.experiment.name) {
+            results.push(BarResult::of(bar, mine, run.substeps));
         }
     }
     Ok(results)
@@ -363,12 +367,4 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult]) -> String {
     }
     x.push_str("  </testsuite>\n</testsuites>\n");
     x
-}
-
-/// The repository's default spec, `specs/paper.toml`.
-pub fn default_spec_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("specs")
-        .join("paper.toml")
 }

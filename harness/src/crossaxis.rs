@@ -23,10 +23,10 @@
 use mujoco_rs::prelude::*;
 use serde::Serialize;
 
-use crate::metrics::Norms;
 use crate::model::Gantry;
 use crate::sim::{LoopSpec, RunResult, Tick, XTick};
 use crate::variant::Mechanisms;
+use rust_ctrl::norms::Norms;
 
 /// The cross-axis figures of one two-axis run (µm).
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -145,7 +145,7 @@ pub fn measure(
         induced_y: t.induced_y,
         contour: t.contour,
         x_theta_names: x_theta_names.iter().map(|s| s.to_string()).collect(),
-        x_estimates: b.theta[..b.n_theta as usize].to_vec(),
+        x_estimates: b.theta().to_vec(),
         x_true_theta: g.truth_x.theta_lumped().to_vec(),
         estimate: estimate(g, mech, spec, r.n_metric),
     })
@@ -187,7 +187,7 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
     // With a yaw hinge: its stiffness, joint, the bodies it turns, and MuJoCo data for the
     // kinematics at each reference configuration (nothing to compute without one).
     let mut yaw = mech.yaw.and_then(|y| {
-        let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::variant::YAW_JOINT)?;
+        let j = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::mjcf::YAW_JOINT)?;
         Some((
             y.stiffness,
             j,
@@ -195,7 +195,7 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
             MjData::new(m.clone()),
         ))
     });
-    let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, "y");
+    let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::mjcf::Y_JOINT);
     let y_carried = y_joint.map(|j| subtree(m.jnt_bodyid()[j] as usize)).unwrap_or_default();
     let site = g.tool_site;
     let (mut ix, mut iy) = (Vec::with_capacity(n_metric), Vec::with_capacity(n_metric));

@@ -17,7 +17,7 @@
 //! load (at low frequency it moves with the carriage), so θ is eq. (37) as before.
 use serde::{Deserialize, Serialize};
 
-use crate::HarnessError;
+use crate::error::SettingError;
 
 /// Cogging force of an iron-core linear motor: `A·Σ_h c_h·sin(2π·h·y/pitch + φ)` (N).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,6 +113,48 @@ impl TimeFu {
     }
 }
 
+/// The scenario's `[disturbance]`: a lumped `f_u(t) = constant + amplitude·sin(omega·t + phase)`
+/// (m/s²) beyond MuJoCo's own friction, applied as the generalized force `M·f_u` on the Y
+/// axis. (The same law as `effects.f_u = { kind = "sine", … }`; the two add.)
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Disturbance {
+    pub constant: f64,
+    pub amplitude: f64,
+    pub omega: f64,
+    pub phase: f64,
+}
+
+impl Disturbance {
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.constant + self.amplitude * (self.omega * t + self.phase).sin()
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.constant == 0.0 && self.amplitude == 0.0
+    }
+
+    /// Every term finite, naming `disturbance.<key>`.
+    pub fn validate(&self) -> Result<(), SettingError> {
+        for (k, v) in [
+            ("constant", self.constant),
+            ("amplitude", self.amplitude),
+            ("omega", self.omega),
+            ("phase", self.phase),
+        ] {
+            if !v.is_finite() {
+                return Err(SettingError::new(
+                    format!("disturbance.{k}"),
+                    v,
+                    "must be a finite number",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The structural resonance: the load on a spring-damper along y, with its natural frequency
 /// on a locked carriage `√(k/m)/2π` and damping ratio `c/(2√(k·m))`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -141,7 +183,7 @@ pub struct Effects {
 }
 
 /// Most periods of computation delay a scenario may ask for.
-pub const MAX_DELAY: usize = 8;
+pub use rust_ctrl::tick::MAX_DELAY;
 
 impl Effects {
     pub fn is_none(&self) -> bool {
@@ -171,8 +213,8 @@ impl Effects {
     }
 
     /// Range checks, naming `effects.<key>`.
-    pub fn validate(&self) -> Result<(), HarnessError> {
-        let bad = |k: &str, v: String, why: &str| Err(HarnessError::setting(format!("effects.{k}"), v, why));
+    pub fn validate(&self) -> Result<(), SettingError> {
+        let bad = |k: &str, v: String, why: &str| Err(SettingError::new(format!("effects.{k}"), v, why));
         let finite = |k: &str, v: f64| {
             if v.is_finite() {
                 Ok(())

@@ -1,34 +1,209 @@
-//! The paper's performance indexes (Table I): over the last trajectory period,
-//! ‖e‖₂ = RMS of the tracking error, ‖e‖∞ = its largest magnitude.
+//! Every figure the suite reports about a run, under one name: [`Metric`]. Specs' bars,
+//! sweeps' columns, summaries and reports all read a run's figures through it.
+//!
+//! The paper's indexes (Table I) are over the last trajectory period: ‖e‖₂ = RMS of the
+//! tracking error, ‖e‖∞ = its largest magnitude ([`Norms`]), from MuJoCo's true position
+//! (`rms_um`, `max_um`) or the quantized measurement (`rms_measured_um`, …). The estimate
+//! error is the largest |θ̂ − θ|/|θ| over the final estimates that have a truth (%);
+//! `estimates_outside_bounds` the largest distance of θ̂ outside Ω at any tick (property P1
+//! of the projection: 0 when it holds). The cross-axis figures are those of
+//! [`crate::crossaxis`]. The ratios compare two runs of one scenario.
 use serde::{Deserialize, Serialize};
 
-/// RMS and largest magnitude (same unit as the input).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Norms {
-    pub rms: f64,
-    pub max: f64,
+pub use rust_ctrl::norms::Norms;
+
+use crate::crossaxis::CrossAxis;
+use crate::sim::RunResult;
+
+/// A named figure of a run (or, for the ratios, of two runs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    RmsUm,
+    MaxUm,
+    RmsMeasuredUm,
+    MaxMeasuredUm,
+    /// Specs written before the refit call it `estimate_error_pct`.
+    #[serde(alias = "estimate_error_pct")]
+    EstimateErrorMaxPct,
+    EstimatesOutsideBounds,
+    XRmsUm,
+    ToolXRmsUm,
+    ToolYRmsUm,
+    InducedXRmsUm,
+    InducedYRmsUm,
+    EstimateInducedXRmsUm,
+    EstimateInducedYRmsUm,
+    ContourRmsUm,
+    /// A run's ‖e‖₂ over another's.
+    RmsRatio,
+    /// A run's ‖e‖∞ over another's.
+    MaxRatio,
 }
 
-impl Norms {
-    pub fn of(errors: impl IntoIterator<Item = f64>) -> Self {
-        let (mut n, mut sum2, mut max) = (0usize, 0.0f64, 0.0f64);
-        for e in errors {
-            n += 1;
-            sum2 += e * e;
-            max = max.max(e.abs());
-        }
-        Self {
-            rms: if n > 0 { (sum2 / n as f64).sqrt() } else { 0.0 },
-            max,
+/// What the figures of one run are computed from.
+#[derive(Clone, Copy, Debug)]
+pub struct RunView<'a> {
+    pub result: &'a RunResult,
+    /// The model's truth of each estimate.
+    pub truth: &'a [Option<f64>],
+    /// The controller's Ω, if it has one.
+    pub bounds: Option<(&'a [f64], &'a [f64])>,
+    pub cross: Option<&'a CrossAxis>,
+}
+
+impl Metric {
+    /// The columns of a sweep's table, in order (every figure of a single run but
+    /// `estimates_outside_bounds`, which needs the whole trace).
+    pub const SWEEP_COLUMNS: [Metric; 13] = [
+        Metric::RmsUm,
+        Metric::MaxUm,
+        Metric::RmsMeasuredUm,
+        Metric::MaxMeasuredUm,
+        Metric::EstimateErrorMaxPct,
+        Metric::XRmsUm,
+        Metric::ToolXRmsUm,
+        Metric::ToolYRmsUm,
+        Metric::InducedXRmsUm,
+        Metric::InducedYRmsUm,
+        Metric::EstimateInducedXRmsUm,
+        Metric::EstimateInducedYRmsUm,
+        Metric::ContourRmsUm,
+    ];
+
+    /// Every metric.
+    pub const ALL: [Metric; 16] = [
+        Metric::RmsUm,
+        Metric::MaxUm,
+        Metric::RmsMeasuredUm,
+        Metric::MaxMeasuredUm,
+        Metric::EstimateErrorMaxPct,
+        Metric::EstimatesOutsideBounds,
+        Metric::XRmsUm,
+        Metric::ToolXRmsUm,
+        Metric::ToolYRmsUm,
+        Metric::InducedXRmsUm,
+        Metric::InducedYRmsUm,
+        Metric::EstimateInducedXRmsUm,
+        Metric::EstimateInducedYRmsUm,
+        Metric::ContourRmsUm,
+        Metric::RmsRatio,
+        Metric::MaxRatio,
+    ];
+
+    /// The name in files (`rms_um`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Metric::RmsUm => "rms_um",
+            Metric::MaxUm => "max_um",
+            Metric::RmsMeasuredUm => "rms_measured_um",
+            Metric::MaxMeasuredUm => "max_measured_um",
+            Metric::EstimateErrorMaxPct => "estimate_error_max_pct",
+            Metric::EstimatesOutsideBounds => "estimates_outside_bounds",
+            Metric::XRmsUm => "x_rms_um",
+            Metric::ToolXRmsUm => "tool_x_rms_um",
+            Metric::ToolYRmsUm => "tool_y_rms_um",
+            Metric::InducedXRmsUm => "induced_x_rms_um",
+            Metric::InducedYRmsUm => "induced_y_rms_um",
+            Metric::EstimateInducedXRmsUm => "estimate_induced_x_rms_um",
+            Metric::EstimateInducedYRmsUm => "estimate_induced_y_rms_um",
+            Metric::ContourRmsUm => "contour_rms_um",
+            Metric::RmsRatio => "rms_ratio",
+            Metric::MaxRatio => "max_ratio",
         }
     }
 
-    pub fn scaled(self, k: f64) -> Self {
-        Self {
-            rms: self.rms * k,
-            max: self.max * k,
+    /// Whether the metric compares two runs (a bar's `over`).
+    pub fn is_ratio(self) -> bool {
+        matches!(self, Metric::RmsRatio | Metric::MaxRatio)
+    }
+
+    /// The figure of one run (µm, %, or Ω's units), `None` where the run has none (a
+    /// cross-axis figure of a Y-only run, an estimate error without a truth, a ratio).
+    pub fn of(self, r: &RunView) -> Option<f64> {
+        let um = 1e6;
+        let c = r.cross;
+        match self {
+            Metric::RmsUm => Some(r.result.truth.rms * um),
+            Metric::MaxUm => Some(r.result.truth.max * um),
+            Metric::RmsMeasuredUm => Some(r.result.measured.rms * um),
+            Metric::MaxMeasuredUm => Some(r.result.measured.max * um),
+            Metric::EstimateErrorMaxPct => worst_estimate_error(r.result.last().theta(), r.truth),
+            Metric::EstimatesOutsideBounds => Some(outside_bounds(r.result, r.bounds)),
+            Metric::XRmsUm => c.map(|c| c.x.rms),
+            Metric::ToolXRmsUm => c.map(|c| c.tool_x.rms),
+            Metric::ToolYRmsUm => c.map(|c| c.tool_y.rms),
+            Metric::InducedXRmsUm => c.map(|c| c.induced_x.rms),
+            Metric::InducedYRmsUm => c.map(|c| c.induced_y.rms),
+            Metric::EstimateInducedXRmsUm => c.map(|c| c.estimate.induced_x.rms),
+            Metric::EstimateInducedYRmsUm => c.map(|c| c.estimate.induced_y.rms),
+            Metric::ContourRmsUm => c.map(|c| c.contour.rms),
+            Metric::RmsRatio | Metric::MaxRatio => None,
         }
     }
+
+    /// A ratio metric of run `a` over run `b`.
+    pub fn ratio(self, a: &RunView, b: &RunView) -> Option<f64> {
+        match self {
+            Metric::RmsRatio => Some(a.result.truth.rms / b.result.truth.rms),
+            Metric::MaxRatio => Some(a.result.truth.max / b.result.truth.max),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Metric {
+    type Err = String;
+
+    /// A metric by its name (or the old `estimate_error_pct`).
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "estimate_error_pct" {
+            return Ok(Metric::EstimateErrorMaxPct);
+        }
+        Metric::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| format!("'{s}' is not a metric"))
+    }
+}
+
+/// Relative error of each estimate against its truth, in % (`None` without a truth, or
+/// where the truth is 0).
+pub fn estimate_errors(estimates: &[f64], truth: &[Option<f64>]) -> Vec<Option<f64>> {
+    estimates
+        .iter()
+        .zip(truth)
+        .map(|(e, t)| t.filter(|t| *t != 0.0).map(|t| 100.0 * (e - t) / t.abs()))
+        .collect()
+}
+
+/// The largest |error| of [`estimate_errors`] (%), `None` when no estimate has a truth.
+pub fn worst_estimate_error(estimates: &[f64], truth: &[Option<f64>]) -> Option<f64> {
+    let errs: Vec<f64> = estimate_errors(estimates, truth).into_iter().flatten().collect();
+    (!errs.is_empty()).then(|| errs.iter().fold(0.0f64, |a, e| a.max(e.abs())))
+}
+
+/// The largest distance of any estimate outside Ω at any tick (0 without Ω; ∞ for a NaN).
+pub fn outside_bounds(result: &RunResult, bounds: Option<(&[f64], &[f64])>) -> f64 {
+    let Some((lo, hi)) = bounds else { return 0.0 };
+    let mut worst = 0.0f64;
+    for t in &result.trace {
+        for (i, &v) in t.breakdown.theta().iter().enumerate().take(lo.len()) {
+            let out = if v.is_nan() {
+                f64::INFINITY
+            } else {
+                (lo[i] - v).max(v - hi[i]).max(0.0)
+            };
+            worst = worst.max(out);
+        }
+    }
+    worst
 }
 
 #[cfg(test)]
@@ -36,9 +211,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn rms_and_max_of_a_known_signal() {
-        let n = Norms::of([3.0, -4.0]);
-        assert!((n.rms - (12.5f64).sqrt()).abs() < 1e-12);
-        assert_eq!(n.max, 4.0);
+    fn metric_names_round_trip_and_the_old_name_is_read() {
+        for m in Metric::ALL {
+            assert_eq!(m.as_str().parse::<Metric>(), Ok(m));
+            let json = serde_json::to_string(&m).unwrap();
+            assert_eq!(json, format!("\"{m}\""));
+        }
+        assert_eq!("estimate_error_pct".parse::<Metric>(), Ok(Metric::EstimateErrorMaxPct));
+        let m: Metric = serde_json::from_str("\"estimate_error_pct\"").unwrap();
+        assert_eq!(m, Metric::EstimateErrorMaxPct);
+        assert!("speed".parse::<Metric>().is_err());
+    }
+
+    #[test]
+    fn estimate_errors_skip_estimates_without_truth() {
+        let e = estimate_errors(&[1.1, 2.0, 5.0], &[Some(1.0), None, Some(-4.0)]);
+        assert!((e[0].unwrap() - 10.0).abs() < 1e-9 && e[1].is_none());
+        assert!((e[2].unwrap() - 225.0).abs() < 1e-9);
+        assert!((worst_estimate_error(&[1.1, 2.0, 5.0], &[Some(1.0), None, Some(-4.0)]).unwrap() - 225.0).abs() < 1e-9);
+        assert_eq!(worst_estimate_error(&[1.0], &[None]), None);
     }
 }

@@ -11,15 +11,41 @@
 //!
 //! This is the suite's ground truth: read from the compiled model, never typed in. The
 //! load variants of later scenarios change `M` and so the truth, computed the same way.
+//!
+//! Every model comes through [`compile`] (a file, or a variant of it by MjSpec editing) and
+//! [`Gantry::configure`] (timestep, autoreset off, names resolved), which also installs the
+//! handler that routes MuJoCo's messages to stderr before the first model exists.
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Once};
 
 use mujoco_rs::mujoco_c::{mjtBias, mjtDisableBit, mjtDyn, mjtGain, mjtJoint, mjtTrn};
 use mujoco_rs::prelude::*;
 use rust_ctrl::DeadZone;
 
-use crate::HarnessError;
-use crate::variant::{PayloadSpec, Variant};
+use crate::error::{HarnessError, LoadError, SettingError};
+use crate::mjcf;
+use crate::variant::Variant;
+
+/// Routes MuJoCo's messages to stderr (instead of stdout and a MUJOCO_LOG.TXT file in the
+/// working directory). Installed once, before the first model is loaded.
+fn install_mujoco_log_handler() {
+    static ONCE: Once = Once::new();
+    fn handler(msg: &MjLogMessage) {
+        // Warnings and errors only: MuJoCo 3.17 also logs compile timings at INFO level.
+        if (msg.level() as u32) >= (mujoco_rs::mujoco_c::mjtLogLevel::mjLOG_WARNING as u32) {
+            eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
+        }
+    }
+    ONCE.call_once(|| {
+        // SAFETY: called once, before any model exists, so no other thread uses MuJoCo yet
+        // (every model of the harness comes through `compile` or `from_xml_str`, which call
+        // this first).
+        #[allow(unsafe_code)]
+        unsafe {
+            set_log_handler(handler)
+        };
+    });
+}
 
 /// Names of one axis in the MJCF.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -31,14 +57,14 @@ pub struct AxisNames {
 impl AxisNames {
     pub fn x() -> Self {
         Self {
-            joint: "x".into(),
-            actuator: "x_motor".into(),
+            joint: mjcf::X_JOINT.into(),
+            actuator: mjcf::X_MOTOR.into(),
         }
     }
     pub fn y() -> Self {
         Self {
-            joint: "y".into(),
-            actuator: "y_motor".into(),
+            joint: mjcf::Y_JOINT.into(),
+            actuator: mjcf::Y_MOTOR.into(),
         }
     }
 }
@@ -103,48 +129,55 @@ pub enum Substeps {
     FromModel,
 }
 
-fn substeps_for(ts: f64, spec: Substeps, model_dt: f64) -> Result<usize, HarnessError> {
-    let from_dt = |dt: f64, key: &str| -> Result<usize, HarnessError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(HarnessError::setting(key, dt, "must be a positive timestep (s)"));
+impl Substeps {
+    /// The substep count for a control period `ts` (s, > 0) and a model timestep `model_dt`.
+    pub fn resolve(self, ts: f64, model_dt: f64) -> Result<usize, SettingError> {
+        debug_assert!(ts.is_finite() && ts > 0.0, "control.ts is checked with the scenario");
+        let from_dt = |dt: f64, key: &str| -> Result<usize, SettingError> {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(SettingError::new(key, dt, "must be a positive timestep (s)"));
+            }
+            let n = (ts / dt).round();
+            if n < 1.0 || ((n * dt - ts) / ts).abs() > 1e-9 {
+                return Err(SettingError::new(
+                    key,
+                    dt,
+                    format!(
+                        "the physics timestep must divide the control period Ts = {ts} s exactly (Ts/dt = {})",
+                        ts / dt
+                    ),
+                ));
+            }
+            Ok(n as usize)
+        };
+        match self {
+            Substeps::Count(0) => Err(SettingError::new("physics.substeps", 0usize, "must be at least 1")),
+            Substeps::Count(n) if n > 10_000 => Err(SettingError::new("physics.substeps", n, "at most 10000")),
+            Substeps::Count(n) => Ok(n),
+            Substeps::Timestep(dt) => from_dt(dt, "physics.timestep"),
+            Substeps::FromModel => from_dt(model_dt, "the model's <option timestep>"),
         }
-        let n = (ts / dt).round();
-        if n < 1.0 || ((n * dt - ts) / ts).abs() > 1e-9 {
-            return Err(HarnessError::setting(
-                key,
-                dt,
-                format!(
-                    "the physics timestep must divide the control period Ts = {ts} s exactly (Ts/dt = {})",
-                    ts / dt
-                ),
-            ));
-        }
-        Ok(n as usize)
-    };
-    match spec {
-        Substeps::Count(0) => Err(HarnessError::setting("physics.substeps", 0, "must be at least 1")),
-        Substeps::Count(n) if n > 10_000 => Err(HarnessError::setting("physics.substeps", n, "at most 10000")),
-        Substeps::Count(n) => Ok(n),
-        Substeps::Timestep(dt) => from_dt(dt, "physics.timestep"),
-        Substeps::FromModel => from_dt(model_dt, "the model's <option timestep>"),
     }
 }
 
-fn install_log() {
-    crate::sim::install_mujoco_log_handler();
-}
-
-fn load_xml(path: &Path) -> Result<MjModel, HarnessError> {
-    let err = |msg: String| HarnessError::ModelLoad {
+/// Compiles the model file at `path`, as it is or as the variant `v` of it (see
+/// [`crate::variant`]): MuJoCo's own errors, and the elements a variant needs, name the file.
+pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
+    install_mujoco_log_handler();
+    let err = |err: LoadError| HarnessError::ModelLoad {
         path: path.to_path_buf(),
-        msg,
+        err,
     };
     if !path.is_file() {
-        return Err(err("no such file".into()));
+        return Err(err(LoadError::NoSuchFile));
     }
-    // MuJoCo's loader reads the file itself; check readability first for a clear message.
-    std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
-    MjModel::from_xml(path).map_err(|e| err(e.to_string()))
+    if v.is_none() {
+        // MuJoCo's loader reads the file itself; check readability first for a clear message.
+        std::fs::File::open(path).map_err(|e| err(LoadError::Unreadable(e)))?;
+        MjModel::from_xml(path).map_err(|e| err(LoadError::Mujoco(e)))
+    } else {
+        crate::variant::edit(path, v).map_err(err)
+    }
 }
 
 fn resolve(model: &MjModel, path: &Path, names: &AxisNames) -> Result<AxisIndex, HarnessError> {
@@ -232,71 +265,42 @@ fn truth(model: &MjModel, path: &Path, names: &AxisNames, ix: &AxisIndex) -> Res
 }
 
 impl Gantry {
-    /// Loads `path`, configures the timestep for `ts` and `substeps`, disables MuJoCo's
-    /// automatic reset (a diverging run must stop with an error, not restart silently), and
-    /// resolves the X and Y axes.
+    /// Loads `path` for a control period `ts` (s) and `substeps` (see [`Gantry::configure`]).
     pub fn load(path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        install_log();
-        let model = load_xml(path)?;
-        Self::from_model(model, path, ts, substeps)
+        Self::load_variant(path, &Variant::default(), ts, substeps)
     }
 
-    /// A variant of the model at `path` with payloads added by MuJoCo's own model editing
-    /// (MjSpec): each `(body, mass, offset)` becomes a new body of that mass (kg, a small
-    /// solid's inertia), fixed to `body` at `offset` (m). The file itself is never copied or
-    /// changed; the ground truth then comes from the compiled variant like any model's.
-    pub fn load_with_payloads(
-        path: &Path,
-        payloads: &[(&str, f64, [f64; 3])],
-        ts: f64,
-        substeps: Substeps,
-    ) -> Result<Self, HarnessError> {
-        let v = Variant {
-            payloads: payloads
-                .iter()
-                .map(|(b, m, o)| PayloadSpec {
-                    body: b.to_string(),
-                    mass: *m,
-                    offset: *o,
-                })
-                .collect(),
-            ..Variant::default()
-        };
-        Self::load_variant(path, &v, ts, substeps)
-    }
-
-    /// A variant of the model at `path` (payloads and cross-axis mechanisms, see
-    /// [`crate::variant`]), built by model editing; the plain file when `v` changes nothing.
+    /// The variant `v` of the model at `path` (payloads, cross-axis mechanisms, a resonant
+    /// mount: see [`crate::variant`]), built by model editing; the plain file when `v`
+    /// changes nothing.
     pub fn load_variant(path: &Path, v: &Variant, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        if v.is_none() {
-            return Self::load(path, ts, substeps);
-        }
-        install_log();
-        let model = crate::variant::compile(path, v)?;
-        Self::from_model(model, path, ts, substeps)
+        Self::from_model(compile(path, v)?, path, ts, substeps)
     }
 
     /// As [`Gantry::load`], from MJCF text (labelled `label` in errors).
     pub fn from_xml_str(text: &str, label: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        install_log();
+        install_mujoco_log_handler();
         let model = MjModel::from_xml_string(text).map_err(|e| HarnessError::ModelLoad {
             path: label.to_path_buf(),
-            msg: e.to_string(),
+            err: LoadError::Mujoco(e),
         })?;
         Self::from_model(model, label, ts, substeps)
     }
 
-    /// As [`Gantry::load`], for an already compiled model (for example a variant built by
-    /// model editing); `path` labels errors.
-    pub fn from_model(mut model: MjModel, path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        crate::sim::install_mujoco_log_handler();
-        if !(ts.is_finite() && ts > 0.0) {
-            return Err(HarnessError::setting("control.ts", ts, "must be a positive period (s)"));
-        }
-        let n = substeps_for(ts, substeps, model.opt().timestep)?;
+    /// A compiled model for `ts` and `substeps` (their errors as [`HarnessError::Setting`]).
+    pub fn from_model(model: MjModel, path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
+        let n = substeps.resolve(ts, model.opt().timestep)?;
+        Self::configure(model, path, ts, n)
+    }
+
+    /// Configures a compiled model (`path` labels errors): the timestep `ts/substeps`,
+    /// MuJoCo's automatic reset disabled (a diverging run must stop with an error, not
+    /// restart silently), the X and Y axes resolved and their ground truth read.
+    pub fn configure(mut model: MjModel, path: &Path, ts: f64, substeps: usize) -> Result<Self, HarnessError> {
+        debug_assert!(substeps >= 1 && ts.is_finite() && ts > 0.0);
         {
             let opt = model.opt_mut();
-            opt.timestep = ts / n as f64;
+            opt.timestep = ts / substeps as f64;
             opt.disableflags |= mjtDisableBit::mjDSBL_AUTORESET as i32;
         }
         let (yn, xn) = (AxisNames::y(), AxisNames::x());
@@ -304,7 +308,7 @@ impl Gantry {
         let x = resolve(&model, path, &xn)?;
         let truth_y = truth(&model, path, &yn, &y)?;
         let truth_x = truth(&model, path, &xn, &x)?;
-        let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, crate::variant::TOOL_SITE);
+        let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, mjcf::TOOL_SITE);
         Ok(Self {
             path: path.to_path_buf(),
             model: Arc::new(model),
@@ -312,7 +316,7 @@ impl Gantry {
             x,
             truth_y,
             truth_x,
-            substeps: n,
+            substeps,
             tool_site,
         })
     }
@@ -330,7 +334,8 @@ mod tests {
 
     #[test]
     fn ground_truth_of_the_default_model_is_eq_37() {
-        let g = Gantry::load(&crate::default_model_path(), 2e-4, Substeps::FromModel).unwrap();
+        let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/gantry.xml");
+        let g = Gantry::load(&model, 2e-4, Substeps::FromModel).unwrap();
         let th = g.truth_y.theta(&DeadZone::EXP1);
         let want = [0.8, 0.23, 1.395, 1.674, 1.55, -1.55];
         for i in 0..6 {
@@ -342,15 +347,15 @@ mod tests {
 
     #[test]
     fn substeps_must_divide_ts() {
-        assert_eq!(substeps_for(2e-4, Substeps::Count(4), 2e-4).unwrap(), 4);
-        assert_eq!(substeps_for(2e-4, Substeps::Timestep(5e-5), 2e-4).unwrap(), 4);
-        let e = substeps_for(2e-4, Substeps::Timestep(3e-5), 2e-4).unwrap_err();
+        assert_eq!(Substeps::Count(4).resolve(2e-4, 2e-4).unwrap(), 4);
+        assert_eq!(Substeps::Timestep(5e-5).resolve(2e-4, 2e-4).unwrap(), 4);
+        let e = Substeps::Timestep(3e-5).resolve(2e-4, 2e-4).unwrap_err();
         assert!(
             e.to_string().contains("physics.timestep") && e.to_string().contains("divide"),
             "{e}"
         );
-        let e = substeps_for(2e-4, Substeps::FromModel, 1.5e-4).unwrap_err();
+        let e = Substeps::FromModel.resolve(2e-4, 1.5e-4).unwrap_err();
         assert!(e.to_string().contains("timestep"), "{e}");
-        assert!(substeps_for(2e-4, Substeps::Count(0), 2e-4).is_err());
+        assert!(Substeps::Count(0).resolve(2e-4, 2e-4).is_err());
     }
 }

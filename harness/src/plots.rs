@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 pub use plotters::style::RGBColor;
 
-use crate::HarnessError;
+use crate::error::HarnessError;
 
 /// One line of a panel.
 #[derive(Clone, Debug)]
@@ -215,11 +215,14 @@ pub fn figure(dir: &Path, stem: &str, title: &str, panels: &[Panel]) -> Result<[
         };
         if let Err(msg) = res {
             let _ = std::fs::remove_file(&tmp);
-            return Err(HarnessError::Output { path, msg });
+            return Err(HarnessError::Write {
+                path,
+                err: std::io::Error::other(msg),
+            });
         }
-        std::fs::rename(&tmp, &path).map_err(|e| HarnessError::Output {
+        std::fs::rename(&tmp, &path).map_err(|err| HarnessError::Write {
             path: path.clone(),
-            msg: e.to_string(),
+            err,
         })?;
         names[i] = format!("{stem}.{ext}");
     }

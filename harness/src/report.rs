@@ -1,148 +1,57 @@
-//! What a run leaves behind: Table I beside the paper's, the findings the paper draws (as
-//! ratios against bars), the estimates beside the ground truth, the figures, `summary.json`
-//! and `report.html`.
+//! What `compare` and `run` leave behind besides summary.json: Table I beside the paper's,
+//! the estimates beside the ground truth, the cross-axis table, the figures and
+//! `report.html`.
 //!
-//! Writing order: figures, then the report, then `summary.json` last, each through a
-//! temporary name renamed into place, so that a folder with a summary is complete and no
-//! file is ever half written.
+//! Figures are drawn from a [`TraceView`] (a run's trace with its names), so a run read back
+//! from its log (`review --plots`) draws the same figures as the run itself. Writing order:
+//! figures, then the report, then `summary.json` last, each through a temporary name
+//! renamed into place, so that a folder with a summary is complete and no file is ever half
+//! written.
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
-use crate::HarnessError;
+use crate::error::HarnessError;
+use crate::metrics::estimate_errors;
+use crate::output::write_atomic;
+use crate::paper::{FIG5, Finding, TABLE_ONE, table_one as paper_table};
 use crate::plots::{self, PALETTE, Panel, Series, TRUTH};
-use crate::runner::{PAPER_FIG5, RunOutcome, RunSummary, paper_table};
-use crate::scenario::{Kind, Scenario};
+use crate::runner::{RunOutcome, find};
+use crate::sim::{Tick, XTick};
 
-/// Writes `bytes` to `path` through a temporary file and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".partial-{}-{name}", std::process::id()));
-    let err = |e: std::io::Error| HarnessError::Output {
-        path: path.to_path_buf(),
-        msg: e.to_string(),
-    };
-    std::fs::write(&tmp, bytes).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        err(e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(err)
+/// A run's trace with what names it: what the figures are drawn from.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceView<'a> {
+    pub scenario: &'a str,
+    pub controller: &'a str,
+    pub kind: &'a str,
+    pub theta_names: &'a [String],
+    pub truth: &'a [Option<f64>],
+    pub trace: &'a [Tick],
+    /// Ticks of the metric window (the last ones).
+    pub n_metric: usize,
+    /// A two-axis run's X ticks, one per Y tick.
+    pub x_trace: Option<&'a [XTick]>,
 }
 
-/// Creates the output folder and checks that it is writable, before any run starts.
-pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
-    let err = |e: std::io::Error| HarnessError::Output {
-        path: dir.to_path_buf(),
-        msg: e.to_string(),
-    };
-    std::fs::create_dir_all(dir).map_err(err)?;
-    let probe = dir.join(format!(".write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(err)?;
-    std::fs::remove_file(&probe).map_err(err)
-}
-
-/// The run of controller `ctrl` in scenario `exp`.
-pub(crate) fn find<'a>(outs: &'a [RunOutcome], exp: &str, ctrl: &str) -> Option<&'a RunOutcome> {
-    outs.iter().find(|o| o.scenario == exp && o.controller == ctrl)
-}
-
-/// One of the paper's findings, measured.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Finding {
-    pub what: String,
-    pub measured: f64,
-    pub bar: String,
-    pub paper: Option<f64>,
-    pub pass: bool,
-}
-
-/// The paper's conclusions as bars (issue: "What it must show"), measured on `outs`.
-pub fn findings(outs: &[RunOutcome]) -> Vec<Finding> {
-    let mut f = vec![];
-    let rms = |e, c| find(outs, e, c).map(|o| o.result.truth.rms * 1e6);
-    let paper = |e, c| paper_table(e, c).map(|p| p.rms_um);
-    let ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a / b);
-    if let (Some(c3), Some(c4)) = (rms("exp1", "C3"), rms("exp1", "C4")) {
-        let r = c3 / c4;
-        f.push(Finding {
-            what: "Exp. I: C3 / C4 in ‖e‖₂".into(),
-            measured: r,
-            bar: "within 20 % of 1".into(),
-            paper: ratio(paper("exp1", "C3"), paper("exp1", "C4")),
-            pass: (r - 1.0).abs() <= 0.2,
-        });
-    }
-    for (what, num, bar) in [("C2", "exp1", 1.8), ("C1", "exp1", 5.0), ("C5", "exp2", 5.0)] {
-        if let Some(r) = ratio(rms(num, what), rms(num, "C3")) {
-            f.push(Finding {
-                what: format!("Exp. {}: {what} / C3 in ‖e‖₂", if num == "exp1" { "I" } else { "II" }),
-                measured: r,
-                bar: format!(">= {bar}"),
-                paper: ratio(paper(num, what), paper(num, "C3")),
-                pass: r >= bar,
-            });
+impl<'a> TraceView<'a> {
+    pub fn of(o: &'a RunOutcome) -> Self {
+        let p = o.plan();
+        Self {
+            scenario: o.scenario(),
+            controller: &p.name,
+            kind: &p.kind,
+            theta_names: &p.theta_names,
+            truth: &p.truth,
+            trace: &o.result.trace,
+            n_metric: o.result.n_metric,
+            x_trace: o.result.x_axis.as_ref().map(|x| x.trace.as_slice()),
         }
     }
-    for exp in ["exp1", "exp2"] {
-        if let Some(o) = find(outs, exp, "C3") {
-            let (r, m) = (o.result.truth.rms * 1e6, o.result.truth.max * 1e6);
-            let tag = if exp == "exp1" { "I" } else { "II" };
-            f.push(Finding {
-                what: format!("Exp. {tag}: C3 ‖e‖₂ (µm)"),
-                measured: r,
-                bar: "<= 1.0".into(),
-                paper: paper(exp, "C3"),
-                pass: r <= 1.0,
-            });
-            f.push(Finding {
-                what: format!("Exp. {tag}: C3 ‖e‖∞ (µm)"),
-                measured: m,
-                bar: "<= 3.0".into(),
-                paper: paper_table(exp, "C3").map(|p| p.max_um),
-                pass: m <= 3.0,
-            });
-            let worst = worst_estimate_error(o).unwrap_or(0.0);
-            f.push(Finding {
-                what: format!("Exp. {tag}: C3 largest estimate error vs truth (%)"),
-                measured: worst,
-                bar: "<= 3".into(),
-                paper: None,
-                pass: worst <= 3.0,
-            });
-        }
-    }
-    f
-}
-
-/// The largest |error| of [`estimate_errors`] (%), `None` when no estimate has a truth.
-pub fn worst_estimate_error(o: &RunOutcome) -> Option<f64> {
-    let errs: Vec<f64> = estimate_errors(o).into_iter().flatten().collect();
-    (!errs.is_empty()).then(|| errs.iter().fold(0.0f64, |a, e| a.max(e.abs())))
-}
-
-/// Relative error of each final estimate against its truth, in % (None without a truth).
-pub fn estimate_errors(o: &RunOutcome) -> Vec<Option<f64>> {
-    o.final_estimates()
-        .iter()
-        .zip(&o.truth)
-        .map(|(e, t)| t.filter(|t| *t != 0.0).map(|t| 100.0 * (e - t) / t.abs()))
-        .collect()
 }
 
 /// Table I with the suite's figures beside the paper's.
 pub fn table_one(outs: &[RunOutcome]) -> String {
-    let cols = [
-        ("exp1", "C1"),
-        ("exp1", "C2"),
-        ("exp1", "C3"),
-        ("exp1", "C4"),
-        ("exp2", "C5"),
-        ("exp2", "C3"),
-    ];
+    let cols = TABLE_ONE;
     let mut s = String::new();
     let _ = writeln!(s, "Table I: performance indexes over the last period (µm)");
     let _ = writeln!(
@@ -200,8 +109,9 @@ pub fn table_one(outs: &[RunOutcome]) -> String {
 /// Final estimates of one run beside the truth (and the paper's Fig. 5 for C3 in Exp. I).
 pub fn estimates_table(o: &RunOutcome) -> String {
     let mut s = String::new();
-    let with_fig5 = o.kind == Kind::C3 && o.scenario == "exp1";
-    let _ = writeln!(s, "{} final estimates ({}):", o.controller, o.scenario);
+    let p = o.plan();
+    let with_fig5 = p.kind == "c3" && o.scenario() == "exp1";
+    let _ = writeln!(s, "{} final estimates ({}):", o.controller(), o.scenario());
     let _ = writeln!(
         s,
         "  {:<9}{:>10}{:>14}{:>9}{}",
@@ -211,9 +121,9 @@ pub fn estimates_table(o: &RunOutcome) -> String {
         "error",
         if with_fig5 { "   paper Fig. 5" } else { "" }
     );
-    let errs = estimate_errors(o);
-    for (i, (name, est)) in o.theta_names.iter().zip(o.final_estimates()).enumerate() {
-        let truth = o
+    let errs = estimate_errors(&o.final_estimates(), &p.truth);
+    for (i, (name, est)) in p.theta_names.iter().zip(o.final_estimates()).enumerate() {
+        let truth = p
             .truth
             .get(i)
             .copied()
@@ -227,7 +137,7 @@ pub fn estimates_table(o: &RunOutcome) -> String {
             .map(|e| format!("{e:>8.2}%"))
             .unwrap_or(format!("{:>9}", "-"));
         let fig5 = if with_fig5 {
-            format!("{:>15.3}", PAPER_FIG5[i])
+            format!("{:>15.3}", FIG5[i])
         } else {
             String::new()
         };
@@ -236,46 +146,25 @@ pub fn estimates_table(o: &RunOutcome) -> String {
     s
 }
 
-/// Findings as text lines.
-pub fn findings_text(f: &[Finding]) -> String {
-    let mut s = String::from("The paper's findings, measured:\n");
-    for x in f {
-        let paper = x.paper.map(|p| format!("paper {p:.2}")).unwrap_or_default();
-        let _ = writeln!(
-            s,
-            "  {} {:<48} {:>8.3}  (bar {}; {paper})",
-            if x.pass { "PASS" } else { "FAIL" },
-            x.what,
-            x.measured,
-            x.bar
-        );
-    }
-    s
-}
-
-fn error_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
+fn error_series(o: &TraceView, color: plots::RGBColor) -> Series {
     Series::line(
-        o.controller.clone(),
-        o.result
-            .trace
-            .iter()
-            .map(|t| (t.t, (t.x - t.reference.x) * 1e6))
-            .collect(),
+        o.controller,
+        o.trace.iter().map(|t| (t.t, (t.x - t.reference.x) * 1e6)).collect(),
         color,
     )
 }
 
-fn input_series(o: &RunOutcome, color: plots::RGBColor) -> Series {
+fn input_series(o: &TraceView, color: plots::RGBColor) -> Series {
     Series::line(
         format!("{} v", o.controller),
-        o.result.trace.iter().map(|t| (t.t, t.v)).collect(),
+        o.trace.iter().map(|t| (t.t, t.v)).collect(),
         color,
     )
 }
 
 fn panels_of(
-    outs: &[&RunOutcome],
-    f: fn(&RunOutcome, plots::RGBColor) -> Series,
+    outs: &[TraceView],
+    f: fn(&TraceView, plots::RGBColor) -> Series,
     y_label: &str,
     what: &str,
 ) -> Vec<Panel> {
@@ -291,15 +180,15 @@ fn panels_of(
 }
 
 /// One panel per estimate, with the truth as a dashed line.
-fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
-    let t_end = o.result.trace.last().map_or(0.0, |t| t.t);
+fn estimate_panels(o: &TraceView) -> Vec<Panel> {
+    let t_end = o.trace.last().map_or(0.0, |t| t.t);
     o.theta_names
         .iter()
         .enumerate()
         .map(|(i, name)| {
             let mut series = vec![Series::line(
                 format!("{name} estimate"),
-                o.result.trace.iter().map(|t| (t.t, t.breakdown.theta[i])).collect(),
+                o.trace.iter().map(|t| (t.t, t.breakdown.theta[i])).collect(),
                 PALETTE[0],
             )];
             if let Some(Some(truth)) = o.truth.get(i) {
@@ -322,11 +211,11 @@ fn estimate_panels(o: &RunOutcome) -> Vec<Panel> {
 }
 
 /// The tool point of a two-axis run: its error, the induced part and the contour error.
-fn tool_panels(o: &RunOutcome) -> Vec<Panel> {
-    let Some(xr) = &o.result.x_axis else { return vec![] };
-    let (ty, tx) = (&o.result.trace, &xr.trace);
+fn tool_panels(o: &TraceView) -> Vec<Panel> {
+    let Some(tx) = o.x_trace else { return vec![] };
+    let ty = o.trace;
     // Over the metric window (the last period): the start's transient would hide it.
-    let w0 = ty.len() - o.result.n_metric.min(ty.len());
+    let w0 = ty.len() - o.n_metric.min(ty.len());
     let errs: Vec<(f64, crate::crossaxis::ToolError)> = ty[w0..]
         .iter()
         .zip(&tx[w0..])
@@ -382,7 +271,7 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
         let _ = writeln!(
             s,
             "  {:<22}{}{}{}{}{}{}{}{}{}",
-            format!("{} {}+{}", o.scenario, o.controller, c.x_controller),
+            format!("{} {}+{}", o.scenario(), o.controller(), c.x_controller),
             f(&c.x),
             f(&c.y),
             f(&c.tool_x),
@@ -399,7 +288,7 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
 
 /// Writes `<stem>_errors` (tracking errors of `outs`) and, for each run with estimates,
 /// `<stem>_<controller>_estimates` into `dir`; returns the PNG file names.
-pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[&RunOutcome]) -> Result<Vec<String>, HarnessError> {
+pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[TraceView]) -> Result<Vec<String>, HarnessError> {
     let mut names = vec![
         plots::figure(
             dir,
@@ -409,7 +298,7 @@ pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[&RunOutcome]) ->
         )?[0]
             .clone(),
     ];
-    for o in outs.iter().filter(|o| !o.theta_names.is_empty() && o.kind == Kind::C3) {
+    for o in outs.iter().filter(|o| !o.theta_names.is_empty() && o.kind == "c3") {
         names.push(
             plots::figure(
                 dir,
@@ -432,31 +321,32 @@ struct Fig {
 }
 
 fn compare_figures(outs: &[RunOutcome]) -> Vec<Fig> {
-    let e1: Vec<&RunOutcome> = ["C1", "C2", "C3", "C4"]
+    let view = |e: &str, c: &str| find(outs, e, c).map(TraceView::of);
+    let e1: Vec<TraceView> = ["C1", "C2", "C3", "C4"]
         .iter()
-        .filter_map(|c| find(outs, "exp1", c))
+        .filter_map(|c| view("exp1", c))
         .collect();
-    let e2: Vec<&RunOutcome> = ["C5", "C3"].iter().filter_map(|c| find(outs, "exp2", c)).collect();
+    let e2: Vec<TraceView> = ["C5", "C3"].iter().filter_map(|c| view("exp2", c)).collect();
     let mut figs = vec![Fig {
         stem: "fig4_errors".into(),
         title: "Fig. 4: tracking errors, Exp. I".into(),
         caption: "Tracking error x − x_d (µm) of C1-C4 (MuJoCo true position)".into(),
         panels: panels_of(&e1, error_series, "e (µm)", "tracking error"),
     }];
-    if let Some(c3) = find(outs, "exp1", "C3") {
+    if let Some(c3) = view("exp1", "C3") {
         figs.push(Fig {
             stem: "fig5_c3_estimates".into(),
             title: "Fig. 5: C3 parameter estimates, Exp. I".into(),
             caption: "C3's θ̂(t) with the ground truth read from the model (dashed)".into(),
-            panels: estimate_panels(c3),
+            panels: estimate_panels(&c3),
         });
     }
-    if let Some(c4) = find(outs, "exp1", "C4") {
+    if let Some(c4) = view("exp1", "C4") {
         figs.push(Fig {
             stem: "fig6_c4_estimates".into(),
             title: "Fig. 6: C4 parameter estimates, Exp. I".into(),
             caption: "C4's [B, A, E, f_N](t) with the ground truth (dashed)".into(),
-            panels: estimate_panels(c4),
+            panels: estimate_panels(&c4),
         });
     }
     figs.push(Fig {
@@ -480,12 +370,12 @@ fn compare_figures(outs: &[RunOutcome]) -> Vec<Fig> {
     figs
 }
 
-fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
+fn scenario_figures(outs: &[TraceView]) -> Vec<Fig> {
     let mut figs = vec![];
-    let mut names: Vec<&str> = outs.iter().map(|o| o.scenario.as_str()).collect();
+    let mut names: Vec<&str> = outs.iter().map(|o| o.scenario).collect();
     names.dedup();
     for sc in names {
-        let runs: Vec<&RunOutcome> = outs.iter().filter(|o| o.scenario == sc).collect();
+        let runs: Vec<TraceView> = outs.iter().filter(|o| o.scenario == sc).copied().collect();
         figs.push(Fig {
             stem: format!("{sc}_errors"),
             title: format!("{sc}: tracking errors"),
@@ -498,7 +388,7 @@ fn scenario_figures(outs: &[RunOutcome]) -> Vec<Fig> {
             caption: "Controller output v (V)".into(),
             panels: panels_of(&runs, input_series, "v (V)", "control input"),
         });
-        for o in runs.iter().filter(|o| o.result.x_axis.is_some()) {
+        for o in runs.iter().filter(|o| o.x_trace.is_some()) {
             figs.push(Fig {
                 stem: format!("{sc}_{}_tool", o.controller),
                 title: format!("{sc}: {} tool point", o.controller),
@@ -522,21 +412,23 @@ fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// Everything `compare` / `run` write into `dir`. Returns the written file names.
+/// Everything `compare` / `run` write into `dir` (the paper's Figs. 4-9 with
+/// `paper_figures`, each scenario's figures otherwise), `findings` in summary.json.
+/// Returns the written files.
 pub fn write_outputs(
     dir: &Path,
     title: &str,
-    scenarios: &[Scenario],
     outs: &[RunOutcome],
     paper_figures: bool,
     text_summary: &str,
-    extra: serde_json::Value,
+    findings: &[Finding],
 ) -> Result<Vec<PathBuf>, HarnessError> {
     use rayon::prelude::*;
     let figs = if paper_figures {
         compare_figures(outs)
     } else {
-        scenario_figures(outs)
+        let views: Vec<TraceView> = outs.iter().map(TraceView::of).collect();
+        scenario_figures(&views)
     };
     let written: Vec<[String; 2]> = figs
         .par_iter()
@@ -563,68 +455,33 @@ pub fn write_outputs(
     html.push_str("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p></body></html>\n");
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
 
-    let runs: Vec<RunSummary> = outs
-        .iter()
-        .map(|o| {
-            let sc = scenarios
-                .iter()
-                .find(|s| s.file.name == o.scenario)
-                .expect("outcome of a known scenario");
-            RunSummary::new(o, sc)
-        })
-        .collect();
-    let mut summary = serde_json::json!({
-        "schema": "gantry-suite/summary/1",
-        "suite_version": env!("CARGO_PKG_VERSION"),
-        "mujoco_version": "3.17.0",
-        "mujoco_rs_version": "7.0.0",
-        "runs": runs,
-        "findings": findings(outs),
-    });
-    if let (Some(obj), serde_json::Value::Object(more)) = (summary.as_object_mut(), extra) {
-        obj.extend(more);
-    }
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| HarnessError::Output {
-        path: dir.join("summary.json"),
-        msg: e.to_string(),
-    })?;
-    write_atomic(&dir.join("summary.json"), text.as_bytes())?;
+    let summary = dir.join("summary.json");
+    write_atomic(
+        &summary,
+        crate::summary::summary_json(&summary, outs, findings)?.as_bytes(),
+    )?;
 
     let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();
     files.push(dir.join("report.html"));
-    files.push(dir.join("summary.json"));
+    files.push(summary);
     Ok(files)
 }
 
 /// The figures of one run read back from its MCAP log (`review --plots`).
 pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<PathBuf>, HarnessError> {
     let h = &log.header;
-    let (truth, measured) = log.metrics();
-    let o = RunOutcome {
-        scenario: h.scenario_name.clone(),
-        scenario_path: PathBuf::from(&h.scenario_path),
-        controller: h.controller.clone(),
-        kind: serde_json::from_value(serde_json::Value::String(h.kind.clone())).unwrap_or(Kind::Pd),
-        theta_names: h.theta_names.clone(),
-        truth: h.true_theta.clone(),
-        result: crate::sim::RunResult {
-            n_metric: log.n_metric(),
-            trace: log.ticks.iter().map(|(_, t)| *t).collect(),
-            truth,
-            measured,
-            x_axis: None,
-        },
-        substeps: h.substeps,
-        timestep: h.timestep,
-        model_path: PathBuf::from(&h.model_path),
-        model_sha256: h.model_sha256.clone(),
-        wall_s: 0.0,
-        log: None,
-        bounds: None,
-        truth_outside_omega: vec![],
-        cross: None,
+    let trace: Vec<Tick> = log.ticks.iter().map(|(_, t)| *t).collect();
+    let view = TraceView {
+        scenario: &h.scenario_name,
+        controller: &h.controller,
+        kind: &h.kind,
+        theta_names: &h.theta_names,
+        truth: &h.true_theta,
+        trace: &trace,
+        n_metric: log.n_metric(),
+        x_trace: None,
     };
-    let figs = scenario_figures(std::slice::from_ref(&o));
+    let figs = scenario_figures(&[view]);
     let mut files = vec![];
     for f in &figs {
         for n in plots::figure(dir, &f.stem, &f.title, &f.panels)? {

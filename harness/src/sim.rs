@@ -1,78 +1,39 @@
-//! The closed loop of one axis (the Y axis of the paper), stepping MuJoCo.
+//! The closed loop: the Y axis of the paper (or both axes) stepping MuJoCo.
 //!
 //! Tick `k` at `t_k = k·Ts`:
 //! 1. read the true position `x(t_k)` (MuJoCo `qpos`), record the tracking error there;
-//! 2. the sensor turns it into `(q_k, v_k)` (0.5 µm rounding, backward difference, optional noise);
-//! 3. `v_k = controller.step(t_k, r(t_k), q_k, v_k)`;
-//! 4. `w_k = D(v_k)` (the simulated dead-zone), `ctrl = w_k`; `qfrc_applied = M·f_u(t_k)`;
-//! 5. `mj_step` × substeps, then MuJoCo's warnings and the state are checked: a bad
+//! 2. the tick core ([`rust_ctrl::tick`]): the sensor turns `x` into `(q_k, v_k)` (0.5 µm
+//!    rounding, backward difference, optional noise and velocity filter), the controller
+//!    returns `v_k`, the simulated dead-zone gives `w_k = D(v_k)`, a computation delay (if
+//!    any) holds it back; `ctrl = w`; `qfrc_applied = M·f_u(t_k)`;
+//! 3. `mj_step` × substeps (cogging and ripple, which depend on the position, recomputed
+//!    before each), then MuJoCo's warnings and the state are checked: a bad
 //!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
 //!    with [`HarnessError::Diverged`] naming the step, the time and the quantity.
 //!
-//! With an X loop ([`XLoopSpec`], issue 6's two-axis runs) the same tick also: computes the
+//! With an X loop ([`XLoopSpec`], a two-axis run) the same tick also computes the
 //! kinematics (MuJoCo `mj_kinematics`) to read the tool point at `t_k`, measures X with its
-//! own encoder, steps X's controller and sets X's motor. Both axes share one model and one
-//! `mj_step`, so every coupling the model has (a squareness error's off-diagonal mass, a
-//! yaw hinge) acts between them.
+//! own encoder, steps X's controller and sets X's motor (X has no dead-zone). Both axes
+//! share one model and one `mj_step`, so every coupling the model has (a squareness error's
+//! off-diagonal mass, a yaw hinge) acts between them.
 //!
-//! The trace is allocated before the loop (`Vec::with_capacity`), so the loop allocates nothing.
-use std::sync::Once;
+//! The loop is given a stop flag: when it is set the run ends at the next tick with
+//! [`HarnessError::Interrupted`] (so its log can still be finished). The trace is allocated
+//! before the loop (`Vec::with_capacity`), so the loop allocates nothing.
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use mujoco_rs::mujoco_c::mjtWarning;
 use mujoco_rs::prelude::*;
 use rust_ctrl::DeadZone;
-use rust_ctrl::interface::{Breakdown, Controller, Input, Measurement, Reference};
+use rust_ctrl::interface::{Breakdown, Controller, Reference};
 use rust_ctrl::reference::Trajectory;
-use serde::{Deserialize, Serialize};
+use rust_ctrl::sensor::Sensor;
+use rust_ctrl::tick::TickCore;
 
-use crate::HarnessError;
-use crate::effects::{Effects, MAX_DELAY};
+use crate::effects::{Disturbance, Effects};
+use crate::error::{HarnessError, SettingError};
 use crate::metrics::Norms;
 use crate::model::Gantry;
-use crate::sensor::Sensor;
-
-/// Routes MuJoCo's messages to stderr (instead of stdout and a MUJOCO_LOG.TXT file in the
-/// working directory). Installed once, before the first model is loaded.
-pub fn install_mujoco_log_handler() {
-    static ONCE: Once = Once::new();
-    fn handler(msg: &MjLogMessage) {
-        // Warnings and errors only: MuJoCo 3.17 also logs compile timings at INFO level.
-        if (msg.level() as u32) >= (mujoco_rs::mujoco_c::mjtLogLevel::mjLOG_WARNING as u32) {
-            eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
-        }
-    }
-    ONCE.call_once(|| {
-        // SAFETY: called once, before any model exists, so no other thread uses MuJoCo yet
-        // (the harness loads every model through `Gantry`, which calls this first).
-        #[allow(unsafe_code)]
-        unsafe {
-            set_log_handler(handler)
-        };
-    });
-}
-
-/// A lumped disturbance `f_u(t) = constant + amplitude·sin(omega·t + phase)` (m/s²),
-/// applied as the generalized force `M·f_u` on the axis.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Disturbance {
-    pub constant: f64,
-    pub amplitude: f64,
-    pub omega: f64,
-    pub phase: f64,
-}
-
-impl Disturbance {
-    #[inline]
-    pub fn at(&self, t: f64) -> f64 {
-        self.constant + self.amplitude * (self.omega * t + self.phase).sin()
-    }
-
-    pub fn is_zero(&self) -> bool {
-        self.constant == 0.0 && self.amplitude == 0.0
-    }
-}
 
 /// Everything about one closed-loop run besides the model and the controller.
 #[derive(Clone, Debug, PartialEq)]
@@ -130,49 +91,70 @@ impl LoopSpec {
         (self.duration / self.ts).round() as usize
     }
 
-    pub fn validate(&self, g: &Gantry) -> Result<(), HarnessError> {
-        let pos = |key: &str, v: f64| {
+    /// Number of ticks the metrics are taken over (the last ones).
+    pub fn metric_steps(&self) -> usize {
+        ((self.metric_period / self.ts).round() as usize).min(self.steps())
+    }
+
+    /// The one check of the loop's settings, each error naming its scenario key. A scenario
+    /// is checked with it when it is loaded; the loop itself only `debug_assert!`s it.
+    pub fn validate(&self) -> Result<(), SettingError> {
+        let positive = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(HarnessError::setting(key, v, "must be a positive number"))
+                Err(SettingError::new(key, v, "must be a positive number"))
             }
         };
-        pos("control.ts", self.ts)?;
-        pos("duration", self.duration)?;
-        pos("metric_period", self.metric_period)?;
-        if self.duration < self.ts {
-            return Err(HarnessError::setting(
-                "duration",
-                self.duration,
-                "shorter than one control period",
-            ));
-        }
+        positive("duration", self.duration)?;
+        positive("metric_period", self.metric_period)?;
+        positive("control.ts", self.ts)?;
         if self.metric_period > self.duration {
-            return Err(HarnessError::setting(
+            return Err(SettingError::new(
                 "metric_period",
                 self.metric_period,
-                "longer than the run's duration",
+                format!("must not be longer than duration = {}", self.duration),
             ));
         }
-        self.dead_zone.validate("dead_zone")?;
-        self.trajectory.validate("trajectory")?;
-        self.effects.validate()?;
-        for (k, v) in [
-            ("disturbance.constant", self.disturbance.constant),
-            ("disturbance.amplitude", self.disturbance.amplitude),
-            ("disturbance.omega", self.disturbance.omega),
-            ("disturbance.phase", self.disturbance.phase),
+        if self.duration < self.ts {
+            return Err(SettingError::new(
+                "duration",
+                self.duration,
+                format!("must be at least one control period (control.ts = {})", self.ts),
+            ));
+        }
+        for (key, v) in [
+            ("sensor.resolution", self.resolution),
+            ("sensor.noise_std", self.noise_std),
         ] {
-            if !v.is_finite() {
-                return Err(HarnessError::setting(k, v, "must be a finite number"));
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SettingError::new(key, v, "must be >= 0 (m)"));
             }
         }
+        self.dead_zone
+            .validate("dead_zone")
+            .map_err(|e| SettingError::param("dead_zone", e))?;
+        self.trajectory
+            .validate("trajectory")
+            .map_err(|e| SettingError::param("trajectory", e))?;
+        self.disturbance.validate()?;
+        self.effects.validate()?;
+        if let Some(xl) = &self.x_axis {
+            xl.trajectory
+                .validate("x_axis.trajectory")
+                .map_err(|e| SettingError::param("x_axis.trajectory", e))?;
+        }
+        Ok(())
+    }
+
+    /// What the settings need of the model: every reference inside its axis's travel, and a
+    /// tool site for a two-axis run.
+    pub fn check_model(&self, g: &Gantry) -> Result<(), SettingError> {
         let within = |key: &str, axis: &str, traj: &Trajectory, range: Option<[f64; 2]>| {
             if let Some([lo, hi]) = range {
                 let (min, max) = traj.range();
                 if min < lo || max > hi {
-                    return Err(HarnessError::setting(
+                    return Err(SettingError::new(
                         key,
                         format!("[{min:.4}, {max:.4}] m"),
                         format!("may leave the {axis} travel [{lo}, {hi}] m of {}", g.path.display()),
@@ -183,17 +165,39 @@ impl LoopSpec {
         };
         within("trajectory", "Y", &self.trajectory, g.y.range)?;
         if let Some(xl) = &self.x_axis {
-            xl.trajectory.validate("x_axis.trajectory")?;
             within("x_axis.trajectory", "X", &xl.trajectory, g.x.range)?;
             if g.tool_site.is_none() {
-                return Err(HarnessError::setting(
+                return Err(SettingError::new(
                     "x_axis",
                     "a two-axis run",
-                    format!("needs a site named 'tool' in {}", g.path.display()),
+                    format!(
+                        "needs a site named '{}' in {}",
+                        crate::mjcf::TOOL_SITE,
+                        g.path.display()
+                    ),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// The Y axis's tick core: its sensor (with the effects' noise and velocity estimate),
+    /// the dead-zone and the delay. The settings must be valid ([`LoopSpec::validate`]).
+    fn y_core(&self) -> TickCore {
+        let fx = &self.effects;
+        // The sensor's own noise and the effect's are independent: their variances add.
+        let noise = self.noise_std.hypot(fx.noise_std);
+        let sensor = Sensor::new(self.resolution, self.ts, noise, self.seed)
+            .expect("validated settings")
+            .with_velocity(fx.velocity_window.unwrap_or(1), fx.velocity_cutoff_hz, self.ts);
+        TickCore::new(sensor, Some(self.dead_zone), fx.delay).expect("validated settings")
+    }
+
+    /// The X axis's tick core: Y's encoder settings, its own noise stream, no dead-zone.
+    fn x_core(&self) -> TickCore {
+        let sensor =
+            Sensor::new(self.resolution, self.ts, self.noise_std, self.seed ^ X_SEED_SALT).expect("validated settings");
+        TickCore::new(sensor, None, 0).expect("validated settings")
     }
 }
 
@@ -232,7 +236,7 @@ pub struct XTick {
 struct XLoop<'a> {
     spec: &'a XLoopSpec,
     ctrl: &'a mut dyn Controller,
-    sensor: Sensor,
+    core: TickCore,
     trace: Vec<XTick>,
     /// The tool-point site.
     site: usize,
@@ -292,20 +296,10 @@ impl TickSink for NoSink {
     }
 }
 
-static STOP: AtomicBool = AtomicBool::new(false);
+/// A stop flag that is never set, for runs nobody interrupts.
+pub static NEVER_STOP: AtomicBool = AtomicBool::new(false);
 
-/// Asks every running loop to stop at its next tick (Ctrl-C): each returns
-/// [`HarnessError::Interrupted`], so its log can be finished properly.
-pub fn request_stop() {
-    STOP.store(true, Ordering::Relaxed);
-}
-
-/// Whether a stop was requested.
-pub fn stop_requested() -> bool {
-    STOP.load(Ordering::Relaxed)
-}
-
-/// The Y-axis closed loop over a MuJoCo model. Keeps its `MjData` between runs.
+/// The closed loop over a MuJoCo model. Keeps its `MjData` between runs.
 #[derive(Debug)]
 pub struct AxisLoop<'g> {
     pub gantry: &'g Gantry,
@@ -339,50 +333,32 @@ impl<'g> AxisLoop<'g> {
         }
     }
 
-    /// Runs `ctrl` from the model's initial state (X(0) = [0, 0]) for `spec.duration`.
+    /// Runs `ctrl` on the Y axis from the model's initial state (X(0) = [0, 0]) for
+    /// `spec.duration`, to the end.
     pub fn run(&mut self, spec: &LoopSpec, ctrl: &mut dyn Controller) -> Result<RunResult, HarnessError> {
-        self.run_with(spec, ctrl, &mut NoSink)
-    }
-
-    /// As [`AxisLoop::run`], handing every tick to `sink` as it happens.
-    pub fn run_with<S: TickSink>(
-        &mut self,
-        spec: &LoopSpec,
-        ctrl: &mut dyn Controller,
-        sink: &mut S,
-    ) -> Result<RunResult, HarnessError> {
-        self.run_axes(spec, ctrl, None, sink)
+        self.run_axes(spec, ctrl, None, &mut NoSink, &NEVER_STOP)
     }
 
     /// Both axes under control: Y with `ctrl` (through the dead-zone), X with `ctrl_x` (no
-    /// dead-zone) tracking `spec.x_axis`'s reference, in one model and one step. With
-    /// `ctrl_x = None` this is [`AxisLoop::run_with`].
+    /// dead-zone) tracking `spec.x_axis`'s reference, in one model and one step; Y alone
+    /// with `ctrl_x = None`. Every tick goes to `sink`; the run stops at the next tick once
+    /// `stop` is set. `spec` must be valid for this model ([`LoopSpec::validate`],
+    /// [`LoopSpec::check_model`]) and `ctrl_x` given exactly when `spec.x_axis` is.
     pub fn run_axes<S: TickSink>(
         &mut self,
         spec: &LoopSpec,
         ctrl: &mut dyn Controller,
         ctrl_x: Option<&mut dyn Controller>,
         sink: &mut S,
+        stop: &AtomicBool,
     ) -> Result<RunResult, HarnessError> {
-        spec.validate(self.gantry)?;
-        if ctrl_x.is_some() != spec.x_axis.is_some() {
-            return Err(HarnessError::setting(
-                "x_axis",
-                "",
-                "a two-axis run needs both the X reference and the X controller",
-            ));
-        }
+        debug_assert!(spec.validate().is_ok() && spec.check_model(self.gantry).is_ok());
+        debug_assert_eq!(ctrl_x.is_some(), spec.x_axis.is_some());
         let g = self.gantry;
         let n = spec.steps();
-        let n_metric = ((spec.metric_period / spec.ts).round() as usize).min(n);
+        let n_metric = spec.metric_steps();
         let fx = &spec.effects;
-        // The sensor's own noise and the effect's are independent: their variances add.
-        let noise = spec.noise_std.hypot(fx.noise_std);
-        let mut sensor = Sensor::new(spec.resolution, spec.ts, noise, spec.seed)?.with_velocity(
-            fx.velocity_window.unwrap_or(1),
-            fx.velocity_cutoff_hz,
-            spec.ts,
-        );
+        let mut core = spec.y_core();
         let mut trace = Vec::with_capacity(n);
         self.data.reset();
         ctrl.reset();
@@ -392,9 +368,6 @@ impl<'g> AxisLoop<'g> {
         let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
         let per_step_force = fx.has_position_force();
         let gear = g.truth_y.e * g.truth_y.mass;
-        // The computation delay: outputs wait in a ring for `delay` periods (zero before).
-        let delay = fx.delay;
-        let mut pending = [0.0f64; MAX_DELAY];
         // The X loop's state, allocated up front like the trace.
         let mut xs = match (&spec.x_axis, ctrl_x) {
             (Some(xl), Some(ctrl)) => {
@@ -402,9 +375,9 @@ impl<'g> AxisLoop<'g> {
                 Some(XLoop {
                     spec: xl,
                     ctrl,
-                    sensor: Sensor::new(spec.resolution, spec.ts, spec.noise_std, spec.seed ^ X_SEED_SALT)?,
+                    core: spec.x_core(),
                     trace: Vec::with_capacity(n),
-                    site: g.tool_site.expect("checked by validate"),
+                    site: g.tool_site.expect("checked by check_model"),
                     last: Breakdown::default(),
                 })
             }
@@ -424,23 +397,15 @@ impl<'g> AxisLoop<'g> {
             let r = spec.trajectory.at(t);
             let x = self.data.qpos()[iq];
             let xdot = self.data.qvel()[idof];
-            let (q, qv) = sensor.read(x);
-            let out = ctrl.step(&Input {
-                t,
-                reference: r,
-                measured: Measurement { x: q, v: qv },
-            });
-            if !out.v.is_finite() {
+            let y = core.tick(t, r, x, ctrl);
+            if !y.out.v.is_finite() {
                 return Err(HarnessError::Diverged {
                     step: k,
                     t,
-                    what: format!("controller {} output v = {}", ctrl.name(), out.v),
+                    what: format!("controller {} output v = {}", ctrl.name(), y.out.v),
                 });
             }
-            let mut w = spec.dead_zone.apply(out.v);
-            if delay > 0 {
-                w = std::mem::replace(&mut pending[k % delay], w);
-            }
+            let w = y.w;
             self.data.ctrl_mut()[ia] = w;
             if let Some(xl) = xs.as_mut() {
                 // Positions of every body and site at t_k (mj_step computes them too, but
@@ -449,26 +414,21 @@ impl<'g> AxisLoop<'g> {
                 let tool = self.data.site_xpos()[xl.site];
                 let rx = xl.spec.trajectory.at(t);
                 let xx = self.data.qpos()[g.x.qpos];
-                let (qx, vx) = xl.sensor.read(xx);
-                let ox = xl.ctrl.step(&Input {
-                    t,
-                    reference: rx,
-                    measured: Measurement { x: qx, v: vx },
-                });
-                if !ox.v.is_finite() {
+                let ox = xl.core.tick(t, rx, xx, xl.ctrl);
+                if !ox.out.v.is_finite() {
                     return Err(HarnessError::Diverged {
                         step: k,
                         t,
-                        what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.v),
+                        what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.out.v),
                     });
                 }
-                self.data.ctrl_mut()[g.x.actuator] = ox.v;
-                xl.last = ox.breakdown;
+                self.data.ctrl_mut()[g.x.actuator] = ox.w;
+                xl.last = ox.out.breakdown;
                 let xt = XTick {
                     reference: rx,
                     x: xx,
-                    q: qx,
-                    v: ox.v,
+                    q: ox.q,
+                    v: ox.out.v,
                     tool,
                 };
                 sink.x_tick(k, &xt)?;
@@ -499,16 +459,16 @@ impl<'g> AxisLoop<'g> {
                 reference: r,
                 x,
                 xdot,
-                q,
-                qv,
-                v: out.v,
+                q: y.q,
+                qv: y.qv,
+                v: y.out.v,
                 w,
                 f_u,
-                breakdown: out.breakdown,
+                breakdown: y.out.breakdown,
             };
             sink.tick(k, &tick)?;
             trace.push(tick);
-            if STOP.load(Ordering::Relaxed) {
+            if stop.load(Ordering::Relaxed) {
                 return Err(HarnessError::Interrupted {
                     step: k,
                     t: t + spec.ts,

@@ -55,7 +55,8 @@ use mujoco_rs::mujoco_c::{mjtJoint, mjtLimited};
 use mujoco_rs::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::HarnessError;
+use crate::error::{LoadError, SettingError};
+use crate::mjcf;
 
 /// Yaw compliance of the X carriage (a hinge about z with a spring and a damper).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -88,49 +89,39 @@ impl Mechanisms {
         self.squareness == 0.0 && self.yaw.is_none() && self.tool_offset.is_none()
     }
 
-    /// Range checks; `prefix` names the key in errors.
-    pub fn validate(&self, prefix: &str) -> Result<(), HarnessError> {
+    /// Range checks, naming `mechanisms.<key>`.
+    pub fn validate(&self) -> Result<(), SettingError> {
+        let bad =
+            |k: &str, v: crate::error::Value, must: &str| Err(SettingError::new(format!("mechanisms.{k}"), v, must));
         let s = self.squareness;
         if !(s.is_finite() && s.abs() < 0.1) {
-            return Err(HarnessError::setting(
-                format!("{prefix}.squareness"),
-                s,
+            return bad(
+                "squareness",
+                s.into(),
                 "must be a finite angle below 0.1 rad in magnitude",
-            ));
+            );
         }
         if let Some(y) = &self.yaw {
             if !(y.stiffness.is_finite() && y.stiffness > 0.0) {
-                return Err(HarnessError::setting(
-                    format!("{prefix}.yaw.stiffness"),
-                    y.stiffness,
+                return bad(
+                    "yaw.stiffness",
+                    y.stiffness.into(),
                     "must be a positive stiffness (N m/rad)",
-                ));
+                );
             }
             if !(y.damping.is_finite() && y.damping >= 0.0) {
-                return Err(HarnessError::setting(
-                    format!("{prefix}.yaw.damping"),
-                    y.damping,
-                    "must be >= 0 (N m s/rad)",
-                ));
+                return bad("yaw.damping", y.damping.into(), "must be >= 0 (N m s/rad)");
             }
             if let Some(p) = y.pivot
                 && !p.iter().all(|v| v.is_finite())
             {
-                return Err(HarnessError::setting(
-                    format!("{prefix}.yaw.pivot"),
-                    format!("{p:?}"),
-                    "must be finite (m)",
-                ));
+                return bad("yaw.pivot", format!("{p:?}").into(), "must be finite (m)");
             }
         }
         if let Some(t) = self.tool_offset
             && !t.iter().all(|v| v.is_finite())
         {
-            return Err(HarnessError::setting(
-                format!("{prefix}.tool_offset"),
-                format!("{t:?}"),
-                "must be finite (m)",
-            ));
+            return bad("tool_offset", format!("{t:?}").into(), "must be finite (m)");
         }
         Ok(())
     }
@@ -159,34 +150,27 @@ impl Variant {
     }
 }
 
-/// Name of the load's mount joint a resonance variant adds.
-pub const LOAD_MOUNT_JOINT: &str = "load_mount";
-
-/// Name of the yaw hinge a variant adds.
-pub const YAW_JOINT: &str = "x_yaw";
-/// Name of the tool-point site the harness measures.
-pub const TOOL_SITE: &str = "tool";
-
-/// Builds the variant of the model at `path` with MjSpec and compiles it.
-pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
-    let err = |msg: String| HarnessError::ModelLoad {
-        path: path.to_path_buf(),
-        msg,
+/// Builds the variant `v` of the model file at `path` with MjSpec and compiles it (through
+/// [`crate::model::compile`], which checks the file first). `v`'s settings are checked with
+/// the scenario; here only the elements they need are looked for.
+pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
+    debug_assert!(
+        v.mechanisms.validate().is_ok(),
+        "mechanisms are checked with the scenario"
+    );
+    let missing = |key: &str, element: &'static str, name: &str, purpose: &'static str| LoadError::MissingElement {
+        key: key.into(),
+        element,
+        name: name.into(),
+        purpose,
     };
-    if !path.is_file() {
-        return Err(err("no such file".into()));
-    }
-    v.mechanisms.validate("mechanisms")?;
-    let mut spec = MjSpec::from_xml(path).map_err(|e| err(e.to_string()))?;
+    let mut spec = MjSpec::from_xml(path).map_err(LoadError::Edit)?;
     for (i, p) in v.payloads.iter().enumerate() {
-        let parent = spec.body_mut(&p.body).ok_or_else(|| {
-            err(format!(
-                "payloads[{i}]: no body named '{}' to carry the payload",
-                p.body
-            ))
-        })?;
+        let parent = spec
+            .body_mut(&p.body)
+            .ok_or_else(|| missing(&format!("payloads[{i}]"), "body", &p.body, " to carry the payload"))?;
         let b = parent.add_body();
-        b.set_name(&format!("payload_{i}")).map_err(|e| err(e.to_string()))?;
+        b.set_name(&format!("payload_{i}")).map_err(LoadError::Edit)?;
         *b.pos_mut() = p.offset;
         b.set_mass(p.mass);
         // A 5 cm solid of that mass: its rotational inertia matters to no slide joint (and
@@ -198,8 +182,8 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     let m = &v.mechanisms;
     if m.squareness != 0.0 {
         let j = spec
-            .joint_mut("y")
-            .ok_or_else(|| err("mechanisms.squareness: no joint named 'y' to tilt".into()))?;
+            .joint_mut(mjcf::Y_JOINT)
+            .ok_or_else(|| missing("mechanisms.squareness", "joint", mjcf::Y_JOINT, " to tilt"))?;
         *j.axis_mut() = [-m.squareness.sin(), m.squareness.cos(), 0.0];
     }
     if let Some(yaw) = m.yaw {
@@ -207,18 +191,18 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
             Some(p) => p,
             None => {
                 let b = spec
-                    .body_mut("x_carriage")
-                    .ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
+                    .body_mut(mjcf::X_CARRIAGE)
+                    .ok_or_else(|| missing("mechanisms.yaw", "body", mjcf::X_CARRIAGE, ""))?;
                 *b.ipos_mut()
             }
         };
         let b = spec
-            .body_mut("x_carriage")
-            .ok_or_else(|| err("mechanisms.yaw: no body named 'x_carriage'".into()))?;
+            .body_mut(mjcf::X_CARRIAGE)
+            .ok_or_else(|| missing("mechanisms.yaw", "body", mjcf::X_CARRIAGE, ""))?;
         // Added after the body's slide `x`: MuJoCo composes a body's joints in order, so
         // the carriage first slides, then yaws about the pivot.
         let h = b.add_joint();
-        h.set_name(YAW_JOINT).map_err(|e| err(e.to_string()))?;
+        h.set_name(mjcf::YAW_JOINT).map_err(LoadError::Edit)?;
         h.set_type(mjtJoint::mjJNT_HINGE);
         *h.axis_mut() = [0.0, 0.0, 1.0];
         *h.pos_mut() = pivot;
@@ -231,14 +215,14 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     if let Some(r) = v.resonance {
         // The load's own mass from the spec: the spring is set for its natural frequency.
         let b = spec
-            .body_mut("load")
-            .ok_or_else(|| err("effects.resonance: no body named 'load' to mount compliantly".into()))?;
+            .body_mut(mjcf::LOAD)
+            .ok_or_else(|| missing("effects.resonance", "body", mjcf::LOAD, " to mount compliantly"))?;
         let mass = b.mass();
         let w = std::f64::consts::TAU * r.frequency_hz;
         let (k, c) = (mass * w * w, 2.0 * r.damping_ratio * mass * w);
         let axis = [-m.squareness.sin(), m.squareness.cos(), 0.0];
         let j = b.add_joint();
-        j.set_name(LOAD_MOUNT_JOINT).map_err(|e| err(e.to_string()))?;
+        j.set_name(mjcf::LOAD_MOUNT_JOINT).map_err(LoadError::Edit)?;
         j.set_type(mjtJoint::mjJNT_SLIDE);
         *j.axis_mut() = axis;
         j.stiffness_mut()[0] = k;
@@ -249,15 +233,14 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     }
     if let Some(t) = m.tool_offset {
         let load_pos = *spec
-            .body_mut("load")
-            .ok_or_else(|| err("mechanisms.tool_offset: no body named 'load'".into()))?
+            .body_mut(mjcf::LOAD)
+            .ok_or_else(|| missing("mechanisms.tool_offset", "body", mjcf::LOAD, ""))?
             .pos_mut();
         let s = spec
-            .site_mut(TOOL_SITE)
-            .ok_or_else(|| err(format!("mechanisms.tool_offset: no site named '{TOOL_SITE}'")))?;
+            .site_mut(mjcf::TOOL_SITE)
+            .ok_or_else(|| missing("mechanisms.tool_offset", "site", mjcf::TOOL_SITE, ""))?;
         // The site lives on the load body; the offset is given from the Y carriage.
         *s.pos_mut() = [t[0] - load_pos[0], t[1] - load_pos[1], t[2] - load_pos[2]];
     }
-    spec.compile()
-        .map_err(|e| err(format!("the variant does not compile: {e}")))
+    spec.compile().map_err(LoadError::Compile)
 }

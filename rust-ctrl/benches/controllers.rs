@@ -9,9 +9,9 @@ fn bench(c: &mut Criterion) {
     let mut ctrls: Vec<Box<dyn Controller>> = vec![
         Box::new(rust_ctrl::LumpedDiarc::new("C1", rust_ctrl::LumpedParams::c1()).unwrap()),
         Box::new(rust_ctrl::LumpedDiarc::new("C2", rust_ctrl::LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap()),
-        Box::new(rust_ctrl::Diarc::new(rust_ctrl::DiarcParams::default()).unwrap()),
+        Box::new(rust_ctrl::Diarc::new("C3", rust_ctrl::DiarcParams::default()).unwrap()),
         Box::new(rust_ctrl::LumpedDiarc::new("C4", rust_ctrl::LumpedParams::c4(dz)).unwrap()),
-        Box::new(rust_ctrl::RobustAdaptive::new(rust_ctrl::RobustParams::default()).unwrap()),
+        Box::new(rust_ctrl::RobustAdaptive::new("C5", rust_ctrl::RobustParams::default()).unwrap()),
     ];
     let traj = Sinusoids::paper();
     // Pre-computed inputs along the trajectory with a small tracking error, so that the

@@ -10,9 +10,9 @@ fn main() {
     let mut cs: Vec<Box<dyn Controller>> = vec![
         Box::new(LumpedDiarc::new("C1", LumpedParams::c1()).unwrap()),
         Box::new(LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap()),
-        Box::new(Diarc::new(DiarcParams::default()).unwrap()),
+        Box::new(Diarc::new("C3", DiarcParams::default()).unwrap()),
         Box::new(LumpedDiarc::new("C4", LumpedParams::c4(DeadZone::EXP1)).unwrap()),
-        Box::new(RobustAdaptive::new(RobustParams::default()).unwrap()),
+        Box::new(RobustAdaptive::new("C5", RobustParams::default()).unwrap()),
     ];
     println!("true θ = {:?}", plant.theta());
     for c in cs.iter_mut() {

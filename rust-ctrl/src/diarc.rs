@@ -165,12 +165,8 @@ pub struct Diarc {
 }
 
 impl Diarc {
-    pub fn new(params: DiarcParams) -> Result<Self, ParamError> {
-        Self::named("C3", params)
-    }
-
-    /// As [`Diarc::new`] with a display name (errors name fields under it).
-    pub fn named(name: &str, params: DiarcParams) -> Result<Self, ParamError> {
+    /// C3 named `name` (parameter errors name their fields under it, e.g. `C3.k_s`).
+    pub fn new(name: &str, params: DiarcParams) -> Result<Self, ParamError> {
         let Validated { p, omega } = params.validate(name)?;
         let ls = FilteredLs::new(p.ts, p.ls, omega, SVector::from(p.theta0), SVector::from(p.gamma0));
         let law = Law::new(p.lambda, p.k_s, p.gamma, p.d_cm, p.ts);
@@ -329,7 +325,7 @@ mod tests {
     fn bad(f: impl FnOnce(&mut DiarcParams)) -> ParamError {
         let mut p = DiarcParams::default();
         f(&mut p);
-        Diarc::new(p).unwrap_err()
+        Diarc::new("C3", p).unwrap_err()
     }
 
     #[test]

@@ -47,6 +47,20 @@ pub enum Update {
     Lumped = 4,
 }
 
+impl Update {
+    /// Every update kind, by its code.
+    pub const ALL: [Update; 5] = [Update::None, Update::Right, Update::Left, Update::Both, Update::Lumped];
+}
+
+impl TryFrom<u8> for Update {
+    type Error = u8;
+
+    /// The update of a code (`update as u8`), or the code back when it names none.
+    fn try_from(code: u8) -> Result<Self, u8> {
+        Update::ALL.get(code as usize).copied().ok_or(code)
+    }
+}
+
 /// Maximum number of estimated parameters any controller reports.
 pub const MAX_THETA: usize = 6;
 
@@ -74,6 +88,14 @@ pub struct Breakdown {
     pub cov_bound: f64,
 }
 
+impl Breakdown {
+    /// The meaningful estimates: `theta[..n_theta]`.
+    #[inline]
+    pub fn theta(&self) -> &[f64] {
+        &self.theta[..(self.n_theta as usize).min(MAX_THETA)]
+    }
+}
+
 /// The controller's output at one tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Output {
@@ -95,5 +117,29 @@ pub trait Controller: Send {
     /// The parameter set Ω the estimates are kept in, as `(min, max)`, if the law has one.
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn update_codes_round_trip() {
+        for u in Update::ALL {
+            assert_eq!(Update::try_from(u as u8), Ok(u));
+        }
+        assert_eq!(Update::try_from(5), Err(5));
+    }
+
+    #[test]
+    fn the_breakdown_shows_only_its_estimates() {
+        let b = Breakdown {
+            theta: [1.0, 2.0, 3.0, 0.0, 0.0, 0.0],
+            n_theta: 3,
+            ..Breakdown::default()
+        };
+        assert_eq!(b.theta(), &[1.0, 2.0, 3.0]);
+        assert!(Breakdown::default().theta().is_empty());
     }
 }

@@ -22,15 +22,19 @@
 //! | [`robust`]    | C5: the robust adaptive law (40) of the paper's reference [18]         |
 //! | [`pd`]        | a PD with feedforward, for holding an axis and for plumbing tests       |
 //! | [`reference`] | trajectory (35) and other references with analytic derivatives        |
-//! | [`sensor`]    | the encoder: 0.5 µm quantization, backward-difference velocity         |
+//! | [`sensor`]    | the encoder (0.5 µm, backward difference) and the simulated sensor's noise and filters |
+//! | [`tick`]      | one control tick: sensor → controller → dead-zone → delay, for every loop |
+//! | [`registry`]  | controller kinds by name → constructors, with the parameter overlay; open |
+//! | [`norms`]     | the paper's ‖e‖₂ and ‖e‖∞                                              |
 //! | [`plant`]     | a plain discrete plant of (1), for the crate's tests and benches         |
 //!
 //! Dimensions: the dead-zone DIARC estimates `N = 6` parameters (`SVector<f64, 6>`,
 //! covariance `SMatrix<f64, 6, 6>`); C1/C2/C4 estimate `N = 4` (`[B, A, E, f_N]`); C5
 //! adapts `θ_p = [B, A]` (2), `ê` and `D̂`. Units: metres, seconds, volts.
 //!
-//! Every controller is built by `new(params) -> Result<_, ParamError>` that validates
-//! once; `step()` then allocates nothing and never panics on finite input.
+//! Every controller is built by `new(name, params) -> Result<_, ParamError>`, which validates
+//! once (errors name the field under `name`: `C3.k_s`); `step()` then allocates nothing and
+//! never panics on finite input.
 #![forbid(unsafe_code)]
 
 pub mod deadzone;
@@ -40,19 +44,24 @@ pub mod estimator;
 pub mod interface;
 mod law;
 pub mod lumped;
+pub mod norms;
 pub mod pd;
 pub mod plant;
 pub mod projection;
 pub mod reference;
+pub mod registry;
 pub mod robust;
 pub mod sensor;
+pub mod tick;
 
 pub use deadzone::DeadZone;
 pub use diarc::{Diarc, DiarcParams, Faults};
 pub use error::ParamError;
 pub use interface::{Breakdown, Controller, Input, Measurement, Output, Reference, Update};
 pub use lumped::{InverseMode, LumpedDiarc, LumpedParams};
+pub use norms::Norms;
 pub use pd::{Pd, PdParams};
+pub use registry::{BuildArgs, BuildError, Plan, Registry};
 pub use robust::{RobustAdaptive, RobustParams};
 
 /// The controller's Coulomb friction shape `S_f(ẋ) = (2/π)·atan(900·ẋ)`.

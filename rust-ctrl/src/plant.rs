@@ -9,6 +9,7 @@
 //! Theorem 2; the MuJoCo harness is the real test.
 use crate::deadzone::DeadZone;
 use crate::interface::{Controller, Input, Measurement, Output};
+use crate::norms::Norms;
 use crate::reference::Sinusoids;
 use crate::s_f;
 use crate::sensor::Encoder;
@@ -68,16 +69,14 @@ pub fn run_closed_loop(
     let (mut x, mut xd) = (0.0f64, 0.0f64);
     let n = (duration / ts).round() as usize;
     let n_last = (period / ts).round() as usize;
-    let (mut sum2, mut max) = (0.0f64, 0.0f64);
+    let mut errors = Vec::with_capacity(n_last.min(n));
     let mut last = Output::default();
     let h = ts / SUBSTEPS as f64;
     for k in 0..n {
         let t = k as f64 * ts;
         let r = traj.at(t);
         if k + n_last >= n {
-            let e = x - r.x;
-            sum2 += e * e;
-            max = max.max(e.abs());
+            errors.push(x - r.x);
         }
         let (q, qv) = enc.read(x);
         last = ctrl.step(&Input {
@@ -96,9 +95,10 @@ pub fn run_closed_loop(
             xd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
         }
     }
+    let norms = Norms::of(errors);
     LoopResult {
-        rms: (sum2 / n_last.min(n) as f64).sqrt(),
-        max,
+        rms: norms.rms,
+        max: norms.max,
         last,
     }
 }

@@ -77,8 +77,9 @@ pub struct RobustAdaptive {
 }
 
 impl RobustAdaptive {
-    pub fn new(params: RobustParams) -> Result<Self, ParamError> {
-        let n = "C5";
+    /// C5 named `name` (parameter errors name their fields under it, e.g. `C5.mu`).
+    pub fn new(name: &str, params: RobustParams) -> Result<Self, ParamError> {
+        let n = name;
         check::positive(&format!("{n}.ts"), params.ts)?;
         check::positive(&format!("{n}.c1"), params.c1)?;
         check::positive(&format!("{n}.c2"), params.c2)?;
@@ -127,13 +128,6 @@ impl RobustAdaptive {
         };
         c.reset();
         Ok(c)
-    }
-}
-
-impl RobustAdaptive {
-    /// Sets the display name.
-    pub fn set_name(&mut self, name: &str) {
-        self.name = name.into();
     }
 }
 

@@ -13,9 +13,9 @@ fn no_controller_allocates_in_step() {
     let mut ctrls: Vec<Box<dyn Controller>> = vec![
         Box::new(LumpedDiarc::new("C1", LumpedParams::c1()).unwrap()),
         Box::new(LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap()),
-        Box::new(Diarc::new(DiarcParams::default()).unwrap()),
+        Box::new(Diarc::new("C3", DiarcParams::default()).unwrap()),
         Box::new(LumpedDiarc::new("C4", LumpedParams::c4(DeadZone::EXP1)).unwrap()),
-        Box::new(RobustAdaptive::new(RobustParams::default()).unwrap()),
+        Box::new(RobustAdaptive::new("C5", RobustParams::default()).unwrap()),
         Box::new(Pd::new("PD", PdParams::default()).unwrap()),
     ];
     let traj = Sinusoids::paper();

@@ -13,7 +13,7 @@ fn run(ctrl: &mut dyn Controller, plant: PlantParams, duration: f64) -> plant::L
 #[test]
 fn c3_tracks_to_a_micrometre_and_learns_theta() {
     let plant = PlantParams::default();
-    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();
     let r = run(&mut c3, plant, 20.0);
     assert!(r.rms < 1.0e-6, "C3 rms {} m", r.rms);
     assert!(r.max < 3.0e-6, "C3 max {} m", r.max);
@@ -43,7 +43,7 @@ fn c1_c2_c5_track_with_bounded_error() {
     let plant = PlantParams::default();
     let mut c1 = LumpedDiarc::new("C1", LumpedParams::c1()).unwrap();
     let mut c2 = LumpedDiarc::new("C2", LumpedParams::c2([1.6, 1.8, 1.8, -1.4])).unwrap();
-    let mut c5 = RobustAdaptive::new(RobustParams::default()).unwrap();
+    let mut c5 = RobustAdaptive::new("C5", RobustParams::default()).unwrap();
     for (c, bound) in [
         (&mut c1 as &mut dyn Controller, 200e-6),
         (&mut c2, 100e-6),
@@ -57,7 +57,7 @@ fn c1_c2_c5_track_with_bounded_error() {
 #[test]
 fn reset_restores_the_initial_state() {
     let plant = PlantParams::default();
-    let mut c3 = Diarc::new(DiarcParams::default()).unwrap();
+    let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();
     let a = run(&mut c3, plant, 2.0);
     c3.reset();
     let b = run(&mut c3, plant, 2.0);

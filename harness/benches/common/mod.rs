@@ -1,7 +1,27 @@
 //! What the benchmarks share (included by each with `mod common;`).
 #![allow(dead_code)]
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use harness::experiment::{Context, Experiment, Overrides};
 use harness::model::{Gantry, Substeps};
+use harness::rust_ctrl::Registry;
 use harness::sim::LoopSpec;
+
+/// A path in the repository (`models/gantry.xml`, `scenarios/exp1.toml`).
+pub fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+/// The built-in controllers and the repository's model as the default.
+pub fn context() -> Context {
+    Context::new(Registry::builtin(), repo("models/gantry.xml"))
+}
+
+/// A scenario of the repository, loaded.
+pub fn experiment(rel: &str) -> Arc<Experiment> {
+    Arc::new(Experiment::load(&repo(rel), &context(), &Overrides::default()).unwrap())
+}
 
 /// The middle value (the upper one of an even count).
 pub fn median(mut v: Vec<f64>) -> f64 {
@@ -12,7 +32,7 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 /// The default model at one substep and Exp. I's loop settings: the closed-loop benchmarks' plant.
 pub fn paper_plant() -> (Gantry, LoopSpec) {
     (
-        Gantry::load(&harness::default_model_path(), 2e-4, Substeps::Count(1)).unwrap(),
+        Gantry::load(&repo("models/gantry.xml"), 2e-4, Substeps::Count(1)).unwrap(),
         LoopSpec::paper(),
     )
 }

@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
-use crate::HarnessError;
+use crate::error::HarnessError;
 
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
@@ -125,21 +125,19 @@ struct Back {
 }
 
 impl Back {
-    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
-        self.out.write_all(bytes).map_err(|e| e.to_string())?;
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.out.write_all(bytes)?;
         self.pos += bytes.len() as u64;
         Ok(())
     }
 
-    fn chunk(&mut self, c: Chunk) -> Result<(), String> {
+    fn chunk(&mut self, c: Chunk) -> std::io::Result<()> {
         let crc = crc32fast::hash(&c.records);
         let mut compressed = std::mem::take(&mut self.compressed);
         let name = if self.compress {
             compressed.clear();
             compressed.reserve(zstd::zstd_safe::compress_bound(c.records.len()));
-            self.zstd
-                .compress_to_buffer(&c.records, &mut compressed)
-                .map_err(|e| e.to_string())?;
+            self.zstd.compress_to_buffer(&c.records, &mut compressed)?;
             "zstd"
         } else {
             ""
@@ -158,7 +156,7 @@ impl Back {
         self.write(&((head.len() + data_len) as u64).to_le_bytes())?;
         self.write(&head)?;
         // `data` borrows the chunk or the compression buffer, not `self`.
-        self.out.write_all(data).map_err(|e| e.to_string())?;
+        self.out.write_all(data)?;
         self.pos += data_len as u64;
         self.compressed = compressed;
         let chunk_len = self.pos - chunk_start;
@@ -203,13 +201,13 @@ impl Back {
             Some((a, b)) => (a.min(c.start), b.max(c.end)),
         });
         self.chunks += 1;
-        self.out.flush().map_err(|e| e.to_string())?;
+        self.out.flush()?;
         // Hand the buffer back for reuse (the loop thread may have gone: ignore).
         let _ = self.returns.try_send(c);
         Ok(())
     }
 
-    fn metadata(&mut self, name: &str, rec: &[u8]) -> Result<(), String> {
+    fn metadata(&mut self, name: &str, rec: &[u8]) -> std::io::Result<()> {
         let offset = self.pos;
         self.write(rec)?;
         let mut mi = Vec::new();
@@ -217,14 +215,14 @@ impl Back {
         mi.extend_from_slice(&(rec.len() as u64).to_le_bytes());
         put_str(&mut mi, name);
         self.metadata_indexes.push(record(op::METADATA_INDEX, &mi));
-        self.out.flush().map_err(|e| e.to_string())
+        self.out.flush()
     }
 
-    fn finish(&mut self, schemas: &[Vec<u8>], channels: &[Vec<u8>]) -> Result<(), String> {
+    fn finish(&mut self, schemas: &[Vec<u8>], channels: &[Vec<u8>]) -> std::io::Result<()> {
         self.write(&record(op::DATA_END, &0u32.to_le_bytes()))?;
         let summary_start = self.pos;
         let mut groups: Vec<(u8, u64, u64)> = vec![];
-        let mut group = |me: &mut Self, opcode: u8, recs: &[Vec<u8>]| -> Result<(), String> {
+        let mut group = |me: &mut Self, opcode: u8, recs: &[Vec<u8>]| -> std::io::Result<()> {
             if recs.is_empty() {
                 return Ok(());
             }
@@ -277,13 +275,18 @@ impl Back {
         f.extend_from_slice(&0u32.to_le_bytes());
         self.write(&record(op::FOOTER, &f))?;
         self.write(MAGIC)?;
-        self.out.flush().map_err(|e| e.to_string())?;
-        self.out.get_ref().sync_data().map_err(|e| e.to_string())
+        self.out.flush()?;
+        self.out.get_ref().sync_data()
     }
 }
 
-fn back_loop(mut back: Back, jobs: Receiver<Job>, schemas: Vec<Vec<u8>>, channels: Vec<Vec<u8>>) -> Result<(), String> {
-    let mut first_err: Option<String> = None;
+fn back_loop(
+    mut back: Back,
+    jobs: Receiver<Job>,
+    schemas: Vec<Vec<u8>>,
+    channels: Vec<Vec<u8>>,
+) -> std::io::Result<()> {
+    let mut first_err: Option<std::io::Error> = None;
     for job in jobs {
         if first_err.is_some() && !matches!(job, Job::Finish) {
             continue;
@@ -302,7 +305,7 @@ fn back_loop(mut back: Back, jobs: Receiver<Job>, schemas: Vec<Vec<u8>>, channel
             first_err = Some(e);
         }
     }
-    Err(first_err.unwrap_or_else(|| "the log writer stopped without finishing".into()))
+    Err(first_err.unwrap_or_else(|| std::io::Error::other("the log writer stopped without finishing")))
 }
 
 /// Streams messages into an MCAP file.
@@ -310,7 +313,7 @@ pub struct Mcap {
     path: PathBuf,
     jobs: Option<SyncSender<Job>>,
     returns: Receiver<Chunk>,
-    thread: Option<JoinHandle<Result<(), String>>>,
+    thread: Option<JoinHandle<std::io::Result<()>>>,
     chunk: Chunk,
     n_channels: usize,
 }
@@ -334,11 +337,11 @@ pub struct ChannelSpec {
 impl Mcap {
     /// Creates the file, writes the header, schemas and channels (ids 1..=n, in order).
     pub fn create(path: &Path, channels: &[ChannelSpec], compress: bool) -> Result<Self, HarnessError> {
-        let err = |e: String| HarnessError::Output {
+        let err = |err: std::io::Error| HarnessError::Write {
             path: path.to_path_buf(),
-            msg: e,
+            err,
         };
-        let file = File::create(path).map_err(|e| err(e.to_string()))?;
+        let file = File::create(path).map_err(err)?;
         let mut out = BufWriter::with_capacity(1 << 16, file);
         let mut head = Vec::new();
         head.extend_from_slice(MAGIC);
@@ -356,12 +359,12 @@ impl Mcap {
         for r in schemas.iter().chain(&chans) {
             head.extend_from_slice(r);
         }
-        out.write_all(&head).map_err(|e| err(e.to_string()))?;
+        out.write_all(&head).map_err(err)?;
         let (returns_tx, returns) = sync_channel(4);
         let back = Back {
             out,
             pos: head.len() as u64,
-            zstd: zstd::bulk::Compressor::new(-5).map_err(|e| err(e.to_string()))?,
+            zstd: zstd::bulk::Compressor::new(-5).map_err(err)?,
             compressed: Vec::new(),
             chunk_indexes: vec![],
             metadata_indexes: vec![],
@@ -375,7 +378,7 @@ impl Mcap {
         let thread = std::thread::Builder::new()
             .name(format!("mcap {}", path.display()))
             .spawn(move || back_loop(back, rx, schemas, chans))
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(err)?;
         let chunk = Chunk {
             records: Vec::with_capacity(1 << 20),
             index: vec![Vec::new(); channels.len()],
@@ -395,10 +398,10 @@ impl Mcap {
 
     /// Appends one message on channel `id` (1-based, as declared) whose data is the flat
     /// protobuf record of `values` (fields 1..=n, doubles) and `uint` (field n+1, varint),
-    /// assembled on the stack and copied once (see [`crate::proto::encode_to_slice`]).
+    /// assembled on the stack and copied once (see [`super::proto::encode_to_slice`]).
     #[inline]
     pub fn message_doubles(&mut self, id: u16, sequence: u32, log_time: u64, values: &[f64], uint: Option<u32>) {
-        let mut b = [0u8; 9 + 22 + crate::proto::MAX_ENCODED];
+        let mut b = [0u8; 9 + 22 + super::proto::MAX_ENCODED];
         let mut p = 9;
         b[0] = op::MESSAGE;
         b[p..p + 2].copy_from_slice(&id.to_le_bytes());
@@ -406,7 +409,7 @@ impl Mcap {
         b[p + 6..p + 14].copy_from_slice(&log_time.to_le_bytes());
         b[p + 14..p + 22].copy_from_slice(&log_time.to_le_bytes());
         p += 22;
-        p += crate::proto::encode_to_slice(&mut b[p..], values, uint);
+        p += super::proto::encode_to_slice(&mut b[p..], values, uint);
         b[1..9].copy_from_slice(&((p - 9) as u64).to_le_bytes());
         let c = &mut self.chunk;
         let offset = c.records.len() as u64;
@@ -428,14 +431,14 @@ impl Mcap {
     }
 
     fn join_err(&mut self) -> HarnessError {
-        let msg = match self.thread.take().map(|t| t.join()) {
+        let err = match self.thread.take().map(|t| t.join()) {
             Some(Ok(Err(e))) => e,
-            Some(Err(_)) => "the log writer thread panicked".into(),
-            _ => "the log writer stopped".into(),
+            Some(Err(_)) => std::io::Error::other("the log writer thread panicked"),
+            _ => std::io::Error::other("the log writer stopped"),
         };
-        HarnessError::Output {
+        HarnessError::Write {
             path: self.path.clone(),
-            msg,
+            err,
         }
     }
 
@@ -472,13 +475,13 @@ impl Mcap {
         self.jobs = None;
         match self.thread.take().map(|t| t.join()) {
             Some(Ok(Ok(()))) => Ok(()),
-            Some(Ok(Err(e))) => Err(HarnessError::Output {
+            Some(Ok(Err(err))) => Err(HarnessError::Write {
                 path: self.path.clone(),
-                msg: e,
+                err,
             }),
-            _ => Err(HarnessError::Output {
+            _ => Err(HarnessError::Write {
                 path: self.path.clone(),
-                msg: "the log writer thread panicked".into(),
+                err: std::io::Error::other("the log writer thread panicked"),
             }),
         }
     }

@@ -106,7 +106,8 @@ pub fn encode_to_slice(out: &mut [u8], values: &[f64], uint: Option<u32>) -> usi
     p
 }
 
-/// As [`encode_to_slice`], into `buf` (cleared).
+/// As [`encode_to_slice`], into `buf` (cleared): for tests.
+#[cfg(test)]
 pub fn encode(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
     let mut out = [0u8; MAX_ENCODED];
     let n = encode_to_slice(&mut out, values, uint);
@@ -114,7 +115,7 @@ pub fn encode(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
     buf.extend_from_slice(&out[..n]);
 }
 
-/// Decodes a message written by [`encode`]: the doubles by field number (1-based → index)
+/// Decodes a message written by [`encode_to_slice`]: the doubles by field number (1-based → index)
 /// into `doubles`, and the varint field, if present.
 pub fn decode(data: &[u8], doubles: &mut [f64]) -> Result<Option<u32>, String> {
     let mut i = 0usize;

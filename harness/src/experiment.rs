@@ -1,0 +1,437 @@
+//! A scenario file parsed once into everything a run needs: an [`Experiment`].
+//!
+//! ```text
+//! scenario.toml ──from_toml──► ScenarioFile ──Experiment::from_file──► Experiment
+//!                                              1. the file's keys and the loop's settings
+//!                                              2. the model (or its variant) compiled, substeps
+//!                                              3. the references against the model's travel
+//!                                              4. one plan per controller (the registry), its truth
+//!                                              5. the model file's SHA-256
+//! ```
+//!
+//! Every error is made here, at the step that finds it, naming the scenario file and key
+//! (or the model and element). Nothing downstream checks again: the runner builds each
+//! run's controllers from the plans, and the loop only `debug_assert!`s its settings.
+//!
+//! **Ground truth of the estimates.** A controller's estimates are checked against the
+//! compiled model by their names ([`truth_of`]), the suite's vocabulary for the plant of
+//! eq. (1): `B`, `A`, `E`, `f_N` (0), the dead-zone's E-folded `m_r`, `m_r*b_r`, `m_l`,
+//! `m_l*b_l`, and C5's inverse slope `e` = 1/(E·m_r). A controller of one's own that names
+//! its estimates so is checked like the paper's; any other name has no truth (`null`).
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rust_ctrl::registry::{BuildArgs, BuildError, Plan, Registry};
+use rust_ctrl::{Controller, DeadZone};
+use sha2::{Digest, Sha256};
+
+use crate::error::{HarnessError, Problem, SettingError};
+use crate::model::{self, AxisTruth, Gantry, Substeps};
+use crate::scenario::{self, ControllerEntry, DEAD_ZONE_KINDS, ScenarioFile};
+use crate::sim::{LoopSpec, XLoopSpec};
+
+/// What loading needs besides the file: the controller kinds, and the model a scenario
+/// means by `model = "default"`.
+#[derive(Clone, Debug)]
+pub struct Context {
+    pub registry: Registry,
+    pub default_model: PathBuf,
+}
+
+impl Context {
+    pub fn new(registry: Registry, default_model: impl Into<PathBuf>) -> Self {
+        Self {
+            registry,
+            default_model: default_model.into(),
+        }
+    }
+}
+
+/// Settings a command imposes on every scenario it loads (`compare --model`, `--substeps`,
+/// a spec's `substeps = [1, 4]`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overrides {
+    /// The MJCF to run instead of the scenario's.
+    pub model: Option<PathBuf>,
+    /// The substeps instead of the scenario's `[physics]`.
+    pub substeps: Option<Substeps>,
+}
+
+/// One controller of an experiment, checked: every run builds its own from the plan.
+pub struct ControllerPlan {
+    /// Display name (unique in the experiment).
+    pub name: String,
+    /// The registry's kind.
+    pub kind: String,
+    /// The `[[controllers]]` entry as written (recorded in summaries).
+    pub entry: ControllerEntry,
+    plan: Box<dyn Plan>,
+    /// Names of its estimates, in order.
+    pub theta_names: Vec<String>,
+    /// The model's truth of each estimate, where it has one ([`truth_of`]).
+    pub truth: Vec<Option<f64>>,
+    /// The set Ω its estimates are kept in, `(min, max)`, if it has one.
+    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// The estimates whose truth lies outside Ω (Assumption 2 violated), described.
+    pub truth_outside_omega: Vec<String>,
+}
+
+impl std::fmt::Debug for ControllerPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ControllerPlan")
+            .field("name", &self.name)
+            .field("kind", &self.kind)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ControllerPlan {
+    /// A fresh controller for one run.
+    pub fn build(&self) -> Box<dyn Controller> {
+        self.plan.build()
+    }
+}
+
+/// Something a user should know about an experiment that does not stop it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Warning {
+    pub scenario: String,
+    pub controller: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "[{}] {}: {}", self.scenario, self.controller, self.message)
+    }
+}
+
+/// A scenario checked and ready to run (see the module comment).
+#[derive(Debug)]
+pub struct Experiment {
+    /// The scenario's `name`.
+    pub name: String,
+    /// The scenario file.
+    pub path: PathBuf,
+    /// Its text as run (recorded in logs).
+    pub text: String,
+    /// The file's settings, defaults filled in (recorded in summaries; a sweep's rows and
+    /// the ablation's rows start from them).
+    pub file: ScenarioFile,
+    pub model_path: PathBuf,
+    pub model_sha256: String,
+    /// The compiled model (or its variant), configured for the scenario's Ts and substeps.
+    pub gantry: Arc<Gantry>,
+    pub loop_spec: LoopSpec,
+    /// The Y axis's controllers, in the file's order.
+    pub controllers: Vec<ControllerPlan>,
+    /// X's controller in a two-axis run.
+    pub x_axis: Option<ControllerPlan>,
+}
+
+/// The model's truth of an estimate named `name` (see the module comment), for an axis
+/// `truth` behind the dead-zone `dz` (none: the X axis, whose dead-zone names have no truth).
+pub fn truth_of(name: &str, truth: &AxisTruth, dz: Option<&DeadZone>) -> Option<f64> {
+    match name {
+        "B" => return Some(truth.b),
+        "A" => return Some(truth.a),
+        "E" => return Some(truth.e),
+        "f_N" => return Some(0.0),
+        _ => {}
+    }
+    let dz = dz?;
+    let th = truth.theta(dz);
+    match name {
+        "m_r" => Some(th[2]),
+        "m_r*b_r" => Some(th[3]),
+        "m_l" => Some(th[4]),
+        "m_l*b_l" => Some(th[5]),
+        // C5's ê estimates the inverse slope 1/(E·m) of the (symmetric) dead-zone.
+        "e" => Some(1.0 / (truth.e * dz.m_r)),
+        _ => None,
+    }
+}
+
+/// Descriptions of the estimates whose truth lies outside `(min, max)`.
+pub fn outside(names: &[String], truth: &[Option<f64>], bounds: &Option<(Vec<f64>, Vec<f64>)>) -> Vec<String> {
+    let Some((lo, hi)) = bounds else { return vec![] };
+    names
+        .iter()
+        .zip(truth)
+        .enumerate()
+        .filter_map(|(i, (n, t))| {
+            t.filter(|t| i < lo.len() && (*t < lo[i] || *t > hi[i]))
+                .map(|t| format!("{n} = {t:.4} not in [{}, {}]", lo[i], hi[i]))
+        })
+        .collect()
+}
+
+/// SHA-256 of a file, hex.
+pub fn sha256_file(path: &Path) -> Result<String, HarnessError> {
+    let bytes = std::fs::read(path).map_err(|err| HarnessError::Read {
+        path: path.to_path_buf(),
+        err,
+    })?;
+    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// A controller error of the entry at `key` (`controllers[0]`, `x_axis.controller`).
+fn build_error(path: &Path, key: &str, e: BuildError) -> HarnessError {
+    let (key, problem) = match e {
+        BuildError::Params { key: k, message } if k.is_empty() => (format!("{key}.params"), Problem::Parse(message)),
+        BuildError::Params { key: k, message } => (format!("{key}.params.{k}"), Problem::Parse(message)),
+        e @ BuildError::UnknownKind { .. } => (format!("{key}.kind"), Problem::Controller(e)),
+        e @ BuildError::Param(_) => (format!("{key}.params"), Problem::Controller(e)),
+        e @ BuildError::Other(_) => (key.to_string(), Problem::Controller(e)),
+    };
+    HarnessError::in_file(path, key, problem)
+}
+
+impl Experiment {
+    /// Reads, parses and checks the scenario file at `path`.
+    pub fn load(path: &Path, ctx: &Context, over: &Overrides) -> Result<Self, HarnessError> {
+        let text = std::fs::read_to_string(path).map_err(|err| HarnessError::Read {
+            path: path.to_path_buf(),
+            err,
+        })?;
+        Self::parse(text, path, ctx, over)
+    }
+
+    /// Parses and checks scenario `text`; `path` labels errors and anchors a relative model.
+    pub fn parse(text: String, path: &Path, ctx: &Context, over: &Overrides) -> Result<Self, HarnessError> {
+        let file: ScenarioFile = scenario::from_toml(&text, path)?;
+        Self::from_file(file, text, path, ctx, over)
+    }
+
+    /// Checks `file` (whose text is `text`, from `path`) and builds what its runs need.
+    pub fn from_file(
+        file: ScenarioFile,
+        text: String,
+        path: &Path,
+        ctx: &Context,
+        over: &Overrides,
+    ) -> Result<Self, HarnessError> {
+        let in_file = |e: SettingError| e.in_file(path);
+        let rule = |key: &str, msg: String| HarnessError::rule(path, key, msg);
+        // 1. The file's keys and the loop's settings.
+        if !scenario::is_file_name(&file.name) {
+            return Err(rule(
+                "name",
+                format!("'{}' must be non-empty letters, digits, '_' or '-'", file.name),
+            ));
+        }
+        let loop_spec = LoopSpec {
+            ts: file.control.ts,
+            duration: file.duration,
+            metric_period: file.metric_period,
+            resolution: file.sensor.resolution,
+            noise_std: file.sensor.noise_std,
+            seed: file.sensor.seed,
+            dead_zone: file.dead_zone,
+            trajectory: file.trajectory.clone(),
+            disturbance: file.disturbance,
+            effects: file.effects.clone(),
+            x_axis: file.x_axis.as_ref().map(|x| XLoopSpec {
+                trajectory: x.trajectory.clone(),
+            }),
+        };
+        loop_spec.validate().map_err(in_file)?;
+        if file.physics.substeps.is_some() && file.physics.timestep.is_some() {
+            return Err(rule("physics", "give substeps or timestep, not both".into()));
+        }
+        for (i, p) in file.payloads.iter().enumerate() {
+            if !(p.mass.is_finite() && p.mass > 0.0) {
+                return Err(in_file(SettingError::new(
+                    format!("payloads[{i}].mass"),
+                    p.mass,
+                    "must be a positive mass (kg)",
+                )));
+            }
+            if !p.offset.iter().all(|v| v.is_finite()) {
+                return Err(in_file(SettingError::new(
+                    format!("payloads[{i}].offset"),
+                    format!("{:?}", p.offset),
+                    "must be finite (m)",
+                )));
+            }
+        }
+        file.mechanisms.validate().map_err(in_file)?;
+        let x_entry = file.x_axis.as_ref().map(|x| {
+            x.controller.clone().unwrap_or(ControllerEntry {
+                kind: "c1".into(),
+                name: None,
+                params: None,
+            })
+        });
+        if let Some(c) = &x_entry
+            && DEAD_ZONE_KINDS.contains(&c.kind.as_str())
+        {
+            return Err(rule(
+                "x_axis.controller.kind",
+                format!(
+                    "{}: the X axis has no dead-zone; use \"c1\" (the DIARC without dead-zone), \"pd\" or a kind of your own",
+                    c.kind
+                ),
+            ));
+        }
+        if file.controllers.is_empty() {
+            return Err(rule(
+                "controllers",
+                "at least one [[controllers]] entry is needed".into(),
+            ));
+        }
+        let mut names = Vec::with_capacity(file.controllers.len());
+        for (i, c) in file.controllers.iter().enumerate() {
+            let default = ctx.registry.default_name(&c.kind).ok_or_else(|| {
+                build_error(
+                    path,
+                    &format!("controllers[{i}]"),
+                    BuildError::UnknownKind {
+                        kind: c.kind.clone(),
+                        known: ctx.registry.kinds().map(String::from).collect(),
+                    },
+                )
+            })?;
+            let name = c.name.clone().unwrap_or_else(|| default.to_string());
+            if names.contains(&name) {
+                return Err(rule(
+                    &format!("controllers[{i}].name"),
+                    format!("'{name}' is used twice"),
+                ));
+            }
+            names.push(name);
+        }
+
+        // 2. The model, or its variant, for the scenario's Ts and substeps.
+        let model_path = match &over.model {
+            Some(m) => m.clone(),
+            None if file.model == "default" => ctx.default_model.clone(),
+            None => path.parent().unwrap_or(Path::new(".")).join(&file.model),
+        };
+        let model = model::compile(&model_path, &file.variant())?;
+        let substeps = over.substeps.unwrap_or(file.substeps());
+        let n = substeps.resolve(loop_spec.ts, model.opt().timestep).map_err(|e| {
+            // A command's override is not a key of the file.
+            if over.substeps.is_some() {
+                HarnessError::Setting(e)
+            } else {
+                e.in_file(path)
+            }
+        })?;
+        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n)?;
+
+        // 3. The references against the model's travel.
+        loop_spec.check_model(&gantry).map_err(in_file)?;
+
+        // 4. One plan per controller, with its truth.
+        let plan = |key: &str,
+                    name: String,
+                    entry: &ControllerEntry,
+                    params: Option<&toml::Table>,
+                    axis: (&AxisTruth, Option<&DeadZone>)| {
+            let args = BuildArgs {
+                name: &name,
+                ts: loop_spec.ts,
+                plant_dead_zone: file.dead_zone,
+                params,
+            };
+            let plan = ctx
+                .registry
+                .plan(&entry.kind, &args)
+                .map_err(|e| build_error(path, key, e))?;
+            let probe = plan.build();
+            let theta_names: Vec<String> = probe.theta_names().iter().map(|n| n.to_string()).collect();
+            let truth = theta_names
+                .iter()
+                .map(|n| truth_of(n, axis.0, axis.1))
+                .collect::<Vec<_>>();
+            let bounds = probe.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
+            let truth_outside_omega = outside(&theta_names, &truth, &bounds);
+            Ok::<_, HarnessError>(ControllerPlan {
+                name,
+                kind: entry.kind.clone(),
+                entry: entry.clone(),
+                plan,
+                theta_names,
+                truth,
+                bounds,
+                truth_outside_omega,
+            })
+        };
+        let controllers = file
+            .controllers
+            .iter()
+            .zip(names)
+            .enumerate()
+            .map(|(i, (c, name))| {
+                let y = (&gantry.truth_y, Some(&file.dead_zone));
+                plan(&format!("controllers[{i}]"), name, c, c.params.as_ref(), y)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let x_axis = match &x_entry {
+            None => None,
+            Some(c) => {
+                let key = "x_axis.controller";
+                let default = ctx.registry.default_name(&c.kind).ok_or_else(|| {
+                    build_error(
+                        path,
+                        key,
+                        BuildError::UnknownKind {
+                            kind: c.kind.clone(),
+                            known: ctx.registry.kinds().map(String::from).collect(),
+                        },
+                    )
+                })?;
+                let name = c.name.clone().unwrap_or_else(|| format!("X-{default}"));
+                // C1 on X starts from X's own θ(0) and Ω (see `XAxisEntry`).
+                let params = if c.kind == "c1" {
+                    let mut t = scenario::x_axis_c1_defaults();
+                    if let Some(p) = &c.params {
+                        rust_ctrl::registry::merge(&mut t, p);
+                    }
+                    Some(t)
+                } else {
+                    c.params.clone()
+                };
+                Some(plan(key, name, c, params.as_ref(), (&gantry.truth_x, None))?)
+            }
+        };
+
+        // 5. The model file's identity, for the logs.
+        let model_sha256 = sha256_file(&model_path)?;
+        Ok(Self {
+            name: file.name.clone(),
+            path: path.to_path_buf(),
+            text,
+            file,
+            model_path,
+            model_sha256,
+            gantry: Arc::new(gantry),
+            loop_spec,
+            controllers,
+            x_axis,
+        })
+    }
+
+    /// What the user should know before the runs: the truths outside the Ω a controller
+    /// runs with (Assumption 2).
+    pub fn warnings(&self) -> Vec<Warning> {
+        self.controllers
+            .iter()
+            .filter(|c| !c.truth_outside_omega.is_empty())
+            .map(|c| Warning {
+                scenario: self.name.clone(),
+                controller: c.name.clone(),
+                message: format!(
+                    "the true θ lies outside the Ω it runs with (Assumption 2): {}; widen theta_min/theta_max to contain it",
+                    c.truth_outside_omega.join(", ")
+                ),
+            })
+            .collect()
+    }
+
+    /// The controller plan named `name`.
+    pub fn controller(&self, name: &str) -> Option<&ControllerPlan> {
+        self.controllers.iter().find(|c| c.name == name)
+    }
+}

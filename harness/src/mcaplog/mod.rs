@@ -1,0 +1,239 @@
+//! MCAP logs of closed-loop runs, for Foxglove, the official readers, and `review`.
+//!
+//! One file per run. Channels (protobuf, schemas in [`proto`]), one message per
+//! logged tick each, `log_time` = simulation time in ns (`k·Ts`), `sequence` = tick `k`:
+//!
+//! | topic          | schema                  | fields |
+//! |----------------|-------------------------|--------|
+//! | `/reference`   | `gantry.v1.Reference`   | x_d, v_d, a_d |
+//! | `/measurement` | `gantry.v1.Measurement` | position (quantized), velocity (backward difference) |
+//! | `/true_state`  | `gantry.v1.TrueState`   | position, velocity (MuJoCo), f_u |
+//! | `/control`     | `gantry.v1.Control`     | v, w, w_d, w_da1, w_da2, w_ds, s |
+//! | `/estimates`   | `gantry.v1.Estimates`   | θ̂ by name, d_c, cov_bound, update (0 none, 1 right, 2 left, 3 both, 4 lumped) |
+//! | `/x_axis`      | `gantry.v1.XAxis`       | two-axis runs only: x_d, v_d, position (true), measured, v, tool_x, tool_y, tool_z (the tool point in the world) |
+//!
+//! Metadata `gantry-suite/run` records the scenario file as run, the model's path and
+//! SHA-256, the versions of the suite, mujoco-rs and MuJoCo, the git commit when known, and
+//! the run's settings; `gantry-suite/run_end` records how the run ended (`complete`,
+//! `interrupted`, `error` with the message). The writer closes a chunk every
+//! `flush_every` ticks (0.5 s of simulated time by default) and flushes it to disk, so a
+//! crashed run leaves readable data up to the last chunk; [`McapSink::finish`] is always
+//! called explicitly and its errors surface (the mcap crate's `Drop` would ignore them).
+//!
+//! | module     | what it holds |
+//! |------------|---------------|
+//! | this one   | the run's metadata ([`LogHeader`]), the options, the channels' schemas |
+//! | [`sink`]   | [`McapSink`]: a run's ticks into a file, as they happen |
+//! | [`writer`] | the minimal MCAP writer behind it (compression on a background thread) |
+//! | [`proto`]  | protobuf schemas and encoders of the messages |
+//! | [`read`]   | [`read_log`]: a log back into ticks, for `review` |
+use std::collections::BTreeMap;
+
+use crate::error::SettingError;
+use proto::MsgDef;
+
+pub(crate) mod proto;
+pub mod read;
+pub mod sink;
+pub(crate) mod writer;
+
+pub use read::{LogContents, read_log};
+pub use sink::McapSink;
+
+/// What the log's metadata says about a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogHeader {
+    pub scenario_name: String,
+    pub scenario_path: String,
+    pub scenario_text: String,
+    pub model_path: String,
+    pub model_sha256: String,
+    pub controller: String,
+    pub kind: String,
+    pub theta_names: Vec<String>,
+    pub true_theta: Vec<Option<f64>>,
+    pub ts: f64,
+    pub duration: f64,
+    pub metric_period: f64,
+    pub substeps: usize,
+    pub timestep: f64,
+    pub steps: usize,
+    pub decimate: usize,
+    /// A two-axis run: the log has the `/x_axis` channel.
+    pub two_axis: bool,
+}
+
+/// The git commit the suite was built from (captured at build time by harness/build.rs;
+/// "unknown" outside a git checkout).
+pub const GIT_COMMIT: &str = env!("GANTRY_GIT_COMMIT");
+
+impl LogHeader {
+    pub(crate) fn to_map(&self) -> BTreeMap<String, String> {
+        let j = |v: &dyn erased::Json| v.json();
+        let mut m = BTreeMap::new();
+        m.insert("scenario_name".into(), self.scenario_name.clone());
+        m.insert("scenario_path".into(), self.scenario_path.clone());
+        m.insert("scenario_toml".into(), self.scenario_text.clone());
+        m.insert("model_path".into(), self.model_path.clone());
+        m.insert("model_sha256".into(), self.model_sha256.clone());
+        m.insert("controller".into(), self.controller.clone());
+        m.insert("kind".into(), self.kind.clone());
+        m.insert("theta_names".into(), j(&self.theta_names));
+        m.insert("true_theta".into(), j(&self.true_theta));
+        m.insert("ts".into(), j(&self.ts));
+        m.insert("duration".into(), j(&self.duration));
+        m.insert("metric_period".into(), j(&self.metric_period));
+        m.insert("substeps".into(), j(&self.substeps));
+        m.insert("timestep".into(), j(&self.timestep));
+        m.insert("steps".into(), j(&self.steps));
+        m.insert("decimate".into(), j(&self.decimate));
+        m.insert("two_axis".into(), j(&self.two_axis));
+        m.insert("suite_version".into(), crate::SUITE_VERSION.into());
+        m.insert("mujoco_rs_version".into(), crate::MUJOCO_RS_VERSION.into());
+        m.insert("mujoco_version".into(), crate::MUJOCO_VERSION.into());
+        m.insert("git_commit".into(), GIT_COMMIT.into());
+        m
+    }
+
+    pub(crate) fn from_map(m: &BTreeMap<String, String>) -> Result<Self, String> {
+        fn get<T: serde::de::DeserializeOwned>(m: &BTreeMap<String, String>, k: &str) -> Result<T, String> {
+            let s = m.get(k).ok_or_else(|| format!("metadata lacks '{k}'"))?;
+            serde_json::from_str(s).map_err(|e| format!("metadata '{k}': {e}"))
+        }
+        let s = |k: &str| m.get(k).cloned().ok_or_else(|| format!("metadata lacks '{k}'"));
+        Ok(Self {
+            scenario_name: s("scenario_name")?,
+            scenario_path: s("scenario_path")?,
+            scenario_text: s("scenario_toml")?,
+            model_path: s("model_path")?,
+            model_sha256: s("model_sha256")?,
+            controller: s("controller")?,
+            kind: s("kind")?,
+            theta_names: get(m, "theta_names")?,
+            true_theta: get(m, "true_theta")?,
+            ts: get(m, "ts")?,
+            duration: get(m, "duration")?,
+            metric_period: get(m, "metric_period")?,
+            substeps: get(m, "substeps")?,
+            timestep: get(m, "timestep")?,
+            steps: get(m, "steps")?,
+            decimate: get(m, "decimate")?,
+            // Logs written before two-axis runs existed lack the key.
+            two_axis: if m.contains_key("two_axis") {
+                get(m, "two_axis")?
+            } else {
+                false
+            },
+        })
+    }
+}
+
+mod erased {
+    pub trait Json {
+        fn json(&self) -> String;
+    }
+    impl<T: serde::Serialize> Json for T {
+        fn json(&self) -> String {
+            serde_json::to_string(self).unwrap_or_default()
+        }
+    }
+}
+
+pub(crate) const REF: usize = 0;
+pub(crate) const MEAS: usize = 1;
+pub(crate) const TRUE: usize = 2;
+pub(crate) const CTRL: usize = 3;
+pub(crate) const EST: usize = 4;
+pub(crate) const TOPICS: [&str; 5] = ["/reference", "/measurement", "/true_state", "/control", "/estimates"];
+
+pub(crate) fn defs(theta_names: &[String]) -> [MsgDef; 5] {
+    let mut est: Vec<&str> = theta_names.iter().map(String::as_str).collect();
+    est.extend(["d_c", "cov_bound"]);
+    [
+        MsgDef::new("gantry.v1.Reference", &["x_d", "v_d", "a_d"], None),
+        MsgDef::new("gantry.v1.Measurement", &["position", "velocity"], None),
+        MsgDef::new("gantry.v1.TrueState", &["position", "velocity", "f_u"], None),
+        MsgDef::new(
+            "gantry.v1.Control",
+            &["v", "w", "w_d", "w_da1", "w_da2", "w_ds", "s"],
+            None,
+        ),
+        MsgDef::new("gantry.v1.Estimates", &est, Some("update")),
+    ]
+}
+
+pub(crate) const X_TOPIC: &str = "/x_axis";
+
+pub(crate) fn x_def() -> MsgDef {
+    MsgDef::new(
+        "gantry.v1.XAxis",
+        &["x_d", "v_d", "position", "measured", "v", "tool_x", "tool_y", "tool_z"],
+        None,
+    )
+}
+
+/// Chunk compression of the log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogCompression {
+    None,
+    Zstd,
+}
+
+/// Logging options, checked when made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogOptions {
+    compression: LogCompression,
+    decimate: usize,
+    flush_every: usize,
+}
+
+impl Default for LogOptions {
+    /// Zstd chunks, every tick logged, a chunk closed and flushed every 2500 ticks (0.5 s).
+    fn default() -> Self {
+        Self {
+            compression: LogCompression::Zstd,
+            decimate: 1,
+            flush_every: 2500,
+        }
+    }
+}
+
+impl LogOptions {
+    /// Every `decimate`-th tick logged (1 = all, 5 kHz).
+    pub fn new(decimate: usize) -> Result<Self, SettingError> {
+        if decimate == 0 {
+            return Err(SettingError::new("--mcap-decimate", 0usize, "must be at least 1"));
+        }
+        Ok(Self {
+            decimate,
+            ..Self::default()
+        })
+    }
+
+    pub fn with_compression(self, compression: LogCompression) -> Self {
+        Self { compression, ..self }
+    }
+
+    /// A chunk closed and flushed every `ticks` logged ticks.
+    pub fn with_flush_every(self, ticks: usize) -> Result<Self, SettingError> {
+        if ticks == 0 {
+            return Err(SettingError::new("flush_every", 0usize, "must be at least 1"));
+        }
+        Ok(Self {
+            flush_every: ticks,
+            ..self
+        })
+    }
+
+    pub fn compression(&self) -> LogCompression {
+        self.compression
+    }
+
+    pub fn decimate(&self) -> usize {
+        self.decimate
+    }
+
+    pub fn flush_every(&self) -> usize {
+        self.flush_every
+    }
+}

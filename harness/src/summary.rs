@@ -1,0 +1,107 @@
+//! `summary.json` (schema `gantry-suite/summary/1`, documented in the README): every run's
+//! figures, estimates and settings, the findings, and the versions. Written last, so a
+//! folder with a summary is complete.
+use serde::Serialize;
+
+use crate::crossaxis::CrossAxis;
+use crate::error::HarnessError;
+use crate::paper::{Finding, PaperFigures, table_one};
+use crate::runner::RunOutcome;
+
+/// The suite's version, MuJoCo's and mujoco-rs's, as every output records them.
+pub fn versions() -> serde_json::Value {
+    serde_json::json!({
+        "suite_version": crate::SUITE_VERSION,
+        "mujoco_version": crate::MUJOCO_VERSION,
+        "mujoco_rs_version": crate::MUJOCO_RS_VERSION,
+    })
+}
+
+/// The summary of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    pub experiment: String,
+    pub scenario_file: String,
+    pub controller: String,
+    pub kind: String,
+    /// ‖e‖₂ and ‖e‖∞ over the last period from MuJoCo's true position (µm).
+    pub rms_um: f64,
+    pub max_um: f64,
+    /// The same from the measured (quantized) position (µm).
+    pub rms_measured_um: f64,
+    pub max_measured_um: f64,
+    pub theta_names: Vec<String>,
+    pub final_estimates: Vec<f64>,
+    pub true_theta: Vec<Option<f64>>,
+    /// The paper's Table I figures for this run, where it has them.
+    pub paper: Option<PaperFigures>,
+    /// The run's MCAP log (file name in the same folder), if written.
+    pub mcap: Option<String>,
+    /// Estimates whose truth lies outside the Ω the run used (empty when Assumption 2 holds).
+    pub truth_outside_omega: Vec<String>,
+    /// Cross-axis figures of a two-axis run (µm), with their first-order estimates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_axis: Option<CrossAxis>,
+    pub settings: serde_json::Value,
+}
+
+impl RunSummary {
+    pub fn new(o: &RunOutcome) -> Self {
+        let e = &o.experiment;
+        let f = &e.file;
+        let p = o.plan();
+        let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
+        let settings = serde_json::json!({
+            "model": e.model_path.display().to_string(),
+            "model_sha256": e.model_sha256,
+            "ts": f.control.ts,
+            "substeps": e.gantry.substeps,
+            "timestep": e.gantry.timestep(),
+            "duration": f.duration,
+            "metric_period": f.metric_period,
+            "sensor": f.sensor,
+            "dead_zone": f.dead_zone,
+            "trajectory": f.trajectory,
+            "disturbance": f.disturbance,
+            "payloads": f.payloads,
+            "mechanisms": f.mechanisms,
+            "x_axis": f.x_axis,
+            "effects": f.effects,
+            "controller": p.entry,
+        });
+        Self {
+            experiment: e.name.clone(),
+            scenario_file: e.path.display().to_string(),
+            controller: p.name.clone(),
+            kind: p.kind.clone(),
+            rms_um: t.rms,
+            max_um: t.max,
+            rms_measured_um: m.rms,
+            max_measured_um: m.max,
+            theta_names: p.theta_names.clone(),
+            final_estimates: o.final_estimates(),
+            true_theta: p.truth.clone(),
+            paper: table_one(&e.name, &p.name),
+            truth_outside_omega: p.truth_outside_omega.clone(),
+            cross_axis: o.cross.clone(),
+            mcap: o
+                .log
+                .as_ref()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().to_string()),
+            settings,
+        }
+    }
+}
+
+/// The whole summary.json text: the versions, every run, the findings.
+pub fn summary_json(path: &std::path::Path, outs: &[RunOutcome], findings: &[Finding]) -> Result<String, HarnessError> {
+    let runs: Vec<RunSummary> = outs.iter().map(RunSummary::new).collect();
+    let mut summary = serde_json::json!({ "schema": "gantry-suite/summary/1" });
+    if let (Some(obj), serde_json::Value::Object(v)) = (summary.as_object_mut(), versions()) {
+        obj.extend(v);
+        obj.insert("runs".into(), serde_json::to_value(runs).unwrap_or_default());
+        obj.insert("findings".into(), serde_json::to_value(findings).unwrap_or_default());
+    }
+    crate::output::to_json(path, &summary)
+}

@@ -1,0 +1,65 @@
+//! `merge`: the parts of a sharded sweep (each a shard's sweep.json, or its folder) joined
+//! into the table of the unsplit sweep, byte for byte; it refuses parts of different sweeps
+//! (or versions of one), a row given twice, and missing rows, naming them.
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use super::table::{Row, Table};
+use crate::error::{HarnessError, SettingError};
+use crate::output::read_text;
+
+/// Joins the parts of one sweep (each a shard's sweep.json) into the unsplit sweep's table.
+pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
+    let mut tables = vec![];
+    for p in parts {
+        let file = if p.is_dir() { p.join("sweep.json") } else { p.clone() };
+        let text = read_text(&file)?;
+        let t: Table = serde_json::from_str(&text)
+            .map_err(|e| HarnessError::rule(&file, "(json)", format!("not a sweep table: {e}")))?;
+        tables.push((file, t));
+    }
+    let Some((first_path, first)) = tables.first() else {
+        return Err(SettingError::new("merge", "no parts", "give the shards' sweep.json files or folders").into());
+    };
+    let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
+    for (path, t) in &tables {
+        if t.sweep_sha256 != first.sweep_sha256 || t.rows_total != first.rows_total || t.params != first.params {
+            return Err(HarnessError::rule(
+                path,
+                "sweep_sha256",
+                format!(
+                    "a part of another sweep (or of another version of it) than {}",
+                    first_path.display()
+                ),
+            ));
+        }
+        for r in &t.rows {
+            if rows.insert(r.row, r.clone()).is_some() {
+                return Err(HarnessError::rule(
+                    path,
+                    "rows",
+                    format!("row {} is in two parts", r.row),
+                ));
+            }
+        }
+    }
+    let missing: Vec<usize> = (0..first.rows_total).filter(|i| !rows.contains_key(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(8).map(|i| i.to_string()).collect();
+        return Err(SettingError::new(
+            "merge",
+            format!("{} of {} rows missing", missing.len(), first.rows_total),
+            format!(
+                "no part has rows {}{}",
+                shown.join(", "),
+                if missing.len() > 8 { ", …" } else { "" }
+            ),
+        )
+        .into());
+    }
+    Ok(Table {
+        shard: None,
+        rows: rows.into_values().collect(),
+        ..first.clone()
+    })
+}

@@ -1,0 +1,149 @@
+//! Running a sweep's rows: in parallel on the given pool, each row one run with its own
+//! controller, a diverged run recorded in its row's status. `--shard I/N` runs rows
+//! `I−1, I−1+N, …` (round robin, which spreads a sweep's slow corner over the shards).
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+
+use super::expand::Plan;
+use super::table::{Row, Status, Table};
+use crate::error::HarnessError;
+use crate::metrics::Metric;
+use crate::runner::{self, RunOptions};
+
+/// A shard `I/N` (1 ≤ I ≤ N).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("'{s}': expected I/N with 1 <= I <= N, for example 1/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl Shard {
+    pub fn contains(&self, row: usize) -> bool {
+        row % self.count == self.index - 1
+    }
+}
+
+fn to_json(v: &toml::Value) -> serde_json::Value {
+    serde_json::to_value(v).unwrap_or(serde_json::Value::Null)
+}
+
+impl Plan {
+    /// The row numbers `shard` runs (all without one).
+    pub fn rows_of(&self, shard: Option<Shard>) -> Vec<usize> {
+        (0..self.rows.len())
+            .filter(|i| shard.is_none_or(|s| s.contains(*i)))
+            .collect()
+    }
+
+    /// Runs the rows of `shard` (all without one) on the pool of `opts`; `on_row` is
+    /// called with each finished row, from the thread that ran it.
+    pub fn run(
+        &self,
+        shard: Option<Shard>,
+        opts: &RunOptions,
+        on_row: &(dyn Fn(&Row) + Sync),
+    ) -> Result<Table, HarnessError> {
+        let todo = self.rows_of(shard);
+        let inner = RunOptions {
+            logging: None,
+            pool: None,
+            stop: opts.stop,
+            on_done: &|_| {},
+        };
+        let all = || -> Result<Vec<Row>, HarnessError> {
+            todo.par_iter()
+                .map(|&i| {
+                    let r = self.run_row(i, &inner)?;
+                    on_row(&r);
+                    Ok(r)
+                })
+                .collect()
+        };
+        let rows = match opts.pool {
+            Some(pool) => pool.install(all),
+            None => all(),
+        }?;
+        Ok(self.table(rows, shard))
+    }
+
+    fn run_row(&self, i: usize, opts: &RunOptions) -> Result<Row, HarnessError> {
+        let planned = &self.rows[i];
+        let params = self
+            .params
+            .iter()
+            .zip(&planned.values)
+            .map(|(k, v)| (k.clone(), to_json(v)))
+            .collect();
+        let mut row = Row {
+            row: i,
+            controller: planned.controller.clone(),
+            params,
+            status: Status::Ok,
+            metrics: BTreeMap::new(),
+            truth_outside_omega: vec![],
+        };
+        match runner::run_one(&planned.experiment, 0, opts) {
+            Ok(o) => {
+                row.metrics = Metric::SWEEP_COLUMNS
+                    .iter()
+                    .map(|m| (m.to_string(), o.metric(*m)))
+                    .collect();
+                row.truth_outside_omega = o.plan().truth_outside_omega.clone();
+            }
+            Err(e @ HarnessError::Interrupted { .. }) => return Err(e),
+            Err(e) => {
+                row.status = Status::Failed(e.to_string());
+                row.metrics = Metric::SWEEP_COLUMNS.iter().map(|m| (m.to_string(), None)).collect();
+            }
+        }
+        Ok(row)
+    }
+
+    fn table(&self, rows: Vec<Row>, shard: Option<Shard>) -> Table {
+        Table {
+            sweep: self.file.name.clone(),
+            sweep_file: self.path.display().to_string(),
+            base: self.base_path.display().to_string(),
+            sweep_sha256: self.sha256.clone(),
+            params: self.params.clone(),
+            metric: self.metric.to_string(),
+            plot_x: self.plot_x.clone(),
+            rows_total: self.rows.len(),
+            shard: shard.map(|s| format!("{}/{}", s.index, s.count)),
+            rows,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_rows() {
+        let s: Vec<Shard> = (1..=3).map(|i| format!("{i}/3").parse().unwrap()).collect();
+        for row in 0..20 {
+            assert_eq!(s.iter().filter(|sh| sh.contains(row)).count(), 1);
+        }
+        for bad in ["3/2", "0/4", "1/0", "a/b", "1", "1/2/3", "-1/2"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+}

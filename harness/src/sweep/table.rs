@@ -1,0 +1,233 @@
+//! A sweep's table: one [`Row`] per (variant, controller), as `sweep.json` (the whole
+//! table, rows in order, every figure exact) and `sweep.csv` (one line per row), the plot
+//! of the chosen metric, and a short text view. Wall-clock times are not in the table, so a
+//! row is the same however it was run.
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::HarnessError;
+use crate::metrics::Metric;
+use crate::output::{to_json, write_atomic};
+use crate::plots::{self, PALETTE, Panel, Series};
+
+/// How a row's run ended: `"ok"` in the files, or the error that stopped it (a divergence).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Failed(String),
+}
+
+impl Status {
+    pub fn is_ok(&self) -> bool {
+        *self == Status::Ok
+    }
+
+    pub fn as_str(&self) -> &str {
+        match self {
+            Status::Ok => "ok",
+            Status::Failed(e) => e,
+        }
+    }
+}
+
+impl Serialize for Status {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for Status {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Ok(if s == "ok" { Status::Ok } else { Status::Failed(s) })
+    }
+}
+
+/// One row of the table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub row: usize,
+    pub controller: String,
+    /// The swept parameters' values, by key.
+    pub params: BTreeMap<String, serde_json::Value>,
+    /// "ok", or what stopped the run (for example a divergence).
+    pub status: Status,
+    /// The metrics of [`Metric::SWEEP_COLUMNS`], by name (`null` where a run has no such figure).
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// Estimates whose truth lay outside the Ω the row ran with.
+    pub truth_outside_omega: Vec<String>,
+}
+
+/// A sweep's table (sweep.json).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    pub sweep: String,
+    pub sweep_file: String,
+    pub base: String,
+    /// SHA-256 of the sweep file's and the base scenario's text: shards of one sweep share it.
+    pub sweep_sha256: String,
+    pub params: Vec<String>,
+    pub metric: String,
+    pub plot_x: String,
+    pub rows_total: usize,
+    /// `"I/N"` for one shard's part, `null` for a whole sweep (run unsplit or merged).
+    pub shard: Option<String>,
+    pub rows: Vec<Row>,
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn json_scalar(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl Table {
+    pub fn csv(&self) -> String {
+        let mut s = String::new();
+        let mut head = vec!["row".to_string(), "controller".into()];
+        head.extend(self.params.iter().cloned());
+        head.push("status".into());
+        head.extend(Metric::SWEEP_COLUMNS.iter().map(|m| m.to_string()));
+        head.push("truth_outside_omega".into());
+        let _ = writeln!(s, "{}", head.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(","));
+        for r in &self.rows {
+            let mut f = vec![r.row.to_string(), csv_field(&r.controller)];
+            f.extend(
+                self.params
+                    .iter()
+                    .map(|k| csv_field(&r.params.get(k).map(json_scalar).unwrap_or_default())),
+            );
+            f.push(csv_field(r.status.as_str()));
+            f.extend(Metric::SWEEP_COLUMNS.iter().map(|m| {
+                r.metrics
+                    .get(m.as_str())
+                    .copied()
+                    .flatten()
+                    .map(|v| v.to_string())
+                    .unwrap_or_default()
+            }));
+            f.push(csv_field(&r.truth_outside_omega.join("; ")));
+            let _ = writeln!(s, "{}", f.join(","));
+        }
+        s
+    }
+
+    /// The chosen metric against `plot_x`: one line per controller (and per value of the
+    /// other parameters, while there are at most 6 such groups; points otherwise).
+    pub fn plot(&self, dir: &Path) -> Result<[String; 2], HarnessError> {
+        let others: Vec<&String> = self.params.iter().filter(|k| **k != self.plot_x).collect();
+        let group_of = |r: &Row, with_others: bool| {
+            let mut g = r.controller.clone();
+            if with_others {
+                for k in &others {
+                    let _ = write!(g, ", {k} = {}", r.params.get(*k).map(json_scalar).unwrap_or_default());
+                }
+            }
+            g
+        };
+        let n_groups = |w| {
+            self.rows
+                .iter()
+                .map(|r| group_of(r, w))
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+        };
+        let with_others = !others.is_empty() && n_groups(true) <= 6;
+        let scatter = !with_others && !others.is_empty();
+        let mut groups: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+        for r in self.rows.iter().filter(|r| r.status.is_ok()) {
+            let x = r.params.get(&self.plot_x).and_then(|v| v.as_f64());
+            let y = r.metrics.get(&self.metric).copied().flatten();
+            if let (Some(x), Some(y)) = (x, y) {
+                groups.entry(group_of(r, with_others)).or_default().push((x, y));
+            }
+        }
+        let series = groups
+            .into_iter()
+            .enumerate()
+            .map(|(i, (label, mut pts))| {
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if scatter {
+                    Series::points(label, pts, PALETTE[i % 6])
+                } else {
+                    Series::line(label, pts, PALETTE[i % 6])
+                }
+            })
+            .collect();
+        let panel = Panel {
+            title: format!("{} against {}", self.metric, self.plot_x),
+            y_label: self.metric.clone(),
+            series,
+            x_label: Some(self.plot_x.clone()),
+        };
+        plots::figure(
+            dir,
+            &format!("sweep_{}", self.metric),
+            &format!("sweep {}: {} rows", self.sweep, self.rows.len()),
+            &[panel],
+        )
+    }
+
+    /// Writes sweep.json and sweep.csv (and, for a whole sweep, the plot) into `dir`;
+    /// the JSON last, so a folder with sweep.json holds a complete part.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, HarnessError> {
+        let mut files = vec![];
+        if self.shard.is_none() {
+            for f in self.plot(dir)? {
+                files.push(dir.join(f));
+            }
+        }
+        write_atomic(&dir.join("sweep.csv"), self.csv().as_bytes())?;
+        files.push(dir.join("sweep.csv"));
+        let json = to_json(&dir.join("sweep.json"), self)?;
+        write_atomic(&dir.join("sweep.json"), format!("{json}\n").as_bytes())?;
+        files.push(dir.join("sweep.json"));
+        Ok(files)
+    }
+
+    /// A short text view: the swept values and the chosen metric per row.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{:>5}  {:<8}{}  {:>14}  status",
+            "row",
+            "ctrl",
+            self.params.iter().map(|k| format!("{k:>24}")).collect::<String>(),
+            self.metric
+        );
+        for r in &self.rows {
+            let vals: String = self
+                .params
+                .iter()
+                .map(|k| format!("{:>24}", r.params.get(k).map(json_scalar).unwrap_or_default()))
+                .collect();
+            let m = r
+                .metrics
+                .get(&self.metric)
+                .copied()
+                .flatten()
+                .map(|v| format!("{v:>14.4}"))
+                .unwrap_or(format!("{:>14}", "-"));
+            let st = if r.status.is_ok() {
+                "ok".to_string()
+            } else {
+                r.status.as_str().chars().take(60).collect()
+            };
+            let _ = writeln!(s, "{:>5}  {:<8}{vals}  {m}  {st}", r.row, r.controller);
+        }
+        s
+    }
+}

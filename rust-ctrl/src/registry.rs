@@ -1,0 +1,402 @@
+//! One open registry of controller kinds: the name a scenario gives in `[[controllers]]
+//! kind = "…"` → how to build that controller, with its parameters overlaid.
+//!
+//! The built-in kinds (`c1` … `c5`, `pd`) are entries like any other. A program that embeds
+//! the suite registers its own kinds beside them:
+//!
+//! ```
+//! use rust_ctrl::registry::{BuildArgs, Registry};
+//! use rust_ctrl::{Pd, PdParams};
+//!
+//! let mut registry = Registry::builtin();
+//! // Any `Controller + Clone` works; here a PD under another name, with its own defaults
+//! // that a scenario's `params = { … }` overrides key by key.
+//! registry
+//!     .register("stiff-pd", "StiffPD", |a: &BuildArgs| {
+//!         Ok(Pd::new(a.name, a.overlay(PdParams { k_p: 4e4, k_d: 400.0, ..PdParams::default() })?)?)
+//!     })
+//!     .unwrap();
+//! let plan = registry.plan("stiff-pd", &BuildArgs::new("StiffPD", 2e-4)).unwrap();
+//! let ctrl = plan.build();
+//! assert_eq!(ctrl.name(), "StiffPD");
+//! ```
+//!
+//! Building is two steps, so that a scenario is checked once and run many times: a
+//! constructor validates the parameters and returns a [`Plan`]; every run then calls
+//! [`Plan::build`], which cannot fail. For a `Controller + Clone` the plan is the validated
+//! controller itself, cloned per run ([`Registry::register`]); other kinds (a controller that
+//! lives in another process, say) implement [`Plan`] themselves ([`Registry::register_plan`]).
+//!
+//! The parameter overlay ([`BuildArgs::overlay`]): the kind's defaults are serialized to a
+//! table, the scenario's `params` table is merged into it (tables merge key by key, other
+//! values replace), and the result is deserialized back, so only the keys given change and an
+//! unknown key is an error naming its path (`ls.tau_f`).
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::deadzone::DeadZone;
+use crate::diarc::{Diarc, DiarcParams};
+use crate::error::ParamError;
+use crate::interface::Controller;
+use crate::lumped::{LumpedDiarc, LumpedParams};
+use crate::pd::{Pd, PdParams};
+use crate::robust::{RobustAdaptive, RobustParams};
+
+/// What a constructor is given.
+#[derive(Clone, Copy, Debug)]
+pub struct BuildArgs<'a> {
+    /// The display name; parameter errors name their fields under it (`C3.k_s`).
+    pub name: &'a str,
+    /// The control period Ts (s).
+    pub ts: f64,
+    /// The dead-zone the plant simulates (volts, E not folded in). Only a controller that
+    /// is *meant* to know it reads it: C4, whose inverse is the true one. Every other kind
+    /// must ignore it, or the validation would be meaningless.
+    pub plant_dead_zone: DeadZone,
+    /// The scenario's `params` table: overrides of the kind's defaults.
+    pub params: Option<&'a toml::Table>,
+}
+
+impl<'a> BuildArgs<'a> {
+    /// `name` at period `ts`, no overrides, the paper's dead-zone (36).
+    pub fn new(name: &'a str, ts: f64) -> Self {
+        Self {
+            name,
+            ts,
+            plant_dead_zone: DeadZone::EXP1,
+            params: None,
+        }
+    }
+
+    /// `base` overlaid with [`BuildArgs::params`] (see the module comment).
+    pub fn overlay<T: Serialize + DeserializeOwned>(&self, base: T) -> Result<T, BuildError> {
+        let Some(over) = self.params else { return Ok(base) };
+        let mut table = toml::Table::try_from(&base).map_err(|e| BuildError::Params {
+            key: String::new(),
+            message: e.to_string(),
+        })?;
+        merge(&mut table, over);
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| BuildError::Params {
+            key: e.path().to_string(),
+            message: e.into_inner().message().to_string(),
+        })
+    }
+}
+
+/// Recursively merges `over` into `base` (tables merge, other values replace).
+pub fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// Why a controller could not be planned.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    #[error("'{kind}' is not a controller kind (known: {})", known.join(", "))]
+    UnknownKind { kind: String, known: Vec<String> },
+    /// The `params` table does not fit the kind's parameters (`key` is the path inside it).
+    #[error("{message}")]
+    Params { key: String, message: String },
+    /// The parameters are out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// Anything else a constructor of one's own reports.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Why a kind could not be registered.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RegistryError {
+    #[error("controller kind '{0}' is registered already (Registry::replace swaps one)")]
+    Duplicate(String),
+    #[error("controller kind '{0}': a kind is a non-empty name of letters, digits, '_' and '-'")]
+    BadName(String),
+}
+
+/// A validated recipe for one controller: every run builds its own from it.
+pub trait Plan: Send + Sync {
+    /// A fresh controller, in its state at construction.
+    fn build(&self) -> Box<dyn Controller>;
+}
+
+/// The plan of a `Controller + Clone`: the validated controller, cloned per run.
+struct Prototype<C>(C);
+
+impl<C: Controller + Clone + Sync + 'static> Plan for Prototype<C> {
+    fn build(&self) -> Box<dyn Controller> {
+        Box::new(self.0.clone())
+    }
+}
+
+type Constructor = Arc<dyn Fn(&BuildArgs) -> Result<Box<dyn Plan>, BuildError> + Send + Sync>;
+
+#[derive(Clone)]
+struct Entry {
+    default_name: String,
+    construct: Constructor,
+}
+
+/// Controller kinds by name (see the module comment).
+#[derive(Clone, Default)]
+pub struct Registry {
+    kinds: BTreeMap<String, Entry>,
+}
+
+impl std::fmt::Debug for Registry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Registry")
+            .field("kinds", &self.kinds.keys().collect::<Vec<_>>())
+            .finish()
+    }
+}
+
+/// C2's nominal inverse: the E-folded products `[m_r, m_r b_r, m_l, m_l b_l]` of θ_N, C3's
+/// initial values (Section IV), so that C2 starts where C3 starts and never adapts them.
+fn c2_nominal() -> [f64; 4] {
+    let n = DiarcParams::default().theta0;
+    [n[2], n[3], n[4], n[5]]
+}
+
+impl Registry {
+    /// No kinds at all.
+    pub fn empty() -> Self {
+        Self::default()
+    }
+
+    /// The paper's controllers and the PD, under their scenario names:
+    ///
+    /// | kind | default name | controller |
+    /// |------|--------------|------------|
+    /// | `c1` | C1 | [`LumpedDiarc`], no dead-zone inverse |
+    /// | `c2` | C2 | [`LumpedDiarc`], inverse fixed at C3's θ_N |
+    /// | `c3` | C3 | [`Diarc`], the paper's DIARC with adaptive dead-zone inverse |
+    /// | `c4` | C4 | [`LumpedDiarc`], inverse of the plant's true dead-zone |
+    /// | `c5` | C5 | [`RobustAdaptive`], law (40) of the paper's reference [18] |
+    /// | `pd` | PD | [`Pd`] |
+    pub fn builtin() -> Self {
+        let mut r = Self::empty();
+        let ok = "the built-in kinds have distinct valid names";
+        r.register("c1", "C1", |a| {
+            Ok(LumpedDiarc::new(
+                a.name,
+                a.overlay(LumpedParams {
+                    ts: a.ts,
+                    ..LumpedParams::c1()
+                })?,
+            )?)
+        })
+        .expect(ok);
+        r.register("c2", "C2", |a| {
+            let base = LumpedParams {
+                ts: a.ts,
+                ..LumpedParams::c2(c2_nominal())
+            };
+            Ok(LumpedDiarc::new(a.name, a.overlay(base)?)?)
+        })
+        .expect(ok);
+        r.register("c3", "C3", |a| {
+            Ok(Diarc::new(
+                a.name,
+                a.overlay(DiarcParams {
+                    ts: a.ts,
+                    ..DiarcParams::default()
+                })?,
+            )?)
+        })
+        .expect(ok);
+        r.register("c4", "C4", |a| {
+            let base = LumpedParams {
+                ts: a.ts,
+                ..LumpedParams::c4(a.plant_dead_zone)
+            };
+            Ok(LumpedDiarc::new(a.name, a.overlay(base)?)?)
+        })
+        .expect(ok);
+        r.register("c5", "C5", |a| {
+            Ok(RobustAdaptive::new(
+                a.name,
+                a.overlay(RobustParams {
+                    ts: a.ts,
+                    ..RobustParams::default()
+                })?,
+            )?)
+        })
+        .expect(ok);
+        r.register("pd", "PD", |a| Ok(Pd::new(a.name, a.overlay(PdParams::default())?)?))
+            .expect(ok);
+        r
+    }
+
+    /// Registers `kind` (display name `default_name` where a scenario gives none), built by
+    /// `construct`, which validates and returns the controller; each run gets a clone of it.
+    pub fn register<C, F>(&mut self, kind: &str, default_name: &str, construct: F) -> Result<&mut Self, RegistryError>
+    where
+        C: Controller + Clone + Sync + 'static,
+        F: Fn(&BuildArgs) -> Result<C, BuildError> + Send + Sync + 'static,
+    {
+        self.register_plan(kind, default_name, move |a| {
+            construct(a).map(|c| Box::new(Prototype(c)) as Box<dyn Plan>)
+        })
+    }
+
+    /// Registers `kind` with a constructor that returns its own [`Plan`].
+    pub fn register_plan<F>(&mut self, kind: &str, default_name: &str, construct: F) -> Result<&mut Self, RegistryError>
+    where
+        F: Fn(&BuildArgs) -> Result<Box<dyn Plan>, BuildError> + Send + Sync + 'static,
+    {
+        if kind.is_empty() || !kind.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            return Err(RegistryError::BadName(kind.into()));
+        }
+        if self.kinds.contains_key(kind) {
+            return Err(RegistryError::Duplicate(kind.into()));
+        }
+        self.insert(kind, default_name, Arc::new(construct));
+        Ok(self)
+    }
+
+    /// Replaces an entry, or adds it: for a test that swaps a built-in kind for a
+    /// deliberately broken copy, so that unchanged scenario files and specs run it.
+    pub fn replace<C, F>(&mut self, kind: &str, default_name: &str, construct: F) -> &mut Self
+    where
+        C: Controller + Clone + Sync + 'static,
+        F: Fn(&BuildArgs) -> Result<C, BuildError> + Send + Sync + 'static,
+    {
+        self.insert(
+            kind,
+            default_name,
+            Arc::new(move |a: &BuildArgs| construct(a).map(|c| Box::new(Prototype(c)) as Box<dyn Plan>)),
+        );
+        self
+    }
+
+    fn insert(&mut self, kind: &str, default_name: &str, construct: Constructor) {
+        let entry = Entry {
+            default_name: default_name.into(),
+            construct,
+        };
+        self.kinds.insert(kind.into(), entry);
+    }
+
+    /// Validates `args` for `kind`: the plan every run of this controller is built from.
+    pub fn plan(&self, kind: &str, args: &BuildArgs) -> Result<Box<dyn Plan>, BuildError> {
+        let entry = self.kinds.get(kind).ok_or_else(|| BuildError::UnknownKind {
+            kind: kind.into(),
+            known: self.kinds.keys().cloned().collect(),
+        })?;
+        (entry.construct)(args)
+    }
+
+    /// One controller of `kind` (a plan built once).
+    pub fn build(&self, kind: &str, args: &BuildArgs) -> Result<Box<dyn Controller>, BuildError> {
+        Ok(self.plan(kind, args)?.build())
+    }
+
+    /// The display name of `kind` where a scenario gives none.
+    pub fn default_name(&self, kind: &str) -> Option<&str> {
+        self.kinds.get(kind).map(|e| e.default_name.as_str())
+    }
+
+    pub fn contains(&self, kind: &str) -> bool {
+        self.kinds.contains_key(kind)
+    }
+
+    /// The registered kinds, sorted.
+    pub fn kinds(&self) -> impl Iterator<Item = &str> {
+        self.kinds.keys().map(String::as_str)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(s: &str) -> toml::Table {
+        toml::from_str(s).unwrap()
+    }
+
+    #[test]
+    fn the_builtin_kinds_build_with_their_names_and_periods() {
+        let r = Registry::builtin();
+        assert_eq!(r.kinds().collect::<Vec<_>>(), ["c1", "c2", "c3", "c4", "c5", "pd"]);
+        for kind in ["c1", "c2", "c3", "c4", "c5", "pd"] {
+            let name = r.default_name(kind).unwrap();
+            assert_eq!(r.build(kind, &BuildArgs::new(name, 2e-4)).unwrap().name(), name);
+        }
+    }
+
+    #[test]
+    fn the_overlay_changes_only_the_given_keys_and_names_unknown_ones() {
+        let over = table("k_s = 150.0\nls = { tau_f = 0.02 }\n");
+        let a = BuildArgs {
+            params: Some(&over),
+            ..BuildArgs::new("C3", 2e-4)
+        };
+        let p: DiarcParams = a.overlay(DiarcParams::default()).unwrap();
+        assert_eq!((p.k_s, p.ls.tau_f, p.lambda), (150.0, 0.02, 200.0));
+        assert_eq!(p.ls.alpha, DiarcParams::default().ls.alpha);
+        let over = table("ls = { tau_z = 0.02 }\n");
+        let a = BuildArgs {
+            params: Some(&over),
+            ..BuildArgs::new("C3", 2e-4)
+        };
+        let e = Registry::builtin().plan("c3", &a).err().unwrap();
+        assert!(matches!(&e, BuildError::Params { key, .. } if key == "ls.tau_z"), "{e}");
+        let over = table("lambda = -1.0\n");
+        let a = BuildArgs {
+            params: Some(&over),
+            ..BuildArgs::new("Mine", 2e-4)
+        };
+        let e = Registry::builtin().plan("c3", &a).err().unwrap();
+        assert!(e.to_string().contains("Mine.lambda"), "{e}");
+    }
+
+    #[test]
+    fn c4_takes_the_plants_dead_zone_and_an_unknown_kind_lists_the_known() {
+        let r = Registry::builtin();
+        let a = BuildArgs {
+            plant_dead_zone: DeadZone::EXP2,
+            ..BuildArgs::new("C4", 2e-4)
+        };
+        assert!(r.plan("c4", &a).is_ok());
+        let e = r.plan("c9", &a).err().unwrap();
+        assert!(
+            e.to_string().contains("c9") && e.to_string().contains("c1, c2, c3, c4, c5, pd"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn kinds_of_ones_own_register_beside_the_builtin_ones() {
+        let mut r = Registry::builtin();
+        r.register("mine", "Mine", |a| {
+            Ok(Pd::new(a.name, a.overlay(PdParams::default())?)?)
+        })
+        .unwrap();
+        assert!(r.contains("mine") && r.contains("c3"));
+        assert_eq!(
+            r.register("c3", "C3", |a| Ok(Pd::new(a.name, PdParams::default())?))
+                .err(),
+            Some(RegistryError::Duplicate("c3".into()))
+        );
+        assert_eq!(
+            r.register("my kind", "X", |a| Ok(Pd::new(a.name, PdParams::default())?))
+                .err(),
+            Some(RegistryError::BadName("my kind".into()))
+        );
+        r.replace("c3", "C3", |a| Ok(Pd::new(a.name, PdParams::default())?));
+        assert_eq!(
+            r.build("c3", &BuildArgs::new("C3", 2e-4)).unwrap().theta_names().len(),
+            0
+        );
+    }
+}

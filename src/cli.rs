@@ -1,0 +1,156 @@
+//! The command line's shape (clap): the commands, their flags, and the flags they share.
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use harness::model::Substeps;
+use harness::sweep::Shard;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "gantry-suite",
+    version,
+    about = "MuJoCo-backed validation suite for precision motion controllers"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Flags every command that runs something has.
+#[derive(Args, Debug, Clone)]
+pub struct Common {
+    /// Output folder (default: out/, out/ablation/ for ablation, out/sweep/ for sweep and merge).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+impl Common {
+    /// `--out`, or the command's default.
+    pub fn out_or(&self, default: &str) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| PathBuf::from(default))
+    }
+}
+
+/// The physics override of `compare` and `run`.
+#[derive(Args, Debug, Clone)]
+pub struct PhysicsFlags {
+    /// Physics substeps per control period (overrides the scenarios').
+    #[arg(long, conflicts_with = "timestep")]
+    pub substeps: Option<usize>,
+    /// Physics timestep (s), which must divide the control period (overrides the scenarios').
+    #[arg(long)]
+    pub timestep: Option<f64>,
+}
+
+impl PhysicsFlags {
+    pub fn substeps(&self) -> Option<Substeps> {
+        match (self.substeps, self.timestep) {
+            (Some(n), _) => Some(Substeps::Count(n)),
+            (None, Some(dt)) => Some(Substeps::Timestep(dt)),
+            (None, None) => None,
+        }
+    }
+}
+
+/// The MCAP logs of `compare` and `run`.
+#[derive(Args, Debug, Clone)]
+pub struct LogFlags {
+    /// Do not write an MCAP log per run.
+    #[arg(long)]
+    pub no_mcap: bool,
+    /// Log every N-th control tick only (1 = all, 5 kHz).
+    #[arg(long, default_value_t = 1)]
+    pub mcap_decimate: usize,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// The main job: the paper's comparative experiments I and II, beside the paper's figures.
+    Compare {
+        #[command(flatten)]
+        common: Common,
+        #[command(flatten)]
+        physics: PhysicsFlags,
+        #[command(flatten)]
+        logs: LogFlags,
+        /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        /// MJCF model for both experiments (default: each scenario's own).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// Runs one scenario file.
+    Run {
+        /// The scenario (TOML).
+        file: PathBuf,
+        #[command(flatten)]
+        common: Common,
+        #[command(flatten)]
+        physics: PhysicsFlags,
+        #[command(flatten)]
+        logs: LogFlags,
+    },
+    /// Runs a validation spec: exit 0 when every bar passes, 1 when one fails, 2 on an error.
+    Check {
+        /// The spec (TOML); default: specs/paper.toml.
+        spec: Option<PathBuf>,
+        /// JUnit XML report (default: <out>/junit.xml).
+        #[arg(long)]
+        junit: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Table I with each hardware effect of a profile alone and all together (default profile:
+    /// scenarios/hardware_like.toml), beside the paper's hardware figures.
+    Ablation {
+        /// The profile (TOML with [effects] and optional [[extra]] rows).
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Runs a parameter sweep (grid or seeded random) in parallel: one row per (variant,
+    /// controller) in sweep.csv and sweep.json, and a plot of the chosen metric.
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        #[command(flatten)]
+        common: Common,
+        /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<Shard>,
+    },
+    /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
+    /// of the unsplit sweep, with its plot.
+    Merge {
+        /// The parts.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output folder (default: out/sweep/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
+    /// the file is complete, and can regenerate the run's figures.
+    Review {
+        /// The log (.mcap).
+        file: PathBuf,
+        /// Write the run's figures into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+        /// Print the recomputed figures as JSON (the fields of summary.json).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    s.parse()
+}

@@ -1,0 +1,61 @@
+//! `ablation`: Table I with each hardware effect of a profile alone, its extra rows, and the
+//! whole profile, beside the paper's hardware figures; the paper's ordering (the default
+//! spec's `[[ordering]]`) checked in every row.
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use harness::ablation::{self, Profile};
+use harness::experiment::{Experiment, Overrides};
+use harness::output::prepare_out_dir;
+use harness::runner::RunOptions;
+
+use super::{Env, list, pool, threads};
+use crate::cli::Common;
+
+pub(crate) fn run(
+    profile: Option<PathBuf>,
+    scenarios: Option<PathBuf>,
+    common: &Common,
+    env: &Env,
+) -> anyhow::Result<ExitCode> {
+    let out = common.out_or("out/ablation");
+    let pool = pool(common.jobs)?;
+    // The output folder first: an unwritable one stops the command before anything is read.
+    prepare_out_dir(&out)?;
+    let dir = scenarios.unwrap_or_else(|| env.defaults.scenarios.clone());
+    let profile_path = profile.unwrap_or_else(|| env.defaults.profile.clone());
+    let prof = Profile::load(&profile_path)?;
+    let over = Overrides::default();
+    let exp1 = Experiment::load(&dir.join("exp1.toml"), &env.ctx, &over)?;
+    let exp2 = Experiment::load(&dir.join("exp2.toml"), &env.ctx, &over)?;
+    let ordering = harness::check::SpecFile::load(&env.defaults.spec)?.ordering;
+    if ordering.is_empty() {
+        anyhow::bail!(
+            "{}: no [[ordering]] entries: the ablation checks the paper's ordering with them",
+            env.defaults.spec.display()
+        );
+    }
+    let rows = prof.rows();
+    println!(
+        "ablation {}: {} rows × 6 runs, {} threads",
+        profile_path.display(),
+        rows.len(),
+        threads(&pool)
+    );
+    let opts = RunOptions {
+        logging: None,
+        pool: pool.as_ref(),
+        stop: env.stop,
+        on_done: &|_| {},
+    };
+    let table = ablation::run(&env.ctx, &exp1, &exp2, &prof, &ordering, &opts)?;
+    for w in &table.warnings {
+        eprintln!("warning: {w}");
+    }
+    let text = ablation::text(&table.rows);
+    print!("\n{text}");
+    let files = ablation::write(&out, &table.rows, &text, &profile_path)?;
+    println!("\nwrote {}", list(&files));
+    env.wall_time();
+    Ok(ExitCode::SUCCESS)
+}

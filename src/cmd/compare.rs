@@ -1,0 +1,91 @@
+//! `compare`: the paper's comparative experiments I and II (exp1.toml, exp2.toml): Table I
+//! beside the paper's, the paper's findings (the default spec's bars of these scenarios)
+//! measured, C3's and C4's estimates beside the ground truth and Fig. 5, Figs. 4-9,
+//! summary.json, report.html and one MCAP log per run.
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use harness::check::SpecFile;
+use harness::experiment::{Experiment, Overrides};
+use harness::output::prepare_out_dir;
+use harness::runner::{self, RunOptions};
+use harness::{paper, report};
+
+use super::{Env, logging, pool, progress_line, threads, warn};
+use crate::cli::{Common, LogFlags, PhysicsFlags};
+
+pub(crate) fn run(
+    common: &Common,
+    physics: &PhysicsFlags,
+    logs: &LogFlags,
+    scenarios: Option<PathBuf>,
+    model: Option<PathBuf>,
+    env: &Env,
+) -> anyhow::Result<ExitCode> {
+    let out = common.out_or("out");
+    let pool = pool(common.jobs)?;
+    // The output folder first: an unwritable one stops the command before anything is read.
+    prepare_out_dir(&out)?;
+    let dir = scenarios.unwrap_or_else(|| env.defaults.scenarios.clone());
+    let over = Overrides {
+        model,
+        substeps: physics.substeps(),
+    };
+    let list = vec![
+        Arc::new(Experiment::load(&dir.join("exp1.toml"), &env.ctx, &over)?),
+        Arc::new(Experiment::load(&dir.join("exp2.toml"), &env.ctx, &over)?),
+    ];
+    let bars = SpecFile::load(&env.defaults.spec)?.bars;
+    let logging = logging(logs, &out)?;
+    let n_runs: usize = list.iter().map(|e| e.controllers.len()).sum();
+    println!(
+        "compare: Experiment I ({}) and II ({}), {n_runs} runs of {} s on {} thread(s)",
+        list[0].path.display(),
+        list[1].path.display(),
+        list[0].loop_spec.duration,
+        threads(&pool)
+    );
+    warn(&list);
+    let opts = RunOptions {
+        logging: logging.as_ref(),
+        pool: pool.as_ref(),
+        stop: env.stop,
+        on_done: &progress_line,
+    };
+    let outs = runner::run(&list, &opts)?;
+    let g = &list[0].gantry;
+    let mut text = format!(
+        "model {} ({} physics substep(s) per Ts, dt = {} s)\n\n",
+        list[0].model_path.display(),
+        g.substeps,
+        g.timestep()
+    );
+    text.push_str(&report::table_one(&outs));
+    text.push('\n');
+    let findings = paper::findings(&bars, &outs);
+    text.push_str(&paper::findings_text(&findings));
+    text.push('\n');
+    for o in outs.iter().filter(|o| o.controller() == "C3" || o.controller() == "C4") {
+        text.push_str(&report::estimates_table(o));
+        text.push('\n');
+    }
+    print!("\n{text}");
+    println!("writing {} ...", out.display());
+    let files = report::write_outputs(
+        &out,
+        "gantry-suite: the paper's comparative experiments",
+        &outs,
+        true,
+        &text,
+        &findings,
+    )?;
+    let logs = outs.iter().filter(|o| o.log.is_some()).count();
+    println!(
+        "wrote {} files and {logs} MCAP logs: {}",
+        files.len(),
+        out.join("report.html").display()
+    );
+    env.wall_time();
+    Ok(ExitCode::SUCCESS)
+}

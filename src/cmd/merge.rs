@@ -1,0 +1,22 @@
+//! `merge PART...`: the parts of a sharded sweep joined into the unsplit sweep's table and plot.
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use harness::output::prepare_out_dir;
+
+use super::list;
+
+pub(crate) fn run(parts: &[PathBuf], out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    let out = out.unwrap_or_else(|| PathBuf::from("out/sweep"));
+    let table = harness::sweep::merge(parts)?;
+    prepare_out_dir(&out)?;
+    let files = table.write(&out)?;
+    println!(
+        "merged {} part(s): {} rows of sweep {}",
+        parts.len(),
+        table.rows.len(),
+        table.sweep
+    );
+    println!("wrote {}", list(&files));
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,130 @@
+//! One module per command; what they share is here: the environment every command runs in
+//! ([`Env`]), the thread pool of `--jobs`, the MCAP flags, and the lines they print.
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use harness::experiment::{Context, Experiment};
+use harness::mcaplog::LogOptions;
+use harness::runner::{Logging, RunOutcome};
+use harness::rust_ctrl::Registry;
+
+use crate::Defaults;
+use crate::cli::{Command, LogFlags};
+
+mod ablation;
+mod check;
+mod compare;
+mod merge;
+mod review;
+mod run;
+mod sweep;
+
+/// What every command runs with.
+pub(crate) struct Env {
+    pub ctx: Context,
+    pub defaults: Defaults,
+    /// Set by Ctrl-C.
+    pub stop: &'static AtomicBool,
+    pub start: Instant,
+}
+
+impl Env {
+    pub fn new(registry: Registry, defaults: Defaults, stop: &'static AtomicBool) -> Self {
+        Self {
+            ctx: Context::new(registry, defaults.model.clone()),
+            defaults,
+            stop,
+            start: Instant::now(),
+        }
+    }
+
+    pub fn wall_time(&self) {
+        println!("wall time {:.2} s", self.start.elapsed().as_secs_f64());
+    }
+}
+
+pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
+    match command {
+        Command::Compare {
+            common,
+            physics,
+            logs,
+            scenarios,
+            model,
+        } => compare::run(&common, &physics, &logs, scenarios, model, env),
+        Command::Run {
+            file,
+            common,
+            physics,
+            logs,
+        } => run::run(&file, &common, &physics, &logs, env),
+        Command::Check { spec, junit, common } => check::run(spec, junit, &common, env),
+        Command::Ablation {
+            profile,
+            scenarios,
+            common,
+        } => ablation::run(profile, scenarios, &common, env),
+        Command::Sweep { file, common, shard } => sweep::run(&file, &common, shard, env),
+        Command::Merge { parts, out } => merge::run(&parts, out),
+        Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
+    }
+}
+
+/// The pool of `--jobs` (none: rayon's default, one thread per core).
+pub(crate) fn pool(jobs: Option<usize>) -> anyhow::Result<Option<rayon::ThreadPool>> {
+    match jobs {
+        None => Ok(None),
+        Some(0) => anyhow::bail!("--jobs = 0: must be at least 1"),
+        Some(n) => Ok(Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?)),
+    }
+}
+
+/// The number of threads the runs get.
+pub(crate) fn threads(pool: &Option<rayon::ThreadPool>) -> usize {
+    pool.as_ref()
+        .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+}
+
+/// The MCAP logs of `--no-mcap` / `--mcap-decimate`, into `dir`.
+pub(crate) fn logging(logs: &LogFlags, dir: &std::path::Path) -> anyhow::Result<Option<Logging>> {
+    if logs.no_mcap {
+        return Ok(None);
+    }
+    Ok(Some(Logging {
+        dir: dir.to_path_buf(),
+        options: LogOptions::new(logs.mcap_decimate)?,
+    }))
+}
+
+/// One line per finished run.
+pub(crate) fn progress_line(o: &RunOutcome) {
+    let t = o.result.truth.scaled(1e6);
+    println!(
+        "  [{}] {:<4} done in {:5.2} s: ‖e‖₂ = {:8.3} µm, ‖e‖∞ = {:8.3} µm",
+        o.scenario(),
+        o.controller(),
+        o.wall_s,
+        t.rms,
+        t.max
+    );
+}
+
+/// The experiments' warnings, on stderr, before they run.
+pub(crate) fn warn(experiments: &[Arc<Experiment>]) {
+    for e in experiments {
+        for w in e.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// `a, b, c` of file paths.
+pub(crate) fn list(files: &[std::path::PathBuf]) -> String {
+    files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,85 @@
+//! `run FILE.toml`: any scenario, with the same outputs for its controllers: a line per
+//! controller, the cross-axis table of a two-axis run, the estimates beside the truth,
+//! figures, report.html, summary.json and the MCAP logs.
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use harness::check::SpecFile;
+use harness::experiment::{Experiment, Overrides};
+use harness::output::prepare_out_dir;
+use harness::runner::{self, RunOptions};
+use harness::{paper, report};
+
+use super::{Env, logging, pool, progress_line, warn};
+use crate::cli::{Common, LogFlags, PhysicsFlags};
+
+pub(crate) fn run(
+    file: &Path,
+    common: &Common,
+    physics: &PhysicsFlags,
+    logs: &LogFlags,
+    env: &Env,
+) -> anyhow::Result<ExitCode> {
+    let out = common.out_or("out");
+    let pool = pool(common.jobs)?;
+    // The output folder first: an unwritable one stops the command before anything is read.
+    prepare_out_dir(&out)?;
+    let over = Overrides {
+        model: None,
+        substeps: physics.substeps(),
+    };
+    let e = Arc::new(Experiment::load(file, &env.ctx, &over)?);
+    let logging = logging(logs, &out)?;
+    println!(
+        "run {}: {} controller(s), {} s",
+        file.display(),
+        e.controllers.len(),
+        e.loop_spec.duration
+    );
+    let list = vec![e];
+    warn(&list);
+    let opts = RunOptions {
+        logging: logging.as_ref(),
+        pool: pool.as_ref(),
+        stop: env.stop,
+        on_done: &progress_line,
+    };
+    let outs = runner::run(&list, &opts)?;
+    let mut text = String::new();
+    for o in &outs {
+        let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
+        text.push_str(&format!(
+            "{:<6} ‖e‖₂ = {:8.3} µm  ‖e‖∞ = {:8.3} µm  (measured {:.3} / {:.3})\n",
+            o.controller(),
+            t.rms,
+            t.max,
+            m.rms,
+            m.max
+        ));
+    }
+    text.push('\n');
+    let cross = report::cross_axis_table(&outs);
+    if !cross.is_empty() {
+        text.push_str(&cross);
+        text.push('\n');
+    }
+    for o in outs.iter().filter(|o| !o.plan().theta_names.is_empty()) {
+        text.push_str(&report::estimates_table(o));
+        text.push('\n');
+    }
+    print!("\n{text}");
+    // The paper's findings where this is one of the paper's scenarios (exp1, exp2).
+    let bars = SpecFile::load(&env.defaults.spec).map(|s| s.bars).unwrap_or_default();
+    let findings = paper::findings(&bars, &outs);
+    let title = format!("gantry-suite: {}", list[0].name);
+    let files = report::write_outputs(&out, &title, &outs, false, &text, &findings)?;
+    let logs = outs.iter().filter(|o| o.log.is_some()).count();
+    println!(
+        "wrote {} files and {logs} MCAP logs: {}",
+        files.len(),
+        out.join("report.html").display()
+    );
+    env.wall_time();
+    Ok(ExitCode::SUCCESS)
+}

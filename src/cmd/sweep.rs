@@ -1,0 +1,57 @@
+//! `sweep FILE.toml [--shard I/N]`: a parameter sweep, its rows in parallel, with a progress
+//! bar on a terminal; sweep.csv, sweep.json and the plot of its metric.
+use std::path::Path;
+use std::process::ExitCode;
+
+use harness::output::prepare_out_dir;
+use harness::runner::RunOptions;
+use harness::sweep::{Plan, Shard};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::{Env, list, pool, threads};
+use crate::cli::Common;
+
+pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env) -> anyhow::Result<ExitCode> {
+    let out = common.out_or("out/sweep");
+    let pool = pool(common.jobs)?;
+    // The output folder first: an unwritable one stops the command before anything is read.
+    prepare_out_dir(&out)?;
+    let plan = Plan::load(file, &env.ctx)?;
+    let todo = plan.rows_of(shard).len();
+    println!(
+        "sweep {}: {} rows ({} parameter(s) × controllers){}, {} threads",
+        file.display(),
+        plan.rows.len(),
+        plan.params.len(),
+        shard
+            .map(|s| format!(", shard {}/{}: {todo} rows", s.index, s.count))
+            .unwrap_or_default(),
+        threads(&pool)
+    );
+    // A bar with ETA on a terminal (indicatif draws nothing elsewhere).
+    let bar = ProgressBar::with_draw_target(Some(todo as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:36}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(plan.file.name.clone());
+    let opts = RunOptions {
+        logging: None,
+        pool: pool.as_ref(),
+        stop: env.stop,
+        on_done: &|_| {},
+    };
+    let table = plan.run(shard, &opts, &|_| bar.inc(1));
+    bar.finish_and_clear();
+    let table = table?;
+    print!("{}", table.summary());
+    let files = table.write(&out)?;
+    let failed = table.rows.iter().filter(|r| !r.status.is_ok()).count();
+    if failed > 0 {
+        println!("{failed} row(s) did not finish (see their status)");
+    }
+    println!("wrote {}", list(&files));
+    env.wall_time();
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,107 @@
+//! # gantry-suite: the suite's command line, as a library
+//!
+//! `gantry-suite` (this package's binary) is [`main`]: the command line over the built-in
+//! controllers. A program that brings controllers of its own calls [`main_with`] with a
+//! registry that holds them, and gets the same commands, outputs and exit codes:
+//!
+//! ```no_run
+//! use gantry_suite::rust_ctrl::{Pd, PdParams, Registry};
+//!
+//! fn main() -> std::process::ExitCode {
+//!     let mut registry = Registry::builtin();
+//!     registry
+//!         .register("my-pd", "MyPD", |a| Ok(Pd::new(a.name, a.overlay(PdParams::default())?)?))
+//!         .expect("a new kind");
+//!     gantry_suite::main_with(registry)
+//! }
+//! ```
+//!
+//! The workspace's `examples/own-controller/` is such a program, with a scenario and a spec.
+//!
+//! Commands (one module each in `src/cmd/`): `compare`, `run`, `check`, `ablation`,
+//! `sweep`, `merge`, `review`. Exit codes: 0 success, 1 a bar failed or a log is
+//! incomplete, 2 an error (bad input, a diverged run, an unwritable output), 130
+//! interrupted (Ctrl-C: every run stops at its next tick and finishes its log).
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Parser;
+
+pub use harness;
+pub use harness::rust_ctrl;
+use harness::rust_ctrl::Registry;
+
+pub mod cli;
+mod cmd;
+
+/// The files a command uses when none is given: this checkout's model, scenarios, spec and
+/// hardware profile.
+#[derive(Clone, Debug)]
+pub struct Defaults {
+    /// What a scenario's `model = "default"` means.
+    pub model: PathBuf,
+    /// Where `compare` and `ablation` find exp1.toml and exp2.toml.
+    pub scenarios: PathBuf,
+    /// `check`'s spec, and the bars of `compare`'s findings and the ablation's ordering.
+    pub spec: PathBuf,
+    /// The ablation's profile.
+    pub profile: PathBuf,
+}
+
+impl Defaults {
+    /// The files of the checkout this binary was built from.
+    pub fn of_this_checkout() -> Self {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        Self {
+            model: root.join("models").join("gantry.xml"),
+            scenarios: root.join("scenarios"),
+            spec: root.join("specs").join("paper.toml"),
+            profile: root.join("scenarios").join("hardware_like.toml"),
+        }
+    }
+}
+
+/// Set by the Ctrl-C handler: every running loop stops at its next tick.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The command line with the built-in controllers.
+pub fn main() -> ExitCode {
+    main_with(Registry::builtin())
+}
+
+/// The command line with the controllers of `registry`, and this checkout's defaults.
+pub fn main_with(registry: Registry) -> ExitCode {
+    main_with_defaults(registry, Defaults::of_this_checkout())
+}
+
+/// As [`main_with`], with other default files.
+pub fn main_with_defaults(registry: Registry, defaults: Defaults) -> ExitCode {
+    let cli = match cli::Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let _ = ctrlc::set_handler(|| {
+        eprintln!("\ninterrupt: stopping the runs and finishing their logs ...");
+        STOP.store(true, Ordering::Relaxed);
+    });
+    let env = cmd::Env::new(registry, defaults, &STOP);
+    match cmd::run(cli.command, &env) {
+        Ok(code) => code,
+        Err(e) => {
+            if let Some(harness::HarnessError::Interrupted { .. }) = e.downcast_ref::<harness::HarnessError>() {
+                eprintln!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
+                return ExitCode::from(130);
+            }
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
