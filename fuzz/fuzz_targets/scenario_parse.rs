@@ -1,27 +1,19 @@
-//! Scenario parsing on arbitrary text: it must return Ok or a named error, never panic, and
-//! a parsed scenario's controllers must build or fail with an error.
+//! Scenario loading on arbitrary text: `Experiment::parse` (the file's keys, the loop's
+//! settings, the model or its variant, the travel, every controller's plan) must return an
+//! experiment or a named error, never panic; an experiment's plans must build.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let path = std::path::Path::new("fuzz.toml");
-    if let Ok(s) = harness::scenario::Scenario::parse(text, path) {
-        for i in 0..s.file.controllers.len() {
-            let _ = s.controller(i);
+    let model = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/gantry.xml");
+    let ctx = harness::experiment::Context::new(rust_ctrl::Registry::builtin(), model);
+    if let Ok(e) = harness::experiment::Experiment::parse(text.to_string(), path, &ctx, &Default::default()) {
+        for c in e.controllers.iter().chain(&e.x_axis) {
+            let built = c.build();
+            assert_eq!(built.theta_names().len(), c.truth.len());
         }
-        let _ = s.x_controller();
-        let _ = s.variant();
-        let spec = s.loop_spec();
-        let _ = spec.effects.validate();
-        let _ = s.truth_for(
-            s.file.controllers[0].kind,
-            &harness::model::AxisTruth {
-                mass: 20.0,
-                b: 0.8,
-                a: 0.23,
-                e: 1.55,
-            },
-        );
+        let _ = e.warnings();
     }
 });

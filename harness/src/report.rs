@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::HarnessError;
-use crate::metrics::estimate_errors;
+use crate::metrics::{Metric, estimate_errors};
 use crate::output::write_atomic;
 use crate::paper::{FIG5, Finding, TABLE_ONE, table_one as paper_table};
 use crate::plots::{self, PALETTE, Panel, Series, TRUTH};
@@ -65,22 +65,23 @@ pub fn table_one(outs: &[RunOutcome]) -> String {
         let _ = write!(s, "{sep}{c:>9}");
     }
     let _ = writeln!(s);
-    let cell = |e: &str, c: &str, f: &dyn Fn(&RunOutcome) -> f64| {
+    let cell = |e: &str, c: &str, m: Metric| {
         find(outs, e, c)
-            .map(|o| format!("{:>9.2}", f(o)))
+            .and_then(|o| o.metric(m))
+            .map(|v| format!("{v:>9.2}"))
             .unwrap_or(format!("{:>9}", "-"))
     };
-    let rows: [(&str, &dyn Fn(&RunOutcome) -> f64); 4] = [
-        ("‖e‖₂ suite (true x)", &|o| o.result.truth.rms * 1e6),
-        ("‖e‖₂ suite (measured)", &|o| o.result.measured.rms * 1e6),
-        ("‖e‖∞ suite (true x)", &|o| o.result.truth.max * 1e6),
-        ("‖e‖∞ suite (measured)", &|o| o.result.measured.max * 1e6),
+    let rows = [
+        ("‖e‖₂ suite (true x)", Metric::RmsUm),
+        ("‖e‖₂ suite (measured)", Metric::RmsMeasuredUm),
+        ("‖e‖∞ suite (true x)", Metric::MaxUm),
+        ("‖e‖∞ suite (measured)", Metric::MaxMeasuredUm),
     ];
-    for (i, (label, f)) in rows.iter().enumerate() {
+    for (i, (label, m)) in rows.into_iter().enumerate() {
         let _ = write!(s, "{label:<26}");
         for (e, c) in cols {
             let sep = if c == "C5" && e == "exp2" { " |" } else { "" };
-            let _ = write!(s, "{sep}{}", cell(e, c, f));
+            let _ = write!(s, "{sep}{}", cell(e, c, m));
         }
         let _ = writeln!(s);
         if i == 1 || i == 3 {

@@ -3,48 +3,23 @@
 //! (measure, control, dead-zone) in Rust, so that a Python loop around the official
 //! `mujoco` bindings computes exactly what the native harness computes.
 //!
-//! Parameters come in as JSON text (the Python wrapper `gantry_ctrl` turns keyword
-//! arguments or a scenario's `params` table into it) and overlay Section IV's defaults
-//! exactly like the harness's scenario files do.
+//! Controllers come from rust-ctrl's registry, the one the harness uses: parameters come in
+//! as JSON text (the Python wrapper `gantry_ctrl` turns keyword arguments or a scenario's
+//! `params` table into it), become the table a scenario file's `params` is, and are overlaid
+//! on the kind's defaults by the same code. The `Loop` is rust-ctrl's tick core, the
+//! harness's own; the norms are rust-ctrl's too.
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rust_ctrl::interface::{Breakdown, Input, Measurement, Reference};
 use rust_ctrl::reference::{Sine, Sinusoids, Trajectory as RTrajectory};
-use rust_ctrl::sensor::Encoder as REncoder;
-use rust_ctrl::{
-    Controller as RController, DeadZone as RDeadZone, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams,
-    RobustAdaptive, RobustParams,
-};
-use serde::Serialize;
-use serde::de::DeserializeOwned;
+use rust_ctrl::registry::{BuildArgs, BuildError, Registry};
+use rust_ctrl::sensor::{Encoder as REncoder, Sensor};
+use rust_ctrl::tick::TickCore;
+use rust_ctrl::{Controller as RController, DeadZone as RDeadZone, Norms};
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
-}
-
-/// Overlays a JSON object onto serialized defaults (objects merge, other values replace).
-fn overlay(base: &mut serde_json::Value, over: &serde_json::Value) {
-    match (base, over) {
-        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
-            for (k, v) in o {
-                match b.get_mut(k) {
-                    Some(slot @ serde_json::Value::Object(_)) if v.is_object() => overlay(slot, v),
-                    _ => {
-                        b.insert(k.clone(), v.clone());
-                    }
-                }
-            }
-        }
-        (b, o) => *b = o.clone(),
-    }
-}
-
-fn params<T: Serialize + DeserializeOwned>(base: T, json: &str) -> PyResult<T> {
-    let over: serde_json::Value = serde_json::from_str(json).map_err(|e| err(format!("params: {e}")))?;
-    let mut v = serde_json::to_value(&base).map_err(err)?;
-    overlay(&mut v, &over);
-    serde_json::from_value(v).map_err(|e| err(format!("params: {e}")))
 }
 
 /// A dead-zone (2), volts, E not folded in.
@@ -153,76 +128,20 @@ fn build(
     ts: f64,
     dead_zone: Option<&DeadZone>,
 ) -> PyResult<Box<dyn RController>> {
-    let dz = dead_zone.map_or(RDeadZone::EXP1, |d| d.0);
-    let nominal = DiarcParams::default().theta0;
-    let n = |d: &str| name.unwrap_or(d).to_string();
-    Ok(match kind.to_ascii_lowercase().as_str() {
-        "c1" => Box::new(
-            LumpedDiarc::new(
-                &n("C1"),
-                params(
-                    LumpedParams {
-                        ts,
-                        ..LumpedParams::c1()
-                    },
-                    params_json,
-                )?,
-            )
-            .map_err(err)?,
-        ),
-        "c2" => Box::new(
-            LumpedDiarc::new(
-                &n("C2"),
-                params(
-                    LumpedParams {
-                        ts,
-                        ..LumpedParams::c2([nominal[2], nominal[3], nominal[4], nominal[5]])
-                    },
-                    params_json,
-                )?,
-            )
-            .map_err(err)?,
-        ),
-        "c3" => Box::new(
-            Diarc::named(
-                &n("C3"),
-                params(
-                    DiarcParams {
-                        ts,
-                        ..DiarcParams::default()
-                    },
-                    params_json,
-                )?,
-            )
-            .map_err(err)?,
-        ),
-        "c4" => Box::new(
-            LumpedDiarc::new(
-                &n("C4"),
-                params(
-                    LumpedParams {
-                        ts,
-                        ..LumpedParams::c4(dz)
-                    },
-                    params_json,
-                )?,
-            )
-            .map_err(err)?,
-        ),
-        "c5" => {
-            let mut c = RobustAdaptive::new(params(
-                RobustParams {
-                    ts,
-                    ..RobustParams::default()
-                },
-                params_json,
-            )?)
-            .map_err(err)?;
-            c.set_name(&n("C5"));
-            Box::new(c)
-        }
-        "pd" => Box::new(Pd::new(&n("PD"), params(PdParams::default(), params_json)?).map_err(err)?),
-        other => return Err(err(format!("kind = '{other}': expected c1, c2, c3, c4, c5 or pd"))),
+    let params: toml::Table = serde_json::from_str(params_json).map_err(|e| err(format!("params: {e}")))?;
+    let registry = Registry::builtin();
+    let kind = kind.to_ascii_lowercase();
+    let default = registry.default_name(&kind).unwrap_or(&kind).to_string();
+    let args = BuildArgs {
+        name: name.unwrap_or(&default),
+        ts,
+        plant_dead_zone: dead_zone.map_or(RDeadZone::EXP1, |d| d.0),
+        params: Some(&params),
+    };
+    registry.build(&kind, &args).map_err(|e| match e {
+        BuildError::Params { key, message } if !key.is_empty() => err(format!("params.{key}: {message}")),
+        BuildError::Params { message, .. } => err(format!("params: {message}")),
+        e => err(e),
     })
 }
 
@@ -287,7 +206,7 @@ impl Controller {
     }
     /// The current estimates, in `theta_names` order.
     fn estimates(&self) -> Vec<f64> {
-        self.last.1.theta[..self.last.1.n_theta as usize].to_vec()
+        self.last.1.theta().to_vec()
     }
     fn reset(&mut self) {
         self.inner.reset();
@@ -295,15 +214,15 @@ impl Controller {
     }
 }
 
-/// One control tick's arithmetic, as the native harness does it: the encoder reads the true
-/// position, the controller steps on the reference at t = k·Ts, the dead-zone maps v to
-/// the motor voltage w. It also keeps the tracking errors for the paper's metrics.
+/// One control tick's arithmetic, as the native harness does it (rust-ctrl's tick core): the
+/// encoder reads the true position, the controller steps on the reference at t = k·Ts, the
+/// dead-zone maps v to the motor voltage w. It also keeps the tracking errors for the
+/// paper's metrics.
 #[pyclass(module = "gantry_ctrl._native", unsendable)]
 struct Loop {
     ctrl: Py<Controller>,
-    dz: RDeadZone,
+    core: TickCore,
     traj: RTrajectory,
-    enc: REncoder,
     ts: f64,
     k: usize,
     errors: Vec<f64>,
@@ -320,34 +239,29 @@ impl Loop {
         trajectory: &Trajectory,
         ts: f64,
         resolution: f64,
-    ) -> Self {
-        Self {
+    ) -> PyResult<Self> {
+        let sensor = Sensor::new(resolution, ts, 0.0, 0).map_err(err)?;
+        Ok(Self {
             ctrl: controller,
-            dz: dead_zone.0,
+            core: TickCore::new(sensor, Some(dead_zone.0), 0).map_err(err)?,
             traj: trajectory.0.clone(),
-            enc: REncoder::new(resolution, ts),
             ts,
             k: 0,
             errors: vec![],
             measured_errors: vec![],
-        }
+        })
     }
     /// Takes the true position x at t_k, returns the motor voltage w for this period.
     fn tick(&mut self, py: Python<'_>, x: f64) -> f64 {
         let t = self.k as f64 * self.ts;
         let r = self.traj.at(t);
-        let (q, qv) = self.enc.read(x);
         let mut c = self.ctrl.borrow_mut(py);
-        let out = c.inner.step(&Input {
-            t,
-            reference: r,
-            measured: Measurement { x: q, v: qv },
-        });
-        c.last = (out.v, out.breakdown);
+        let o = self.core.tick(t, r, x, c.inner.as_mut());
+        c.last = (o.out.v, o.out.breakdown);
         self.errors.push(x - r.x);
-        self.measured_errors.push(q - r.x);
+        self.measured_errors.push(o.q - r.x);
         self.k += 1;
-        self.dz.apply(out.v)
+        o.w
     }
     #[getter]
     fn steps(&self) -> usize {
@@ -363,21 +277,10 @@ impl Loop {
     }
 }
 
-/// RMS and largest magnitude, summed in order exactly as the harness's metrics.
+/// RMS and largest magnitude: rust-ctrl's norms, the harness's own.
 fn norms_of(e: &[f64]) -> (f64, f64) {
-    let (mut sum2, mut max) = (0.0f64, 0.0f64);
-    for &x in e {
-        sum2 += x * x;
-        max = max.max(x.abs());
-    }
-    (
-        if e.is_empty() {
-            0.0
-        } else {
-            (sum2 / e.len() as f64).sqrt()
-        },
-        max,
-    )
+    let n = Norms::of(e.iter().copied());
+    (n.rms, n.max)
 }
 
 #[pyfunction]

@@ -17,14 +17,8 @@ fn c3_tracks_to_a_micrometre_and_learns_theta() {
     let r = run(&mut c3, plant, 20.0);
     assert!(r.rms < 1.0e-6, "C3 rms {} m", r.rms);
     assert!(r.max < 3.0e-6, "C3 max {} m", r.max);
-    let truth = plant.theta();
-    for i in 0..6 {
-        let est = r.last.breakdown.theta[i];
-        assert!(
-            ((est - truth[i]) / truth[i]).abs() < 0.03,
-            "θ[{i}] = {est}, truth {}",
-            truth[i]
-        );
+    for (i, (est, truth)) in r.last.breakdown.theta().iter().zip(plant.theta()).enumerate() {
+        assert!(((est - truth) / truth).abs() < 0.03, "θ[{i}] = {est}, truth {truth}");
     }
 }
 
