@@ -65,6 +65,25 @@ impl Defaults {
 /// Set by the Ctrl-C handler: every running loop stops at its next tick.
 static STOP: AtomicBool = AtomicBool::new(false);
 
+/// The libraries' log records (MuJoCo's warnings) on stderr, warnings and errors only.
+struct Stderr;
+
+impl log::Log for Stderr {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        m.level() <= log::Level::Warn
+    }
+
+    fn log(&self, r: &log::Record) {
+        if self.enabled(r.metadata()) {
+            eprintln!("{} {}", r.target(), r.args());
+        }
+    }
+
+    fn flush(&self) {}
+}
+
+static LOGGER: Stderr = Stderr;
+
 /// The command line with the built-in controllers.
 pub fn main() -> ExitCode {
     main_with(Registry::builtin())
@@ -88,6 +107,9 @@ pub fn main_with_defaults(registry: Registry, defaults: Defaults) -> ExitCode {
             };
         }
     };
+    if log::set_logger(&LOGGER).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
     let _ = ctrlc::set_handler(|| {
         eprintln!("\ninterrupt: stopping the runs and finishing their logs ...");
         STOP.store(true, Ordering::Relaxed);

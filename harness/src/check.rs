@@ -368,3 +368,98 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult]) -> String {
     x.push_str("  </testsuite>\n</testsuites>\n");
     x
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rust_ctrl::Registry;
+
+    fn bar(metric: Metric, min: Option<f64>, max: Option<f64>) -> Bar {
+        Bar {
+            name: "b".into(),
+            scenario: "s".into(),
+            controller: "C3".into(),
+            metric,
+            over: None,
+            min,
+            max,
+        }
+    }
+
+    #[test]
+    fn limits_are_inclusive_and_a_missing_figure_fails() {
+        let b = bar(Metric::RmsUm, Some(1.0), Some(2.0));
+        assert!(b.passes(1.0) && b.passes(2.0) && b.passes(1.5));
+        assert!(!b.passes(0.999) && !b.passes(2.001) && !b.passes(f64::NAN) && !b.passes(f64::INFINITY));
+        assert_eq!(b.text(), "1 ≤ x ≤ 2");
+        assert_eq!(bar(Metric::RmsUm, Some(1.8), None).text(), "≥ 1.8");
+        assert_eq!(bar(Metric::RmsUm, None, Some(3.0)).text(), "≤ 3");
+        // No run of the bar's scenario: NaN.
+        assert!(b.measure(&[]).is_nan());
+    }
+
+    fn repo(rel: &str) -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    }
+
+    fn spec(dir: &Path, bars: &str) -> Result<Spec, HarnessError> {
+        let scenario = dir.join("s.toml");
+        std::fs::write(
+            &scenario,
+            "name = \"s\"\nduration = 0.4\nmetric_period = 0.2\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"pd\"\n",
+        )
+        .unwrap();
+        let path = dir.join("spec.toml");
+        std::fs::write(&path, format!("name = \"t\"\n[[scenarios]]\nfile = \"s.toml\"\n{bars}")).unwrap();
+        Spec::load(&path, &Context::new(Registry::builtin(), repo("models/gantry.xml")))
+    }
+
+    #[test]
+    fn bars_are_checked_against_the_specs_scenarios() {
+        let dir = std::env::temp_dir().join(format!("check-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let head = "[[bars]]\nname = \"x\"\nscenario = \"s\"\n";
+        let err = |bars: &str| spec(&dir, bars).unwrap_err().to_string();
+        let e = err(&format!("{head}controller = \"C9\"\nmetric = \"rms_um\"\nmax = 1.0\n"));
+        assert!(e.contains("bars[0].controller") && e.contains("C9"), "{e}");
+        let e = err(&format!(
+            "{head}controller = \"C3\"\nmetric = \"rms_ratio\"\nmax = 1.0\n"
+        ));
+        assert!(e.contains("bars[0].over") && e.contains("a ratio needs"), "{e}");
+        let e = err(&format!("{head}controller = \"C3\"\nmetric = \"rms_um\"\n"));
+        assert!(e.contains("bars[0].min"), "{e}");
+        let e = err(&format!("{head}controller = \"C3\"\nmetric = \"rms_um\"\nmax = nan\n"));
+        assert!(e.contains("bars[0].max") && e.contains("finite"), "{e}");
+        let e = err("[[bars]]\nname = \"x\"\nscenario = \"t\"\ncontroller = \"C3\"\nmetric = \"rms_um\"\nmax = 1.0\n");
+        assert!(e.contains("bars[0].scenario"), "{e}");
+        let e = err(&format!(
+            "{head}controller = \"C3\"\nmetric = \"rms_um\"\nmax = 1.0\n[[ordering]]\nname = \"o\"\nscenario = \"s\"\ncontroller = \"C9\"\nmetric = \"rms_um\"\nmax = 1.0\n"
+        ));
+        assert!(e.contains("ordering[0].controller"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn evaluate_measures_figures_ratios_and_fails_a_figure_the_run_lacks() {
+        let dir = std::env::temp_dir().join(format!("check-eval-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bars = "[[bars]]\nname = \"ratio\"\nscenario = \"s\"\ncontroller = \"PD\"\nmetric = \"rms_ratio\"\nover = \"C3\"\nmin = 0.0\n\
+                    [[bars]]\nname = \"tool\"\nscenario = \"s\"\ncontroller = \"C3\"\nmetric = \"tool_x_rms_um\"\nmax = 1.0\n\
+                    [[bars]]\nname = \"estimates\"\nscenario = \"s\"\ncontroller = \"PD\"\nmetric = \"estimate_error_pct\"\nmax = 3.0\n";
+        let s = spec(&dir, bars).unwrap();
+        let r = evaluate(&s, &RunOptions::default()).unwrap();
+        assert_eq!(r.len(), 3);
+        assert!(r[0].pass && r[0].measured > 0.0, "{r:?}");
+        // A Y-only run has no tool point, and the PD no estimates: those bars fail, named.
+        assert!(!r[1].pass && r[1].measured.is_nan(), "{r:?}");
+        assert!(!r[2].pass && r[2].measured.is_nan(), "{r:?}");
+        let text = summary_text(&s, &r);
+        assert!(
+            text.contains("2 of 3 bars FAIL") && text.contains("tool: measured NaN"),
+            "{text}"
+        );
+        let xml = junit_xml(&s, &r);
+        assert_eq!(xml.matches("<failure").count(), 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -233,3 +233,63 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
         induced_y: Norms::of(iy),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rust_ctrl::interface::Reference;
+
+    fn ticks(y: f64, y_r: f64, v_y: f64, x: f64, x_r: f64, v_x: f64, tool: [f64; 3]) -> (Tick, XTick) {
+        (
+            Tick {
+                x: y,
+                reference: Reference { x: y_r, v: v_y, a: 0.0 },
+                ..Tick::default()
+            },
+            XTick {
+                x,
+                reference: Reference { x: x_r, v: v_x, a: 0.0 },
+                tool,
+                ..XTick::default()
+            },
+        )
+    }
+
+    #[test]
+    fn a_rigid_orthogonal_tool_point_has_no_induced_error() {
+        // The tool moves exactly with the slides: the induced part is 0, the tool-point error
+        // is each slide's own tracking error.
+        let first = ticks(0.2, 0.2, 0.0, 0.1, 0.1, 0.0, [0.3, 0.4, 0.08]);
+        let now = ticks(
+            0.25 + 2e-6,
+            0.25,
+            0.1,
+            0.1 - 1e-6,
+            0.1,
+            0.0,
+            [0.3 - 1e-6, 0.45 + 2e-6, 0.08],
+        );
+        let te = tool_errors(&now.0, &now.1, (&first.0, &first.1));
+        approx::assert_abs_diff_eq!(te.induced[0], 0.0, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(te.induced[1], 0.0, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(te.e[0], -1e-6, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(te.e[1], 2e-6, epsilon = 1e-15);
+        // Moving along y only, the contour error is the X component, with n = (−1, 0).
+        approx::assert_abs_diff_eq!(te.contour, 1e-6, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn what_the_encoders_cannot_see_is_the_induced_error() {
+        // Both slides on their references, the tool 3 µm off in x (a squareness, say).
+        let first = ticks(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, [0.0, 0.0, 0.0]);
+        let now = ticks(0.1, 0.1, 0.0, 0.0, 0.0, 0.0, [3e-6, 0.1, 0.0]);
+        let te = tool_errors(&now.0, &now.1, (&first.0, &first.1));
+        approx::assert_abs_diff_eq!(te.induced[0], 3e-6, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(te.e[0], 3e-6, epsilon = 1e-15);
+        // At rest the contour error is the distance |e|.
+        approx::assert_abs_diff_eq!(te.contour, 3e-6, epsilon = 1e-15);
+        let n = tool_norms(&[first.0, now.0], &[first.1, now.1], 1).unwrap();
+        approx::assert_abs_diff_eq!(n.induced_x.rms, 3.0, epsilon = 1e-9);
+        assert_eq!(tool_norms(&[], &[], 1), None);
+    }
+}

@@ -26,14 +26,15 @@ use crate::error::{HarnessError, LoadError, SettingError};
 use crate::mjcf;
 use crate::variant::Variant;
 
-/// Routes MuJoCo's messages to stderr (instead of stdout and a MUJOCO_LOG.TXT file in the
-/// working directory). Installed once, before the first model is loaded.
+/// Routes MuJoCo's messages to the `log` facade, target `mujoco` (instead of stdout and a
+/// MUJOCO_LOG.TXT file in the working directory), where the program's logger shows them;
+/// the library prints nothing itself. Installed once, before the first model is loaded.
 fn install_mujoco_log_handler() {
     static ONCE: Once = Once::new();
     fn handler(msg: &MjLogMessage) {
         // Warnings and errors only: MuJoCo 3.17 also logs compile timings at INFO level.
         if (msg.level() as u32) >= (mujoco_rs::mujoco_c::mjtLogLevel::mjLOG_WARNING as u32) {
-            eprintln!("mujoco {:?}: {}", msg.level(), msg.body().unwrap_or(""));
+            log::warn!(target: "mujoco", "{:?}: {}", msg.level(), msg.body().unwrap_or(""));
         }
     }
     ONCE.call_once(|| {

@@ -32,8 +32,8 @@ use rust_ctrl::tick::TickCore;
 
 use crate::effects::{Disturbance, Effects};
 use crate::error::{HarnessError, SettingError};
-use crate::metrics::Norms;
 use crate::model::Gantry;
+use rust_ctrl::norms::Norms;
 
 /// Everything about one closed-loop run besides the model and the controller.
 #[derive(Clone, Debug, PartialEq)]

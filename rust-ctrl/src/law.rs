@@ -71,3 +71,73 @@ impl Law {
         self.d_c = dc_step(self.d_c, self.gamma, s, self.ts, self.d_cm);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Measurement;
+    use approx::assert_relative_eq;
+
+    fn input(x: f64, v: f64, r: Reference) -> Input {
+        Input {
+            t: 0.0,
+            reference: r,
+            measured: Measurement { x, v },
+        }
+    }
+
+    #[test]
+    fn the_terms_are_eqs_12_and_14_term_by_term() {
+        let law = Law::new(200.0, 50.0, 1000.0, 2.0, 2e-4);
+        let r = Reference {
+            x: 0.1,
+            v: 0.3,
+            a: -0.5,
+        };
+        // x̃ = 2 µm, ẋ̃ = −1 mm/s.
+        let (x, v) = (0.1 + 2e-6, 0.3 - 1e-3);
+        let t = law.terms(&input(x, v, r), 0.8, 0.23, 0.05);
+        let (e, edot) = (x - r.x, v - r.v);
+        let s = edot + 200.0 * e;
+        assert_relative_eq!(s, -1e-3 + 200.0 * 2e-6, epsilon = 1e-12);
+        assert_relative_eq!(t.s, s, epsilon = 1e-15);
+        let w_da1 = -(200.0 * edot - (-0.5)) + 0.8 * 0.3 + 0.23 * s_f(0.3) - 0.05;
+        assert_relative_eq!(t.w_da1, w_da1, epsilon = 1e-12);
+        assert_eq!(t.w_da2, 0.0);
+        assert_relative_eq!(t.w_ds, -50.0 * s, epsilon = 1e-15);
+        assert_relative_eq!(t.w_d, t.w_da1 + t.w_da2 + t.w_ds, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn on_the_reference_the_law_is_the_desired_compensation_alone() {
+        let law = Law::new(200.0, 200.0, 1000.0, 2.0, 2e-4);
+        let r = Reference {
+            x: 0.2,
+            v: -0.1,
+            a: 0.7,
+        };
+        let t = law.terms(&input(0.2, -0.1, r), 0.8, 0.23, 0.0);
+        assert_eq!((t.s, t.w_ds), (0.0, 0.0));
+        assert_relative_eq!(t.w_d, 0.7 - 0.8 * 0.1 + 0.23 * s_f(-0.1), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn fast_adaptation_integrates_gamma_s_and_stays_within_d_cm() {
+        let mut law = Law::new(200.0, 200.0, 1000.0, 2.0, 2e-4);
+        law.adapt(0.5);
+        assert_relative_eq!(law.d_c, 2e-4 * 1000.0 * 0.5, epsilon = 1e-15);
+        assert_relative_eq!(
+            law.terms(&input(0.0, 0.0, Reference::default()), 0.0, 0.0, 0.0).w_da2,
+            -0.1,
+            epsilon = 1e-15
+        );
+        for _ in 0..1000 {
+            law.adapt(10.0);
+        }
+        assert!(law.d_c <= 2.0 && law.d_c > 1.99, "{}", law.d_c);
+        for _ in 0..2000 {
+            law.adapt(-10.0);
+        }
+        assert!(law.d_c >= -2.0 && law.d_c < -1.99, "{}", law.d_c);
+    }
+}

@@ -79,3 +79,59 @@ impl Controller for Pd {
 
     fn reset(&mut self) {}
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::{Measurement, Reference};
+
+    #[test]
+    fn the_command_is_the_law_over_the_nominal_gain() {
+        let p = PdParams {
+            k_p: 1e4,
+            k_d: 200.0,
+            k_ff: 1.0,
+            e_n: 2.0,
+        };
+        let mut pd = Pd::new("PD", p).unwrap();
+        let input = Input {
+            t: 0.0,
+            reference: Reference { x: 0.1, v: 0.2, a: 0.5 },
+            measured: Measurement { x: 0.1 + 1e-5, v: 0.19 },
+        };
+        let out = pd.step(&input);
+        let w_d = 0.5 - 1e4 * 1e-5 - 200.0 * (0.19 - 0.2);
+        assert!((out.v - w_d / 2.0).abs() < 1e-12, "{}", out.v);
+        assert!((out.breakdown.w_d - w_d).abs() < 1e-12);
+        assert!((out.breakdown.w_da1 + out.breakdown.w_ds - w_d).abs() < 1e-12);
+        assert_eq!(out.breakdown.theta(), &[] as &[f64]);
+        // No state: the same input gives the same output.
+        assert_eq!(pd.step(&input), out);
+    }
+
+    #[test]
+    fn bad_gains_are_named() {
+        let bad = |p: PdParams| Pd::new("X", p).unwrap_err().to_string();
+        assert!(
+            bad(PdParams {
+                k_p: -1.0,
+                ..PdParams::default()
+            })
+            .contains("X.k_p")
+        );
+        assert!(
+            bad(PdParams {
+                e_n: 0.0,
+                ..PdParams::default()
+            })
+            .contains("X.e_n")
+        );
+        assert!(
+            bad(PdParams {
+                k_ff: f64::NAN,
+                ..PdParams::default()
+            })
+            .contains("X.k_ff")
+        );
+    }
+}

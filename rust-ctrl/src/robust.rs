@@ -194,3 +194,95 @@ impl Controller for RobustAdaptive {
         self.first = true;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::{Measurement, Reference};
+    use approx::assert_relative_eq;
+
+    fn input(x: f64, v: f64, r: Reference) -> Input {
+        Input {
+            t: 0.0,
+            reference: r,
+            measured: Measurement { x, v },
+        }
+    }
+
+    #[test]
+    fn the_first_tick_outputs_zero_and_then_v_is_e_hat_times_w_d() {
+        let mut c = RobustAdaptive::new("C5", RobustParams::default()).unwrap();
+        let r = Reference { x: 0.1, v: 0.2, a: 0.3 };
+        assert_eq!(c.step(&input(0.1, 0.2, r)).v, 0.0);
+        let e_hat = c.step(&input(0.1, 0.2, r)).breakdown.theta[2];
+        let out = c.step(&input(0.1 + 1e-6, 0.2, r));
+        assert_relative_eq!(out.v, out.breakdown.theta[2] * out.breakdown.w_d, epsilon = 1e-15);
+        assert!(e_hat > 0.0);
+    }
+
+    #[test]
+    fn the_terms_are_law_40() {
+        let p = RobustParams::default();
+        let mut c = RobustAdaptive::new("C5", p.clone()).unwrap();
+        let r = Reference { x: 0.1, v: 0.2, a: 0.3 };
+        let (x, xdot) = (0.1 + 2e-6, 0.2 - 1e-3);
+        let b = c.step(&input(x, xdot, r)).breakdown;
+        let (z1, z1dot) = (x - r.x, xdot - r.v);
+        let z2 = z1dot + p.c1 * z1;
+        let w_da1 = r.a - p.c1 * z1dot - (-xdot * p.theta_p0[0] - s_f(xdot) * p.theta_p0[1]);
+        assert_relative_eq!(b.s, z2, epsilon = 1e-15);
+        assert_relative_eq!(b.w_da1, w_da1, epsilon = 1e-12);
+        assert_relative_eq!(b.w_ds, -p.c2 * z2 - z1, epsilon = 1e-12);
+        assert_eq!(b.w_da2, 0.0); // D̂(0) = 0
+        assert_relative_eq!(b.w_d, b.w_da1 + b.w_ds + b.w_da2, epsilon = 1e-15);
+        // D̂ only grows: μ·|z₂|·Ts per tick.
+        let d1 = c.step(&input(x, xdot, r)).breakdown.d_c;
+        assert_relative_eq!(d1, p.ts * p.mu * z2.abs(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn the_projection_keeps_e_hat_in_its_bounds_and_reset_restores_the_start() {
+        let mut c = RobustAdaptive::new("C5", RobustParams::default()).unwrap();
+        let r = Reference { x: 0.0, v: 0.0, a: 0.0 };
+        for k in 0..5000 {
+            // A large, persistent error drives ê hard.
+            let b = c.step(&input(1e-3 * (k as f64).sin(), 0.5, r)).breakdown;
+            assert!(
+                (1.0 / 1.9 - 1e-12..=1.0 / 1.2 + 1e-12).contains(&b.theta[2]),
+                "ê = {}",
+                b.theta[2]
+            );
+        }
+        c.reset();
+        let b = c.step(&input(0.0, 0.0, r));
+        assert_eq!(b.v, 0.0);
+        assert_relative_eq!(b.breakdown.theta[2], 1.0 / 1.4, epsilon = 1e-15);
+        assert_eq!(b.breakdown.theta[..2], [0.8, 0.23]);
+    }
+
+    #[test]
+    fn bad_parameters_are_named_under_the_name() {
+        let e = RobustAdaptive::new(
+            "Mine",
+            RobustParams {
+                e0: 2.0,
+                ..RobustParams::default()
+            },
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("Mine.e0"), "{e}");
+        let e = RobustAdaptive::new(
+            "C5",
+            RobustParams {
+                gamma: [1.0, 0.0],
+                ..RobustParams::default()
+            },
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("C5.gamma"), "{e}");
+    }
+}

@@ -486,3 +486,80 @@ impl Mcap {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn channels() -> Vec<ChannelSpec> {
+        ["/a", "/b"]
+            .iter()
+            .map(|t| ChannelSpec {
+                topic: t.to_string(),
+                schema_name: format!("test{t}").replace('/', "."),
+                schema_encoding: "protobuf".into(),
+                schema_data: vec![1, 2, 3],
+                message_encoding: "protobuf".into(),
+            })
+            .collect()
+    }
+
+    /// The official reader reads back every message, in order, with its channel, sequence,
+    /// time and bytes, the metadata and the summary's statistics, with and without zstd.
+    #[test]
+    fn the_official_reader_reads_back_what_was_written() {
+        for compress in [true, false] {
+            let path = std::env::temp_dir().join(format!("writer-test-{}-{compress}.mcap", std::process::id()));
+            let mut m = Mcap::create(&path, &channels(), compress).unwrap();
+            let mut meta = BTreeMap::new();
+            meta.insert("k".to_string(), "v".to_string());
+            m.metadata("first", &meta).unwrap();
+            for k in 0..1000u32 {
+                m.message_doubles(1, k, 200_000 * k as u64, &[k as f64, -0.5], None);
+                m.message_doubles(2, k, 200_000 * k as u64, &[1e-6 * k as f64], Some(k % 5));
+                if k % 300 == 299 {
+                    m.flush_chunk().unwrap();
+                }
+            }
+            m.metadata("last", &meta).unwrap();
+            m.finish().unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
+            let stats = summary.stats.expect("statistics");
+            assert_eq!(stats.message_count, 2000);
+            assert_eq!(stats.channel_count, 2);
+            assert_eq!(stats.metadata_count, 2);
+            assert!(
+                summary.chunk_indexes.len() >= 4,
+                "{} chunks",
+                summary.chunk_indexes.len()
+            );
+            let mut seen = [0u32; 2];
+            for msg in mcap::MessageStream::new(&bytes).unwrap() {
+                let msg = msg.unwrap();
+                let ch = (msg.channel.id - 1) as usize;
+                assert_eq!(msg.sequence, seen[ch]);
+                assert_eq!(msg.log_time, 200_000 * seen[ch] as u64);
+                let mut vals = [0.0; 2];
+                let uint = super::super::proto::decode(&msg.data, &mut vals).unwrap();
+                if ch == 0 {
+                    assert_eq!((vals, uint), ([seen[0] as f64, -0.5], None));
+                } else {
+                    assert_eq!((vals[0], uint), (1e-6 * seen[1] as f64, Some(seen[1] % 5)));
+                }
+                seen[ch] += 1;
+            }
+            assert_eq!(seen, [1000, 1000]);
+            let _ = std::fs::remove_file(&path);
+        }
+    }
+
+    #[test]
+    fn an_unwritable_path_is_a_write_error_naming_it() {
+        let e = Mcap::create(Path::new("/proc/no/such/dir/x.mcap"), &channels(), true).unwrap_err();
+        assert!(
+            e.to_string().starts_with("cannot write /proc/no/such/dir/x.mcap"),
+            "{e}"
+        );
+    }
+}
