@@ -1,24 +1,12 @@
 //! The bad-input corpus (tests/bad_inputs/cases.toml): every case is a clear error with exit
 //! code 2 that names the file, key and value; none panics; none leaves a summary behind.
-use std::path::Path;
 use std::process::Command;
 
-#[derive(serde::Deserialize)]
-struct Corpus {
-    case: Vec<Case>,
-}
-
-#[derive(serde::Deserialize)]
-struct Case {
-    name: String,
-    args: Vec<String>,
-    expect: Vec<String>,
-}
+mod support;
 
 #[test]
 fn every_bad_input_is_a_clear_error_with_exit_code_2() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("bad_inputs");
-    let corpus: Corpus = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).unwrap();
+    let (dir, corpus) = support::bad_inputs();
     assert!(corpus.case.len() >= 20, "the corpus has {} cases", corpus.case.len());
     let tmp = tempfile::tempdir().unwrap();
     let mut failures = vec![];

@@ -22,6 +22,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::{Value, json};
+
+mod support;
 use sha2::{Digest, Sha256};
 
 fn root() -> PathBuf {
@@ -205,17 +207,7 @@ fn record_all() -> BTreeMap<String, Value> {
         json!({ "exit": ran.code, "csv": read("ablation.csv"), "txt": read("ablation.txt") }),
     );
 
-    #[derive(serde::Deserialize)]
-    struct Corpus {
-        case: Vec<Case>,
-    }
-    #[derive(serde::Deserialize)]
-    struct Case {
-        name: String,
-        args: Vec<String>,
-    }
-    let dir = r.join("tests/bad_inputs");
-    let corpus: Corpus = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).unwrap();
+    let (dir, corpus) = support::bad_inputs();
     for c in &corpus.case {
         let out = t(&format!("bad-{}", c.name));
         let mut args: Vec<&str> = c.args.iter().map(String::as_str).collect();

@@ -182,22 +182,23 @@ impl LoopSpec {
     }
 
     /// The Y axis's tick core: its sensor (with the effects' noise and velocity estimate),
-    /// the dead-zone and the delay. The settings must be valid ([`LoopSpec::validate`]).
-    fn y_core(&self) -> TickCore {
+    /// the dead-zone and the delay. (Settings that [`LoopSpec::validate`] passed never fail
+    /// here; a spec made by hand that it would refuse fails with the sensor's own error.)
+    fn y_core(&self) -> Result<TickCore, SettingError> {
         let fx = &self.effects;
         // The sensor's own noise and the effect's are independent: their variances add.
         let noise = self.noise_std.hypot(fx.noise_std);
         let sensor = Sensor::new(self.resolution, self.ts, noise, self.seed)
-            .expect("validated settings")
+            .map_err(|e| SettingError::param("sensor", e))?
             .with_velocity(fx.velocity_window.unwrap_or(1), fx.velocity_cutoff_hz, self.ts);
-        TickCore::new(sensor, Some(self.dead_zone), fx.delay).expect("validated settings")
+        TickCore::new(sensor, Some(self.dead_zone), fx.delay).map_err(|e| SettingError::param("effects.delay", e))
     }
 
     /// The X axis's tick core: Y's encoder settings, its own noise stream, no dead-zone.
-    fn x_core(&self) -> TickCore {
-        let sensor =
-            Sensor::new(self.resolution, self.ts, self.noise_std, self.seed ^ X_SEED_SALT).expect("validated settings");
-        TickCore::new(sensor, None, 0).expect("validated settings")
+    fn x_core(&self) -> Result<TickCore, SettingError> {
+        let sensor = Sensor::new(self.resolution, self.ts, self.noise_std, self.seed ^ X_SEED_SALT)
+            .map_err(|e| SettingError::param("sensor", e))?;
+        TickCore::new(sensor, None, 0).map_err(|e| SettingError::param("x_axis", e))
     }
 }
 
@@ -358,7 +359,7 @@ impl<'g> AxisLoop<'g> {
         let n = spec.steps();
         let n_metric = spec.metric_steps();
         let fx = &spec.effects;
-        let mut core = spec.y_core();
+        let mut core = spec.y_core()?;
         let mut trace = Vec::with_capacity(n);
         self.data.reset();
         ctrl.reset();
@@ -375,9 +376,15 @@ impl<'g> AxisLoop<'g> {
                 Some(XLoop {
                     spec: xl,
                     ctrl,
-                    core: spec.x_core(),
+                    core: spec.x_core()?,
                     trace: Vec::with_capacity(n),
-                    site: g.tool_site.expect("checked by check_model"),
+                    site: g.tool_site.ok_or_else(|| {
+                        SettingError::new(
+                            "x_axis",
+                            "a two-axis run",
+                            format!("needs a site named '{}'", crate::mjcf::TOOL_SITE),
+                        )
+                    })?,
                     last: Breakdown::default(),
                 })
             }

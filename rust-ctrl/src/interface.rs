@@ -120,6 +120,16 @@ pub trait Controller: Send {
     }
 }
 
+/// A tick's input at t = 0 with the measured state `(x, v)`, for the crate's unit tests.
+#[cfg(test)]
+pub(crate) fn input_at(x: f64, v: f64, reference: Reference) -> Input {
+    Input {
+        t: 0.0,
+        reference,
+        measured: Measurement { x, v },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,16 +75,8 @@ impl Law {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::interface::Measurement;
+    use crate::interface::input_at as input;
     use approx::assert_relative_eq;
-
-    fn input(x: f64, v: f64, r: Reference) -> Input {
-        Input {
-            t: 0.0,
-            reference: r,
-            measured: Measurement { x, v },
-        }
-    }
 
     #[test]
     fn the_terms_are_eqs_12_and_14_term_by_term() {

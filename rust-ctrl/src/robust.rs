@@ -198,16 +198,8 @@ impl Controller for RobustAdaptive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::interface::{Measurement, Reference};
+    use crate::interface::{Reference, input_at as input};
     use approx::assert_relative_eq;
-
-    fn input(x: f64, v: f64, r: Reference) -> Input {
-        Input {
-            t: 0.0,
-            reference: r,
-            measured: Measurement { x, v },
-        }
-    }
 
     #[test]
     fn the_first_tick_outputs_zero_and_then_v_is_e_hat_times_w_d() {

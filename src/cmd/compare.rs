@@ -9,10 +9,9 @@ use std::sync::Arc;
 use harness::check::SpecFile;
 use harness::experiment::{Experiment, Overrides};
 use harness::output::prepare_out_dir;
-use harness::runner::{self, RunOptions};
 use harness::{paper, report};
 
-use super::{Env, logging, pool, progress_line, threads, warn};
+use super::{Env, logging, pool, run_with_progress, threads, wrote};
 use crate::cli::{Common, LogFlags, PhysicsFlags};
 
 pub(crate) fn run(
@@ -46,14 +45,7 @@ pub(crate) fn run(
         list[0].loop_spec.duration,
         threads(&pool)
     );
-    warn(&list);
-    let opts = RunOptions {
-        logging: logging.as_ref(),
-        pool: pool.as_ref(),
-        stop: env.stop,
-        on_done: &progress_line,
-    };
-    let outs = runner::run(&list, &opts)?;
+    let outs = run_with_progress(&list, logging.as_ref(), pool.as_ref(), env)?;
     let g = &list[0].gantry;
     let mut text = format!(
         "model {} ({} physics substep(s) per Ts, dt = {} s)\n\n",
@@ -80,12 +72,6 @@ pub(crate) fn run(
         &text,
         &findings,
     )?;
-    let logs = outs.iter().filter(|o| o.log.is_some()).count();
-    println!(
-        "wrote {} files and {logs} MCAP logs: {}",
-        files.len(),
-        out.join("report.html").display()
-    );
-    env.wall_time();
+    wrote(&files, &outs, &out, env);
     Ok(ExitCode::SUCCESS)
 }

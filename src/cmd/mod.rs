@@ -111,6 +111,35 @@ pub(crate) fn progress_line(o: &RunOutcome) {
     );
 }
 
+/// Runs `list` with a line per finished run (after the experiments' warnings): what
+/// `compare` and `run` do.
+pub(crate) fn run_with_progress(
+    list: &[Arc<Experiment>],
+    logging: Option<&Logging>,
+    pool: Option<&rayon::ThreadPool>,
+    env: &Env,
+) -> anyhow::Result<Vec<RunOutcome>> {
+    warn(list);
+    let opts = harness::runner::RunOptions {
+        logging,
+        pool,
+        stop: env.stop,
+        on_done: &progress_line,
+    };
+    Ok(harness::runner::run(list, &opts)?)
+}
+
+/// The last lines of `compare` and `run`: what they wrote.
+pub(crate) fn wrote(files: &[std::path::PathBuf], outs: &[RunOutcome], out: &std::path::Path, env: &Env) {
+    let logs = outs.iter().filter(|o| o.log.is_some()).count();
+    println!(
+        "wrote {} files and {logs} MCAP logs: {}",
+        files.len(),
+        out.join("report.html").display()
+    );
+    env.wall_time();
+}
+
 /// The experiments' warnings, on stderr, before they run.
 pub(crate) fn warn(experiments: &[Arc<Experiment>]) {
     for e in experiments {

@@ -8,10 +8,9 @@ use std::sync::Arc;
 use harness::check::SpecFile;
 use harness::experiment::{Experiment, Overrides};
 use harness::output::prepare_out_dir;
-use harness::runner::{self, RunOptions};
 use harness::{paper, report};
 
-use super::{Env, logging, pool, progress_line, warn};
+use super::{Env, logging, pool, run_with_progress, wrote};
 use crate::cli::{Common, LogFlags, PhysicsFlags};
 
 pub(crate) fn run(
@@ -38,14 +37,7 @@ pub(crate) fn run(
         e.loop_spec.duration
     );
     let list = vec![e];
-    warn(&list);
-    let opts = RunOptions {
-        logging: logging.as_ref(),
-        pool: pool.as_ref(),
-        stop: env.stop,
-        on_done: &progress_line,
-    };
-    let outs = runner::run(&list, &opts)?;
+    let outs = run_with_progress(&list, logging.as_ref(), pool.as_ref(), env)?;
     let mut text = String::new();
     for o in &outs {
         let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
@@ -74,12 +66,6 @@ pub(crate) fn run(
     let findings = paper::findings(&bars, &outs);
     let title = format!("gantry-suite: {}", list[0].name);
     let files = report::write_outputs(&out, &title, &outs, false, &text, &findings)?;
-    let logs = outs.iter().filter(|o| o.log.is_some()).count();
-    println!(
-        "wrote {} files and {logs} MCAP logs: {}",
-        files.len(),
-        out.join("report.html").display()
-    );
-    env.wall_time();
+    wrote(&files, &outs, &out, env);
     Ok(ExitCode::SUCCESS)
 }

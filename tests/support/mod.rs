@@ -36,3 +36,23 @@ pub fn load(path: &Path) -> Arc<Experiment> {
 pub fn parse(text: &str, path: &Path) -> Result<Arc<Experiment>, harness::HarnessError> {
     Experiment::parse(text.to_string(), path, &context(), &Overrides::default()).map(Arc::new)
 }
+
+/// The bad-input corpus, `tests/bad_inputs/cases.toml`: each case's arguments (run from that
+/// folder) and the strings its error must name.
+#[derive(serde::Deserialize)]
+pub struct Corpus {
+    pub case: Vec<Case>,
+}
+
+#[derive(serde::Deserialize)]
+pub struct Case {
+    pub name: String,
+    pub args: Vec<String>,
+    pub expect: Vec<String>,
+}
+
+pub fn bad_inputs() -> (PathBuf, Corpus) {
+    let dir = repo("tests/bad_inputs");
+    let corpus = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).unwrap();
+    (dir, corpus)
+}
