@@ -1,4 +1,6 @@
 //! The command line's shape (clap): the commands, their flags, and the flags they share.
+// The doc comments below are `--help` text, written for a terminal, not for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};

@@ -27,7 +27,7 @@ pub struct Cogging {
     pub amplitude: f64,
     /// Spatial period (m): the magnet pitch the forcer's teeth see.
     pub pitch: f64,
-    /// Relative amplitudes c_h of harmonics 1, 2, … (default [1]).
+    /// Relative amplitudes c_h of harmonics 1, 2, … (default `[1]`).
     #[serde(default = "one_harmonic")]
     pub harmonics: Vec<f64>,
     /// Phase φ (rad) at y = 0.

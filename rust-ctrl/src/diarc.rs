@@ -135,7 +135,7 @@ impl DiarcParams {
 }
 
 /// Deliberate defects of C3, to show that the suite's specs catch broken controllers.
-/// Set only through [`Diarc::with_faults`] (feature `faults`, tests only).
+/// Set only through `Diarc::with_faults` (feature `faults`, tests only).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Faults {
     /// (4) with `−(m b)^` in place of `+(m b)^`: a sign error in the dead-zone inverse.

@@ -19,9 +19,9 @@
 //! | [`estimator`] | filtered least squares with forgetting, covariance limit, monitor (30)-(31) |
 //! | [`diarc`]     | C3: desired-compensation DIARC with adaptive dead-zone inverse (14)-(18) |
 //! | [`lumped`]    | C1, C2, C4: the same DIARC adapting `[B, A, E, f_N]` with no / fixed inverse |
-//! | [`robust`]    | C5: the robust adaptive law (40) of the paper's reference [18]         |
+//! | [`robust`]    | C5: the robust adaptive law (40) of the paper's reference \[18\]         |
 //! | [`pd`]        | a PD with feedforward, for holding an axis and for plumbing tests       |
-//! | [`reference`] | trajectory (35) and other references with analytic derivatives        |
+//! | [`reference`](mod@reference) | trajectory (35) and other references with analytic derivatives        |
 //! | [`sensor`]    | the encoder (0.5 µm, backward difference) and the simulated sensor's noise and filters |
 //! | [`tick`]      | one control tick: sensor → controller → dead-zone → delay, for every loop |
 //! | [`registry`]  | controller kinds by name → constructors, with the parameter overlay; open |

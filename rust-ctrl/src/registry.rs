@@ -181,7 +181,7 @@ impl Registry {
     /// | `c2` | C2 | [`LumpedDiarc`], inverse fixed at C3's θ_N |
     /// | `c3` | C3 | [`Diarc`], the paper's DIARC with adaptive dead-zone inverse |
     /// | `c4` | C4 | [`LumpedDiarc`], inverse of the plant's true dead-zone |
-    /// | `c5` | C5 | [`RobustAdaptive`], law (40) of the paper's reference [18] |
+    /// | `c5` | C5 | [`RobustAdaptive`], law (40) of the paper's reference \[18\] |
     /// | `pd` | PD | [`Pd`] |
     pub fn builtin() -> Self {
         let mut r = Self::empty();

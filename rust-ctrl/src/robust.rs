@@ -1,4 +1,4 @@
-//! C5: the robust adaptive law (40) of the paper's reference [18], for a symmetric dead-zone
+//! C5: the robust adaptive law (40) of the paper's reference \[18\], for a symmetric dead-zone
 //! modelled as `D(v) = m·v + d(v)` with a bounded `d`.
 //!
 //! ```text

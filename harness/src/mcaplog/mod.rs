@@ -1,6 +1,6 @@
 //! MCAP logs of closed-loop runs, for Foxglove, the official readers, and `review`.
 //!
-//! One file per run. Channels (protobuf, schemas in [`proto`]), one message per
+//! One file per run. Channels (protobuf, schemas in `proto`), one message per
 //! logged tick each, `log_time` = simulation time in ns (`k·Ts`), `sequence` = tick `k`:
 //!
 //! | topic          | schema                  | fields |
@@ -24,8 +24,8 @@
 //! |------------|---------------|
 //! | this one   | the run's metadata ([`LogHeader`]), the options, the channels' schemas |
 //! | [`sink`]   | [`McapSink`]: a run's ticks into a file, as they happen |
-//! | [`writer`] | the minimal MCAP writer behind it (compression on a background thread) |
-//! | [`proto`]  | protobuf schemas and encoders of the messages |
+//! | `writer`   | the minimal MCAP writer behind it (compression on a background thread) |
+//! | `proto`    | protobuf schemas and encoders of the messages |
 //! | [`read`]   | [`read_log`]: a log back into ticks, for `review` |
 use std::collections::BTreeMap;
 

@@ -67,7 +67,7 @@ impl LogContents {
     }
 }
 
-/// Reads a log written by [`McapSink`]; a file cut short is read up to where it breaks.
+/// Reads a log written by [`super::McapSink`]; a file cut short is read up to where it breaks.
 pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
     let bytes = std::fs::read(path).map_err(|err| HarnessError::Read {
         path: path.to_path_buf(),

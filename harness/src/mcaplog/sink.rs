@@ -1,7 +1,7 @@
 //! [`McapSink`]: writes one run's ticks into an MCAP file as they happen, one message per
 //! channel and logged tick, `log_time` = `k·Ts` in ns, `sequence` = `k` (see the module
 //! comment of [`crate::mcaplog`]). Channels are declared once and written by index; a
-//! message is laid out on the stack ([`super::writer`]), so a tick costs a few copies.
+//! message is laid out on the stack (`writer`), so a tick costs a few copies.
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

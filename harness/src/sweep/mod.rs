@@ -32,12 +32,12 @@
 //!
 //! | module      | job |
 //! |-------------|-----|
-//! | [`file`]    | the sweep file's schema: `[grid]`, `[random]` and its distributions |
+//! | [`file`](mod@file)    | the sweep file's schema: `[grid]`, `[random]` and its distributions |
 //! | [`keypath`] | scenario keys as paths (`payloads[0].mass`), set in a scenario's table |
 //! | [`expand`]  | the rows: every value fixed from the file, each row's experiment checked |
 //! | [`run`]     | the rows run in parallel, one table row each, shards |
 //! | [`table`]   | the table (sweep.json), its CSV, its plot, the text view |
-//! | [`merge`]   | the shards' tables joined into the unsplit sweep's |
+//! | [`merge`](mod@merge)   | the shards' tables joined into the unsplit sweep's |
 pub mod expand;
 pub mod file;
 pub mod keypath;
