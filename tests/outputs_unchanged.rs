@@ -292,7 +292,8 @@ fn every_output_is_what_it_was_before_the_refit() {
         diffs.join("\n\n")
     );
     eprintln!(
-        "{} cases identical to before the refit ({} messages changed on purpose)",
+        "{} of {} cases identical to before the refit; {} bad-input messages changed on purpose, their exit codes identical",
+        before.len() - may_change.len(),
         before.len(),
         may_change.len()
     );

@@ -4,15 +4,16 @@
 //! ẍ = E·D(v) − B·ẋ − A·S_f(ẋ) + f_u,   v held constant over each period Ts (zero-order hold)
 //! ```
 //!
-//! integrated by RK4 with `substeps` steps per period, read through the paper's
-//! [`Encoder`]. Here friction *is* the controller's `S_f`, so this is the ideal case of
+//! integrated by RK4 with `substeps` steps per period, one tick of [`TickCore`] per period
+//! (the paper's [`Encoder`], the controller, the dead-zone), as in the MuJoCo harness. Here friction *is* the controller's `S_f`, so this is the ideal case of
 //! Theorem 2; the MuJoCo harness is the real test.
 use crate::deadzone::DeadZone;
-use crate::interface::{Controller, Input, Measurement, Output};
+use crate::interface::{Controller, Output};
 use crate::norms::Norms;
 use crate::reference::Sinusoids;
 use crate::s_f;
-use crate::sensor::Encoder;
+use crate::sensor::{Encoder, Sensor};
+use crate::tick::TickCore;
 
 /// Parameters of (1), Section IV's identified values by default.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,7 +66,8 @@ pub fn run_closed_loop(
     period: f64,
 ) -> LoopResult {
     const SUBSTEPS: usize = 8;
-    let mut enc = Encoder::new(Encoder::RESOLUTION_PAPER, ts);
+    let sensor = Sensor::new(Encoder::RESOLUTION_PAPER, ts, 0.0, 0).expect("the paper's encoder");
+    let mut core = TickCore::new(sensor, Some(plant.dead_zone), 0).expect("no delay");
     let (mut x, mut xd) = (0.0f64, 0.0f64);
     let n = (duration / ts).round() as usize;
     let n_last = (period / ts).round() as usize;
@@ -78,13 +80,9 @@ pub fn run_closed_loop(
         if k + n_last >= n {
             errors.push(x - r.x);
         }
-        let (q, qv) = enc.read(x);
-        last = ctrl.step(&Input {
-            t,
-            reference: r,
-            measured: Measurement { x: q, v: qv },
-        });
-        let w = plant.dead_zone.apply(last.v);
+        let tick = core.tick(t, r, x, ctrl);
+        last = tick.out;
+        let w = tick.w;
         let f = |v: f64| plant.e * w - plant.b * v - plant.a * s_f(v) + plant.f_u;
         for _ in 0..SUBSTEPS {
             let (k1x, k1v) = (xd, f(xd));
