@@ -96,13 +96,23 @@ pub enum Command {
         #[command(flatten)]
         logs: LogFlags,
     },
-    /// Runs a validation spec: exit 0 when every bar passes, 1 when one fails, 2 on an error.
+    /// Runs a validation spec: exit 0 when every bar passes (and, with --baseline, no metric
+    /// got worse), 1 when one fails, 2 on an error. Writes summary.json, a result folder that
+    /// can serve as the next baseline.
     Check {
         /// The spec (TOML); default: specs/paper.toml.
         spec: Option<PathBuf>,
         /// JUnit XML report (default: <out>/junit.xml).
         #[arg(long)]
         junit: Option<PathBuf>,
+        /// A previous result folder (or its summary.json): fail when a run's metric is worse
+        /// than there by more than the tolerance.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// How much worse a metric may get against the baseline (a spec's [baseline]
+        /// tolerance table overrides it per metric).
+        #[arg(long, default_value = "5%", value_parser = parse_percent)]
+        tolerance: harness::baseline::Percent,
         #[command(flatten)]
         common: Common,
     },
@@ -139,6 +149,21 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// What changed between two result folders (their summary.json: every run's metrics) or
+    /// two MCAP logs of a run (the metrics, and where the error traces part, with a figure).
+    /// Exit 0 when nothing differs, 1 when something does, 2 on an error.
+    Diff {
+        /// The earlier result folder, summary.json or .mcap log.
+        a: PathBuf,
+        /// The later one.
+        b: PathBuf,
+        /// Logs: the error traces part where they differ by more than this (µm).
+        #[arg(long, default_value_t = 0.01)]
+        threshold: f64,
+        /// Folder for the logs' figure (default: out/diff/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {
@@ -154,5 +179,9 @@ pub enum Command {
 }
 
 fn parse_shard(s: &str) -> Result<Shard, String> {
+    s.parse()
+}
+
+fn parse_percent(s: &str) -> Result<harness::baseline::Percent, String> {
     s.parse()
 }

@@ -22,7 +22,9 @@ fn failed_bars(faults: Faults) -> Vec<BarResult> {
     let spec = Spec::load(&support::defaults().spec, &ctx).unwrap();
     // A broken controller may also make the run diverge: that is a failure too, and the
     // error must say so; here every fault below still runs to the end.
-    let results = check::evaluate(&spec, &RunOptions::default()).expect("the spec runs");
+    let results = check::evaluate(&spec, &RunOptions::default())
+        .expect("the spec runs")
+        .bars;
     let text = check::summary_text(&spec, &results);
     let failed: Vec<BarResult> = results.into_iter().filter(|r| !r.pass).collect();
     assert!(!failed.is_empty(), "{faults:?} passed the spec:\n{text}");

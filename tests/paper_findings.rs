@@ -15,7 +15,7 @@ fn every_bar_of_the_papers_findings_passes_with_one_and_four_substeps() {
         substeps.contains(&Some(1)) && substeps.contains(&Some(4)),
         "{substeps:?}"
     );
-    let results = check::evaluate(&spec, &RunOptions::default()).unwrap();
+    let results = check::evaluate(&spec, &RunOptions::default()).unwrap().bars;
     let text = check::summary_text(&spec, &results);
     println!("{text}");
     assert!(results.len() >= 20, "{text}");

@@ -28,6 +28,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::baseline::{Change, Percent};
 use crate::error::{HarnessError, Problem};
 use crate::experiment::{Context, Experiment, Overrides};
 use crate::metrics::Metric;
@@ -107,6 +108,18 @@ pub struct SpecFile {
     /// The paper's ordering for the ablation (see the module comment).
     #[serde(default)]
     pub ordering: Vec<Bar>,
+    /// How `check --baseline` compares with a previous result folder.
+    #[serde(default)]
+    pub baseline: BaselineSpec,
+}
+
+/// A spec's `[baseline]` table: per-metric tolerances over the command line's default,
+/// `tolerance = { max_um = "10%", estimate_error_max_pct = "20%" }`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineSpec {
+    #[serde(default)]
+    pub tolerance: std::collections::BTreeMap<String, Percent>,
 }
 
 impl SpecFile {
@@ -131,6 +144,8 @@ pub struct Spec {
     pub path: PathBuf,
     /// Per `[[scenarios]]` entry, its experiment under each substep count, in file order.
     pub runs: Vec<SpecRun>,
+    /// The `[baseline]` table's per-metric tolerances.
+    pub tolerances: std::collections::BTreeMap<Metric, Percent>,
 }
 
 impl Spec {
@@ -173,10 +188,22 @@ impl Spec {
                 check_bar(path, &format!("{list}[{i}]"), b, &runs)?;
             }
         }
+        let mut tolerances = std::collections::BTreeMap::new();
+        for (k, v) in &file.baseline.tolerance {
+            let m: Metric = k.parse().map_err(|e| rule(&format!("baseline.tolerance.{k}"), e))?;
+            if m.is_ratio() {
+                return Err(rule(
+                    &format!("baseline.tolerance.{k}"),
+                    "a ratio is not a figure of one run".into(),
+                ));
+            }
+            tolerances.insert(m, *v);
+        }
         Ok(Self {
             file,
             path: path.to_path_buf(),
             runs,
+            tolerances,
         })
     }
 
@@ -273,9 +300,22 @@ impl BarResult {
     }
 }
 
+/// A spec's runs and its bars measured on them.
+#[derive(Debug)]
+pub struct Checked {
+    pub runs: Vec<RunOutcome>,
+    pub bars: Vec<BarResult>,
+}
+
+impl Checked {
+    pub fn pass(&self) -> bool {
+        self.bars.iter().all(|b| b.pass)
+    }
+}
+
 /// Runs every experiment of the spec (all at once, over the pool of `opts`) and measures
 /// every bar: per `[[scenarios]]` entry and substep count, its bars in file order.
-pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Vec<BarResult>, HarnessError> {
+pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Checked, HarnessError> {
     let experiments: Vec<Arc<Experiment>> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
     let outs = runner::run(&experiments, opts)?;
     // The runner returns the runs in the order of the experiments and their controllers.
@@ -288,7 +328,10 @@ pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Vec<BarResult>, Harnes
             results.push(BarResult::of(bar, mine, run.substeps));
         }
     }
-    Ok(results)
+    Ok(Checked {
+        runs: outs,
+        bars: results,
+    })
 }
 
 /// The plain summary: one line per bar, failures named with their measured value.
@@ -330,15 +373,18 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A JUnit XML report (one testcase per bar), for CI systems.
-pub fn junit_xml(spec: &Spec, results: &[BarResult]) -> String {
+/// A JUnit XML report (one testcase per bar, and one per metric compared with a
+/// baseline), for CI systems.
+pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> String {
     let failures = results.iter().filter(|r| !r.pass).count();
+    let b_failures = baseline.iter().filter(|c| !c.pass()).count();
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let name = xml_escape(&spec.file.name);
     let _ = writeln!(
         x,
-        "<testsuites name=\"{name}\" tests=\"{}\" failures=\"{failures}\">",
-        results.len()
+        "<testsuites name=\"{name}\" tests=\"{}\" failures=\"{}\">",
+        results.len() + baseline.len(),
+        failures + b_failures
     );
     let _ = writeln!(
         x,
@@ -365,7 +411,42 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult]) -> String {
             );
         }
     }
-    x.push_str("  </testsuite>\n</testsuites>\n");
+    x.push_str("  </testsuite>\n");
+    if !baseline.is_empty() {
+        let _ = writeln!(
+            x,
+            "  <testsuite name=\"{name}.baseline\" tests=\"{}\" failures=\"{b_failures}\" errors=\"0\">",
+            baseline.len()
+        );
+        for c in baseline {
+            let _ = write!(
+                x,
+                "    <testcase classname=\"{name}.baseline.{}.{}\" name=\"{}\"",
+                xml_escape(&c.scenario),
+                xml_escape(&c.controller),
+                xml_escape(&c.label())
+            );
+            if c.pass() {
+                let _ = writeln!(x, "/>");
+            } else {
+                let msg = format!(
+                    "{}: before {}, after {}, tolerance {:.1}%",
+                    c.metric,
+                    c.before.map_or("-".into(), |v| format!("{v:.6}")),
+                    c.after.map_or("-".into(), |v| format!("{v:.6}")),
+                    100.0 * c.tolerance
+                );
+                let _ = writeln!(
+                    x,
+                    ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>",
+                    xml_escape(&msg),
+                    xml_escape(&msg)
+                );
+            }
+        }
+        x.push_str("  </testsuite>\n");
+    }
+    x.push_str("</testsuites>\n");
     x
 }
 
@@ -447,7 +528,9 @@ mod tests {
                     [[bars]]\nname = \"tool\"\nscenario = \"s\"\ncontroller = \"C3\"\nmetric = \"tool_x_rms_um\"\nmax = 1.0\n\
                     [[bars]]\nname = \"estimates\"\nscenario = \"s\"\ncontroller = \"PD\"\nmetric = \"estimate_error_pct\"\nmax = 3.0\n";
         let s = spec(&dir, bars).unwrap();
-        let r = evaluate(&s, &RunOptions::default()).unwrap();
+        let checked = evaluate(&s, &RunOptions::default()).unwrap();
+        assert_eq!(checked.runs.len(), 2);
+        let r = checked.bars;
         assert_eq!(r.len(), 3);
         assert!(r[0].pass && r[0].measured > 0.0, "{r:?}");
         // A Y-only run has no tool point, and the PD no estimates: those bars fail, named.
@@ -458,7 +541,7 @@ mod tests {
             text.contains("2 of 3 bars FAIL") && text.contains("tool: measured NaN"),
             "{text}"
         );
-        let xml = junit_xml(&s, &r);
+        let xml = junit_xml(&s, &r, &[]);
         assert_eq!(xml.matches("<failure").count(), 2);
         std::fs::remove_dir_all(&dir).unwrap();
     }

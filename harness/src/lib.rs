@@ -25,8 +25,8 @@
 //!     .unwrap();
 //! let ctx = Context::new(registry, "models/gantry.xml");
 //! let spec = Spec::load(Path::new("my_spec.toml"), &ctx)?; // its scenarios say kind = "my-pd"
-//! let results = check::evaluate(&spec, &RunOptions::default())?;
-//! print!("{}", check::summary_text(&spec, &results));
+//! let checked = check::evaluate(&spec, &RunOptions::default())?;
+//! print!("{}", check::summary_text(&spec, &checked.bars));
 //! # Ok::<(), harness::HarnessError>(())
 //! ```
 //!
@@ -70,6 +70,8 @@
 //! | [`metrics`]    | every figure of a run under one name ([`metrics::Metric`])            |
 //! | [`paper`]      | what the paper publishes: Table I, Fig. 5, its findings measured      |
 //! | [`check`]      | validation specs: bars, pass/fail, JUnit XML                          |
+//! | [`diff`]       | what changed between two result folders or two logs               |
+//! | [`baseline`]   | a run's figures against a previous result folder's (`check --baseline`, `diff`) |
 //! | [`sweep`]      | parameter sweeps: grid or seeded random, shards and merge             |
 //! | [`ablation`]   | Table I under each hardware effect and the hardware-like profile     |
 //! | [`summary`]    | summary.json                                                         |
@@ -84,8 +86,10 @@
 //! as values ([`experiment::Experiment::warnings`]).
 
 pub mod ablation;
+pub mod baseline;
 pub mod check;
 pub mod crossaxis;
+pub mod diff;
 pub mod effects;
 pub mod error;
 pub mod experiment;

@@ -16,7 +16,7 @@ use crate::crossaxis::CrossAxis;
 use crate::sim::RunResult;
 
 /// A named figure of a run (or, for the ratios, of two runs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Metric {
     RmsUm,
@@ -61,6 +61,24 @@ impl Metric {
         Metric::RmsMeasuredUm,
         Metric::MaxMeasuredUm,
         Metric::EstimateErrorMaxPct,
+        Metric::XRmsUm,
+        Metric::ToolXRmsUm,
+        Metric::ToolYRmsUm,
+        Metric::InducedXRmsUm,
+        Metric::InducedYRmsUm,
+        Metric::EstimateInducedXRmsUm,
+        Metric::EstimateInducedYRmsUm,
+        Metric::ContourRmsUm,
+    ];
+
+    /// Every figure of one run (all but the ratios), in table order: summary.json's `metrics`.
+    pub const PER_RUN: [Metric; 14] = [
+        Metric::RmsUm,
+        Metric::MaxUm,
+        Metric::RmsMeasuredUm,
+        Metric::MaxMeasuredUm,
+        Metric::EstimateErrorMaxPct,
+        Metric::EstimatesOutsideBounds,
         Metric::XRmsUm,
         Metric::ToolXRmsUm,
         Metric::ToolYRmsUm,
@@ -221,6 +239,17 @@ mod tests {
         let m: Metric = serde_json::from_str("\"estimate_error_pct\"").unwrap();
         assert_eq!(m, Metric::EstimateErrorMaxPct);
         assert!("speed".parse::<Metric>().is_err());
+    }
+
+    #[test]
+    fn the_lists_of_metrics_agree() {
+        let per_run: Vec<Metric> = Metric::ALL.into_iter().filter(|m| !m.is_ratio()).collect();
+        assert_eq!(per_run, Metric::PER_RUN);
+        let columns: Vec<Metric> = per_run
+            .into_iter()
+            .filter(|m| *m != Metric::EstimatesOutsideBounds)
+            .collect();
+        assert_eq!(columns, Metric::SWEEP_COLUMNS);
     }
 
     #[test]

@@ -459,7 +459,7 @@ pub fn write_outputs(
     let summary = dir.join("summary.json");
     write_atomic(
         &summary,
-        crate::summary::summary_json(&summary, outs, findings)?.as_bytes(),
+        crate::summary::summary_json(&summary, outs, findings, serde_json::Map::new())?.as_bytes(),
     )?;
 
     let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();

@@ -1,10 +1,13 @@
 //! `summary.json` (schema `gantry-suite/summary/1`, documented in the README): every run's
 //! figures, estimates and settings, the findings, and the versions. Written last, so a
 //! folder with a summary is complete.
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::crossaxis::CrossAxis;
 use crate::error::HarnessError;
+use crate::metrics::Metric;
 use crate::paper::{Finding, PaperFigures, table_one};
 use crate::runner::RunOutcome;
 
@@ -30,6 +33,12 @@ pub struct RunSummary {
     /// The same from the measured (quantized) position (µm).
     pub rms_measured_um: f64,
     pub max_measured_um: f64,
+    /// Every figure of the run by its metric's name ([`Metric::PER_RUN`]; `null` where the run
+    /// has none): what `check --baseline` and `diff` compare.
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// Physics substeps per control period (also in `settings`): with `experiment` and
+    /// `controller`, what names a run across result folders.
+    pub substeps: usize,
     pub theta_names: Vec<String>,
     pub final_estimates: Vec<f64>,
     pub true_theta: Vec<Option<f64>>,
@@ -78,6 +87,8 @@ impl RunSummary {
             max_um: t.max,
             rms_measured_um: m.rms,
             max_measured_um: m.max,
+            metrics: Metric::PER_RUN.iter().map(|m| (m.to_string(), o.metric(*m))).collect(),
+            substeps: e.gantry.substeps,
             theta_names: p.theta_names.clone(),
             final_estimates: o.final_estimates(),
             true_theta: p.truth.clone(),
@@ -94,14 +105,21 @@ impl RunSummary {
     }
 }
 
-/// The whole summary.json text: the versions, every run, the findings.
-pub fn summary_json(path: &std::path::Path, outs: &[RunOutcome], findings: &[Finding]) -> Result<String, HarnessError> {
+/// The whole summary.json text: the versions, every run, the findings, and `extra` keys
+/// (a check's bars and baseline comparison).
+pub fn summary_json(
+    path: &std::path::Path,
+    outs: &[RunOutcome],
+    findings: &[Finding],
+    extra: serde_json::Map<String, serde_json::Value>,
+) -> Result<String, HarnessError> {
     let runs: Vec<RunSummary> = outs.iter().map(RunSummary::new).collect();
     let mut summary = serde_json::json!({ "schema": "gantry-suite/summary/1" });
     if let (Some(obj), serde_json::Value::Object(v)) = (summary.as_object_mut(), versions()) {
         obj.extend(v);
         obj.insert("runs".into(), serde_json::to_value(runs).unwrap_or_default());
         obj.insert("findings".into(), serde_json::to_value(findings).unwrap_or_default());
+        obj.extend(extra);
     }
     crate::output::to_json(path, &summary)
 }

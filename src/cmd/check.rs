@@ -1,8 +1,11 @@
-//! `check [SPEC.toml]`: runs a validation spec (default: the paper's findings); exit 0 when
-//! every bar passes, 1 when one fails; a JUnit XML report for CI systems.
+//! `check [SPEC.toml] [--baseline DIR]`: runs a validation spec (default: the paper's
+//! findings); exit 0 when every bar passes and, against a baseline, no metric got worse
+//! beyond its tolerance; 1 otherwise. Writes summary.json (the runs, the bars, the
+//! comparison) and a JUnit XML report for CI systems.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use harness::baseline::{self, Percent, Recorded, Results, Tolerances};
 use harness::check::{self, Spec};
 use harness::output::{prepare_out_dir, write_atomic};
 use harness::runner::RunOptions;
@@ -13,6 +16,8 @@ use crate::cli::Common;
 pub(crate) fn run(
     spec: Option<PathBuf>,
     junit: Option<PathBuf>,
+    baseline: Option<PathBuf>,
+    tolerance: Percent,
     common: &Common,
     env: &Env,
 ) -> anyhow::Result<ExitCode> {
@@ -22,6 +27,8 @@ pub(crate) fn run(
     prepare_out_dir(&out)?;
     let path = spec.unwrap_or_else(|| env.defaults.spec.clone());
     let spec = Spec::load(&path, &env.ctx)?;
+    // The baseline is read before anything runs: a bad folder stops the check at once.
+    let base = baseline.as_deref().map(Results::load).transpose()?;
     let junit = junit.unwrap_or_else(|| out.join("junit.xml"));
     let n_scenarios = spec.file.scenarios.len();
     let n_bars: usize = spec
@@ -36,9 +43,12 @@ pub(crate) fn run(
         })
         .sum();
     println!(
-        "check {}: {n_scenarios} scenario(s), {} run(s), {n_bars} bar(s)",
+        "check {}: {n_scenarios} scenario(s), {} run(s), {n_bars} bar(s){}",
         path.display(),
-        spec.runs.len()
+        spec.runs.len(),
+        base.as_ref()
+            .map(|b| format!(", against the baseline {}", b.path.display()))
+            .unwrap_or_default()
     );
     let experiments: Vec<_> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
     warn(&experiments);
@@ -48,15 +58,43 @@ pub(crate) fn run(
         stop: env.stop,
         on_done: &progress_line,
     };
-    let results = check::evaluate(&spec, &opts)?;
-    let text = check::summary_text(&spec, &results);
+    let checked = check::evaluate(&spec, &opts)?;
+    let text = check::summary_text(&spec, &checked.bars);
     print!("\n{text}");
-    write_atomic(&junit, check::junit_xml(&spec, &results).as_bytes())?;
-    println!("JUnit report: {}", junit.display());
+    let changes = match &base {
+        None => vec![],
+        Some(b) => {
+            let tol = Tolerances {
+                default: tolerance,
+                per_metric: spec.tolerances.clone(),
+            };
+            let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
+            let changes = baseline::compare(b, &now, &tol);
+            let title = format!("against the baseline {}:", b.path.display());
+            print!("\n{}", baseline::table(&title, &changes, false));
+            write_atomic(
+                &out.join("baseline.txt"),
+                baseline::table(&title, &changes, true).as_bytes(),
+            )?;
+            changes
+        }
+    };
+    write_atomic(&junit, check::junit_xml(&spec, &checked.bars, &changes).as_bytes())?;
+    let mut extra = serde_json::Map::new();
+    extra.insert("bars".into(), serde_json::to_value(&checked.bars)?);
+    if let Some(b) = &base {
+        extra.insert(
+            "baseline".into(),
+            serde_json::json!({ "path": b.path.display().to_string(), "changes": changes }),
+        );
+    }
+    let summary = out.join("summary.json");
+    write_atomic(
+        &summary,
+        harness::summary::summary_json(&summary, &checked.runs, &[], extra)?.as_bytes(),
+    )?;
+    println!("JUnit report: {}; summary: {}", junit.display(), summary.display());
     env.wall_time();
-    Ok(if results.iter().all(|r| r.pass) {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    let pass = checked.pass() && changes.iter().all(|c| c.pass());
+    Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -16,6 +16,7 @@ use crate::cli::{Command, LogFlags};
 mod ablation;
 mod check;
 mod compare;
+mod diff;
 mod merge;
 mod review;
 mod run;
@@ -60,7 +61,13 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             physics,
             logs,
         } => run::run(&file, &common, &physics, &logs, env),
-        Command::Check { spec, junit, common } => check::run(spec, junit, &common, env),
+        Command::Check {
+            spec,
+            junit,
+            baseline,
+            tolerance,
+            common,
+        } => check::run(spec, junit, baseline, tolerance, &common, env),
         Command::Ablation {
             profile,
             scenarios,
@@ -68,6 +75,7 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
         } => ablation::run(profile, scenarios, &common, env),
         Command::Sweep { file, common, shard } => sweep::run(&file, &common, shard, env),
         Command::Merge { parts, out } => merge::run(&parts, out),
+        Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
         Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
     }
 }

@@ -17,7 +17,7 @@ fn here(rel: &str) -> std::path::PathBuf {
 fn bars_with(registry: Registry) -> Vec<BarResult> {
     let ctx = Context::new(registry, here("../../models/gantry.xml"));
     let spec = Spec::load(&here("spec.toml"), &ctx).unwrap();
-    let results = check::evaluate(&spec, &RunOptions::default()).unwrap();
+    let results = check::evaluate(&spec, &RunOptions::default()).unwrap().bars;
     println!("{}", check::summary_text(&spec, &results));
     results
 }

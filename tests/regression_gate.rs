@@ -1,0 +1,133 @@
+//! Regression gates: `check --baseline DIR` passes against its own previous result folder,
+//! and fails, naming the run and the metric, against a baseline in which Experiment I's C3
+//! tracked 20 % better; a run the baseline lacks is new, not a failure.
+use std::path::Path;
+use std::process::Command;
+
+fn check(args: &[&str], dir: &Path) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .arg("check")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    (o.status.code(), text)
+}
+
+#[test]
+fn a_baseline_gates_what_got_worse() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let (code, text) = check(&["--out", "first"], d);
+    assert_eq!(code, Some(0), "{text}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("first/summary.json")).unwrap()).unwrap();
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 15, "every run of the spec, under each substep count");
+    assert!(
+        runs.iter()
+            .all(|r| r["metrics"]["rms_um"].is_f64() && r["substeps"].is_u64())
+    );
+    assert_eq!(summary["bars"].as_array().unwrap().len(), 26);
+
+    // Against itself: nothing is worse.
+    let (code, text) = check(&["--out", "second", "--baseline", "first"], d);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("no metric worse than before"), "{text}");
+
+    // A baseline where Exp. I's C3 tracked 20 % better (‖e‖₂), with one substep.
+    let mut better = summary.clone();
+    for r in better["runs"].as_array_mut().unwrap() {
+        if r["experiment"] == "exp1" && r["controller"] == "C3" && r["substeps"] == 1 {
+            let lower = r["rms_um"].as_f64().unwrap() * 0.8;
+            r["rms_um"] = lower.into();
+            r["metrics"]["rms_um"] = lower.into();
+        }
+    }
+    std::fs::create_dir_all(d.join("better")).unwrap();
+    std::fs::write(d.join("better/summary.json"), serde_json::to_string(&better).unwrap()).unwrap();
+    let (code, text) = check(&["--out", "third", "--baseline", "better"], d);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("1 of") && text.contains("exp1 C3 rms_um [substeps=1]"),
+        "{text}"
+    );
+    let junit = std::fs::read_to_string(d.join("third/junit.xml")).unwrap();
+    assert!(
+        junit.contains("baseline.exp1.C3") && junit.contains("<failure message=\"rms_um: before"),
+        "{junit}"
+    );
+    // A looser tolerance lets it through.
+    let (code, text) = check(&["--out", "fourth", "--baseline", "better", "--tolerance", "30%"], d);
+    assert_eq!(code, Some(0), "{text}");
+
+    // A baseline without the outside-Ω scenario: its run is new, not a failure.
+    let mut fewer = summary.clone();
+    fewer["runs"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|r| r["experiment"] != "outside_omega");
+    std::fs::create_dir_all(d.join("fewer")).unwrap();
+    std::fs::write(d.join("fewer/summary.json"), serde_json::to_string(&fewer).unwrap()).unwrap();
+    let (code, text) = check(&["--out", "fifth", "--baseline", "fewer"], d);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("outside_omega C3") && text.contains("new run"), "{text}");
+
+    // Not a result folder: exit 2, naming it.
+    let (code, text) = check(&["--out", "sixth", "--baseline", "nowhere"], d);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(text.contains("nowhere"), "{text}");
+}
+
+fn suite(args: &[&str], dir: &Path) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    (o.status.code(), text)
+}
+
+/// `diff`: two runs of one scenario are the same (exit 0); two controllers' logs differ,
+/// with the tick where their error traces part and a figure (exit 1).
+#[test]
+fn diff_shows_what_changed_and_where_the_traces_part() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(
+        d.join("short.toml"),
+        "name = \"short\"\nduration = 1.0\nmetric_period = 0.5\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"c4\"\n",
+    )
+    .unwrap();
+    for out in ["a", "b"] {
+        assert_eq!(suite(&["run", "short.toml", "--out", out], d).0, Some(0));
+    }
+    let (code, text) = suite(&["diff", "a", "b"], d);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("no metric worse than before (12 compared"), "{text}");
+    let (code, text) = suite(&["diff", "a/short_C3.mcap", "b/short_C3.mcap", "--out", "same"], d);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("never differ by more than 0.01 µm"), "{text}");
+    let (code, text) = suite(&["diff", "a/short_C3.mcap", "a/short_C4.mcap", "--out", "other"], d);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("the error traces part at tick") && text.contains("rms_um"),
+        "{text}"
+    );
+    assert!(d.join("other/diff_errors.png").is_file() && d.join("other/diff_errors.svg").is_file());
+    let (code, text) = suite(&["diff", "a", "a/short_C3.mcap"], d);
+    assert_eq!(code, Some(2), "{text}");
+}
