@@ -48,11 +48,15 @@ except ValueError as e:
 sc = g.Scenario(os.path.join(root, "scenarios", "exp1.toml"))
 c4 = sc.controller("C4")
 assert c4.theta_names == ["B", "A", "E", "f_N"]
-# Scenarios the Python helpers cannot run faithfully are refused, not run as the ideal plant.
+sc.require_ideal_plant()
+# Scenarios the official-mujoco helpers cannot run faithfully are refused there (not run as
+# the ideal plant); the harness runs them.
 for name, key in (("cross_yaw.toml", "mechanisms"), ("load_y_5kg.toml", "payloads"), ("cross_ideal.toml", "x_axis")):
     try:
-        g.Scenario(os.path.join(root, "scenarios", name))
+        g.Scenario(os.path.join(root, "scenarios", name)).require_ideal_plant()
         raise SystemExit(f"{name} must be refused")
     except ValueError as e:
-        assert key in str(e) and "native only" in str(e), e
+        assert key in str(e) and "harness" in str(e), e
+# The namespace is what __all__ says, and no more of the module's imports.
+assert set(g.__all__) <= set(dir(g)) and not {"json", "os", "tomllib"} & set(dir(g))
 print(json.dumps({"ok": True}))

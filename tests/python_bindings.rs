@@ -81,3 +81,46 @@ fn official_mujoco_through_the_bindings_matches_the_native_harness() {
         eprintln!("{mode}: python {py:?} native {native:?} (identical: {})", py == native);
     }
 }
+
+/// A PD written in Python, run by the harness from Python, on Experiment I, a two-axis
+/// scenario and one with hardware effects, against rust-ctrl's PD through the native command
+/// line on the same files: the same figures, exactly. (python/test_suite.py checks the rest
+/// of the harness from Python: traces, estimates, errors from `step`, specs.)
+#[test]
+fn a_python_controller_through_the_harness_matches_the_native_cli_exactly() {
+    let Some(py) = python() else { return };
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/test_suite.py");
+    let o = Command::new(py).arg(script).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let compared = v["compared"].as_object().unwrap();
+    assert_eq!(compared.len(), 3);
+    for (label, c) in compared {
+        let out = tempfile::tempdir().unwrap();
+        let r = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+            .arg("run")
+            .arg(c["scenario"].as_str().unwrap())
+            .args(["--no-mcap", "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{label}: {}", String::from_utf8_lossy(&r.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+        let native = &s["runs"][0];
+        assert_eq!(native["controller"], "PD");
+        for key in ["rms_um", "max_um", "rms_measured_um", "max_measured_um"] {
+            let (a, b) = (c[key].as_f64().unwrap(), native[key].as_f64().unwrap());
+            assert_eq!(a.to_bits(), b.to_bits(), "{label} {key}: Python {a}, native CLI {b}");
+        }
+        println!(
+            "{label}: Python PD = native PD: ‖e‖₂ {} µm, ‖e‖∞ {} µm",
+            c["rms_um"], c["max_um"]
+        );
+    }
+}

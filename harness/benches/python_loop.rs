@@ -42,4 +42,25 @@ fn main() {
         }
         _ => println!("python loop: skipped ({py} lacks gantry_ctrl or mujoco)"),
     }
+    // A Python controller in the harness's own loop: the cost of the call itself.
+    let script = common::repo("python/bench_step.py");
+    match Command::new(&py).arg(script).output() {
+        Ok(o) if o.status.success() => {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            let us = |k: &str| v[k].as_f64().unwrap() * 1e6;
+            let (native, python, pure) = (us("native"), us("python"), us("pure_python"));
+            println!("per tick of the harness's loop, driven from Python (medians of 5 rounds):");
+            println!("  native controller returning a constant (rust-ctrl PD, gains 0): {native:.3} µs");
+            println!(
+                "  Python `step` returning a constant:                            {python:.3} µs   (+{:.3} µs; target ≤ +1 µs)",
+                python - native
+            );
+            println!(
+                "  pure-Python loop, official mujoco, the same work:               {pure:.3} µs   ({:.1}× the harness with the Python step)",
+                pure / python
+            );
+        }
+        Ok(o) => println!("python step: failed: {}", String::from_utf8_lossy(&o.stderr)),
+        Err(e) => println!("python step: skipped ({py}: {e})"),
+    }
 }

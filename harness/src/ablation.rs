@@ -13,7 +13,6 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::check::Bar;
@@ -225,16 +224,11 @@ pub fn run(
     let inner = RunOptions {
         logging: None,
         pool: None,
+        in_place: opts.in_place,
         stop: opts.stop,
         on_done: &|_| {},
     };
-    let all = || -> Vec<Result<Vec<RunOutcome>, HarnessError>> {
-        pairs.par_iter().map(|pair| runner::run(pair, &inner)).collect()
-    };
-    let results = match opts.pool {
-        Some(pool) => pool.install(all),
-        None => all(),
-    };
+    let results = runner::map(opts, &pairs, |pair| runner::run(pair, &inner));
     let mut out = vec![];
     let mut warnings = vec![];
     for ((name, e), r) in rows.into_iter().zip(results) {

@@ -26,18 +26,29 @@ use crate::error::{HarnessError, LoadError, SettingError};
 use crate::mjcf;
 use crate::variant::Variant;
 
+static LOG_HANDLER: Once = Once::new();
+
+/// Leaves MuJoCo's message handlers as they are (they are process-wide): for a program in
+/// which another user of the same MuJoCo library has its own, such as the official `mujoco`
+/// Python package, which turns MuJoCo's errors into Python exceptions. Call it before the
+/// first model is loaded.
+pub fn leave_mujoco_logging_alone() {
+    LOG_HANDLER.call_once(|| {});
+}
+
 /// Routes MuJoCo's messages to the `log` facade, target `mujoco` (instead of stdout and a
 /// MUJOCO_LOG.TXT file in the working directory), where the program's logger shows them;
-/// the library prints nothing itself. Installed once, before the first model is loaded.
+/// the library prints nothing itself. Installed once, before the first model is loaded
+/// (unless [`leave_mujoco_logging_alone`] came first).
 fn install_mujoco_log_handler() {
-    static ONCE: Once = Once::new();
+    let once = &LOG_HANDLER;
     fn handler(msg: &MjLogMessage) {
         // Warnings and errors only: MuJoCo 3.17 also logs compile timings at INFO level.
         if (msg.level() as u32) >= (mujoco_rs::mujoco_c::mjtLogLevel::mjLOG_WARNING as u32) {
             log::warn!(target: "mujoco", "{:?}: {}", msg.level(), msg.body().unwrap_or(""));
         }
     }
-    ONCE.call_once(|| {
+    once.call_once(|| {
         // SAFETY: called once, before any model exists, so no other thread uses MuJoCo yet
         // (every model of the harness comes through `compile` or `from_xml_str`, which call
         // this first).

@@ -35,6 +35,9 @@ pub struct RunOptions<'a> {
     pub logging: Option<&'a Logging>,
     /// The pool the runs go to (default: rayon's global pool).
     pub pool: Option<&'a rayon::ThreadPool>,
+    /// Run on the calling thread, one run after another, instead of on a pool: for
+    /// controllers that must stay on one thread (a Python object, which holds the GIL).
+    pub in_place: bool,
     /// Once set, every running loop stops at its next tick with
     /// [`HarnessError::Interrupted`], and its log is finished as `interrupted`.
     pub stop: &'a AtomicBool,
@@ -47,6 +50,7 @@ impl Default for RunOptions<'_> {
         Self {
             logging: None,
             pool: None,
+            in_place: false,
             stop: &NEVER_STOP,
             on_done: &|_| {},
         }
@@ -126,11 +130,18 @@ pub fn run(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Vec<Run
         .enumerate()
         .flat_map(|(ei, e)| (0..e.controllers.len()).map(move |ci| (ei, ci)))
         .collect();
-    let all = || {
-        jobs.par_iter()
-            .map(|&(ei, ci)| run_one(&experiments[ei], ci, opts))
-            .collect()
-    };
+    map(opts, &jobs, |&(ei, ci)| run_one(&experiments[ei], ci, opts))
+        .into_iter()
+        .collect()
+}
+
+/// `f` over `items` as `opts` says: one after another on the calling thread (`in_place`), or
+/// in parallel on its pool (rayon's global one by default). The results keep `items`' order.
+pub fn map<I: Sync, T: Send>(opts: &RunOptions, items: &[I], f: impl Fn(&I) -> T + Sync + Send) -> Vec<T> {
+    if opts.in_place {
+        return items.iter().map(f).collect();
+    }
+    let all = || items.par_iter().map(&f).collect();
     match opts.pool {
         Some(pool) => pool.install(all),
         None => all(),

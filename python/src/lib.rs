@@ -18,6 +18,8 @@ use rust_ctrl::sensor::{Encoder as REncoder, Sensor};
 use rust_ctrl::tick::TickCore;
 use rust_ctrl::{Controller as RController, DeadZone as RDeadZone, Norms};
 
+mod suite;
+
 fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -296,6 +298,9 @@ fn s_f(xdot: f64) -> f64 {
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // The official `mujoco` package, loaded first, shares this MuJoCo library and has its own
+    // message handlers (MuJoCo's errors as Python exceptions): the harness keeps off them.
+    harness::model::leave_mujoco_logging_alone();
     m.add_class::<DeadZone>()?;
     m.add_class::<Trajectory>()?;
     m.add_class::<Encoder>()?;
@@ -303,5 +308,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Loop>()?;
     m.add_function(wrap_pyfunction!(norms, m)?)?;
     m.add_function(wrap_pyfunction!(s_f, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::check_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::scenario_info, m)?)?;
     Ok(())
 }

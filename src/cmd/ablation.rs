@@ -45,6 +45,7 @@ pub(crate) fn run(
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
+        in_place: false,
         stop: env.stop,
         on_done: &|_| {},
     };

@@ -55,6 +55,7 @@ pub(crate) fn run(
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
+        in_place: false,
         stop: env.stop,
         on_done: &progress_line,
     };

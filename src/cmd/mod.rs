@@ -131,6 +131,7 @@ pub(crate) fn run_with_progress(
     let opts = harness::runner::RunOptions {
         logging,
         pool,
+        in_place: false,
         stop: env.stop,
         on_done: &progress_line,
     };

@@ -39,6 +39,7 @@ pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env)
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
+        in_place: false,
         stop: env.stop,
         on_done: &|_| {},
     };

@@ -3,8 +3,6 @@
 //! `I−1, I−1+N, …` (round robin, which spreads a sweep's slow corner over the shards).
 use std::collections::BTreeMap;
 
-use rayon::prelude::*;
-
 use super::expand::Plan;
 use super::table::{Row, Status, Table};
 use crate::error::HarnessError;
@@ -64,22 +62,17 @@ impl Plan {
         let inner = RunOptions {
             logging: None,
             pool: None,
+            in_place: opts.in_place,
             stop: opts.stop,
             on_done: &|_| {},
         };
-        let all = || -> Result<Vec<Row>, HarnessError> {
-            todo.par_iter()
-                .map(|&i| {
-                    let r = self.run_row(i, &inner)?;
-                    on_row(&r);
-                    Ok(r)
-                })
-                .collect()
-        };
-        let rows = match opts.pool {
-            Some(pool) => pool.install(all),
-            None => all(),
-        }?;
+        let rows = runner::map(opts, &todo, |&i| {
+            let r = self.run_row(i, &inner)?;
+            on_row(&r);
+            Ok(r)
+        })
+        .into_iter()
+        .collect::<Result<Vec<Row>, HarnessError>>()?;
         Ok(self.table(rows, shard))
     }
 

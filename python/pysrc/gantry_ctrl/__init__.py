@@ -1,85 +1,101 @@
-"""The gantry suite's controllers for Python.
+"""The gantry suite for Python: its harness, its controllers, and your own.
 
-The controllers are rust-ctrl's (the paper's DIARC C3 with adaptive dead-zone inverse and
-the comparison laws C1, C2, C4, C5, and a PD), compiled with pyo3. With the official
-``mujoco`` package the helpers below drive a MuJoCo model exactly as the native harness
-does: each control tick the encoder reads the true position (0.5 µm rounding,
-backward-difference velocity), the controller steps, the simulated dead-zone maps its
-output to the motor voltage, and MuJoCo steps ``substeps`` times.
+Run a scenario file through the suite's Rust harness (MuJoCo, every scenario feature: two
+axes, payloads, mechanisms, hardware effects, noise, point-to-point moves, MCAP logs,
+figures, summary.json), with its own controllers or with a Python object of yours::
 
     import gantry_ctrl as g
-    run = g.run_scenario("scenarios/exp1.toml", "C3")     # official mujoco underneath
-    print(run["rms_um"], run["max_um"], run["final_estimates"])
+
+    class MyPD:
+        def step(self, t, x_d, v_d, a_d, x, v):          # -> the command v (V)
+            return (a_d - 1e4 * (x - x_d) - 200.0 * (v - v_d)) / 1.55
+        def reset(self):                                  # optional: at the start of every run
+            pass
+
+    r = g.run_scenario("scenarios/exp1.toml", controller=MyPD())
+    print(r["rms_um"], r["max_um"], r["trace"]["e"][-5:])  # numpy arrays over every tick
+    result = g.check("my_spec.toml", controllers={"mine": MyPD()})   # kind = "mine" in its scenarios
+
+The built-in controllers (rust-ctrl's C1-C5 and PD) are available by name (``controller``),
+and the helpers ``load_model``, ``run_loop`` and ``install_callback`` drive a model of the
+official ``mujoco`` package with them exactly as the native harness does.
 """
 from __future__ import annotations
 
-import json
-import os
-import tomllib
-from typing import Any
+from typing import Any, Dict, Optional
 
+try:  # The official package ships the MuJoCo library the harness links: load it first.
+    import mujoco as _mujoco  # noqa: F401
+except ImportError:  # pragma: no cover - the extension's own rpath then finds it
+    _mujoco = None
+
+from . import _native
 from ._native import Controller, DeadZone, Encoder, Loop, Trajectory, norms, s_f
 
 __all__ = [
-    "Controller", "DeadZone", "Encoder", "Loop", "Trajectory", "norms", "s_f",
-    "controller", "Scenario", "load_model", "run_loop", "install_callback", "run_scenario",
+    "Controller",
+    "DeadZone",
+    "Encoder",
+    "Loop",
+    "Trajectory",
+    "norms",
+    "s_f",
+    "controller",
+    "Scenario",
+    "load_model",
+    "run_loop",
+    "install_callback",
+    "run_scenario",
+    "check",
 ]
 
 
-def controller(kind: str, name: str | None = None, ts: float = 2e-4, dead_zone: DeadZone | None = None, **params: Any) -> Controller:
-    """A controller of kind 'c1'…'c5' or 'pd'; keyword arguments override Section IV's
-    parameters (nested tables as dicts, e.g. ``ls={"tau_f": 0.02}``)."""
+def controller(kind: str, name: Optional[str] = None, ts: float = 2e-4, dead_zone: Optional[DeadZone] = None, **params: Any) -> Controller:
+    """A built-in controller of kind 'c1'…'c5' or 'pd'; keyword arguments override its
+    defaults (Section IV's values; nested tables as dicts, e.g. ``ls={"tau_f": 0.02}``)."""
+    import json
+
     return Controller(kind, json.dumps(params), name, ts, dead_zone)
 
 
 class Scenario:
-    """A scenario file of the suite (the same TOML the native ``run`` takes)."""
+    """A scenario file as the harness reads it (defaults filled in, every key checked), for
+    the official-``mujoco`` helpers below."""
 
     def __init__(self, path: str):
-        self.path = os.path.abspath(path)
-        with open(self.path, "rb") as f:
-            self.data = tomllib.load(f)
-        d = self.data
-        self.name = d["name"]
-        self.duration = float(d.get("duration", 20.0))
-        self.metric_period = float(d.get("metric_period", 10.0))
-        self.ts = float(d.get("control", {}).get("ts", 2e-4))
-        phys = d.get("physics", {})
-        self.substeps = phys.get("substeps")
-        self.timestep = phys.get("timestep")
-        sensor = d.get("sensor", {})
-        if float(sensor.get("noise_std", 0.0)) != 0.0:
-            raise ValueError(f"{path}: sensor.noise_std: the Python helpers run noise-free scenarios only")
-        self.resolution = float(sensor.get("resolution", 0.5e-6))
-        dz = d.get("dead_zone", {"m_r": 0.9, "b_r": 1.2, "m_l": 1.0, "b_l": -1.0})
-        self.dead_zone = DeadZone(dz["m_r"], dz["b_r"], dz["m_l"], dz["b_l"])
-        tr = d.get("trajectory")
-        if tr is None:
-            self.trajectory = Trajectory.paper()
-        elif tr.get("kind") == "sinusoids":
-            self.trajectory = Trajectory.sinusoids(tr["offset"], [(t["amplitude"], t["omega"], t["phase"]) for t in tr.get("terms", [])])
-        else:
-            raise ValueError(f"{path}: trajectory.kind = {tr.get('kind')!r}: the Python helpers take sinusoids")
-        dist = d.get("disturbance", {})
-        if float(dist.get("constant", 0.0)) != 0.0 or float(dist.get("amplitude", 0.0)) != 0.0:
-            raise ValueError(f"{path}: disturbance: the Python helpers run f_u = 0 only")
-        for key in ("payloads", "mechanisms", "effects", "x_axis"):
-            if d.get(key):
-                raise ValueError(f"{path}: {key}: model variants, hardware effects and two-axis runs are native only (cargo run --release -- run)")
-        model = d.get("model", "default")
-        here = os.path.dirname(self.path)
-        self.model_path = os.path.join(here, "..", "models", "gantry.xml") if model == "default" else os.path.join(here, model)
-        self.controllers = d["controllers"]
+        info = _native.scenario_info(str(path))
+        self.path = info["path"]
+        self.name = info["name"]
+        self.duration = info["duration"]
+        self.metric_period = info["metric_period"]
+        self.ts = info["ts"]
+        self.substeps = info["substeps"]
+        self.resolution = info["resolution"]
+        self.model_path = info["model_path"]
+        self.dead_zone = DeadZone(*info["dead_zone"])
+        self.trajectory = info["trajectory"]
+        self.controllers = info["controllers"]
+        self.harness_only = info["harness_only"]
+
+    def require_ideal_plant(self) -> None:
+        """The official-``mujoco`` helpers run the file's plain model, no more: refuse the
+        rest, which only ``run_scenario(path)`` (the harness) runs faithfully."""
+        if self.harness_only:
+            keys = ", ".join(self.harness_only)
+            raise ValueError(
+                f"{self.path}: {keys}: the official-mujoco helpers run the ideal plant only; "
+                "run_scenario(path) without mode= runs this scenario through the harness"
+            )
 
     def controller(self, name: str) -> Controller:
         """The scenario's controller of that display name, with its params."""
         for c in self.controllers:
-            if c.get("name", c["kind"].upper() if c["kind"] != "pd" else "PD") == name:
-                return Controller(c["kind"], json.dumps(c.get("params", {})), name, self.ts, self.dead_zone)
+            if c["name"] == name:
+                return Controller(c["kind"], c["params_json"], name, self.ts, self.dead_zone)
         raise KeyError(f"{self.path}: no controller named {name!r}")
 
 
-def load_model(path: str, ts: float = 2e-4, substeps: int | None = None):
+def load_model(path: str, ts: float = 2e-4, substeps: Optional[int] = None):
     """The MJCF model configured as the harness does: timestep = Ts/substeps (default: the
     model's own, which must divide Ts), MuJoCo's automatic reset disabled. Returns
     (model, substeps)."""
@@ -138,15 +154,69 @@ def install_callback(model, loop: Loop, substeps: int, joint: str = "y", actuato
     return lambda: mujoco.set_mjcb_control(None)
 
 
-def run_scenario(path: str, controller_name: str = "C3", mode: str = "loop", substeps: int | None = None) -> dict:
-    """Runs one controller of a scenario file with the official ``mujoco`` package and
-    returns the paper's indexes over the last period and the final estimates."""
+def _result(r: Dict[str, Any]) -> Dict[str, Any]:
+    """A run from the harness, its trace's columns as numpy arrays."""
+    import json
+
+    import numpy as np
+
+    r["trace"] = {k: np.frombuffer(v, dtype="<f8") for k, v in r["trace"].items()}
+    if "cross_axis_json" in r:
+        r["cross_axis"] = json.loads(r.pop("cross_axis_json"))
+    return r
+
+
+def run_scenario(
+    path: str,
+    controller: Any = None,
+    *,
+    controllers: Optional[Dict[str, Any]] = None,
+    name: Optional[str] = None,
+    out: Optional[str] = None,
+    mcap: bool = False,
+    substeps: Optional[int] = None,
+    mode: Optional[str] = None,
+):
+    """Runs a scenario file through the suite's harness.
+
+    ``controller`` is a Python object with ``step(t, x_d, v_d, a_d, x, v) -> float`` (and
+    optionally ``reset()`` and ``estimates() -> dict``) to run in place of the scenario's
+    controllers, under ``name`` (default: its ``name`` attribute, or "python"); or the name
+    of one of the scenario's own controllers; or None, all of them. ``controllers`` maps
+    kind names the scenario uses (``kind = "mine"``) to Python objects. ``out`` writes
+    figures, report.html and summary.json there (and MCAP logs with ``mcap=True``).
+
+    Returns the run as a dict (``rms_um``, ``max_um``, …, ``metrics``, ``final_estimates``
+    and ``trace``: numpy arrays ``t``, ``x_d``, ``x``, ``x_measured``, ``e``, ``v``, ``w`` and
+    the estimates), or, for several runs, a dict of them by controller name.
+
+    With ``mode="loop"`` or ``"callback"`` it instead runs the named built-in controller
+    with the official ``mujoco`` package (``run_loop`` / ``install_callback``), for the plain
+    model of the file, as the cross-check with the native harness does.
+    """
+    if mode is not None:
+        return _run_official(path, controller or "C3", mode, substeps)
+    runs = _native.run_scenario(str(path), controller, controllers, name, None if out is None else str(out), mcap, substeps)
+    results = [_result(r) for r in runs]
+    return results[0] if len(results) == 1 else {r["controller"]: r for r in results}
+
+
+def check(spec: str, controllers: Optional[Dict[str, Any]] = None, out: Optional[str] = None) -> Dict[str, Any]:
+    """Runs a validation spec; its scenarios name each Python controller of ``controllers``
+    by its key (``kind = "mine"``). Returns ``{"pass": bool, "bars": [...], "text": str,
+    "runs": [...]}``; each bar has ``name``, ``scenario``, ``controller``, ``measured``,
+    ``min``, ``max`` and ``pass``. ``out`` writes summary.json and junit.xml there."""
+    r = _native.check(str(spec), controllers, None if out is None else str(out))
+    r["runs"] = [_result(x) for x in r["runs"]]
+    return r
+
+
+def _run_official(path: str, controller_name: str, mode: str, substeps: Optional[int]) -> Dict[str, Any]:
     import mujoco
 
     sc = Scenario(path)
+    sc.require_ideal_plant()
     n_sub = substeps if substeps is not None else sc.substeps
-    if n_sub is None and sc.timestep is not None:
-        n_sub = round(sc.ts / sc.timestep)
     model, n_sub = load_model(sc.model_path, sc.ts, n_sub)
     data = mujoco.MjData(model)
     ctrl = sc.controller(controller_name)

@@ -1,0 +1,563 @@
+//! The suite's own harness, driven from Python: scenarios and specs run by the Rust harness
+//! (every feature: two axes, payloads, mechanisms, effects, noise, point-to-point moves,
+//! logs, figures, summary.json), with the built-in controllers and with Python objects.
+//!
+//! A Python controller is any object with `step(t, x_d, v_d, a_d, x, v) -> float`, and
+//! optionally `reset()` (called at the start of every run) and `estimates() -> dict` (its
+//! estimates by name, the same names every tick; named in the suite's vocabulary — `B`, `A`,
+//! `E`, `m_r`, … — they are checked against the model's truth like C3's). It enters the
+//! registry under a kind name as a [`PyPlan`]; every run gets a [`PyController`] around the
+//! same object, so the runs go one after another on the calling thread, which holds the GIL
+//! (`RunOptions::in_place`).
+//!
+//! A Python exception in `step`, or a return value that is not a finite float, stops the
+//! run at that tick (the loop sees a non-finite command and reports the step and time, the
+//! log is finished), and the caller gets a Python exception naming the step, the time and
+//! the controller, with the original as its cause. Ctrl-C is looked at every 1000 ticks.
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use harness::check::Spec;
+use harness::experiment::{Context, Experiment, Overrides};
+use harness::runner::{self, Logging, RunOptions, RunOutcome};
+use harness::scenario::{ControllerEntry, ScenarioFile, from_toml};
+use harness::{HarnessError, output};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use rust_ctrl::interface::{Breakdown, Controller, Input, MAX_THETA, Output, Update};
+use rust_ctrl::registry::{BuildArgs, BuildError, Plan, Registry};
+
+/// The repository's model: what a scenario's `model = "default"` means here.
+fn default_model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/gantry.xml")
+}
+
+/// What stopped a Python controller's run: the tick's time and the Python error.
+struct Failure {
+    t: f64,
+    err: PyErr,
+}
+
+type FailureSlot = Arc<Mutex<Option<Failure>>>;
+
+/// A Python object as a registry entry (see the module comment).
+pub struct PyPlan {
+    obj: Py<PyAny>,
+    name: String,
+    theta_names: &'static [&'static str],
+    failure: FailureSlot,
+    stop: Arc<AtomicBool>,
+}
+
+impl PyPlan {
+    fn new(
+        py: Python<'_>,
+        obj: Py<PyAny>,
+        name: &str,
+        failure: FailureSlot,
+        stop: Arc<AtomicBool>,
+    ) -> Result<Self, BuildError> {
+        let b = obj.bind(py);
+        if !b.getattr("step").is_ok_and(|s| s.is_callable()) {
+            return Err(BuildError::Other(format!(
+                "the Python controller '{name}' has no method step(t, x_d, v_d, a_d, x, v)"
+            )));
+        }
+        let mut names: Vec<&'static str> = vec![];
+        if let Ok(est) = b.getattr("estimates") {
+            let d = est
+                .call0()
+                .map_err(|e| BuildError::Other(format!("{name}.estimates(): {e}")))?;
+            let d = d
+                .downcast::<PyDict>()
+                .map_err(|_| BuildError::Other(format!("{name}.estimates() must return a dict of name → float")))?;
+            for k in d.keys() {
+                let k: String = k
+                    .extract()
+                    .map_err(|_| BuildError::Other(format!("{name}.estimates(): its keys must be names (str)")))?;
+                // The Controller trait names its estimates for the whole run ('static): the
+                // names of a controller plan live as long as the process, a few bytes each.
+                names.push(Box::leak(k.into_boxed_str()));
+            }
+            if names.len() > MAX_THETA {
+                return Err(BuildError::Other(format!(
+                    "{name}.estimates(): {} estimates, at most {MAX_THETA}",
+                    names.len()
+                )));
+            }
+        }
+        Ok(Self {
+            obj,
+            name: name.into(),
+            theta_names: Box::leak(names.into_boxed_slice()),
+            failure,
+            stop,
+        })
+    }
+}
+
+impl Plan for PyPlan {
+    fn build(&self) -> Box<dyn Controller> {
+        let obj = Python::with_gil(|py| self.obj.clone_ref(py));
+        Box::new(PyController {
+            obj,
+            name: self.name.clone(),
+            theta_names: self.theta_names,
+            failure: self.failure.clone(),
+            stop: self.stop.clone(),
+            ticks: 0,
+        })
+    }
+}
+
+/// One run's view of a Python controller.
+pub struct PyController {
+    obj: Py<PyAny>,
+    name: String,
+    theta_names: &'static [&'static str],
+    failure: FailureSlot,
+    stop: Arc<AtomicBool>,
+    ticks: usize,
+}
+
+impl PyController {
+    fn fail(&self, t: f64, err: PyErr) -> Output {
+        let mut slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
+        if slot.is_none() {
+            *slot = Some(Failure { t, err });
+        }
+        Output {
+            v: f64::NAN,
+            breakdown: Breakdown::default(),
+        }
+    }
+}
+
+impl Controller for PyController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn theta_names(&self) -> &'static [&'static str] {
+        self.theta_names
+    }
+
+    fn step(&mut self, input: &Input) -> Output {
+        let t = input.t;
+        Python::with_gil(|py| {
+            self.ticks += 1;
+            if self.ticks.is_multiple_of(1000)
+                && let Err(e) = py.check_signals()
+            {
+                self.stop.store(true, Ordering::Relaxed);
+                let _ = self.fail(t, e);
+                return Output::default();
+            }
+            let (r, m) = (&input.reference, &input.measured);
+            let v = match self
+                .obj
+                .call_method1(py, intern!(py, "step"), (t, r.x, r.v, r.a, m.x, m.v))
+            {
+                Err(e) => return self.fail(t, e),
+                Ok(v) => v,
+            };
+            let v = match v.extract::<f64>(py) {
+                Ok(v) if v.is_finite() => v,
+                Ok(v) => {
+                    return self.fail(
+                        t,
+                        PyValueError::new_err(format!("step returned {v}, not a finite number")),
+                    );
+                }
+                Err(_) => {
+                    let ty = v
+                        .bind(py)
+                        .get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_else(|_| "?".into());
+                    return self.fail(t, PyValueError::new_err(format!("step returned a {ty}, not a float")));
+                }
+            };
+            let mut b = Breakdown {
+                w_d: v,
+                n_theta: self.theta_names.len() as u8,
+                update: Update::None,
+                ..Breakdown::default()
+            };
+            if !self.theta_names.is_empty() {
+                let est = match self.obj.call_method0(py, intern!(py, "estimates")) {
+                    Err(e) => return self.fail(t, e),
+                    Ok(d) => d,
+                };
+                let est = est.bind(py);
+                for (i, n) in self.theta_names.iter().enumerate() {
+                    match est.get_item(*n).and_then(|x| x.extract::<f64>()) {
+                        Ok(x) => b.theta[i] = x,
+                        Err(_) => {
+                            return self.fail(
+                                t,
+                                PyValueError::new_err(format!("estimates() lacks '{n}' or its value is not a float")),
+                            );
+                        }
+                    }
+                }
+            }
+            Output { v, breakdown: b }
+        })
+    }
+
+    fn reset(&mut self) {
+        self.ticks = 0;
+        Python::with_gil(|py| {
+            let b = self.obj.bind(py);
+            if let Ok(reset) = b.getattr(intern!(py, "reset"))
+                && let Err(e) = reset.call0()
+            {
+                let _ = self.fail(0.0, e);
+            }
+        });
+    }
+}
+
+/// The registry: the built-in kinds, and each Python object of `controllers` under its key.
+fn registry(
+    py: Python<'_>,
+    controllers: &[(String, Py<PyAny>)],
+    failure: &FailureSlot,
+    stop: &Arc<AtomicBool>,
+) -> PyResult<Registry> {
+    let mut r = Registry::builtin();
+    for (key, obj) in controllers {
+        let (obj, failure, stop) = (obj.clone_ref(py), failure.clone(), stop.clone());
+        r.register_plan(key, key, move |a: &BuildArgs| {
+            if a.params.is_some_and(|p| !p.is_empty()) {
+                return Err(BuildError::Other(format!(
+                    "'{}' is a Python controller: configure the object in Python, not with `params`",
+                    a.name
+                )));
+            }
+            Python::with_gil(|py| {
+                PyPlan::new(py, obj.clone_ref(py), a.name, failure.clone(), stop.clone())
+                    .map(|p| Box::new(p) as Box<dyn Plan>)
+            })
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    Ok(r)
+}
+
+/// The Python controllers of a `controllers={"key": obj}` dict.
+fn python_controllers(controllers: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Py<PyAny>)>> {
+    let Some(d) = controllers else { return Ok(vec![]) };
+    d.iter()
+        .map(|(k, v)| Ok((k.extract::<String>()?, v.unbind())))
+        .collect()
+}
+
+/// A harness error as a Python exception; the Python controller's own error, when it is what
+/// stopped the run, as the cause.
+fn raise(py: Python<'_>, e: HarnessError, failure: &FailureSlot) -> PyErr {
+    let f = failure.lock().unwrap_or_else(|p| p.into_inner()).take();
+    match (f, &e) {
+        (Some(f), _) if f.err.is_instance_of::<PyKeyboardInterrupt>(py) => f.err,
+        (Some(f), HarnessError::Diverged { step, t, .. }) => {
+            let trace = f.err.traceback(py).and_then(|tb| tb.format().ok()).unwrap_or_default();
+            let err = PyRuntimeError::new_err(format!(
+                "the Python controller stopped the run at step {step} (t = {t:.6} s): {}\n{trace}",
+                f.err.value(py)
+            ));
+            err.set_cause(py, Some(f.err));
+            err
+        }
+        (Some(f), _) => {
+            let err = PyRuntimeError::new_err(format!("{e} (the Python controller raised at t = {:.6} s)", f.t));
+            err.set_cause(py, Some(f.err));
+            err
+        }
+        (None, _) => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn f64_bytes<'py>(py: Python<'py>, v: impl Iterator<Item = f64>) -> Bound<'py, PyBytes> {
+    let bytes: Vec<u8> = v.flat_map(|x| x.to_le_bytes()).collect();
+    PyBytes::new(py, &bytes)
+}
+
+/// A finished run as a dict (the trace's columns as little-endian f64 bytes, which the
+/// Python wrapper turns into numpy arrays).
+fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let p = o.plan();
+    let s = harness::summary::RunSummary::new(o);
+    d.set_item("experiment", &s.experiment)?;
+    d.set_item("controller", &s.controller)?;
+    d.set_item("kind", &s.kind)?;
+    d.set_item("rms_um", s.rms_um)?;
+    d.set_item("max_um", s.max_um)?;
+    d.set_item("rms_measured_um", s.rms_measured_um)?;
+    d.set_item("max_measured_um", s.max_measured_um)?;
+    d.set_item("substeps", s.substeps)?;
+    d.set_item("theta_names", &p.theta_names)?;
+    d.set_item("final_estimates", &s.final_estimates)?;
+    d.set_item("true_theta", &s.true_theta)?;
+    let metrics = PyDict::new(py);
+    for (k, v) in &s.metrics {
+        metrics.set_item(k, *v)?;
+    }
+    d.set_item("metrics", metrics)?;
+    d.set_item("mcap", o.log.as_ref().map(|l| l.display().to_string()))?;
+    if let Some(c) = &o.cross {
+        let json = serde_json::to_string(c).unwrap_or_default();
+        d.set_item("cross_axis_json", json)?;
+    }
+    let tr = &o.result.trace;
+    let cols = PyDict::new(py);
+    cols.set_item("t", f64_bytes(py, tr.iter().map(|k| k.t)))?;
+    cols.set_item("x_d", f64_bytes(py, tr.iter().map(|k| k.reference.x)))?;
+    cols.set_item("x", f64_bytes(py, tr.iter().map(|k| k.x)))?;
+    cols.set_item("x_measured", f64_bytes(py, tr.iter().map(|k| k.q)))?;
+    cols.set_item("e", f64_bytes(py, tr.iter().map(|k| k.x - k.reference.x)))?;
+    cols.set_item("v", f64_bytes(py, tr.iter().map(|k| k.v)))?;
+    cols.set_item("w", f64_bytes(py, tr.iter().map(|k| k.w)))?;
+    for (i, n) in p.theta_names.iter().enumerate() {
+        cols.set_item(n, f64_bytes(py, tr.iter().map(|k| k.breakdown.theta[i])))?;
+    }
+    d.set_item("trace", cols)?;
+    Ok(d)
+}
+
+/// Loads a scenario for Python: the file, with its controllers replaced by `replace` (a
+/// Python object, run under `name`) or kept.
+fn experiment(
+    py: Python<'_>,
+    path: &Path,
+    ctx: &Context,
+    over: &Overrides,
+    replace: Option<&str>,
+) -> PyResult<Experiment> {
+    let err = |e: HarnessError| PyValueError::new_err(e.to_string());
+    let text = output::read_text(path).map_err(err)?;
+    let mut file: ScenarioFile = from_toml(&text, path).map_err(err)?;
+    if let Some(name) = replace {
+        file.controllers = vec![ControllerEntry {
+            kind: "python".into(),
+            name: Some(name.to_string()),
+            params: None,
+        }];
+    }
+    let _ = py;
+    Experiment::from_file(file, text, path, ctx, over).map_err(err)
+}
+
+/// Runs a scenario through the harness; see the Python wrapper `gantry_ctrl.run_scenario`.
+#[pyfunction]
+#[pyo3(signature = (path, controller = None, controllers = None, name = None, out = None, mcap = false, substeps = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    controller: Option<Bound<'py, PyAny>>,
+    controllers: Option<Bound<'py, PyDict>>,
+    name: Option<String>,
+    out: Option<PathBuf>,
+    mcap: bool,
+    substeps: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let failure: FailureSlot = Arc::new(Mutex::new(None));
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut pys = python_controllers(controllers.as_ref())?;
+    // `controller` is the name of one of the scenario's controllers, or a Python object to
+    // run in place of them.
+    let (only, replace) = match &controller {
+        None => (None, None),
+        Some(c) if c.is_instance_of::<pyo3::types::PyString>() => (Some(c.extract::<String>()?), None),
+        Some(c) => {
+            let default = c
+                .getattr("name")
+                .and_then(|n| n.extract::<String>())
+                .unwrap_or_else(|_| "python".into());
+            let n = name.clone().unwrap_or(default);
+            pys.push(("python".into(), c.clone().unbind()));
+            (None, Some(n))
+        }
+    };
+    let ctx = Context::new(registry(py, &pys, &failure, &stop)?, default_model());
+    let over = Overrides {
+        model: None,
+        substeps: substeps.map(harness::model::Substeps::Count),
+    };
+    let mut e = experiment(py, &path, &ctx, &over, replace.as_deref())?;
+    if let Some(n) = &only {
+        if e.controller(n).is_none() {
+            let names: Vec<&str> = e.controllers.iter().map(|c| c.name.as_str()).collect();
+            return Err(PyValueError::new_err(format!(
+                "{}: no controller named '{n}' (it has {names:?})",
+                path.display()
+            )));
+        }
+        e.controllers.retain(|c| &c.name == n);
+    }
+    let e = Arc::new(e);
+    let logging = match &out {
+        Some(dir) => {
+            output::prepare_out_dir(dir).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            mcap.then(|| Logging {
+                dir: dir.clone(),
+                options: Default::default(),
+            })
+        }
+        None => None,
+    };
+    let opts = RunOptions {
+        logging: logging.as_ref(),
+        pool: None,
+        in_place: true,
+        stop: &stop,
+        on_done: &|_| {},
+    };
+    let outs = runner::run(std::slice::from_ref(&e), &opts).map_err(|err| raise(py, err, &failure))?;
+    if let Some(dir) = &out {
+        let text: String = outs
+            .iter()
+            .map(|o| {
+                format!(
+                    "{}: ‖e‖₂ = {:.3} µm, ‖e‖∞ = {:.3} µm\n",
+                    o.controller(),
+                    o.result.truth.rms * 1e6,
+                    o.result.truth.max * 1e6
+                )
+            })
+            .collect();
+        harness::report::write_outputs(dir, &format!("gantry-suite: {}", e.name), &outs, false, &text, &[])
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    let list = PyList::empty(py);
+    for o in &outs {
+        list.append(outcome(py, o)?)?;
+    }
+    Ok(list)
+}
+
+/// Runs a validation spec; see the Python wrapper `gantry_ctrl.check`.
+#[pyfunction]
+#[pyo3(name = "check", signature = (spec, controllers = None, out = None))]
+pub fn check_spec<'py>(
+    py: Python<'py>,
+    spec: PathBuf,
+    controllers: Option<Bound<'py, PyDict>>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let failure: FailureSlot = Arc::new(Mutex::new(None));
+    let stop = Arc::new(AtomicBool::new(false));
+    let pys = python_controllers(controllers.as_ref())?;
+    let ctx = Context::new(registry(py, &pys, &failure, &stop)?, default_model());
+    let s = Spec::load(&spec, &ctx).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let opts = RunOptions {
+        logging: None,
+        pool: None,
+        in_place: true,
+        stop: &stop,
+        on_done: &|_| {},
+    };
+    let checked = harness::check::evaluate(&s, &opts).map_err(|err| raise(py, err, &failure))?;
+    let text = harness::check::summary_text(&s, &checked.bars);
+    if let Some(dir) = &out {
+        let w = |e: HarnessError| PyValueError::new_err(e.to_string());
+        output::prepare_out_dir(dir).map_err(w)?;
+        output::write_atomic(
+            &dir.join("junit.xml"),
+            harness::check::junit_xml(&s, &checked.bars, &[]).as_bytes(),
+        )
+        .map_err(w)?;
+        let mut extra = serde_json::Map::new();
+        extra.insert("bars".into(), serde_json::to_value(&checked.bars).unwrap_or_default());
+        let summary = dir.join("summary.json");
+        let json = harness::summary::summary_json(&summary, &checked.runs, &[], extra).map_err(w)?;
+        output::write_atomic(&summary, json.as_bytes()).map_err(w)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("pass", checked.pass())?;
+    d.set_item("text", text)?;
+    let bars = PyList::empty(py);
+    for b in &checked.bars {
+        let x = PyDict::new(py);
+        x.set_item("name", &b.name)?;
+        x.set_item("scenario", &b.scenario)?;
+        x.set_item("controller", &b.controller)?;
+        x.set_item("substeps", b.substeps)?;
+        x.set_item("measured", b.measured)?;
+        x.set_item("min", b.min)?;
+        x.set_item("max", b.max)?;
+        x.set_item("pass", b.pass)?;
+        bars.append(x)?;
+    }
+    d.set_item("bars", bars)?;
+    let runs = PyList::empty(py);
+    for o in &checked.runs {
+        runs.append(outcome(py, o)?)?;
+    }
+    d.set_item("runs", runs)?;
+    Ok(d)
+}
+
+/// What the official-mujoco helpers need of a scenario file, from the harness's own reading
+/// of it (defaults filled, every key checked).
+#[pyfunction]
+pub fn scenario_info<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let ctx = Context::new(Registry::builtin(), default_model());
+    let e = Experiment::load(&path, &ctx, &Overrides::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let f = &e.file;
+    let d = PyDict::new(py);
+    d.set_item("path", e.path.display().to_string())?;
+    d.set_item("name", &e.name)?;
+    d.set_item("duration", f.duration)?;
+    d.set_item("metric_period", f.metric_period)?;
+    d.set_item("ts", f.control.ts)?;
+    d.set_item("substeps", e.gantry.substeps)?;
+    d.set_item("resolution", f.sensor.resolution)?;
+    d.set_item("model_path", e.model_path.display().to_string())?;
+    d.set_item(
+        "dead_zone",
+        (f.dead_zone.m_r, f.dead_zone.b_r, f.dead_zone.m_l, f.dead_zone.b_l),
+    )?;
+    d.set_item("trajectory", crate::Trajectory(f.trajectory.clone()))?;
+    // What the official-mujoco path cannot run: it has the ideal plant of the file only.
+    let mut native: Vec<&str> = vec![];
+    if f.sensor.noise_std != 0.0 {
+        native.push("sensor.noise_std");
+    }
+    if !f.disturbance.is_zero() {
+        native.push("disturbance");
+    }
+    if !f.payloads.is_empty() {
+        native.push("payloads");
+    }
+    if !f.mechanisms.is_ideal() {
+        native.push("mechanisms");
+    }
+    if !f.effects.is_none() {
+        native.push("effects");
+    }
+    if f.x_axis.is_some() {
+        native.push("x_axis");
+    }
+    d.set_item("harness_only", native)?;
+    let cs = PyList::empty(py);
+    for c in &e.controllers {
+        let x = PyDict::new(py);
+        x.set_item("name", &c.name)?;
+        x.set_item("kind", &c.kind)?;
+        let params = c.entry.params.clone().unwrap_or_default();
+        x.set_item(
+            "params_json",
+            serde_json::to_string(&params).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )?;
+        cs.append(x)?;
+    }
+    d.set_item("controllers", cs)?;
+    Ok(d)
+}
