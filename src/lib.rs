@@ -94,8 +94,12 @@ pub fn main_with(registry: Registry) -> ExitCode {
     main_with_defaults(registry, Defaults::of_this_checkout())
 }
 
-/// As [`main_with`], with other default files.
-pub fn main_with_defaults(registry: Registry, defaults: Defaults) -> ExitCode {
+/// As [`main_with`], with other default files. The registry gets the `fmu` kind (an FMI 2.0
+/// co-simulation FMU as a controller, `harness::fmu`) unless it has one.
+pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCode {
+    if !registry.contains(harness::fmu::KIND) {
+        harness::fmu::register(&mut registry);
+    }
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -182,6 +182,14 @@ fn build_error(path: &Path, key: &str, e: BuildError) -> HarnessError {
         BuildError::Params { key: k, message } => (format!("{key}.params.{k}"), Problem::Parse(message)),
         e @ BuildError::UnknownKind { .. } => (format!("{key}.kind"), Problem::Controller(e)),
         e @ BuildError::Param(_) => (format!("{key}.params"), Problem::Controller(e)),
+        BuildError::UnknownSetting { key: k, kind, accepted } => {
+            let e = BuildError::UnknownSetting {
+                kind,
+                key: k.clone(),
+                accepted,
+            };
+            (format!("{key}.{k}"), Problem::Controller(e))
+        }
         e @ BuildError::Other(_) => (key.to_string(), Problem::Controller(e)),
     };
     HarnessError::in_file(path, key, problem)
@@ -261,6 +269,7 @@ impl Experiment {
                 kind: "c1".into(),
                 name: None,
                 params: None,
+                settings: toml::Table::new(),
             })
         });
         if let Some(c) = &x_entry
@@ -334,6 +343,8 @@ impl Experiment {
                 ts: loop_spec.ts,
                 plant_dead_zone: file.dead_zone,
                 params,
+                settings: Some(&entry.settings),
+                base_dir: Some(path.parent().unwrap_or(Path::new("."))),
             };
             let plan = ctx
                 .registry

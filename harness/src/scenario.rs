@@ -37,7 +37,6 @@ use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// One `[[controllers]]` entry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ControllerEntry {
     /// A kind of the registry: `c1` … `c5`, `pd`, or one an embedding program registered.
     pub kind: String,
@@ -48,6 +47,10 @@ pub struct ControllerEntry {
     /// `*Params` types).
     #[serde(default)]
     pub params: Option<toml::Table>,
+    /// The entry's other keys: settings of a kind that takes them (an FMU's `path`,
+    /// `inputs`, `output`, `parameters`); any other kind refuses them, naming the key.
+    #[serde(flatten)]
+    pub settings: toml::Table,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -297,6 +297,12 @@ impl TickSink for NoSink {
     }
 }
 
+/// What a controller says of its failed step, as the end of an error message.
+#[cold]
+fn reason(ctrl: &dyn Controller) -> String {
+    ctrl.error().map(|e| format!(" ({e})")).unwrap_or_default()
+}
+
 /// A stop flag that is never set, for runs nobody interrupts.
 pub static NEVER_STOP: AtomicBool = AtomicBool::new(false);
 
@@ -409,7 +415,7 @@ impl<'g> AxisLoop<'g> {
                 return Err(HarnessError::Diverged {
                     step: k,
                     t,
-                    what: format!("controller {} output v = {}", ctrl.name(), y.out.v),
+                    what: format!("controller {} output v = {}{}", ctrl.name(), y.out.v, reason(ctrl)),
                 });
             }
             let w = y.w;
@@ -426,7 +432,12 @@ impl<'g> AxisLoop<'g> {
                     return Err(HarnessError::Diverged {
                         step: k,
                         t,
-                        what: format!("X controller {} output v = {}", xl.ctrl.name(), ox.out.v),
+                        what: format!(
+                            "X controller {} output v = {}{}",
+                            xl.ctrl.name(),
+                            ox.out.v,
+                            reason(xl.ctrl)
+                        ),
                     });
                 }
                 self.data.ctrl_mut()[g.x.actuator] = ox.w;

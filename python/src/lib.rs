@@ -139,6 +139,8 @@ fn build(
         ts,
         plant_dead_zone: dead_zone.map_or(RDeadZone::EXP1, |d| d.0),
         params: Some(&params),
+        settings: None,
+        base_dir: None,
     };
     registry.build(&kind, &args).map_err(|e| match e {
         BuildError::Params { key, message } if !key.is_empty() => err(format!("params.{key}: {message}")),

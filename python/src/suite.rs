@@ -231,6 +231,7 @@ fn registry(
     stop: &Arc<AtomicBool>,
 ) -> PyResult<Registry> {
     let mut r = Registry::builtin();
+    harness::fmu::register(&mut r);
     for (key, obj) in controllers {
         let (obj, failure, stop) = (obj.clone_ref(py), failure.clone(), stop.clone());
         r.register_plan(key, key, move |a: &BuildArgs| {
@@ -318,8 +319,11 @@ fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>>
     let cols = PyDict::new(py);
     cols.set_item("t", f64_bytes(py, tr.iter().map(|k| k.t)))?;
     cols.set_item("x_d", f64_bytes(py, tr.iter().map(|k| k.reference.x)))?;
+    cols.set_item("v_d", f64_bytes(py, tr.iter().map(|k| k.reference.v)))?;
+    cols.set_item("a_d", f64_bytes(py, tr.iter().map(|k| k.reference.a)))?;
     cols.set_item("x", f64_bytes(py, tr.iter().map(|k| k.x)))?;
     cols.set_item("x_measured", f64_bytes(py, tr.iter().map(|k| k.q)))?;
+    cols.set_item("v_measured", f64_bytes(py, tr.iter().map(|k| k.qv)))?;
     cols.set_item("e", f64_bytes(py, tr.iter().map(|k| k.x - k.reference.x)))?;
     cols.set_item("v", f64_bytes(py, tr.iter().map(|k| k.v)))?;
     cols.set_item("w", f64_bytes(py, tr.iter().map(|k| k.w)))?;
@@ -347,6 +351,7 @@ fn experiment(
             kind: "python".into(),
             name: Some(name.to_string()),
             params: None,
+            settings: Default::default(),
         }];
     }
     let _ = py;

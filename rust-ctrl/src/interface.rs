@@ -118,6 +118,12 @@ pub trait Controller: Send {
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
         None
     }
+    /// Why the last `step` could not give a command, for a controller that can fail (an FMU
+    /// whose `doStep` returned an error): the loop, seeing a non-finite command, adds it to
+    /// the error that stops the run.
+    fn error(&self) -> Option<String> {
+        None
+    }
 }
 
 /// A tick's input at t = 0 with the measured state `(x, v)`, for the crate's unit tests.

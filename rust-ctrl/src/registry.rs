@@ -32,6 +32,7 @@
 //! values replace), and the result is deserialized back, so only the keys given change and an
 //! unknown key is an error naming its path (`ls.tau_f`).
 use std::collections::BTreeMap;
+use std::path::Path;
 use std::sync::Arc;
 
 use serde::Serialize;
@@ -58,6 +59,11 @@ pub struct BuildArgs<'a> {
     pub plant_dead_zone: DeadZone,
     /// The scenario's `params` table: overrides of the kind's defaults.
     pub params: Option<&'a toml::Table>,
+    /// The entry's other keys, for a kind registered to take them
+    /// ([`Registry::register_plan_with_settings`]: an FMU's `path`, say).
+    pub settings: Option<&'a toml::Table>,
+    /// The folder of the file the entry is in, for settings that name files.
+    pub base_dir: Option<&'a Path>,
 }
 
 impl<'a> BuildArgs<'a> {
@@ -68,6 +74,8 @@ impl<'a> BuildArgs<'a> {
             ts,
             plant_dead_zone: DeadZone::EXP1,
             params: None,
+            settings: None,
+            base_dir: None,
         }
     }
 
@@ -109,9 +117,22 @@ pub enum BuildError {
     /// The parameters are out of range.
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// A key of the entry the kind does not take (`key` is its name).
+    #[error("unknown field `{key}`: a `{kind}` entry takes {}", takes(accepted))]
+    UnknownSetting {
+        kind: String,
+        key: String,
+        accepted: Vec<String>,
+    },
     /// Anything else a constructor of one's own reports.
     #[error("{0}")]
     Other(String),
+}
+
+fn takes(accepted: &[String]) -> String {
+    let mut all: Vec<String> = ["kind", "name", "params"].iter().map(|k| format!("`{k}`")).collect();
+    all.extend(accepted.iter().map(|k| format!("`{k}`")));
+    all.join(", ")
 }
 
 /// Why a kind could not be registered.
@@ -144,6 +165,8 @@ type Constructor = Arc<dyn Fn(&BuildArgs) -> Result<Box<dyn Plan>, BuildError> +
 struct Entry {
     default_name: String,
     construct: Constructor,
+    /// The entry keys beyond `kind`, `name` and `params` that the kind takes.
+    settings: Vec<String>,
 }
 
 /// Controller kinds by name (see the module comment).
@@ -254,6 +277,21 @@ impl Registry {
     where
         F: Fn(&BuildArgs) -> Result<Box<dyn Plan>, BuildError> + Send + Sync + 'static,
     {
+        self.register_plan_with_settings(kind, default_name, &[], construct)
+    }
+
+    /// As [`Registry::register_plan`], for a kind whose entries have keys of their own
+    /// beside `params` (`settings`: their names), which it gets in [`BuildArgs::settings`].
+    pub fn register_plan_with_settings<F>(
+        &mut self,
+        kind: &str,
+        default_name: &str,
+        settings: &[&str],
+        construct: F,
+    ) -> Result<&mut Self, RegistryError>
+    where
+        F: Fn(&BuildArgs) -> Result<Box<dyn Plan>, BuildError> + Send + Sync + 'static,
+    {
         if kind.is_empty() || !kind.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
             return Err(RegistryError::BadName(kind.into()));
         }
@@ -261,6 +299,9 @@ impl Registry {
             return Err(RegistryError::Duplicate(kind.into()));
         }
         self.insert(kind, default_name, Arc::new(construct));
+        if let Some(e) = self.kinds.get_mut(kind) {
+            e.settings = settings.iter().map(|s| s.to_string()).collect();
+        }
         Ok(self)
     }
 
@@ -283,6 +324,7 @@ impl Registry {
         let entry = Entry {
             default_name: default_name.into(),
             construct,
+            settings: vec![],
         };
         self.kinds.insert(kind.into(), entry);
     }
@@ -293,6 +335,18 @@ impl Registry {
             kind: kind.into(),
             known: self.kinds.keys().cloned().collect(),
         })?;
+        if let Some(key) = args
+            .settings
+            .into_iter()
+            .flat_map(|t| t.keys())
+            .find(|k| !entry.settings.contains(k))
+        {
+            return Err(BuildError::UnknownSetting {
+                kind: kind.into(),
+                key: key.clone(),
+                accepted: entry.settings.clone(),
+            });
+        }
         (entry.construct)(args)
     }
 

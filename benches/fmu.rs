@@ -1,0 +1,90 @@
+//! Cost per tick of a controller exported as an FMU (examples/fmu/pd.fmu, the PD of
+//! examples/fmu/pd/pd.c), in one run: `cargo bench --bench fmu`.
+//!
+//! - the controller's step alone (set 5 inputs, fmi2DoStep, get the output), against
+//!   rust-ctrl's PD with the same gains, over 1 000 000 synthetic ticks;
+//! - a whole closed-loop run of Experiment I (examples/fmu/pd.toml, 100 000 ticks), the FMU
+//!   against the PD, run one after the other on this thread.
+//!
+//! Medians of 7 rounds; the difference is the FMU call's cost.
+use std::sync::Arc;
+use std::time::Instant;
+
+use harness::experiment::{Context, Experiment, Overrides};
+use harness::runner::{self, RunOptions};
+use harness::rust_ctrl::Registry;
+use harness::rust_ctrl::interface::{Input, Measurement, Reference};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut registry = Registry::builtin();
+    harness::fmu::register(&mut registry);
+    let ctx = Context::new(registry, root.join("models/gantry.xml"));
+    let e = Arc::new(
+        Experiment::load(&root.join("examples/fmu/pd.toml"), &ctx, &Overrides::default())
+            .expect("examples/fmu/pd.toml and the FMU the build script makes (cargo build)"),
+    );
+    let (fmu, pd) = (e.controller("PD-FMU").unwrap(), e.controller("PD").unwrap());
+    let n = 1_000_000;
+    let mut step = [vec![], vec![]];
+    for _ in 0..7 {
+        for (i, plan) in [fmu, pd].iter().enumerate() {
+            let mut c = plan.build();
+            c.reset();
+            let t0 = Instant::now();
+            let mut acc = 0.0;
+            for k in 0..n {
+                let t = k as f64 * 2e-4;
+                let input = Input {
+                    t,
+                    reference: Reference {
+                        x: 0.1 * t.sin(),
+                        v: 0.1 * t.cos(),
+                        a: -0.1 * t.sin(),
+                    },
+                    measured: Measurement {
+                        x: 0.1 * t.sin() + 1e-6,
+                        v: 0.1 * t.cos(),
+                    },
+                };
+                acc += c.step(&input).v;
+            }
+            std::hint::black_box(acc);
+            step[i].push(t0.elapsed().as_secs_f64() / n as f64);
+        }
+    }
+    let opts = RunOptions {
+        in_place: true,
+        ..RunOptions::default()
+    };
+    let mut run = [vec![], vec![]];
+    let ticks = e.loop_spec.steps() as f64;
+    for _ in 0..7 {
+        for (i, idx) in [0usize, 1].iter().enumerate() {
+            let t0 = Instant::now();
+            std::hint::black_box(runner::run_one(&e, *idx, &opts).unwrap().result.truth);
+            run[i].push(t0.elapsed().as_secs_f64() / ticks);
+        }
+    }
+    let us = |v: &Vec<f64>| median(v.clone()) * 1e6;
+    println!(
+        "FMU controller (FMI 2.0 co-simulation, examples/fmu/pd.fmu) against rust-ctrl's PD, medians of 7 rounds:"
+    );
+    println!(
+        "  step alone:        FMU {:.3} µs, PD {:.3} µs: the FMU call costs {:.3} µs per tick ({n} ticks)",
+        us(&step[0]),
+        us(&step[1]),
+        us(&step[0]) - us(&step[1])
+    );
+    println!(
+        "  closed-loop run:   FMU {:.3} µs/tick, PD {:.3} µs/tick: +{:.3} µs per tick (Experiment I, {ticks} ticks)",
+        us(&run[0]),
+        us(&run[1]),
+        us(&run[0]) - us(&run[1])
+    );
+}
