@@ -1,9 +1,10 @@
 //! Cost per tick of a controller exported as an FMU (examples/fmu/pd.fmu, the PD of
-//! examples/fmu/pd/pd.c), in one run: `cargo bench --bench fmu`.
+//! examples/fmu/pd/pd.c, FMI 2.0; examples/fmu/pd3.fmu, its FMI 3.0 twin), in one run:
+//! `cargo bench --bench fmu`.
 //!
-//! - the controller's step alone (set 5 inputs, fmi2DoStep, get the output), against
-//!   rust-ctrl's PD with the same gains, over 1 000 000 synthetic ticks;
-//! - a whole closed-loop run of Experiment I (examples/fmu/pd.toml, 100 000 ticks), the FMU
+//! - the controller's step alone (set 5 inputs, doStep, get the output), against rust-ctrl's
+//!   PD with the same gains, over 1 000 000 synthetic ticks;
+//! - a whole closed-loop run of Experiment I (examples/fmu/pd.toml, 100 000 ticks), each FMU
 //!   against the PD, run one after the other on this thread.
 //!
 //! Medians of 7 rounds; the difference is the FMU call's cost.
@@ -29,11 +30,12 @@ fn main() {
         Experiment::load(&root.join("examples/fmu/pd.toml"), &ctx, &Overrides::default())
             .expect("examples/fmu/pd.toml and the FMU the build script makes (cargo build)"),
     );
-    let (fmu, pd) = (e.controller("PD-FMU").unwrap(), e.controller("PD").unwrap());
+    let names = ["PD-FMU", "PD-FMU3", "PD"];
+    let plans: Vec<_> = names.iter().map(|n| e.controller(n).unwrap()).collect();
     let n = 1_000_000;
-    let mut step = [vec![], vec![]];
+    let mut step = [vec![], vec![], vec![]];
     for _ in 0..7 {
-        for (i, plan) in [fmu, pd].iter().enumerate() {
+        for (i, plan) in plans.iter().enumerate() {
             let mut c = plan.build();
             c.reset();
             let t0 = Instant::now();
@@ -62,29 +64,35 @@ fn main() {
         in_place: true,
         ..RunOptions::default()
     };
-    let mut run = [vec![], vec![]];
+    let mut run = [vec![], vec![], vec![]];
     let ticks = e.loop_spec.steps() as f64;
+    let index: Vec<usize> = names
+        .iter()
+        .map(|n| e.controllers.iter().position(|c| c.name == *n).unwrap())
+        .collect();
     for _ in 0..7 {
-        for (i, idx) in [0usize, 1].iter().enumerate() {
+        for (i, idx) in index.iter().enumerate() {
             let t0 = Instant::now();
-            std::hint::black_box(runner::run_one(&e, *idx, &opts).unwrap().result.truth);
+            let out = runner::run_one(&e, *idx, &opts).unwrap();
+            assert_eq!(out.controller(), names[i]);
+            std::hint::black_box(out.result.truth);
             run[i].push(t0.elapsed().as_secs_f64() / ticks);
         }
     }
     let us = |v: &Vec<f64>| median(v.clone()) * 1e6;
-    println!(
-        "FMU controller (FMI 2.0 co-simulation, examples/fmu/pd.fmu) against rust-ctrl's PD, medians of 7 rounds:"
-    );
-    println!(
-        "  step alone:        FMU {:.3} µs, PD {:.3} µs: the FMU call costs {:.3} µs per tick ({n} ticks)",
-        us(&step[0]),
-        us(&step[1]),
-        us(&step[0]) - us(&step[1])
-    );
-    println!(
-        "  closed-loop run:   FMU {:.3} µs/tick, PD {:.3} µs/tick: +{:.3} µs per tick (Experiment I, {ticks} ticks)",
-        us(&run[0]),
-        us(&run[1]),
-        us(&run[0]) - us(&run[1])
-    );
+    println!("FMU controllers against rust-ctrl's PD, medians of 7 rounds:");
+    for (i, label) in [(0, "FMI 2.0 (pd.fmu) "), (1, "FMI 3.0 (pd3.fmu)")] {
+        println!(
+            "  {label} step alone:      FMU {:.3} µs, PD {:.3} µs: the FMU call costs {:.3} µs per tick ({n} ticks)",
+            us(&step[i]),
+            us(&step[2]),
+            us(&step[i]) - us(&step[2])
+        );
+        println!(
+            "  {label} closed-loop run: FMU {:.3} µs/tick, PD {:.3} µs/tick: +{:.3} µs per tick (Experiment I, {ticks} ticks)",
+            us(&run[i]),
+            us(&run[2]),
+            us(&run[i]) - us(&run[2])
+        );
+    }
 }

@@ -1,7 +1,8 @@
-//! Controllers exported as FMUs (FMI 2.0 co-simulation): the test FMU built from
-//! examples/fmu/pd/pd.c gives rust-ctrl's PD's figures with the same gains (to 1e-9: here
-//! exactly); every run has its own instance (the runs of one plan do not share state); a
-//! spec's relative bars work for an FMU; bad FMUs are in tests/bad_inputs.
+//! Controllers exported as FMUs (FMI 2.0 and 3.0 co-simulation): the test FMUs built from
+//! examples/fmu/pd/pd.c (FMI 2.0) and examples/fmu/pd3/pd3.c (FMI 3.0) give rust-ctrl's PD's
+//! figures with the same gains (to 1e-9: here exactly); every run has its own instance (the
+//! runs of one plan do not share state); a spec's relative bars work for an FMU; bad FMUs are
+//! in tests/bad_inputs.
 use std::process::Command;
 use std::sync::Arc;
 
@@ -21,12 +22,11 @@ fn context() -> Context {
 #[test]
 fn the_fmu_pd_tracks_exactly_as_rust_ctrls_pd() {
     let path = support::repo("examples/fmu/pd.toml");
-    assert!(
-        support::repo("examples/fmu/pd.fmu").is_file(),
-        "the build script builds the test FMU"
-    );
+    for f in ["examples/fmu/pd.fmu", "examples/fmu/pd3.fmu"] {
+        assert!(support::repo(f).is_file(), "the build script builds the test FMU {f}");
+    }
     let ctx = context();
-    // Two experiments (1 and 4 substeps), all four runs at once on the pool: each FMU run has
+    // Two experiments (1 and 4 substeps), all six runs at once on the pool: each FMU run has
     // its own instance, so none sees another's state.
     let list: Vec<Arc<Experiment>> = [1, 4]
         .iter()
@@ -39,23 +39,27 @@ fn the_fmu_pd_tracks_exactly_as_rust_ctrls_pd() {
         })
         .collect();
     let outs = runner::run(&list, &RunOptions::default()).unwrap();
-    for pair in outs.chunks(2) {
-        let (fmu, pd) = (&pair[0], &pair[1]);
-        assert_eq!((fmu.controller(), pd.controller()), ("PD-FMU", "PD"));
-        for (a, b) in [
-            (fmu.result.truth.rms, pd.result.truth.rms),
-            (fmu.result.truth.max, pd.result.truth.max),
-            (fmu.result.measured.rms, pd.result.measured.rms),
-        ] {
-            assert!((a - b).abs() <= 1e-9 * b.abs(), "FMU {a} vs PD {b}");
+    for three in outs.chunks(3) {
+        let pd = &three[2];
+        assert_eq!(pd.controller(), "PD");
+        for (fmu, want) in [(&three[0], "PD-FMU"), (&three[1], "PD-FMU3")] {
+            assert_eq!(fmu.controller(), want);
+            for (a, b) in [
+                (fmu.result.truth.rms, pd.result.truth.rms),
+                (fmu.result.truth.max, pd.result.truth.max),
+                (fmu.result.measured.rms, pd.result.measured.rms),
+            ] {
+                assert!((a - b).abs() <= 1e-9 * b.abs(), "FMU {a} vs PD {b}");
+            }
+            let same = fmu.result.trace.iter().zip(&pd.result.trace).all(|(a, b)| a.v == b.v);
+            assert!(same, "{want}: every command equals PD's");
+            println!(
+                "substeps {}: {want} ‖e‖₂ = {:.9} µm, PD {:.9} µm; every command identical: {same}",
+                fmu.experiment.gantry.substeps,
+                fmu.result.truth.rms * 1e6,
+                pd.result.truth.rms * 1e6
+            );
         }
-        let same = fmu.result.trace.iter().zip(&pd.result.trace).all(|(a, b)| a.v == b.v);
-        println!(
-            "substeps {}: PD-FMU ‖e‖₂ = {:.9} µm, PD {:.9} µm; every command identical: {same}",
-            fmu.experiment.gantry.substeps,
-            fmu.result.truth.rms * 1e6,
-            pd.result.truth.rms * 1e6
-        );
     }
 }
 
@@ -70,5 +74,59 @@ fn a_specs_relative_bars_hold_for_an_fmu() {
         .unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{text}{}", String::from_utf8_lossy(&o.stderr));
-    assert!(text.contains("all 2 bars pass"), "{text}");
+    assert!(text.contains("all 4 bars pass"), "{text}");
+}
+
+#[test]
+fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
+    // fmi2DoStep / fmi3DoStep fail from t = 0.5 s (the test FMUs' parameter fail_at); then a
+    // NaN output from t = 0.5 s (nan_at). The run stops at tick 2500, exit code 2, and the log
+    // written so far is finished: its summary section is there and run_end says it failed.
+    let dir = tempfile::tempdir().unwrap();
+    for (file, param, call) in [
+        ("pd.fmu", "fail_at", "fmi2DoStep at t = 0.500000 s returned Error"),
+        ("pd3.fmu", "fail_at", "fmi3DoStep at t = 0.500000 s returned Error"),
+        ("pd3.fmu", "nan_at", "the output is NaN at t = 0.500000 s"),
+    ] {
+        let scenario = dir.path().join("s.toml");
+        let fmu = support::repo("examples/fmu").join(file);
+        std::fs::write(
+            &scenario,
+            format!(
+                "name = \"failing\"\nmodel = {:?}\nduration = 1.0\nmetric_period = 0.5\n\
+                 [[controllers]]\nkind = \"fmu\"\nname = \"F\"\npath = {:?}\nparameters = {{ {param} = 0.5 }}\n",
+                support::defaults().model.display().to_string(),
+                fmu.display().to_string(),
+            ),
+        )
+        .unwrap();
+        let out = dir.path().join(format!("out-{file}-{param}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+            .arg("run")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{file} {param}: {err}");
+        assert!(
+            err.contains("diverged at step 2500") && err.contains(call),
+            "{file} {param}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        let log = harness::mcaplog::read_log(&out.join("failing_F.mcap")).unwrap();
+        assert!(
+            log.has_summary && log.read_error.is_none(),
+            "{file} {param}: the log is finished"
+        );
+        let end = log.end.expect("run_end metadata");
+        assert_ne!(end.get("status").map(String::as_str), Some("complete"), "{end:?}");
+        assert_eq!(
+            log.ticks.len(),
+            2500,
+            "{file} {param}: the ticks before the failure are logged"
+        );
+        println!("{file} {param}: exit 2, log finished with run_end {end:?}");
+    }
 }

@@ -62,7 +62,7 @@
 //! | [`experiment`] | a scenario parsed once into everything a run needs; the truth by name |
 //! | [`model`]      | compiling the MJCF, resolving names once, the ground truth θ         |
 //! | [`variant`]    | model variants by MjSpec editing: payloads, squareness, yaw, tool     |
-//! | [`fmu`]        | FMI 2.0 co-simulation FMUs as controllers (`kind = "fmu"`)          |
+//! | [`fmu`]        | FMI 2.0 and 3.0 co-simulation FMUs as controllers (`kind = "fmu"`)  |
 //! | [`mjcf`]       | the names the harness looks for in a model                           |
 //! | [`effects`]    | hardware effects: cogging, ripple, delay, noise, f_u(t), resonance  |
 //! | [`sim`]        | the closed loop of one or both axes, its trace, divergence checks     |

@@ -3,24 +3,16 @@
  * standard FMI 2.0 headers (vendor/fmi-sys/fmi-standard2/headers) and zipped with
  * modelDescription.xml into examples/fmu/pd.fmu.
  *
- * The law is rust-ctrl's PD (rust-ctrl/src/pd.rs), term by term in the same order:
- *
- *     w_d = k_ff*a_d - k_p*(x - x_d) - k_d*(v - v_d),    u = w_d / e_n
- *
- * computed at each fmi2DoStep from the inputs set before it; the output u is the command.
- * Two test parameters make it misbehave on purpose, for the suite's bad-input cases:
- * fail_at >= 0 makes every fmi2DoStep from that time on return fmi2Error, and nan_at >= 0
- * makes the output NaN from that time on. Both are -1 (never) by default.
+ * The law (pd_law.h, shared with the FMI 3.0 twin ../pd3/pd3.c) is rust-ctrl's PD, computed
+ * at each fmi2DoStep from the inputs set before it; the output u is the command. fail_at makes
+ * fmi2DoStep return fmi2Error, nan_at makes the output NaN (see pd_law.h).
  */
-#include <math.h>
 #include <stdlib.h>
-#include <string.h>
 
 char *strdup(const char *); /* POSIX; declared here for -std=c99 */
 
 #include "fmi2Functions.h"
-
-enum { X_D, V_D, A_D, X, V, U, K_P, K_D, K_FF, E_N, FAIL_AT, NAN_AT, N_VARS };
+#include "pd_law.h"
 
 typedef struct {
     fmi2Real r[N_VARS];
@@ -28,15 +20,7 @@ typedef struct {
     char *name; /* a copy: the importer's string lives only during fmi2Instantiate */
 } Pd;
 
-static void defaults(Pd *p) {
-    memset(p->r, 0, sizeof p->r);
-    p->r[K_P] = 1.0e4;
-    p->r[K_D] = 200.0;
-    p->r[K_FF] = 1.0;
-    p->r[E_N] = 1.55;
-    p->r[FAIL_AT] = -1.0;
-    p->r[NAN_AT] = -1.0;
-}
+static void defaults(Pd *p) { pd_defaults(p->r); }
 
 static void say(Pd *p, fmi2Status status, const char *msg) {
     if (p->cb.logger) p->cb.logger(p->cb.componentEnvironment, p->name, status, "logStatusError", "%s", msg);
@@ -103,13 +87,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
     Pd *p = c;
     (void)h; (void)no_prior;
-    fmi2Real *r = p->r;
-    if (r[FAIL_AT] >= 0.0 && t >= r[FAIL_AT]) { say(p, fmi2Error, "fmi2DoStep: failing on purpose (fail_at)"); return fmi2Error; }
-    fmi2Real e = r[X] - r[X_D];
-    fmi2Real edot = r[V] - r[V_D];
-    fmi2Real w_d = r[K_FF] * r[A_D] - r[K_P] * e - r[K_D] * edot;
-    r[U] = w_d / r[E_N];
-    if (r[NAN_AT] >= 0.0 && t >= r[NAN_AT]) r[U] = NAN;
+    if (pd_step(p->r, t) != 0) { say(p, fmi2Error, "fmi2DoStep: failing on purpose (fail_at)"); return fmi2Error; }
     return fmi2OK;
 }
 
