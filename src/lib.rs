@@ -32,6 +32,34 @@ pub use harness;
 pub use harness::rust_ctrl;
 use harness::rust_ctrl::Registry;
 
+/// `println!` that survives a closed standard output (`gantry-suite compare | head`): a line
+/// the reader no longer takes is dropped, and the command carries on, writes its files and
+/// exits with its own code (rather than panicking, as `println!` does on a broken pipe).
+macro_rules! say {
+    ($($t:tt)*) => {
+        $crate::write_out(&mut std::io::stdout(), format_args!("{}\n", format_args!($($t)*)))
+    };
+}
+
+/// `print!`'s twin of [`say!`].
+macro_rules! say_raw {
+    ($($t:tt)*) => {
+        $crate::write_out(&mut std::io::stdout(), format_args!($($t)*))
+    };
+}
+
+/// [`say!`] on standard error: warnings, errors and the logger's records.
+macro_rules! say_err {
+    ($($t:tt)*) => {
+        $crate::write_out(&mut std::io::stderr(), format_args!("{}\n", format_args!($($t)*)))
+    };
+}
+
+/// Writes to standard output or error, ignoring a failure (a reader gone away).
+fn write_out(to: &mut impl std::io::Write, args: std::fmt::Arguments<'_>) {
+    let _ = to.write_fmt(args);
+}
+
 pub mod cli;
 mod cmd;
 
@@ -75,7 +103,7 @@ impl log::Log for Stderr {
 
     fn log(&self, r: &log::Record) {
         if self.enabled(r.metadata()) {
-            eprintln!("{} {}", r.target(), r.args());
+            say_err!("{} {}", r.target(), r.args());
         }
     }
 
@@ -115,7 +143,7 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
         log::set_max_level(log::LevelFilter::Warn);
     }
     let _ = ctrlc::set_handler(|| {
-        eprintln!("\ninterrupt: stopping the runs and finishing their logs ...");
+        say_err!("\ninterrupt: stopping the runs and finishing their logs ...");
         STOP.store(true, Ordering::Relaxed);
     });
     let env = cmd::Env::new(registry, defaults, &STOP);
@@ -123,10 +151,10 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
         Ok(code) => code,
         Err(e) => {
             if let Some(harness::HarnessError::Interrupted { .. }) = e.downcast_ref::<harness::HarnessError>() {
-                eprintln!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
+                say_err!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
                 return ExitCode::from(130);
             }
-            eprintln!("error: {e:#}");
+            say_err!("error: {e:#}");
             ExitCode::from(2)
         }
     }

@@ -36,7 +36,7 @@ pub(crate) fn run(
         );
     }
     let rows = prof.rows();
-    println!(
+    say!(
         "ablation {}: {} rows × 6 runs, {} threads",
         profile_path.display(),
         rows.len(),
@@ -51,12 +51,12 @@ pub(crate) fn run(
     };
     let table = ablation::run(&env.ctx, &exp1, &exp2, &prof, &ordering, &opts)?;
     for w in &table.warnings {
-        eprintln!("warning: {w}");
+        say_err!("warning: {w}");
     }
     let text = ablation::text(&table.rows);
-    print!("\n{text}");
+    say_raw!("\n{text}");
     let files = ablation::write(&out, &table.rows, &text, &profile_path)?;
-    println!("\nwrote {}", list(&files));
+    say!("\nwrote {}", list(&files));
     env.wall_time();
     Ok(ExitCode::SUCCESS)
 }

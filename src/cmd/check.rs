@@ -42,7 +42,7 @@ pub(crate) fn run(
                 .count()
         })
         .sum();
-    println!(
+    say!(
         "check {}: {n_scenarios} scenario(s), {} run(s), {n_bars} bar(s){}",
         path.display(),
         spec.runs.len(),
@@ -61,7 +61,7 @@ pub(crate) fn run(
     };
     let checked = check::evaluate(&spec, &opts)?;
     let text = check::summary_text(&spec, &checked.bars);
-    print!("\n{text}");
+    say_raw!("\n{text}");
     let changes = match &base {
         None => vec![],
         Some(b) => {
@@ -72,7 +72,7 @@ pub(crate) fn run(
             let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
             let changes = baseline::compare(b, &now, &tol);
             let title = format!("against the baseline {}:", b.path.display());
-            print!("\n{}", baseline::table(&title, &changes, false));
+            say_raw!("\n{}", baseline::table(&title, &changes, false));
             write_atomic(
                 &out.join("baseline.txt"),
                 baseline::table(&title, &changes, true).as_bytes(),
@@ -94,7 +94,7 @@ pub(crate) fn run(
         &summary,
         harness::summary::summary_json(&summary, &checked.runs, &[], extra)?.as_bytes(),
     )?;
-    println!("JUnit report: {}; summary: {}", junit.display(), summary.display());
+    say!("JUnit report: {}; summary: {}", junit.display(), summary.display());
     env.wall_time();
     let pass = checked.pass() && changes.iter().all(|c| c.pass());
     Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })

@@ -38,7 +38,7 @@ pub(crate) fn run(
     let bars = SpecFile::load(&env.defaults.spec)?.bars;
     let logging = logging(logs, &out)?;
     let n_runs: usize = list.iter().map(|e| e.controllers.len()).sum();
-    println!(
+    say!(
         "compare: Experiment I ({}) and II ({}), {n_runs} runs of {} s on {} thread(s)",
         list[0].path.display(),
         list[1].path.display(),
@@ -62,8 +62,8 @@ pub(crate) fn run(
         text.push_str(&report::estimates_table(o));
         text.push('\n');
     }
-    print!("\n{text}");
-    println!("writing {} ...", out.display());
+    say_raw!("\n{text}");
+    say!("writing {} ...", out.display());
     let files = report::write_outputs(
         &out,
         "gantry-suite: the paper's comparative experiments",

@@ -30,18 +30,18 @@ pub(crate) fn run(a: &Path, b: &Path, threshold_um: f64, out: Option<PathBuf>) -
             now.substeps = base.runs[0].substeps;
             let changes = baseline::compare(&base, &[now], &diff::exact());
             let t = diff::traces(&la, &lb, threshold_um * 1e-6);
-            println!(
+            say!(
                 "{} ticks compared: largest |Δe| = {:.6} µm (RMS {:.6} µm)",
                 t.compared,
                 t.largest.max * 1e6,
                 t.largest.rms * 1e6
             );
             match t.first {
-                Some((k, time, d)) => println!(
+                Some((k, time, d)) => say!(
                     "the error traces part at tick {k}, t = {time:.4} s: Δe = {:+.6} µm (threshold {threshold_um} µm)",
                     d * 1e6
                 ),
-                None => println!("the error traces never differ by more than {threshold_um} µm"),
+                None => say!("the error traces never differ by more than {threshold_um} µm"),
             }
             let dir = out.unwrap_or_else(|| PathBuf::from("out/diff"));
             prepare_out_dir(&dir)?;
@@ -50,7 +50,7 @@ pub(crate) fn run(a: &Path, b: &Path, threshold_um: f64, out: Option<PathBuf>) -
                 format!("B: {}", lb.header.controller),
             );
             let names = diff::figure(&dir, &la, &lb, [na.as_str(), nb.as_str()])?;
-            println!(
+            say!(
                 "figure: {}",
                 names
                     .iter()
@@ -65,7 +65,7 @@ pub(crate) fn run(a: &Path, b: &Path, threshold_um: f64, out: Option<PathBuf>) -
             let changes = baseline::compare(&ra, &rb.runs, &diff::exact());
             for r in &ra.runs {
                 if rb.find(&r.experiment, &r.controller, r.substeps.unwrap_or(0)).is_none() {
-                    println!("only in A: {} {}", r.experiment, r.controller);
+                    say!("only in A: {} {}", r.experiment, r.controller);
                 }
             }
             (changes, ra, false)
@@ -73,7 +73,7 @@ pub(crate) fn run(a: &Path, b: &Path, threshold_um: f64, out: Option<PathBuf>) -
         _ => anyhow::bail!("diff compares two result folders or two .mcap logs, not one of each"),
     };
     let title = format!("{} (B) against {} (A):", b.display(), base.path.display());
-    print!("{}", baseline::table(&title, &changes, false));
+    say_raw!("{}", baseline::table(&title, &changes, false));
     let differs = traces_differ || changes.iter().any(|c| c.status != Status::Same);
     Ok(if differs { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }

@@ -11,12 +11,12 @@ pub(crate) fn run(parts: &[PathBuf], out: Option<PathBuf>) -> anyhow::Result<Exi
     let table = harness::sweep::merge(parts)?;
     prepare_out_dir(&out)?;
     let files = table.write(&out)?;
-    println!(
+    say!(
         "merged {} part(s): {} rows of sweep {}",
         parts.len(),
         table.rows.len(),
         table.sweep
     );
-    println!("wrote {}", list(&files));
+    say!("wrote {}", list(&files));
     Ok(ExitCode::SUCCESS)
 }

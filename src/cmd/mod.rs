@@ -42,7 +42,7 @@ impl Env {
     }
 
     pub fn wall_time(&self) {
-        println!("wall time {:.2} s", self.start.elapsed().as_secs_f64());
+        say!("wall time {:.2} s", self.start.elapsed().as_secs_f64());
     }
 }
 
@@ -109,7 +109,7 @@ pub(crate) fn logging(logs: &LogFlags, dir: &std::path::Path) -> anyhow::Result<
 /// One line per finished run.
 pub(crate) fn progress_line(o: &RunOutcome) {
     let t = o.result.truth.scaled(1e6);
-    println!(
+    say!(
         "  [{}] {:<4} done in {:5.2} s: ‖e‖₂ = {:8.3} µm, ‖e‖∞ = {:8.3} µm",
         o.scenario(),
         o.controller(),
@@ -141,7 +141,7 @@ pub(crate) fn run_with_progress(
 /// The last lines of `compare` and `run`: what they wrote.
 pub(crate) fn wrote(files: &[std::path::PathBuf], outs: &[RunOutcome], out: &std::path::Path, env: &Env) {
     let logs = outs.iter().filter(|o| o.log.is_some()).count();
-    println!(
+    say!(
         "wrote {} files and {logs} MCAP logs: {}",
         files.len(),
         out.join("report.html").display()
@@ -153,7 +153,7 @@ pub(crate) fn wrote(files: &[std::path::PathBuf], outs: &[RunOutcome], out: &std
 pub(crate) fn warn(experiments: &[Arc<Experiment>]) {
     for e in experiments {
         for w in e.warnings() {
-            eprintln!("warning: {w}");
+            say_err!("warning: {w}");
         }
     }
 }

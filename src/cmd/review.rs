@@ -56,9 +56,9 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
             tool_point: log.tool_norms(),
             counts: &log.counts,
         };
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        say!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!(
+        say!(
             "{}: {} / {} (model {}, sha256 {}…)",
             file.display(),
             h.scenario_name,
@@ -67,14 +67,14 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
             &h.model_sha256[..12.min(h.model_sha256.len())]
         );
         for (topic, n) in &log.counts {
-            println!("  {topic:<14} {n} messages");
+            say!("  {topic:<14} {n} messages");
         }
         let status = log
             .end
             .as_ref()
             .and_then(|e| e.get("status"))
             .map_or("none (the run did not end)", |s| s.as_str());
-        println!(
+        say!(
             "  run_end status: {status}{}",
             log.end
                 .as_ref()
@@ -84,14 +84,14 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
                 .unwrap_or_default()
         );
         if complete {
-            println!(
+            say!(
                 "  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s",
                 log.ticks.len(),
                 h.steps,
                 h.decimate
             );
         } else {
-            println!(
+            say!(
                 "  INCOMPLETE: {}{}; the data reaches t = {last_t:.4} s ({} ticks of {} planned)",
                 if log.has_summary {
                     "finished"
@@ -111,13 +111,17 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
         } else {
             ""
         };
-        println!(
+        say!(
             "  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}",
-            h.metric_period, t.rms, t.max, m.rms, m.max
+            h.metric_period,
+            t.rms,
+            t.max,
+            m.rms,
+            m.max
         );
         if let Some(c) = log.tool_norms() {
             let f = |n: &Norms| format!("{:.4} / {:.4}", n.rms, n.max);
-            println!(
+            say!(
                 "  tool point (RMS / max, µm): X {}, Y {}; induced X {}, Y {}; contour {}",
                 f(&c.tool_x),
                 f(&c.tool_y),
@@ -130,7 +134,7 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
     if let Some(dir) = plots {
         prepare_out_dir(dir)?;
         let files = report::log_figures(dir, &log)?;
-        println!("wrote {} figure files into {}", files.len(), dir.display());
+        say!("wrote {} figure files into {}", files.len(), dir.display());
     }
     Ok(if complete { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

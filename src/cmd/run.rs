@@ -30,7 +30,7 @@ pub(crate) fn run(
     };
     let e = Arc::new(Experiment::load(file, &env.ctx, &over)?);
     let logging = logging(logs, &out)?;
-    println!(
+    say!(
         "run {}: {} controller(s), {} s",
         file.display(),
         e.controllers.len(),
@@ -60,7 +60,7 @@ pub(crate) fn run(
         text.push_str(&report::estimates_table(o));
         text.push('\n');
     }
-    print!("\n{text}");
+    say_raw!("\n{text}");
     // The paper's findings where this is one of the paper's scenarios (exp1, exp2).
     let bars = SpecFile::load(&env.defaults.spec).map(|s| s.bars).unwrap_or_default();
     let findings = paper::findings(&bars, &outs);

@@ -18,7 +18,7 @@ pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env)
     prepare_out_dir(&out)?;
     let plan = Plan::load(file, &env.ctx)?;
     let todo = plan.rows_of(shard).len();
-    println!(
+    say!(
         "sweep {}: {} rows ({} parameter(s) × controllers){}, {} threads",
         file.display(),
         plan.rows.len(),
@@ -46,13 +46,13 @@ pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env)
     let table = plan.run(shard, &opts, &|_| bar.inc(1));
     bar.finish_and_clear();
     let table = table?;
-    print!("{}", table.summary());
+    say_raw!("{}", table.summary());
     let files = table.write(&out)?;
     let failed = table.rows.iter().filter(|r| !r.status.is_ok()).count();
     if failed > 0 {
-        println!("{failed} row(s) did not finish (see their status)");
+        say!("{failed} row(s) did not finish (see their status)");
     }
-    println!("wrote {}", list(&files));
+    say!("wrote {}", list(&files));
     env.wall_time();
     Ok(ExitCode::SUCCESS)
 }
