@@ -27,17 +27,23 @@ fn python() -> Option<String> {
     Some(py)
 }
 
-#[test]
-fn python_api_checks_pass() {
-    let Some(py) = python() else { return };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/test_bindings.py");
-    let o = Command::new(py).arg(script).output().unwrap();
+/// Runs `python/<script>` with `args`; it must succeed. Its output.
+fn run_script(py: &str, script: &str, args: &[&Path]) -> std::process::Output {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("python").join(script);
+    let o = Command::new(py).arg(path).args(args).output().unwrap();
     assert!(
         o.status.success(),
-        "{}{}",
+        "{script}: {}{}",
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+    o
+}
+
+#[test]
+fn python_api_checks_pass() {
+    let Some(py) = python() else { return };
+    run_script(&py, "test_bindings.py", &[]);
 }
 
 #[test]
@@ -50,9 +56,7 @@ fn official_mujoco_through_the_bindings_matches_the_native_harness() {
     let native = [r.truth.rms * 1e6, r.truth.max * 1e6];
     let est = r.last().theta;
 
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/cross_check.py");
-    let o = Command::new(py).arg(script).arg(&path).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run_script(&py, "cross_check.py", &[&path]);
     let runs: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(runs.len(), 2);
     let close = |a: f64, b: f64| a == b || ((a - b) / b).abs() <= 1e-9;
@@ -89,14 +93,7 @@ fn official_mujoco_through_the_bindings_matches_the_native_harness() {
 #[test]
 fn a_python_controller_through_the_harness_matches_the_native_cli_exactly() {
     let Some(py) = python() else { return };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/test_suite.py");
-    let o = Command::new(py).arg(script).output().unwrap();
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let o = run_script(&py, "test_suite.py", &[]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let compared = v["compared"].as_object().unwrap();
     assert_eq!(compared.len(), 3);

@@ -4,21 +4,12 @@
 use std::path::Path;
 use std::process::Command;
 
+/// `gantry-suite check specs/paper.toml ARGS` in `dir`.
 fn check(args: &[&str], dir: &Path) -> (Option<i32>, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .arg("check")
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(!text.contains("panicked"), "{text}");
-    (o.status.code(), text)
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml");
+    let mut all = vec!["check", spec.to_str().unwrap()];
+    all.extend(args);
+    suite(&all, dir)
 }
 
 #[test]
@@ -86,6 +77,7 @@ fn a_baseline_gates_what_got_worse() {
     assert!(text.contains("nowhere"), "{text}");
 }
 
+/// `gantry-suite ARGS` in `dir`: the exit code and stdout followed by stderr (never a panic).
 fn suite(args: &[&str], dir: &Path) -> (Option<i32>, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
         .args(args)

@@ -221,13 +221,7 @@ pub fn run(
         }
         pairs.push(pair);
     }
-    let inner = RunOptions {
-        logging: None,
-        pool: None,
-        in_place: opts.in_place,
-        stop: opts.stop,
-        on_done: &|_| {},
-    };
+    let inner = opts.nested();
     let results = runner::map(opts, &pairs, |pair| runner::run(pair, &inner));
     let mut out = vec![];
     let mut warnings = vec![];

@@ -167,7 +167,7 @@ impl Recorded {
             experiment: o.scenario().to_string(),
             controller: o.controller().to_string(),
             substeps: Some(o.experiment.gantry.substeps),
-            metrics: Metric::PER_RUN.iter().map(|m| (m.to_string(), o.metric(*m))).collect(),
+            metrics: o.metrics(),
         }
     }
 }

@@ -7,6 +7,7 @@
 //! Everything a run may vary by is passed in [`RunOptions`]: the MCAP logs, the thread pool,
 //! the stop flag (set by a Ctrl-C handler, say), and a callback per finished run. Nothing
 //! here prints.
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -52,6 +53,21 @@ impl Default for RunOptions<'_> {
             pool: None,
             in_place: false,
             stop: &NEVER_STOP,
+            on_done: &|_| {},
+        }
+    }
+}
+
+impl<'a> RunOptions<'a> {
+    /// The options of the runs nested in a [`map`] under these (an ablation's pairs, a
+    /// sweep's rows): the same stop flag and in-place choice; no logs, no pool of their own
+    /// (the outer map holds the threads), nothing reported per run.
+    pub fn nested(&self) -> RunOptions<'a> {
+        RunOptions {
+            logging: None,
+            pool: None,
+            in_place: self.in_place,
+            stop: self.stop,
             on_done: &|_| {},
         }
     }
@@ -113,6 +129,13 @@ impl RunOutcome {
     /// A figure of this run.
     pub fn metric(&self, m: Metric) -> Option<f64> {
         m.of(&self.view())
+    }
+
+    /// Every figure of this run by its metric's name ([`Metric::PER_RUN`]; `None` where the
+    /// run has no such figure): summary.json's `metrics`, and what a baseline compares.
+    pub fn metrics(&self) -> BTreeMap<String, Option<f64>> {
+        let view = self.view();
+        Metric::PER_RUN.iter().map(|m| (m.to_string(), m.of(&view))).collect()
     }
 }
 

@@ -5,9 +5,11 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::baseline::Change;
+use crate::check::{self, Checked, Spec};
 use crate::crossaxis::CrossAxis;
 use crate::error::HarnessError;
-use crate::metrics::Metric;
+use crate::output::write_atomic;
 use crate::paper::{Finding, PaperFigures, table_one};
 use crate::runner::RunOutcome;
 
@@ -33,7 +35,7 @@ pub struct RunSummary {
     /// The same from the measured (quantized) position (µm).
     pub rms_measured_um: f64,
     pub max_measured_um: f64,
-    /// Every figure of the run by its metric's name ([`Metric::PER_RUN`]; `null` where the run
+    /// Every figure of the run by its metric's name ([`crate::metrics::Metric::PER_RUN`]; `null` where the run
     /// has none): what `check --baseline` and `diff` compare.
     pub metrics: BTreeMap<String, Option<f64>>,
     /// Physics substeps per control period (also in `settings`): with `experiment` and
@@ -87,7 +89,7 @@ impl RunSummary {
             max_um: t.max,
             rms_measured_um: m.rms,
             max_measured_um: m.max,
-            metrics: Metric::PER_RUN.iter().map(|m| (m.to_string(), o.metric(*m))).collect(),
+            metrics: o.metrics(),
             substeps: e.gantry.substeps,
             theta_names: p.theta_names.clone(),
             final_estimates: o.final_estimates(),
@@ -103,6 +105,29 @@ impl RunSummary {
             settings,
         }
     }
+}
+
+/// A check's results as `check` writes them, each file atomically: the JUnit XML at `junit`
+/// and summary.json at `summary`, with every run, the bars, and the comparison with the
+/// baseline folder `baseline.0` (its `changes`) when there is one.
+pub fn write_check(
+    spec: &Spec,
+    checked: &Checked,
+    baseline: Option<(&std::path::Path, &[Change])>,
+    junit: &std::path::Path,
+    summary: &std::path::Path,
+) -> Result<(), HarnessError> {
+    let changes = baseline.map_or(&[][..], |(_, c)| c);
+    write_atomic(junit, check::junit_xml(spec, &checked.bars, changes).as_bytes())?;
+    let mut extra = serde_json::Map::new();
+    extra.insert("bars".into(), serde_json::to_value(&checked.bars).unwrap_or_default());
+    if let Some((path, changes)) = baseline {
+        extra.insert(
+            "baseline".into(),
+            serde_json::json!({ "path": path.display().to_string(), "changes": changes }),
+        );
+    }
+    write_atomic(summary, summary_json(summary, &checked.runs, &[], extra)?.as_bytes())
 }
 
 /// The whole summary.json text: the versions, every run, the findings, and `extra` keys

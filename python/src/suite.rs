@@ -473,16 +473,8 @@ pub fn check_spec<'py>(
     if let Some(dir) = &out {
         let w = |e: HarnessError| PyValueError::new_err(e.to_string());
         output::prepare_out_dir(dir).map_err(w)?;
-        output::write_atomic(
-            &dir.join("junit.xml"),
-            harness::check::junit_xml(&s, &checked.bars, &[]).as_bytes(),
-        )
-        .map_err(w)?;
-        let mut extra = serde_json::Map::new();
-        extra.insert("bars".into(), serde_json::to_value(&checked.bars).unwrap_or_default());
-        let summary = dir.join("summary.json");
-        let json = harness::summary::summary_json(&summary, &checked.runs, &[], extra).map_err(w)?;
-        output::write_atomic(&summary, json.as_bytes()).map_err(w)?;
+        harness::summary::write_check(&s, &checked, None, &dir.join("junit.xml"), &dir.join("summary.json"))
+            .map_err(w)?;
     }
     let d = PyDict::new(py);
     d.set_item("pass", checked.pass())?;

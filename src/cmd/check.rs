@@ -80,20 +80,9 @@ pub(crate) fn run(
             changes
         }
     };
-    write_atomic(&junit, check::junit_xml(&spec, &checked.bars, &changes).as_bytes())?;
-    let mut extra = serde_json::Map::new();
-    extra.insert("bars".into(), serde_json::to_value(&checked.bars)?);
-    if let Some(b) = &base {
-        extra.insert(
-            "baseline".into(),
-            serde_json::json!({ "path": b.path.display().to_string(), "changes": changes }),
-        );
-    }
     let summary = out.join("summary.json");
-    write_atomic(
-        &summary,
-        harness::summary::summary_json(&summary, &checked.runs, &[], extra)?.as_bytes(),
-    )?;
+    let compared = base.as_ref().map(|b| (b.path.as_path(), changes.as_slice()));
+    harness::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
     say!("JUnit report: {}; summary: {}", junit.display(), summary.display());
     env.wall_time();
     let pass = checked.pass() && changes.iter().all(|c| c.pass());

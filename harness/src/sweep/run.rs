@@ -59,13 +59,7 @@ impl Plan {
         on_row: &(dyn Fn(&Row) + Sync),
     ) -> Result<Table, HarnessError> {
         let todo = self.rows_of(shard);
-        let inner = RunOptions {
-            logging: None,
-            pool: None,
-            in_place: opts.in_place,
-            stop: opts.stop,
-            on_done: &|_| {},
-        };
+        let inner = opts.nested();
         let rows = runner::map(opts, &todo, |&i| {
             let r = self.run_row(i, &inner)?;
             on_row(&r);
