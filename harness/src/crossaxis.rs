@@ -146,7 +146,7 @@ pub fn measure(
         contour: t.contour,
         x_theta_names: x_theta_names.iter().map(|s| s.to_string()).collect(),
         x_estimates: b.theta().to_vec(),
-        x_true_theta: g.truth_x.theta_lumped().to_vec(),
+        x_true_theta: g.truth_x.map(|t| t.theta_lumped().to_vec()).unwrap_or_default(),
         estimate: estimate(g, mech, spec, r.n_metric),
     })
 }
@@ -195,7 +195,7 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
             MjData::new(m.clone()),
         ))
     });
-    let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, crate::mjcf::Y_JOINT);
+    let y_joint = m.name_to_id(MjtObjBase::mjOBJ_JOINT, &g.plant.y.joint);
     let y_carried = y_joint.map(|j| subtree(m.jnt_bodyid()[j] as usize)).unwrap_or_default();
     let site = g.tool_site;
     let (mut ix, mut iy) = (Vec::with_capacity(n_metric), Vec::with_capacity(n_metric));
@@ -204,8 +204,8 @@ pub fn estimate(g: &Gantry, mech: &Mechanisms, spec: &LoopSpec, n_metric: usize)
         let (rx, ry) = (xl.trajectory.at(t), spec.trajectory.at(t));
         let dy = ry.x - y_r0;
         let (mut i_x, mut i_y) = (-sa * dy, (ca - 1.0) * dy);
-        if let (Some((k_yaw, j, yawing, data)), Some(site)) = (yaw.as_mut(), site) {
-            data.qpos_mut()[g.x.qpos] = rx.x;
+        if let (Some((k_yaw, j, yawing, data)), Some(site), Some(gx)) = (yaw.as_mut(), site, g.x) {
+            data.qpos_mut()[gx.qpos] = rx.x;
             data.qpos_mut()[g.y.qpos] = ry.x;
             data.qpos_mut()[m.jnt_qposadr()[*j] as usize] = 0.0;
             data.kinematics();

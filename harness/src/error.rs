@@ -183,6 +183,13 @@ pub enum HarnessError {
     ActuatorTransmission { path: PathBuf, name: String, joint: String },
     #[error("model {path}: actuator '{name}' must be a plain motor (fixed gain, no bias, no dynamics)")]
     NotMotor { path: PathBuf, name: String },
+    /// An element of a driven axis breaks a rule of the plant (1).
+    #[error("model {}: {element} {rule}", path.display())]
+    AxisRule {
+        path: PathBuf,
+        element: String,
+        rule: String,
+    },
     #[error("model {path}: joint '{name}': {what} = {value} must be {must}")]
     BadJointParameter {
         path: PathBuf,

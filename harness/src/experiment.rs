@@ -74,6 +74,61 @@ pub struct ControllerPlan {
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
     /// The estimates whose truth lies outside Ω (Assumption 2 violated), described.
     pub truth_outside_omega: Vec<String>,
+    /// Lemma 2 for a controller that estimates the dead-zone with a threshold H (C3).
+    pub lemma2: Option<Lemma2>,
+}
+
+/// Lemma 2 checked for one controller: its threshold H against the bound for its Ω and the
+/// scenario's dead-zone (recorded in summary.json; metric `lemma2_margin` = H − bound).
+///
+/// The paper's Lemma 2 takes `H = max{Δ(m_r b_r), Δ(m_l b_l)}`, the widths of Ω in the
+/// products. Its proof (Appendix C) also needs `(m_r b_r)_max / m̂_r ≥ b_r` for every m̂_r
+/// in Ω, which the widths alone do not give. What the inverse (4) needs for `v ≥ b_r`
+/// whenever `w_d ≥ H`, with any estimates in Ω, is `w_d ≥ m̂_r·b_r − (m_r b_r)^`, i.e.
+/// `H ≥ m_r,max·b_r − (m_r b_r)_min`, and on the left `H ≥ (m_l b_l)_max − m_l,max·b_l`,
+/// with the true break points `b_r`, `b_l` of the scenario's dead-zone (volts: where the
+/// branches begin, which gravity along the axis does not move). The suite requires both, the paper's and this one: `bound`
+/// is the larger. The default Ω (38) and dead-zone (36) give 0.6 and 0.7, and the paper's
+/// H = 0.7 meets both.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Lemma2 {
+    /// The controller's H.
+    pub h: f64,
+    /// The paper's bound: the larger width of Ω in m_r·b_r and m_l·b_l.
+    pub h_paper: f64,
+    /// The bound from the true break points and Ω's slopes (see the type's comment).
+    pub h_break_points: f64,
+    /// max(h_paper, h_break_points).
+    pub bound: f64,
+    /// H ≥ bound (to 1e-9, relative).
+    pub holds: bool,
+}
+
+impl Lemma2 {
+    /// Lemma 2 for estimates named `names` with truth `truth`, Ω `bounds` and threshold
+    /// `h`; none where the controller does not estimate the four dead-zone parameters.
+    pub fn of(names: &[String], dz: &DeadZone, bounds: &Option<(Vec<f64>, Vec<f64>)>, h: Option<f64>) -> Option<Self> {
+        let h = h?;
+        let (lo, hi) = bounds.as_ref()?;
+        let at = |n: &str| {
+            names
+                .iter()
+                .position(|x| x == n)
+                .filter(|&i| i < lo.len() && i < hi.len())
+        };
+        let (mr, mrbr, ml, mlbl) = (at("m_r")?, at("m_r*b_r")?, at("m_l")?, at("m_l*b_l")?);
+        let h_paper = (hi[mrbr] - lo[mrbr]).max(hi[mlbl] - lo[mlbl]);
+        let (b_r, b_l) = (dz.b_r, dz.b_l);
+        let h_break_points = (hi[mr] * b_r - lo[mrbr]).max(hi[mlbl] - hi[ml] * b_l);
+        let bound = h_paper.max(h_break_points);
+        Some(Self {
+            h,
+            h_paper,
+            h_break_points,
+            bound,
+            holds: h >= bound * (1.0 - 1e-9),
+        })
+    }
 }
 
 impl std::fmt::Debug for ControllerPlan {
@@ -136,7 +191,8 @@ pub fn truth_of(name: &str, truth: &AxisTruth, dz: Option<&DeadZone>) -> Option<
         "B" => return Some(truth.b),
         "A" => return Some(truth.a),
         "E" => return Some(truth.e),
-        "f_N" => return Some(0.0),
+        // The nominal f_u: gravity along the axis, 0 on a horizontal one (see AxisTruth::theta).
+        "f_N" => return Some(truth.gravity),
         _ => {}
     }
     let dz = dz?;
@@ -317,7 +373,22 @@ impl Experiment {
             None if file.model == "default" => ctx.default_model.clone(),
             None => path.parent().unwrap_or(Path::new(".")).join(&file.model),
         };
-        let model = model::compile(&model_path, &file.variant())?;
+        if !model_path.is_file() && over.model.is_none() && file.model != "default" {
+            return Err(rule(
+                "model",
+                format!(
+                    "'{}' is {}: no such file (a relative model path is taken from the scenario file's folder; \"default\" is the suite's own model)",
+                    file.model,
+                    model_path.display()
+                ),
+            ));
+        }
+        let carriages = if file.needs_carriages() {
+            model::carriages(&model_path, &file.plant)?
+        } else {
+            model::Carriages::default()
+        };
+        let model = model::compile(&model_path, &file.variant(&carriages))?;
         let substeps = over.substeps.unwrap_or(file.substeps());
         let n = substeps.resolve(loop_spec.ts, model.opt().timestep).map_err(|e| {
             // A command's override is not a key of the file.
@@ -327,7 +398,7 @@ impl Experiment {
                 e.in_file(path)
             }
         })?;
-        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n)?;
+        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)?;
 
         // 3. The references against the model's travel.
         loop_spec.check_model(&gantry).map_err(in_file)?;
@@ -358,6 +429,9 @@ impl Experiment {
                 .collect::<Vec<_>>();
             let bounds = probe.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
             let truth_outside_omega = outside(&theta_names, &truth, &bounds);
+            let lemma2 = axis
+                .1
+                .and_then(|dz| Lemma2::of(&theta_names, dz, &bounds, probe.lemma2_h()));
             Ok::<_, HarnessError>(ControllerPlan {
                 name,
                 kind: entry.kind.clone(),
@@ -367,6 +441,7 @@ impl Experiment {
                 truth,
                 bounds,
                 truth_outside_omega,
+                lemma2,
             })
         };
         let controllers = file
@@ -404,7 +479,8 @@ impl Experiment {
                 } else {
                     c.params.clone()
                 };
-                Some(plan(key, name, c, params.as_ref(), (&gantry.truth_x, None))?)
+                let (_, truth_x) = gantry.x_or("x_axis").map_err(in_file)?;
+                Some(plan(key, name, c, params.as_ref(), (&truth_x, None))?)
             }
         };
 
@@ -424,21 +500,43 @@ impl Experiment {
         })
     }
 
-    /// What the user should know before the runs: the truths outside the Ω a controller
-    /// runs with (Assumption 2).
+    /// What the user should know before the runs: what the model does that a run may
+    /// suffer from (an actuator that clips), the truths outside the Ω a controller runs
+    /// with (Assumption 2), and an H below Lemma 2's bound.
     pub fn warnings(&self) -> Vec<Warning> {
-        self.controllers
+        let mut out: Vec<Warning> = self
+            .gantry
+            .warnings
             .iter()
-            .filter(|c| !c.truth_outside_omega.is_empty())
-            .map(|c| Warning {
+            .map(|m| Warning {
                 scenario: self.name.clone(),
-                controller: c.name.clone(),
-                message: format!(
-                    "the true θ lies outside the Ω it runs with (Assumption 2): {}; widen theta_min/theta_max to contain it",
-                    c.truth_outside_omega.join(", ")
-                ),
+                controller: "(model)".into(),
+                message: m.clone(),
             })
-            .collect()
+            .collect();
+        for c in &self.controllers {
+            if !c.truth_outside_omega.is_empty() {
+                out.push(Warning {
+                    scenario: self.name.clone(),
+                    controller: c.name.clone(),
+                    message: format!(
+                        "the true θ lies outside the Ω it runs with (Assumption 2): {}; widen theta_min/theta_max to contain it",
+                        c.truth_outside_omega.join(", ")
+                    ),
+                });
+            }
+            if let Some(l) = c.lemma2.as_ref().filter(|l| !l.holds) {
+                out.push(Warning {
+                    scenario: self.name.clone(),
+                    controller: c.name.clone(),
+                    message: format!(
+                        "H = {} is below Lemma 2's bound {:.4} for its Ω and the dead-zone (Ω's widths: {:.4}, the break points: {:.4}), so its estimator may regress on commands inside the dead-zone; set params.h >= {:.4}",
+                        l.h, l.bound, l.h_paper, l.h_break_points, l.bound
+                    ),
+                });
+            }
+        }
+        out
     }
 
     /// The controller plan named `name`.

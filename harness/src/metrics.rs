@@ -35,6 +35,12 @@ pub enum Metric {
     EstimateInducedXRmsUm,
     EstimateInducedYRmsUm,
     ContourRmsUm,
+    /// H − Lemma 2's bound for the controller's Ω and the dead-zone
+    /// ([`crate::experiment::Lemma2`]): ≥ 0 when the lemma holds; none for a controller
+    /// without H. A spec requires the lemma with `min = 0`.
+    Lemma2Margin,
+    /// Ticks at which an actuator limit clipped Y's command (0 without limits).
+    SaturatedTicks,
     /// A run's ‖e‖₂ over another's.
     RmsRatio,
     /// A run's ‖e‖∞ over another's.
@@ -50,11 +56,14 @@ pub struct RunView<'a> {
     /// The controller's Ω, if it has one.
     pub bounds: Option<(&'a [f64], &'a [f64])>,
     pub cross: Option<&'a CrossAxis>,
+    /// The controller's Lemma 2, if it has an H.
+    pub lemma2: Option<&'a crate::experiment::Lemma2>,
 }
 
 impl Metric {
     /// The columns of a sweep's table, in order (every figure of a single run but
-    /// `estimates_outside_bounds`, which needs the whole trace).
+    /// `estimates_outside_bounds`, which needs the whole trace, and the settings' checks
+    /// `lemma2_margin` and `saturated_ticks`, which the sweep reports as warnings).
     pub const SWEEP_COLUMNS: [Metric; 13] = [
         Metric::RmsUm,
         Metric::MaxUm,
@@ -72,7 +81,7 @@ impl Metric {
     ];
 
     /// Every figure of one run (all but the ratios), in table order: summary.json's `metrics`.
-    pub const PER_RUN: [Metric; 14] = [
+    pub const PER_RUN: [Metric; 16] = [
         Metric::RmsUm,
         Metric::MaxUm,
         Metric::RmsMeasuredUm,
@@ -87,10 +96,12 @@ impl Metric {
         Metric::EstimateInducedXRmsUm,
         Metric::EstimateInducedYRmsUm,
         Metric::ContourRmsUm,
+        Metric::Lemma2Margin,
+        Metric::SaturatedTicks,
     ];
 
     /// Every metric.
-    pub const ALL: [Metric; 16] = [
+    pub const ALL: [Metric; 18] = [
         Metric::RmsUm,
         Metric::MaxUm,
         Metric::RmsMeasuredUm,
@@ -105,6 +116,8 @@ impl Metric {
         Metric::EstimateInducedXRmsUm,
         Metric::EstimateInducedYRmsUm,
         Metric::ContourRmsUm,
+        Metric::Lemma2Margin,
+        Metric::SaturatedTicks,
         Metric::RmsRatio,
         Metric::MaxRatio,
     ];
@@ -126,6 +139,8 @@ impl Metric {
             Metric::EstimateInducedXRmsUm => "estimate_induced_x_rms_um",
             Metric::EstimateInducedYRmsUm => "estimate_induced_y_rms_um",
             Metric::ContourRmsUm => "contour_rms_um",
+            Metric::Lemma2Margin => "lemma2_margin",
+            Metric::SaturatedTicks => "saturated_ticks",
             Metric::RmsRatio => "rms_ratio",
             Metric::MaxRatio => "max_ratio",
         }
@@ -156,6 +171,8 @@ impl Metric {
             Metric::EstimateInducedXRmsUm => c.map(|c| c.estimate.induced_x.rms),
             Metric::EstimateInducedYRmsUm => c.map(|c| c.estimate.induced_y.rms),
             Metric::ContourRmsUm => c.map(|c| c.contour.rms),
+            Metric::Lemma2Margin => r.lemma2.map(|l| l.h - l.bound),
+            Metric::SaturatedTicks => Some(r.result.saturation.ticks as f64),
             Metric::RmsRatio | Metric::MaxRatio => None,
         }
     }
@@ -247,7 +264,14 @@ mod tests {
         assert_eq!(per_run, Metric::PER_RUN);
         let columns: Vec<Metric> = per_run
             .into_iter()
-            .filter(|m| *m != Metric::EstimatesOutsideBounds)
+            .filter(|m| {
+                ![
+                    Metric::EstimatesOutsideBounds,
+                    Metric::Lemma2Margin,
+                    Metric::SaturatedTicks,
+                ]
+                .contains(m)
+            })
             .collect();
         assert_eq!(columns, Metric::SWEEP_COLUMNS);
     }

@@ -59,8 +59,10 @@ fn install_mujoco_log_handler() {
     });
 }
 
-/// Names of one axis in the MJCF.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// Names of one driven axis in the MJCF: a slide joint and the motor that drives it
+/// (`y = { joint = "...", actuator = "..." }` in a scenario's `[plant]`).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxisNames {
     pub joint: String,
     pub actuator: String,
@@ -81,6 +83,56 @@ impl AxisNames {
     }
 }
 
+/// Which elements of an MJCF the harness drives and measures: a scenario's `[plant]` table.
+///
+/// The defaults are the names of `models/gantry.xml` (see [`crate::mjcf`]), so a scenario
+/// without a `[plant]` table runs that model as before. The X axis is optional: when `x` is
+/// not given, X is the joint `x` with the motor `x_motor` if the model has a joint of that
+/// name (other than Y's), and otherwise the model has no X axis (a single-axis stage: every
+/// single-axis feature runs; a two-axis run, `x_axis`, is refused naming the key).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantMap {
+    /// The paper's axis, behind the dead-zone.
+    pub y: AxisNames,
+    /// The second axis (a two-axis run's X loop); none: see above.
+    pub x: Option<AxisNames>,
+    /// The tool point of a two-axis run, and the site a `mechanisms.tool_offset` moves.
+    pub tool_site: String,
+    /// The body carrying the test load: what `effects.resonance` mounts compliantly and
+    /// where `mechanisms.tool_offset` is measured from. Payloads (`carriage = "y"` or
+    /// `"x"`) ride on the body that holds that axis's joint.
+    pub payload_body: String,
+}
+
+impl Default for PlantMap {
+    fn default() -> Self {
+        Self {
+            y: AxisNames::y(),
+            x: None,
+            tool_site: mjcf::TOOL_SITE.into(),
+            payload_body: mjcf::LOAD.into(),
+        }
+    }
+}
+
+impl PlantMap {
+    /// Whether this is the default map (a scenario without `[plant]`).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The X axis's names in `model`: the given ones, or the default `x`/`x_motor` where the
+    /// model has a joint `x` that is not Y's (see the type's comment).
+    pub fn x_in(&self, model: &MjModel) -> Option<AxisNames> {
+        if let Some(x) = &self.x {
+            return Some(x.clone());
+        }
+        let d = AxisNames::x();
+        (d.joint != self.y.joint && model.name_to_id(MjtObjBase::mjOBJ_JOINT, &d.joint).is_some()).then_some(d)
+    }
+}
+
 /// Indices of one axis, resolved once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisIndex {
@@ -89,6 +141,10 @@ pub struct AxisIndex {
     pub actuator: usize,
     /// Joint range (m), if limited.
     pub range: Option<[f64; 2]>,
+    /// The voltages the actuator passes: its `ctrlrange`, and its `forcerange` and the
+    /// joint's `actuatorfrcrange` divided by the gear (MuJoCo clips to the narrowest); none
+    /// where nothing clips. A run counts the ticks whose command lies outside.
+    pub ctrl_limit: Option<[f64; 2]>,
 }
 
 /// The physical parameters of one axis, from the compiled model.
@@ -102,18 +158,36 @@ pub struct AxisTruth {
     pub a: f64,
     /// E = gear·gain/M (m/s²/V).
     pub e: f64,
+    /// g_a: gravity's acceleration along the axis (m/s²), the weight of everything the
+    /// joint moves projected on its direction, over M. 0 for a horizontal axis. See
+    /// [`AxisTruth::theta`] for how it enters the truth.
+    #[serde(default)]
+    pub gravity: f64,
 }
 
 impl AxisTruth {
     /// The paper's θ for a dead-zone `dz` (in volts, without E) in front of this axis.
+    ///
+    /// **Gravity.** Along a tilted or vertical axis gravity is a known constant force: in
+    /// (1) it is part of f_u, constant, `g_a` = [`AxisTruth::gravity`]. A constant is what
+    /// the regressor's `−1` column of (26) multiplies on each branch of the dead-zone, so on
+    /// the branch `v ≥ b_r` the plant reads `ẍ = −Bẋ − A·S_f + m_r·v − (m_r·b_r − g_a)`,
+    /// and likewise on the left. The estimates that converge are therefore the intercepts
+    /// shifted by gravity: the truth of `m_r*b_r` is `E·m_r·b_r − g_a`, of `m_l*b_l`
+    /// `E·m_l·b_l − g_a`, and of C1/C2/C4's `f_N` (the nominal f_u) `g_a`. This is the
+    /// reading in which the paper's structure still holds (Assumption 2: the shifted
+    /// `m_r·b_r` stays positive and `m_l·b_l` negative, which [`Gantry::configure`]'s
+    /// callers check through Ω); the alternative, gravity left to d̂_c, cannot converge,
+    /// since d̂_c and the intercepts are not separately identifiable on one branch.
+    /// Horizontal axes have `g_a = 0` exactly and the truth of eq. (37).
     pub fn theta(&self, dz: &DeadZone) -> [f64; 6] {
         let p = dz.scaled(self.e).products();
-        [self.b, self.a, p[0], p[1], p[2], p[3]]
+        [self.b, self.a, p[0], p[1] - self.gravity, p[2], p[3] - self.gravity]
     }
 
-    /// The lumped θ = [B, A, E, f_N = 0] of C1/C2/C4.
+    /// The lumped θ = [B, A, E, f_N = g_a] of C1/C2/C4.
     pub fn theta_lumped(&self) -> [f64; 4] {
-        [self.b, self.a, self.e, 0.0]
+        [self.b, self.a, self.e, self.gravity]
     }
 }
 
@@ -122,14 +196,20 @@ impl AxisTruth {
 pub struct Gantry {
     pub path: PathBuf,
     pub model: Arc<MjModel>,
+    /// The names it was resolved by (X filled in where the model has one).
+    pub plant: PlantMap,
     pub y: AxisIndex,
-    pub x: AxisIndex,
+    /// The X axis, if the model has one (a single-axis stage has none).
+    pub x: Option<AxisIndex>,
     pub truth_y: AxisTruth,
-    pub truth_x: AxisTruth,
+    pub truth_x: Option<AxisTruth>,
     /// Physics substeps per control period; timestep = Ts/substeps.
     pub substeps: usize,
-    /// The tool-point site (`tool`), if the model has one.
+    /// The tool-point site (`plant.tool_site`), if the model has one.
     pub tool_site: Option<usize>,
+    /// What the model does that a user should know about and that does not stop a run
+    /// (an actuator that clips, for example), each naming the element.
+    pub warnings: Vec<String>,
 }
 
 /// How many physics steps a control period gets: given directly, or from a timestep that
@@ -140,7 +220,6 @@ pub enum Substeps {
     Timestep(f64),
     FromModel,
 }
-
 impl Substeps {
     /// The substep count for a control period `ts` (s, > 0) and a model timestep `model_dt`.
     pub fn resolve(self, ts: f64, model_dt: f64) -> Result<usize, SettingError> {
@@ -192,7 +271,61 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     }
 }
 
-fn resolve(model: &MjModel, path: &Path, names: &AxisNames) -> Result<AxisIndex, HarnessError> {
+/// The carriages of a model: the bodies that hold Y's and X's joints, where payloads ride.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Carriages {
+    pub y: String,
+    pub x: Option<String>,
+}
+
+impl Default for Carriages {
+    /// `models/gantry.xml`'s.
+    fn default() -> Self {
+        Self {
+            y: mjcf::Y_CARRIAGE.into(),
+            x: Some(mjcf::X_CARRIAGE.into()),
+        }
+    }
+}
+
+/// The carriages of the model file at `path` under the names of `plant`, read from the
+/// plain compiled file; a missing joint is named as in [`Gantry::configure`].
+pub fn carriages(path: &Path, plant: &PlantMap) -> Result<Carriages, HarnessError> {
+    let model = compile(path, &Variant::default())?;
+    let body_of = |joint: &str| -> Result<String, HarnessError> {
+        let j = (!joint.contains('\0'))
+            .then(|| model.name_to_id(MjtObjBase::mjOBJ_JOINT, joint))
+            .flatten()
+            .ok_or_else(|| HarnessError::MissingJoint {
+                path: path.into(),
+                name: joint.into(),
+            })?;
+        let b = model.jnt_bodyid()[j] as usize;
+        Ok(model
+            .id_to_name(MjtObjBase::mjOBJ_BODY, b)
+            .map_or_else(|| format!("#{b}"), String::from))
+    };
+    Ok(Carriages {
+        y: body_of(&plant.y.joint)?,
+        x: plant.x_in(&model).map(|x| body_of(&x.joint)).transpose()?,
+    })
+}
+
+fn actuator_name(model: &MjModel, a: usize) -> String {
+    model
+        .id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a)
+        .map_or_else(|| format!("#{a}"), String::from)
+}
+
+/// Resolves one axis's names to indices and checks what the plant (1) needs of them: a
+/// slide joint driven by exactly one plain motor. Clipping (`ctrlrange`, `forcerange`,
+/// `actuatorfrcrange`) is allowed and goes into `warnings`, naming the element.
+fn resolve(
+    model: &MjModel,
+    path: &Path,
+    names: &AxisNames,
+    warnings: &mut Vec<String>,
+) -> Result<AxisIndex, HarnessError> {
     let missing_joint = || HarnessError::MissingJoint {
         path: path.into(),
         name: names.joint.clone(),
@@ -235,12 +368,80 @@ fn resolve(model: &MjModel, path: &Path, names: &AxisNames) -> Result<AxisIndex,
             name: names.actuator.clone(),
         });
     }
+    // Another actuator on the same joint would add a force the harness neither commands
+    // nor knows (its ctrl stays 0, but a bias or a second motor's gain would not).
+    let others: Vec<String> = (0..model.actuator_trntype().len())
+        .filter(|&b| {
+            b != a && model.actuator_trntype()[b] == mjtTrn::mjTRN_JOINT && model.actuator_trnid()[b][0] as usize == j
+        })
+        .map(|b| format!("'{}'", actuator_name(model, b)))
+        .collect();
+    if !others.is_empty() {
+        return Err(HarnessError::AxisRule {
+            path: path.into(),
+            element: format!("joint '{}'", names.joint),
+            rule: format!(
+                "is driven by actuator '{}' and also by {}: an axis of the harness has exactly one motor",
+                names.actuator,
+                others.join(", ")
+            ),
+        });
+    }
+    let stiffness = model.jnt_stiffness()[j];
+    if stiffness != 0.0 {
+        return Err(HarnessError::AxisRule {
+            path: path.into(),
+            element: format!("joint '{}'", names.joint),
+            rule: format!("has stiffness = {stiffness}: a spring on a driven axis is not in the plant (1), must be 0"),
+        });
+    }
+    let gear = model.actuator_gear()[a][0] * model.actuator_gainprm()[a][0];
+    let mut limit = [f64::NEG_INFINITY, f64::INFINITY];
+    let mut clip = |lo: f64, hi: f64, what: String| {
+        warnings.push(format!(
+            "{what} clips the command of axis '{}' to [{lo:.6}, {hi:.6}] V; a run reports the ticks it saturates",
+            names.joint
+        ));
+        limit = [limit[0].max(lo), limit[1].min(hi)];
+    };
+    let act = actuator_name(model, a);
+    if model.actuator_ctrllimited()[a] {
+        let [lo, hi] = model.actuator_ctrlrange()[a];
+        clip(
+            lo,
+            hi,
+            format!("{}: actuator '{act}' ctrlrange = [{lo}, {hi}]", path.display()),
+        );
+    }
+    if gear > 0.0 {
+        if model.actuator_forcelimited()[a] {
+            let [lo, hi] = model.actuator_forcerange()[a];
+            clip(
+                lo / gear,
+                hi / gear,
+                format!("{}: actuator '{act}' forcerange = [{lo}, {hi}] N", path.display()),
+            );
+        }
+        if model.jnt_actfrclimited()[j] {
+            let [lo, hi] = model.jnt_actfrcrange()[j];
+            clip(
+                lo / gear,
+                hi / gear,
+                format!(
+                    "{}: joint '{}' actuatorfrcrange = [{lo}, {hi}] N",
+                    path.display(),
+                    names.joint
+                ),
+            );
+        }
+    }
     let range = model.jnt_limited()[j].then(|| model.jnt_range()[j]);
     Ok(AxisIndex {
         qpos: model.jnt_qposadr()[j] as usize,
         dof: model.jnt_dofadr()[j] as usize,
         actuator: a,
         range,
+        ctrl_limit: limit.iter().any(|v| v.is_finite()).then_some(limit),
     })
 }
 
@@ -273,7 +474,45 @@ fn truth(model: &MjModel, path: &Path, names: &AxisNames, ix: &AxisIndex) -> Res
         b: damping / mass,
         a: friction / mass,
         e: gear / mass,
+        gravity: gravity_along(model, names, mass),
     })
+}
+
+/// g_a (m/s²): gravity's force on the slide at `qpos0`, over M. For a slide, the
+/// generalized force of gravity is `(g·axis)·Σ m_b·(1 − gravcomp_b)` over the bodies the
+/// joint moves (a body's `gravcomp` is MuJoCo's counterbalance, a fraction of its weight),
+/// with the axis in the world frame from MuJoCo's kinematics; a horizontal axis gives
+/// exactly 0.
+fn gravity_along(model: &MjModel, names: &AxisNames, mass: f64) -> f64 {
+    let Some(j) = model.name_to_id(MjtObjBase::mjOBJ_JOINT, &names.joint) else {
+        return 0.0;
+    };
+    if model.opt().disableflags & (mjtDisableBit::mjDSBL_GRAVITY as i32) != 0 {
+        return 0.0;
+    }
+    let g = model.opt().gravity;
+    let mut data = MjData::new(model);
+    data.kinematics();
+    let axis = data.xaxis()[j];
+    let along = g[0] * axis[0] + g[1] * axis[1] + g[2] * axis[2];
+    if along == 0.0 {
+        return 0.0;
+    }
+    let root = model.jnt_bodyid()[j] as usize;
+    let in_subtree = |mut b: usize| loop {
+        if b == root {
+            break true;
+        }
+        if b == 0 {
+            break false;
+        }
+        b = model.body_parentid()[b] as usize;
+    };
+    let weight: f64 = (0..model.body_mass().len())
+        .filter(|&b| in_subtree(b))
+        .map(|b| model.body_mass()[b] * (1.0 - model.body_gravcomp()[b]))
+        .sum();
+    along * weight / mass
 }
 
 impl Gantry {
@@ -286,7 +525,9 @@ impl Gantry {
     /// mount: see [`crate::variant`]), built by model editing; the plain file when `v`
     /// changes nothing.
     pub fn load_variant(path: &Path, v: &Variant, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
-        Self::from_model(compile(path, v)?, path, ts, substeps)
+        let model = compile(path, v)?;
+        let n = substeps.resolve(ts, model.opt().timestep)?;
+        Self::configure(model, path, ts, n, &v.plant)
     }
 
     /// As [`Gantry::load`], from MJCF text (labelled `label` in errors).
@@ -296,46 +537,78 @@ impl Gantry {
             path: label.to_path_buf(),
             err: LoadError::Mujoco(e),
         })?;
-        Self::from_model(model, label, ts, substeps)
-    }
-
-    /// A compiled model for `ts` and `substeps` (their errors as [`HarnessError::Setting`]).
-    pub fn from_model(model: MjModel, path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
         let n = substeps.resolve(ts, model.opt().timestep)?;
-        Self::configure(model, path, ts, n)
+        Self::configure(model, label, ts, n, &PlantMap::default())
     }
 
     /// Configures a compiled model (`path` labels errors): the timestep `ts/substeps`,
     /// MuJoCo's automatic reset disabled (a diverging run must stop with an error, not
-    /// restart silently), the X and Y axes resolved and their ground truth read.
-    pub fn configure(mut model: MjModel, path: &Path, ts: f64, substeps: usize) -> Result<Self, HarnessError> {
+    /// restart silently), the axes of `plant` resolved and their ground truth read.
+    pub fn configure(
+        mut model: MjModel,
+        path: &Path,
+        ts: f64,
+        substeps: usize,
+        plant: &PlantMap,
+    ) -> Result<Self, HarnessError> {
         debug_assert!(substeps >= 1 && ts.is_finite() && ts > 0.0);
         {
             let opt = model.opt_mut();
             opt.timestep = ts / substeps as f64;
             opt.disableflags |= mjtDisableBit::mjDSBL_AUTORESET as i32;
         }
-        let (yn, xn) = (AxisNames::y(), AxisNames::x());
-        let y = resolve(&model, path, &yn)?;
-        let x = resolve(&model, path, &xn)?;
-        let truth_y = truth(&model, path, &yn, &y)?;
-        let truth_x = truth(&model, path, &xn, &x)?;
-        let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, mjcf::TOOL_SITE);
+        let mut warnings = vec![];
+        let y = resolve(&model, path, &plant.y, &mut warnings)?;
+        let truth_y = truth(&model, path, &plant.y, &y)?;
+        let xn = plant.x_in(&model);
+        let (x, truth_x) = match &xn {
+            Some(xn) => {
+                if xn.joint == plant.y.joint {
+                    return Err(HarnessError::AxisRule {
+                        path: path.into(),
+                        element: format!("joint '{}'", xn.joint),
+                        rule: "is named for both axes, X and Y".into(),
+                    });
+                }
+                let x = resolve(&model, path, xn, &mut warnings)?;
+                (Some(x), Some(truth(&model, path, xn, &x)?))
+            }
+            None => (None, None),
+        };
+        let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &plant.tool_site);
+        let resolved = PlantMap { x: xn, ..plant.clone() };
         Ok(Self {
             path: path.to_path_buf(),
             model: Arc::new(model),
+            plant: resolved,
             y,
             x,
             truth_y,
             truth_x,
             substeps,
             tool_site,
+            warnings,
         })
     }
 
     /// Physics timestep (s).
     pub fn timestep(&self) -> f64 {
         self.model.opt().timestep
+    }
+
+    /// The X axis, or the error of a setting `key` that needs one.
+    pub fn x_or(&self, key: &str) -> Result<(AxisIndex, AxisTruth), SettingError> {
+        match (self.x, self.truth_x) {
+            (Some(x), Some(t)) => Ok((x, t)),
+            _ => Err(SettingError::new(
+                key,
+                "a two-axis setting",
+                format!(
+                    "needs an X axis, and {} has none (no joint 'x'; name one in [plant] x = {{ joint = \"...\", actuator = \"...\" }})",
+                    self.path.display()
+                ),
+            )),
+        }
     }
 }
 

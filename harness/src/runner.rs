@@ -123,12 +123,34 @@ impl RunOutcome {
             truth: &p.truth,
             bounds: p.bounds.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
             cross: self.cross.as_ref(),
+            lemma2: p.lemma2.as_ref(),
         }
     }
 
     /// A figure of this run.
     pub fn metric(&self, m: Metric) -> Option<f64> {
         m.of(&self.view())
+    }
+
+    /// What happened in the run that a user should know and that did not stop it: an
+    /// actuator limit that clipped Y's command, with how often and from when.
+    pub fn warnings(&self) -> Vec<crate::experiment::Warning> {
+        let s = self.result.saturation;
+        let g = &self.experiment.gantry;
+        match (s.first_t, g.y.ctrl_limit) {
+            (Some(t0), Some([lo, hi])) if s.ticks > 0 => vec![crate::experiment::Warning {
+                scenario: self.scenario().to_string(),
+                controller: self.controller().to_string(),
+                message: format!(
+                    "actuator '{}' saturated: the command left [{lo:.6}, {hi:.6}] V at {} of {} ticks ({:.2} %), first at t = {t0:.4} s",
+                    g.plant.y.actuator,
+                    s.ticks,
+                    self.result.trace.len(),
+                    100.0 * s.ticks as f64 / self.result.trace.len().max(1) as f64
+                ),
+            }],
+            _ => vec![],
+        }
     }
 
     /// Every figure of this run by its metric's name ([`Metric::PER_RUN`]; `None` where the

@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 use crate::effects::{Disturbance, Effects};
 use crate::error::{HarnessError, Problem};
 use crate::mjcf;
-use crate::model::Substeps;
+use crate::model::{Carriages, PlantMap, Substeps};
 use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// One `[[controllers]]` entry.
@@ -111,22 +111,13 @@ fn default_dead_zone() -> DeadZone {
     DeadZone::EXP1
 }
 
-/// Which carriage a payload rides on.
+/// Which carriage a payload rides on: the body that holds that axis's joint (`y_carriage`
+/// and `x_carriage` in `models/gantry.xml`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Carriage {
     X,
     Y,
-}
-
-impl Carriage {
-    /// The carriage's body in the MJCF.
-    pub fn body(self) -> &'static str {
-        match self {
-            Carriage::X => mjcf::X_CARRIAGE,
-            Carriage::Y => mjcf::Y_CARRIAGE,
-        }
-    }
 }
 
 /// A payload added to a carriage (a model variant, see [`crate::variant`]).
@@ -189,6 +180,10 @@ pub struct ScenarioFile {
     /// MJCF path relative to the scenario file, or "default" for the suite's model.
     #[serde(default = "default_model")]
     pub model: String,
+    /// Which joints, actuators, body and site of the model the harness drives (default:
+    /// `models/gantry.xml`'s names; see [`PlantMap`]).
+    #[serde(default, skip_serializing_if = "PlantMap::is_default")]
+    pub plant: PlantMap,
     /// Simulated time (s).
     #[serde(default = "default_duration")]
     pub duration: f64,
@@ -251,20 +246,32 @@ impl ScenarioFile {
         }
     }
 
-    /// What this scenario changes in its model file (payloads, mechanisms, the resonance).
-    pub fn variant(&self) -> Variant {
+    /// Whether the variant needs the carriages' bodies (payloads, the yaw hinge).
+    pub fn needs_carriages(&self) -> bool {
+        !self.payloads.is_empty() || self.mechanisms.yaw.is_some()
+    }
+
+    /// What this scenario changes in its model file (payloads, mechanisms, the resonance),
+    /// with `carriages` the bodies of Y's and X's joints (see [`crate::model::carriages`];
+    /// needed only where [`ScenarioFile::needs_carriages`]).
+    pub fn variant(&self, carriages: &Carriages) -> Variant {
         Variant {
+            plant: self.plant.clone(),
             payloads: self
                 .payloads
                 .iter()
                 .map(|p| PayloadSpec {
-                    body: p.carriage.body().to_string(),
+                    body: match p.carriage {
+                        Carriage::Y => carriages.y.clone(),
+                        Carriage::X => carriages.x.clone().unwrap_or_else(|| mjcf::X_CARRIAGE.into()),
+                    },
                     mass: p.mass,
                     offset: p.offset,
                 })
                 .collect(),
             mechanisms: self.mechanisms,
             resonance: self.effects.resonance,
+            x_carriage: carriages.x.clone(),
         }
     }
 }

@@ -165,16 +165,13 @@ impl LoopSpec {
         };
         within("trajectory", "Y", &self.trajectory, g.y.range)?;
         if let Some(xl) = &self.x_axis {
-            within("x_axis.trajectory", "X", &xl.trajectory, g.x.range)?;
+            let (x, _) = g.x_or("x_axis")?;
+            within("x_axis.trajectory", "X", &xl.trajectory, x.range)?;
             if g.tool_site.is_none() {
                 return Err(SettingError::new(
                     "x_axis",
                     "a two-axis run",
-                    format!(
-                        "needs a site named '{}' in {}",
-                        crate::mjcf::TOOL_SITE,
-                        g.path.display()
-                    ),
+                    format!("needs a site named '{}' in {}", g.plant.tool_site, g.path.display()),
                 ));
             }
         }
@@ -268,6 +265,30 @@ pub struct RunResult {
     pub n_metric: usize,
     /// The X axis and the tool point, in a two-axis run.
     pub x_axis: Option<XResult>,
+    /// The ticks whose command Y's actuator clipped (see [`crate::model::AxisIndex::ctrl_limit`]).
+    pub saturation: Saturation,
+}
+
+/// How often an actuator's limits clipped a command in a run: MuJoCo applies the clipped
+/// value, so the plant got less than the controller asked for.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Saturation {
+    /// Ticks whose dead-zone output w lay outside the limits.
+    pub ticks: usize,
+    /// The first such tick's time (s).
+    pub first_t: Option<f64>,
+}
+
+impl Saturation {
+    #[inline]
+    fn count(&mut self, w: f64, limit: Option<[f64; 2]>, t: f64) {
+        if let Some([lo, hi]) = limit
+            && (w < lo || w > hi)
+        {
+            self.ticks += 1;
+            self.first_t.get_or_insert(t);
+        }
+    }
 }
 
 impl RunResult {
@@ -396,12 +417,16 @@ impl<'g> AxisLoop<'g> {
             }
             _ => None,
         };
-        let xrange = g.x.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        // The X axis's indices (a two-axis spec was checked against a model that has one).
+        let gx = g.x.unwrap_or(g.y);
+        let xrange = gx.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        let mut saturation = Saturation::default();
+        let y_limit = g.y.ctrl_limit;
         if let Some(xl) = &xs {
             // A two-axis run starts each slide at rest where its reference starts (a path
             // such as a circle does not start at the model's qpos0). A Y-only run starts at
             // qpos0, the paper's X(0) = [0, 0].
-            self.data.qpos_mut()[g.x.qpos] = xl.spec.trajectory.at(0.0).x;
+            self.data.qpos_mut()[gx.qpos] = xl.spec.trajectory.at(0.0).x;
             self.data.qpos_mut()[iq] = spec.trajectory.at(0.0).x;
         }
 
@@ -420,13 +445,14 @@ impl<'g> AxisLoop<'g> {
             }
             let w = y.w;
             self.data.ctrl_mut()[ia] = w;
+            saturation.count(w, y_limit, t);
             if let Some(xl) = xs.as_mut() {
                 // Positions of every body and site at t_k (mj_step computes them too, but
                 // for the state it starts from only after it has been called).
                 self.data.kinematics();
                 let tool = self.data.site_xpos()[xl.site];
                 let rx = xl.spec.trajectory.at(t);
-                let xx = self.data.qpos()[g.x.qpos];
+                let xx = self.data.qpos()[gx.qpos];
                 let ox = xl.core.tick(t, rx, xx, xl.ctrl);
                 if !ox.out.v.is_finite() {
                     return Err(HarnessError::Diverged {
@@ -440,7 +466,7 @@ impl<'g> AxisLoop<'g> {
                         ),
                     });
                 }
-                self.data.ctrl_mut()[g.x.actuator] = ox.w;
+                self.data.ctrl_mut()[gx.actuator] = ox.w;
                 xl.last = ox.out.breakdown;
                 let xt = XTick {
                     reference: rx,
@@ -470,7 +496,7 @@ impl<'g> AxisLoop<'g> {
             }
             self.check(k, t + spec.ts, iq, range)?;
             if xs.is_some() {
-                self.check_travel(k, t + spec.ts, "x", g.x.qpos, xrange)?;
+                self.check_travel(k, t + spec.ts, "x", gx.qpos, xrange)?;
             }
             let tick = Tick {
                 t,
@@ -511,6 +537,7 @@ impl<'g> AxisLoop<'g> {
             measured,
             n_metric,
             x_axis,
+            saturation,
         })
     }
 

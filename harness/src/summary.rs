@@ -50,6 +50,15 @@ pub struct RunSummary {
     pub mcap: Option<String>,
     /// Estimates whose truth lies outside the Ω the run used (empty when Assumption 2 holds).
     pub truth_outside_omega: Vec<String>,
+    /// The axes driven, by name, with each one's truth read from the model (M, B, A, E and
+    /// gravity's acceleration along it, m/s²; see [`crate::model::AxisTruth`]).
+    pub plant: serde_json::Value,
+    /// Lemma 2 for a controller with a threshold H.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lemma2: Option<crate::experiment::Lemma2>,
+    /// How often an actuator limit clipped Y's command, where the model has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub saturation: Option<serde_json::Value>,
     /// Cross-axis figures of a two-axis run (µm), with their first-order estimates.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_axis: Option<CrossAxis>,
@@ -80,7 +89,30 @@ impl RunSummary {
             "effects": f.effects,
             "controller": p.entry,
         });
+        let g = &e.gantry;
+        let axis = |names: &crate::model::AxisNames, t: &crate::model::AxisTruth, ix: &crate::model::AxisIndex| {
+            serde_json::json!({
+                "joint": names.joint, "actuator": names.actuator,
+                "mass": t.mass, "B": t.b, "A": t.a, "E": t.e, "gravity": t.gravity,
+                "ctrl_limit": ix.ctrl_limit,
+            })
+        };
+        let plant = serde_json::json!({
+            "y": axis(&g.plant.y, &g.truth_y, &g.y),
+            "x": match (&g.plant.x, &g.truth_x, &g.x) {
+                (Some(n), Some(t), Some(ix)) => axis(n, t, ix),
+                _ => serde_json::Value::Null,
+            },
+            "tool_site": g.tool_site.map(|_| g.plant.tool_site.clone()),
+        });
+        let saturation = g.y.ctrl_limit.map(|limit| {
+            let s = o.result.saturation;
+            serde_json::json!({ "ticks": s.ticks, "first_t": s.first_t, "limit": limit })
+        });
         Self {
+            plant,
+            lemma2: p.lemma2.clone(),
+            saturation,
             experiment: e.name.clone(),
             scenario_file: e.path.display().to_string(),
             controller: p.name.clone(),

@@ -138,10 +138,17 @@ pub struct PayloadSpec {
 /// Everything a variant changes in the model file.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Variant {
+    /// The names of the elements it edits (the scenario's `[plant]`): Y's joint (tilted by
+    /// squareness), the payload body (the resonance's mount, the tool offset's origin), the
+    /// tool site. X's carriage is the body of X's joint.
+    pub plant: crate::model::PlantMap,
     pub payloads: Vec<PayloadSpec>,
     pub mechanisms: Mechanisms,
     /// The load mounted through a spring-damper (see [`crate::effects`]).
     pub resonance: Option<crate::effects::Resonance>,
+    /// The X carriage's body (the body of X's joint), which `mechanisms.yaw` hinges; none:
+    /// `x_carriage`.
+    pub x_carriage: Option<String>,
 }
 
 impl Variant {
@@ -180,25 +187,42 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
         b.set_explicitinertial(true);
     }
     let m = &v.mechanisms;
-    if m.squareness != 0.0 {
+    let names = &v.plant;
+    // Y's direction after the squareness error: its axis turned about z by α (for the
+    // default model's (0, 1, 0): (−sin α, cos α, 0)). The resonant mount slides along it.
+    let mut y_axis = [0.0, 1.0, 0.0];
+    if m.squareness != 0.0 || v.resonance.is_some() {
+        let key = if m.squareness != 0.0 {
+            "mechanisms.squareness"
+        } else {
+            "effects.resonance"
+        };
         let j = spec
-            .joint_mut(mjcf::Y_JOINT)
-            .ok_or_else(|| missing("mechanisms.squareness", "joint", mjcf::Y_JOINT, " to tilt"))?;
-        *j.axis_mut() = [-m.squareness.sin(), m.squareness.cos(), 0.0];
+            .joint_mut(&names.y.joint)
+            .ok_or_else(|| missing(key, "joint", &names.y.joint, " to move along"))?;
+        let a = *j.axis_mut();
+        let (s, c) = m.squareness.sin_cos();
+        y_axis = if m.squareness != 0.0 {
+            [a[0] * c - a[1] * s, a[0] * s + a[1] * c, a[2]]
+        } else {
+            a
+        };
+        *j.axis_mut() = y_axis;
     }
     if let Some(yaw) = m.yaw {
+        let x_carriage = v.x_carriage.as_deref().unwrap_or(mjcf::X_CARRIAGE);
         let pivot = match yaw.pivot {
             Some(p) => p,
             None => {
                 let b = spec
-                    .body_mut(mjcf::X_CARRIAGE)
-                    .ok_or_else(|| missing("mechanisms.yaw", "body", mjcf::X_CARRIAGE, ""))?;
+                    .body_mut(x_carriage)
+                    .ok_or_else(|| missing("mechanisms.yaw", "body", x_carriage, ""))?;
                 *b.ipos_mut()
             }
         };
         let b = spec
-            .body_mut(mjcf::X_CARRIAGE)
-            .ok_or_else(|| missing("mechanisms.yaw", "body", mjcf::X_CARRIAGE, ""))?;
+            .body_mut(x_carriage)
+            .ok_or_else(|| missing("mechanisms.yaw", "body", x_carriage, ""))?;
         // Added after the body's slide `x`: MuJoCo composes a body's joints in order, so
         // the carriage first slides, then yaws about the pivot.
         let h = b.add_joint();
@@ -214,13 +238,18 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
     }
     if let Some(r) = v.resonance {
         // The load's own mass from the spec: the spring is set for its natural frequency.
-        let b = spec
-            .body_mut(mjcf::LOAD)
-            .ok_or_else(|| missing("effects.resonance", "body", mjcf::LOAD, " to mount compliantly"))?;
+        let b = spec.body_mut(&names.payload_body).ok_or_else(|| {
+            missing(
+                "effects.resonance",
+                "body",
+                &names.payload_body,
+                " to mount compliantly",
+            )
+        })?;
         let mass = b.mass();
         let w = std::f64::consts::TAU * r.frequency_hz;
         let (k, c) = (mass * w * w, 2.0 * r.damping_ratio * mass * w);
-        let axis = [-m.squareness.sin(), m.squareness.cos(), 0.0];
+        let axis = y_axis;
         let j = b.add_joint();
         j.set_name(mjcf::LOAD_MOUNT_JOINT).map_err(LoadError::Edit)?;
         j.set_type(mjtJoint::mjJNT_SLIDE);
@@ -233,12 +262,12 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
     }
     if let Some(t) = m.tool_offset {
         let load_pos = *spec
-            .body_mut(mjcf::LOAD)
-            .ok_or_else(|| missing("mechanisms.tool_offset", "body", mjcf::LOAD, ""))?
+            .body_mut(&names.payload_body)
+            .ok_or_else(|| missing("mechanisms.tool_offset", "body", &names.payload_body, ""))?
             .pos_mut();
         let s = spec
-            .site_mut(mjcf::TOOL_SITE)
-            .ok_or_else(|| missing("mechanisms.tool_offset", "site", mjcf::TOOL_SITE, ""))?;
+            .site_mut(&names.tool_site)
+            .ok_or_else(|| missing("mechanisms.tool_offset", "site", &names.tool_site, ""))?;
         // The site lives on the load body; the offset is given from the Y carriage.
         *s.pos_mut() = [t[0] - load_pos[0], t[1] - load_pos[1], t[2] - load_pos[2]];
     }

@@ -306,6 +306,10 @@ impl Controller for Diarc {
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
         Some((&self.p.theta_min, &self.p.theta_max))
     }
+
+    fn lemma2_h(&self) -> Option<f64> {
+        Some(self.p.h)
+    }
 }
 
 #[cfg(test)]

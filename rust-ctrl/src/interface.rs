@@ -118,6 +118,12 @@ pub trait Controller: Send {
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
         None
     }
+    /// The threshold H of Lemma 2 that gates its estimation on `|w_d| ≥ H`, for a law that
+    /// estimates the dead-zone (C3): the harness checks it against the bound for the
+    /// controller's Ω and the scenario's dead-zone.
+    fn lemma2_h(&self) -> Option<f64> {
+        None
+    }
     /// Why the last `step` could not give a command, for a controller that can fail (an FMU
     /// whose `doStep` returned an error): the loop, seeing a non-finite command, adds it to
     /// the error that stops the run.

@@ -117,6 +117,9 @@ pub(crate) fn progress_line(o: &RunOutcome) {
         t.rms,
         t.max
     );
+    for w in o.warnings() {
+        say_err!("warning: {w}");
+    }
 }
 
 /// Runs `list` with a line per finished run (after the experiments' warnings): what
