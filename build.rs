@@ -3,7 +3,15 @@
 //! 1. the rpath to the MuJoCo runtime for the suite's binary and its end-to-end tests (the
 //!    folder comes from harness/build.rs, which fetches the runtime, through the `links`
 //!    metadata `DEP_MUJOCO_RUNTIME_LIBDIR`);
-//! 2. the test FMUs (git-ignored): `examples/fmu/pd.fmu`, `examples/fmu/pd/pd.c` compiled
+//! 2. a copy of that runtime in the user's data folder
+//!    (`$XDG_DATA_HOME/gantry-suite/mujoco-3.17.0/lib`, by default
+//!    `~/.local/share/gantry-suite/...`), also on the rpath, with `$ORIGIN/../lib/gantry-suite`
+//!    and `$ORIGIN` for a packager who puts the library beside the binary: a binary that
+//!    `cargo install` built still finds MuJoCo after its checkout is deleted;
+//! 3. `embedded.rs` in OUT_DIR: every file of models/, scenarios/ (top level) and specs/, as
+//!    bytes, which the binary unpacks into its data folder when it runs away from its
+//!    checkout (see `Defaults`);
+//! 4. the test FMUs (git-ignored): `examples/fmu/pd.fmu`, `examples/fmu/pd/pd.c` compiled
 //!    against the standard FMI 2.0 headers (vendor/fmi-sys/fmi-standard2/headers) into
 //!    `binaries/linux64/pd.so`, and its FMI 3.0 twin `examples/fmu/pd3.fmu` from
 //!    `examples/fmu/pd3/pd3.c` (vendor/fmi-sys/fmi-standard3/headers, `binaries/x86_64-linux`
@@ -15,10 +23,25 @@ use std::path::{Path, PathBuf};
 
 fn main() {
     println!("cargo::rerun-if-env-changed=DEP_MUJOCO_RUNTIME_LIBDIR");
+    println!("cargo::rerun-if-env-changed=XDG_DATA_HOME");
+    println!("cargo::rerun-if-env-changed=HOME");
     if let Ok(dir) = std::env::var("DEP_MUJOCO_RUNTIME_LIBDIR") {
         println!("cargo::rustc-link-arg=-Wl,-rpath,{dir}");
+        if let Some(user) = user_runtime_dir() {
+            match copy_runtime(Path::new(&dir), &user) {
+                Ok(()) => println!("cargo::rustc-link-arg=-Wl,-rpath,{}", user.display()),
+                Err(e) => println!(
+                    "cargo::warning=MuJoCo's runtime was not copied to {}: {e}",
+                    user.display()
+                ),
+            }
+        }
+        println!("cargo::rustc-link-arg=-Wl,-rpath,$ORIGIN/../lib/gantry-suite:$ORIGIN");
     }
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
+    if let Err(e) = embed(&root) {
+        panic!("cannot embed the default files: {e}");
+    }
     println!("cargo::rerun-if-changed=examples/fmu/pd/pd_law.h");
     for fmu in [
         TestFmu {
@@ -39,6 +62,65 @@ fn main() {
             );
         }
     }
+}
+
+/// `$XDG_DATA_HOME/gantry-suite/mujoco-3.17.0/lib` (or `~/.local/share/...`).
+fn user_runtime_dir() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_DATA_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/share")))?;
+    Some(base.join("gantry-suite").join("mujoco-3.17.0").join("lib"))
+}
+
+/// Copies `libmujoco.so.3.17.0` from `from` into `to` unless an identical copy is there
+/// (same size and bytes), under a temporary name renamed into place.
+fn copy_runtime(from: &Path, to: &Path) -> Result<(), String> {
+    const LIB: &str = "libmujoco.so.3.17.0";
+    let src = from.join(LIB);
+    let dst = to.join(LIB);
+    let bytes = std::fs::read(&src).map_err(|e| format!("{}: {e}", src.display()))?;
+    if std::fs::read(&dst).is_ok_and(|b| b == bytes) {
+        return Ok(());
+    }
+    std::fs::create_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
+    let tmp = to.join(format!(".{LIB}.partial-{}", std::process::id()));
+    std::fs::write(&tmp, &bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, &dst).map_err(|e| format!("{}: {e}", dst.display()))
+}
+
+/// `embedded.rs`: `pub const FILES: &[(&str, &[u8])]`, every default file by its path in
+/// the repository.
+fn embed(root: &Path) -> Result<(), String> {
+    let mut files = vec![];
+    for dir in ["models", "scenarios", "specs"] {
+        println!("cargo::rerun-if-changed={dir}");
+        let mut names: Vec<String> = std::fs::read_dir(root.join(dir))
+            .map_err(|e| format!("{dir}: {e}"))?
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().is_file())
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n.ends_with(".xml") || n.ends_with(".toml"))
+            .collect();
+        names.sort();
+        for n in names {
+            println!("cargo::rerun-if-changed={dir}/{n}");
+            files.push(format!("{dir}/{n}"));
+        }
+    }
+    let mut out = String::from(
+        "/// Every default file, by its path in the repository.\npub const FILES: &[(&str, &[u8])] = &[\n",
+    );
+    for f in &files {
+        let abs = root.join(f);
+        out.push_str(&format!(
+            "    ({f:?}, include_bytes!({:?})),\n",
+            abs.display().to_string()
+        ));
+    }
+    out.push_str("];\n");
+    let path = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("embedded.rs");
+    std::fs::write(&path, out).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// One test FMU: its model identifier (its folder under examples/fmu, its C file, its

@@ -164,6 +164,29 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Writes a scenario and a spec for a model of one's own: introspects the MJCF (its
+    /// drivable slide joints and motors, each axis's M, B, A, E and gravity, the truth θ for
+    /// the dead-zone) and explains each value it chose (Ω, θ(0), H of Lemma 2).
+    Init {
+        /// The MJCF model.
+        model: PathBuf,
+        /// An axis to drive, `y=JOINT:ACTUATOR` or `x=JOINT:ACTUATOR` (default: the joint
+        /// `y`, or the model's only drivable slide).
+        #[arg(long = "axis", value_name = "AXIS=JOINT:ACTUATOR")]
+        axes: Vec<String>,
+        /// The simulated dead-zone `m_r,b_r,m_l,b_l` (volts; default: the paper's (36)).
+        #[arg(long, value_name = "M_R,B_R,M_L,B_L")]
+        dead_zone: Option<String>,
+        /// The largest payload (kg) on the Y carriage that Ω must contain.
+        #[arg(long, default_value_t = 0.0)]
+        payload: f64,
+        /// The scenario's name (default: the model file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// Where to write <name>.toml and spec.toml (must not hold them already).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {

@@ -77,16 +77,72 @@ pub struct Defaults {
     pub profile: PathBuf,
 }
 
+/// The default files, built into the binary (models/, scenarios/, specs/ of its checkout).
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
+}
+
 impl Defaults {
-    /// The files of the checkout this binary was built from.
+    /// The files of the checkout this binary was built from, where it still exists; else
+    /// the copies built into the binary, unpacked into its data folder ([`Defaults::installed`]).
     pub fn of_this_checkout() -> Self {
         let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        if root.join("models").join("gantry.xml").is_file() && root.join("specs").join("paper.toml").is_file() {
+            return Self::under(&root);
+        }
+        Self::installed()
+    }
+
+    /// The default files under `root` (its models/, scenarios/ and specs/).
+    pub fn under(root: &std::path::Path) -> Self {
         Self {
             model: root.join("models").join("gantry.xml"),
             scenarios: root.join("scenarios"),
             spec: root.join("specs").join("paper.toml"),
             profile: root.join("scenarios").join("hardware_like.toml"),
         }
+    }
+
+    /// The data folder of an installed binary: `$GANTRY_SUITE_DATA`, else
+    /// `$XDG_DATA_HOME/gantry-suite/<version>` (by default `~/.local/share/...`), else a
+    /// folder in the system's temporary directory.
+    pub fn data_dir() -> PathBuf {
+        if let Some(d) = std::env::var_os("GANTRY_SUITE_DATA").filter(|v| !v.is_empty()) {
+            return PathBuf::from(d);
+        }
+        let base = std::env::var_os("XDG_DATA_HOME")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/share")))
+            .unwrap_or_else(std::env::temp_dir);
+        base.join("gantry-suite").join(env!("CARGO_PKG_VERSION"))
+    }
+
+    /// The built-in copies of models/, scenarios/ and specs/, written into [`Defaults::data_dir`]
+    /// where they are missing or differ (each file atomically), so that scenarios' relative
+    /// paths (`../models/gantry.xml`) hold there as in the checkout. A folder that cannot be
+    /// written is reported once on stderr, and its files are used as they are.
+    pub fn installed() -> Self {
+        let dir = Self::data_dir();
+        for (rel, bytes) in embedded::FILES {
+            let path = dir.join(rel);
+            if std::fs::read(&path).is_ok_and(|b| b == *bytes) {
+                continue;
+            }
+            let r = path
+                .parent()
+                .map_or(Ok(()), std::fs::create_dir_all)
+                .map_err(|e| harness::error::HarnessError::Write {
+                    path: path.clone(),
+                    err: e,
+                })
+                .and_then(|()| harness::output::write_atomic(&path, bytes));
+            if let Err(e) = r {
+                say_err!("warning: the default files cannot be unpacked: {e}");
+                break;
+            }
+        }
+        Self::under(&dir)
     }
 }
 

@@ -12,7 +12,7 @@ const LAYERS: &[&[&str]] = &[
     &["model"],
     &["scenario", "sim"],
     &["crossaxis", "experiment"],
-    &["metrics"],
+    &["metrics", "scaffold"],
     &["mcaplog"],
     &["runner"],
     &["baseline", "sweep"],

@@ -261,7 +261,7 @@ fn squareness_couples_the_mass_matrix_as_derived() {
     let nv = g.model.ffi().nv as usize;
     let mut m = vec![0.0; nv * nv];
     d.full_m(&mut m).unwrap();
-    let (ix, iy) = (g.x.dof, g.y.dof);
+    let (ix, iy) = (g.x.unwrap().dof, g.y.dof);
     let want = -20.0 * 50e-6f64.sin();
     println!("M_xy = {} (derived {want})", m[ix * nv + iy]);
     approx::assert_relative_eq!(m[ix * nv + iy], want, max_relative = 1e-9);
@@ -271,5 +271,5 @@ fn squareness_couples_the_mass_matrix_as_derived() {
     d0.forward();
     let mut m0 = vec![0.0; 4];
     d0.full_m(&mut m0).unwrap();
-    assert_eq!(m0[g0.x.dof * 2 + g0.y.dof], 0.0);
+    assert_eq!(m0[g0.x.unwrap().dof * 2 + g0.y.dof], 0.0);
 }

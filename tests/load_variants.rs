@@ -31,7 +31,7 @@ fn a_payload_changes_the_compiled_mass_and_so_the_truth() {
     .unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), before, "the model file must not change");
     approx::assert_relative_eq!(g.truth_y.mass, 25.0, max_relative = 1e-12);
-    approx::assert_relative_eq!(g.truth_x.mass, 50.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(g.truth_x.unwrap().mass, 50.0, max_relative = 1e-12);
     let th = g.truth_y.theta(&rust_ctrl::DeadZone::EXP1);
     let want = [
         16.0 / 25.0,

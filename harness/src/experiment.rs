@@ -525,6 +525,16 @@ impl Experiment {
                     ),
                 });
             }
+            let g = self.gantry.truth_y.gravity;
+            if g != 0.0 && c.lemma2.is_some() {
+                out.push(Warning {
+                    scenario: self.name.clone(),
+                    controller: c.name.clone(),
+                    message: format!(
+                        "gravity acts along the axis (g_a = {g:.4} m/s^2): its estimates of m_r*b_r and m_l*b_l converge to the intercepts shifted by -g_a (the truth reported), and the inverse (4), which changes branch at w_d = 0, leaves commands w_d between g_a and 0 in the dead band; tracking degrades as |g_a| grows (a counterbalance keeps it small)"
+                    ),
+                });
+            }
             if let Some(l) = c.lemma2.as_ref().filter(|l| !l.holds) {
                 out.push(Warning {
                     scenario: self.name.clone(),

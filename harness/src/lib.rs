@@ -104,6 +104,7 @@ pub mod paper;
 pub mod plots;
 pub mod report;
 pub mod runner;
+pub mod scaffold;
 pub mod scenario;
 pub mod sim;
 pub mod summary;

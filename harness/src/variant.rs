@@ -141,7 +141,7 @@ pub struct Variant {
     /// The names of the elements it edits (the scenario's `[plant]`): Y's joint (tilted by
     /// squareness), the payload body (the resonance's mount, the tool offset's origin), the
     /// tool site. X's carriage is the body of X's joint.
-    pub plant: crate::model::PlantMap,
+    pub plant: crate::mjcf::PlantMap,
     pub payloads: Vec<PayloadSpec>,
     pub mechanisms: Mechanisms,
     /// The load mounted through a spring-damper (see [`crate::effects`]).

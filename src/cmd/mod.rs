@@ -17,6 +17,7 @@ mod ablation;
 mod check;
 mod compare;
 mod diff;
+mod init;
 mod merge;
 mod review;
 mod run;
@@ -77,6 +78,14 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
         Command::Merge { parts, out } => merge::run(&parts, out),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
         Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
+        Command::Init {
+            model,
+            axes,
+            dead_zone,
+            payload,
+            name,
+            out,
+        } => init::run(&model, &axes, dead_zone.as_deref(), payload, name, &out),
     }
 }
 

@@ -1,0 +1,125 @@
+//! `init MODEL.xml --out DIR`: a scenario and a spec for a model of one's own, each value
+//! explained (see `harness::scaffold`). Writes nothing over an existing file.
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{Context as _, bail};
+use harness::model::AxisNames;
+use harness::output::write_atomic;
+use harness::rust_ctrl::DeadZone;
+use harness::scaffold::{self, Request};
+
+fn axis(s: &str) -> anyhow::Result<(char, AxisNames)> {
+    let bad = || format!("--axis {s}: must be y=JOINT:ACTUATOR or x=JOINT:ACTUATOR");
+    let (which, rest) = s.split_once('=').with_context(bad)?;
+    let (joint, actuator) = rest.split_once(':').with_context(bad)?;
+    let which = match which {
+        "y" => 'y',
+        "x" => 'x',
+        _ => bail!(bad()),
+    };
+    if joint.is_empty() || actuator.is_empty() {
+        bail!(bad());
+    }
+    Ok((
+        which,
+        AxisNames {
+            joint: joint.into(),
+            actuator: actuator.into(),
+        },
+    ))
+}
+
+fn dead_zone(s: &str) -> anyhow::Result<DeadZone> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--dead-zone {s}: must be four numbers m_r,b_r,m_l,b_l (volts)"))?;
+    let [m_r, b_r, m_l, b_l] = v[..] else {
+        bail!("--dead-zone {s}: must be four numbers m_r,b_r,m_l,b_l (volts)");
+    };
+    let dz = DeadZone { m_r, b_r, m_l, b_l };
+    dz.validate("--dead-zone").map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(dz)
+}
+
+pub(crate) fn run(
+    model: &Path,
+    axes: &[String],
+    dz: Option<&str>,
+    payload: f64,
+    name: Option<String>,
+    out: &Path,
+) -> anyhow::Result<ExitCode> {
+    let (mut y, mut x) = (None, None);
+    for a in axes {
+        match axis(a)? {
+            ('y', n) => y = Some(n),
+            (_, n) => x = Some(n),
+        }
+    }
+    if !(payload.is_finite() && payload >= 0.0) {
+        bail!("--payload {payload}: must be a mass >= 0 (kg)");
+    }
+    let name = name.unwrap_or_else(|| {
+        model
+            .file_stem()
+            .map(|s| {
+                s.to_string_lossy()
+                    .chars()
+                    .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+                    .collect()
+            })
+            .unwrap_or_else(|| "stage".into())
+    });
+    if !harness::scenario::is_file_name(&name) {
+        bail!("--name {name}: must be non-empty letters, digits, '_' or '-'");
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let scenario_path = out.join(format!("{name}.toml"));
+    let spec_path = out.join("spec.toml");
+    for p in [&scenario_path, &spec_path] {
+        if p.exists() {
+            bail!(
+                "{} exists: init writes nothing over a file; choose another --out or --name",
+                p.display()
+            );
+        }
+    }
+    let req = Request {
+        model: model.to_path_buf(),
+        y,
+        x,
+        dead_zone: match dz {
+            Some(s) => dead_zone(s)?,
+            None => DeadZone::EXP1,
+        },
+        payload_max: payload,
+        name,
+        out_dir: out.to_path_buf(),
+    };
+    let s = scaffold::scaffold(&req)?;
+    say!("{}: axes the harness can drive:", model.display());
+    for c in &s.candidates {
+        say!(
+            "  {} (motor {}, carriage body {})",
+            c.names.joint,
+            c.names.actuator,
+            c.body
+        );
+    }
+    say!("\nwhat the scenario holds, and why:");
+    for line in &s.explanation {
+        say!("  - {line}");
+    }
+    write_atomic(&scenario_path, s.scenario.as_bytes())?;
+    write_atomic(&spec_path, s.spec.as_bytes())?;
+    say!(
+        "\nwrote {} and {}\nnext: gantry-suite check {}",
+        scenario_path.display(),
+        spec_path.display(),
+        spec_path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
