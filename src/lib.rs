@@ -123,7 +123,11 @@ impl Defaults {
     /// paths (`../models/gantry.xml`) hold there as in the checkout. A folder that cannot be
     /// written is reported once on stderr, and its files are used as they are.
     pub fn installed() -> Self {
-        let dir = Self::data_dir();
+        Self::unpack_into(&Self::data_dir())
+    }
+
+    /// The built-in default files written into `dir` (see [`Defaults::installed`]).
+    pub fn unpack_into(dir: &std::path::Path) -> Self {
         for (rel, bytes) in embedded::FILES {
             let path = dir.join(rel);
             if std::fs::read(&path).is_ok_and(|b| b == *bytes) {
@@ -142,7 +146,12 @@ impl Defaults {
                 break;
             }
         }
-        Self::under(&dir)
+        Self::under(dir)
+    }
+
+    /// The paths (in the repository) of the built-in default files.
+    pub fn built_in_files() -> impl Iterator<Item = &'static str> {
+        embedded::FILES.iter().map(|(p, _)| *p)
     }
 }
 

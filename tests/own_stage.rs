@@ -182,3 +182,34 @@ fn an_actuator_that_clips_is_warned_and_its_saturation_counted() {
         "{sat}"
     );
 }
+
+#[test]
+fn the_built_in_default_files_unpack_into_a_folder_that_runs_like_the_checkout() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = gantry_suite::Defaults::unpack_into(tmp.path());
+    let files: Vec<&str> = gantry_suite::Defaults::built_in_files().collect();
+    for f in [
+        "models/gantry.xml",
+        "models/stage_1axis.xml",
+        "scenarios/exp1.toml",
+        "scenarios/exp2.toml",
+        "specs/paper.toml",
+        "scenarios/hardware_like.toml",
+    ] {
+        assert!(files.contains(&f), "{f} is not built in: {files:?}");
+    }
+    for f in &files {
+        assert_eq!(
+            std::fs::read(tmp.path().join(f)).unwrap(),
+            std::fs::read(support::repo(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // A scenario of the unpacked folder loads with its relative model path, and the spec too.
+    let ctx = harness::experiment::Context::new(harness::rust_ctrl::Registry::builtin(), d.model.clone());
+    let e = harness::experiment::Experiment::load(&d.scenarios.join("exp1.toml"), &ctx, &Default::default()).unwrap();
+    assert!(e.model_path.starts_with(tmp.path()));
+    harness::check::Spec::load(&d.spec, &ctx).unwrap();
+    // Unpacking again leaves identical files alone.
+    gantry_suite::Defaults::unpack_into(tmp.path());
+}

@@ -15,8 +15,8 @@
 //!
 //! **Ground truth of the estimates.** A controller's estimates are checked against the
 //! compiled model by their names ([`truth_of`]), the suite's vocabulary for the plant of
-//! eq. (1): `B`, `A`, `E`, `f_N` (0), the dead-zone's E-folded `m_r`, `m_r*b_r`, `m_l`,
-//! `m_l*b_l`, and C5's inverse slope `e` = 1/(E·m_r). A controller of one's own that names
+//! eq. (1): `B`, `A`, `E`, `f_N` (gravity along the axis: 0 on a horizontal one), the dead-zone's E-folded `m_r`, `m_r*b_r`, `m_l`,
+//! `m_l*b_l` (shifted by gravity along the axis, see `AxisTruth::theta`), and C5's inverse slope `e` = 1/(E·m_r). A controller of one's own that names
 //! its estimates so is checked like the paper's; any other name has no truth (`null`).
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -1,5 +1,5 @@
-//! The names the harness looks for in an MJCF, in one place. `models/gantry.xml` uses them;
-//! a model of one's own must too (a joint, an actuator, a body or site by these names).
+//! The names the harness looks for in an MJCF, in one place: `models/gantry.xml`'s, the
+//! defaults of a scenario's `[plant]` table.
 //!
 //! | name | element | what the harness does with it |
 //! |------|---------|-------------------------------|
