@@ -251,6 +251,27 @@ fn build_error(path: &Path, key: &str, e: BuildError) -> HarnessError {
     HarnessError::in_file(path, key, problem)
 }
 
+/// A name of the scenario's `[plant]` table that the model lacks, as an error of that key
+/// (naming the scenario, the key and the model); the default names' errors stay the model's.
+fn plant_key(e: HarnessError, plant: &crate::model::PlantMap, path: &Path) -> HarnessError {
+    let key = |k: &str, e: &HarnessError| HarnessError::rule(path, k, e.to_string());
+    match &e {
+        HarnessError::MissingJoint { name, .. } if !plant.is_default() && *name == plant.y.joint => {
+            key("plant.y.joint", &e)
+        }
+        HarnessError::MissingActuator { name, .. } if !plant.is_default() && *name == plant.y.actuator => {
+            key("plant.y.actuator", &e)
+        }
+        HarnessError::MissingJoint { name, .. } if plant.x.as_ref().is_some_and(|x| x.joint == *name) => {
+            key("plant.x.joint", &e)
+        }
+        HarnessError::MissingActuator { name, .. } if plant.x.as_ref().is_some_and(|x| x.actuator == *name) => {
+            key("plant.x.actuator", &e)
+        }
+        _ => e,
+    }
+}
+
 impl Experiment {
     /// Reads, parses and checks the scenario file at `path`.
     pub fn load(path: &Path, ctx: &Context, over: &Overrides) -> Result<Self, HarnessError> {
@@ -398,7 +419,8 @@ impl Experiment {
                 e.in_file(path)
             }
         })?;
-        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)?;
+        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)
+            .map_err(|e| plant_key(e, &file.plant, path))?;
 
         // 3. The references against the model's travel.
         loop_spec.check_model(&gantry).map_err(in_file)?;

@@ -163,7 +163,7 @@ fn relative(from: &Path, to: &Path) -> String {
 pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
     let path = &req.model;
     let plain = model::compile(path, &Variant::default())?;
-    let (cands, _) = candidates(&plain);
+    let (cands, not) = candidates(&plain);
     let y = match &req.y {
         Some(y) => y.clone(),
         None => {
@@ -180,7 +180,7 @@ pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
                     path: path.clone(),
                     element: "its axes".into(),
                     rule: if list.is_empty() {
-                        "include no slide joint driven by one plain motor".into()
+                        format!("include no slide joint driven by one plain motor ({})", not.join("; "))
                     } else {
                         format!("are {}: choose Y with --axis y=JOINT:ACTUATOR", list.join(", "))
                     },

@@ -76,7 +76,6 @@ pub(crate) fn run(
     if !harness::scenario::is_file_name(&name) {
         bail!("--name {name}: must be non-empty letters, digits, '_' or '-'");
     }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let scenario_path = out.join(format!("{name}.toml"));
     let spec_path = out.join("spec.toml");
     for p in [&scenario_path, &spec_path] {
@@ -99,7 +98,19 @@ pub(crate) fn run(
         name,
         out_dir: out.to_path_buf(),
     };
-    let s = scaffold::scaffold(&req)?;
+    // The folder first (the scenario's model path is made relative to it); one made here is
+    // removed again if init fails.
+    let existed = out.is_dir();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let s = match scaffold::scaffold(&req) {
+        Ok(s) => s,
+        Err(e) => {
+            if !existed {
+                let _ = std::fs::remove_dir(out);
+            }
+            return Err(e.into());
+        }
+    };
     say!("{}: axes the harness can drive:", model.display());
     for c in &s.candidates {
         say!(
