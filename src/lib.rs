@@ -158,6 +158,28 @@ impl Defaults {
 /// Set by the Ctrl-C handler: every running loop stops at its next tick.
 static STOP: AtomicBool = AtomicBool::new(false);
 
+/// The signal that set [`STOP`] (0: none yet).
+static SIGNAL: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// SIGINT (Ctrl-C) and SIGTERM (`kill`, `scancel`, a time limit, a preemption) alike: a
+/// thread of signal-hook's waits for them, says so on stderr, records which and sets
+/// [`STOP`], so every running loop stops at its next tick and finishes its log. A second
+/// signal changes nothing: the runs are already stopping.
+fn watch_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        for sig in signals.forever() {
+            let name = if sig == SIGTERM { "SIGTERM" } else { "interrupt" };
+            say_err!("\n{name}: stopping the runs and finishing their logs ...");
+            let _ = SIGNAL.compare_exchange(0, sig, Ordering::Relaxed, Ordering::Relaxed);
+            STOP.store(true, Ordering::Relaxed);
+        }
+    });
+}
+
 /// The libraries' log records (MuJoCo's warnings) on stderr, warnings and errors only.
 struct Stderr;
 
@@ -207,17 +229,16 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
     if log::set_logger(&LOGGER).is_ok() {
         log::set_max_level(log::LevelFilter::Warn);
     }
-    let _ = ctrlc::set_handler(|| {
-        say_err!("\ninterrupt: stopping the runs and finishing their logs ...");
-        STOP.store(true, Ordering::Relaxed);
-    });
+    watch_signals();
     let env = cmd::Env::new(registry, defaults, &STOP);
     match cmd::run(cli.command, &env) {
         Ok(code) => code,
         Err(e) => {
             if let Some(harness::HarnessError::Interrupted { .. }) = e.downcast_ref::<harness::HarnessError>() {
                 say_err!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
-                return ExitCode::from(130);
+                // 128 + the signal, as a shell reports it: 130 for SIGINT, 143 for SIGTERM.
+                let sig = SIGNAL.load(Ordering::Relaxed);
+                return ExitCode::from(128 + if sig == 0 { 2 } else { sig as u8 });
             }
             say_err!("error: {e:#}");
             ExitCode::from(2)

@@ -112,7 +112,7 @@ fn rust_ctrl_knows_no_mujoco_and_the_harness_no_command_line() {
     let ctrl = deps(&manifest("rust-ctrl/Cargo.toml"));
     assert!(ctrl.iter().all(|d| !d.contains("mujoco")), "{ctrl:?}");
     let harness = deps(&manifest("harness/Cargo.toml"));
-    for cli in ["clap", "anyhow", "ctrlc", "indicatif"] {
+    for cli in ["clap", "anyhow", "signal-hook", "indicatif"] {
         assert!(
             !harness.iter().any(|d| d == cli),
             "the harness library depends on {cli}: {harness:?}"

@@ -166,3 +166,48 @@ fn a_reader_that_stops_early_does_not_stop_the_command() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(out.join("summary.json").is_file() && out.join("report.html").is_file());
 }
+
+/// SIGTERM (what `scancel`, a time limit or a preemption sends) stops a run like Ctrl-C: the
+/// runs stop at their next tick, their logs are finished ("interrupted"), the exit code is
+/// 128 + 15, and the folder holds no summary.json, not even the previous command's.
+#[test]
+fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = scenario(
+        tmp.path(),
+        "long",
+        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
+    );
+    let out = tmp.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("summary.json"), "{\"stale\": true}").unwrap();
+    let child = suite()
+        .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (its log exists), then send SIGTERM.
+    let log = out.join("long_C3.mcap");
+    let start = std::time::Instant::now();
+    while !log.exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(
+        !out.join("summary.json").exists(),
+        "the stale summary.json is still there"
+    );
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(143), "{err}");
+    assert!(err.contains("SIGTERM") && !err.contains("panicked"), "{err}");
+    assert!(!out.join("summary.json").exists());
+    let l = harness::mcaplog::read_log(&log).unwrap();
+    let status = l.end.as_ref().and_then(|m| m.get("status")).cloned();
+    assert_eq!(status.as_deref(), Some("interrupted"));
+}

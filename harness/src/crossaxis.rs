@@ -96,17 +96,17 @@ pub struct ToolNorms {
     pub contour: Norms,
 }
 
-/// [`ToolNorms`] of the Y trace `ty` and the X trace `tx` (same ticks), `None` if empty.
-pub fn tool_norms(ty: &[Tick], tx: &[XTick], n_metric: usize) -> Option<ToolNorms> {
+/// [`ToolNorms`] over the metric window's Y ticks `ty` and X ticks `tx` (same ticks),
+/// relative to the run's first ticks `first`; `None` if the window is empty.
+pub fn tool_norms(first: (&Tick, &XTick), ty: &[Tick], tx: &[XTick]) -> Option<ToolNorms> {
     let n = ty.len().min(tx.len());
     if n == 0 {
         return None;
     }
-    let w0 = n - n_metric.min(n);
     let um = 1e6;
     let mut cols: [Vec<f64>; 5] = Default::default();
-    for k in w0..n {
-        let te = tool_errors(&ty[k], &tx[k], (&ty[0], &tx[0]));
+    for k in 0..n {
+        let te = tool_errors(&ty[k], &tx[k], first);
         for (c, v) in cols
             .iter_mut()
             .zip([te.e[0], te.e[1], te.induced[0], te.induced[1], te.contour])
@@ -133,7 +133,7 @@ pub fn measure(
     x_theta_names: &[&str],
 ) -> Option<CrossAxis> {
     let xr = r.x_axis.as_ref()?;
-    let t = tool_norms(&r.trace, &xr.trace, r.n_metric)?;
+    let t = tool_norms((r.trace.first()?, xr.trace.first()?), r.window(), xr.window(r.n_metric))?;
     let b = xr.last;
     Some(CrossAxis {
         x_controller: xr.controller.clone(),
@@ -288,8 +288,8 @@ mod tests {
         approx::assert_abs_diff_eq!(te.e[0], 3e-6, epsilon = 1e-15);
         // At rest the contour error is the distance |e|.
         approx::assert_abs_diff_eq!(te.contour, 3e-6, epsilon = 1e-15);
-        let n = tool_norms(&[first.0, now.0], &[first.1, now.1], 1).unwrap();
+        let n = tool_norms((&first.0, &first.1), &[now.0], &[now.1]).unwrap();
         approx::assert_abs_diff_eq!(n.induced_x.rms, 3.0, epsilon = 1e-9);
-        assert_eq!(tool_norms(&[], &[], 1), None);
+        assert_eq!(tool_norms((&first.0, &first.1), &[], &[]), None);
     }
 }

@@ -319,6 +319,7 @@ impl Experiment {
             x_axis: file.x_axis.as_ref().map(|x| XLoopSpec {
                 trajectory: x.trajectory.clone(),
             }),
+            trace_cap: crate::sim::TRACE_CAP,
         };
         loop_spec.validate().map_err(in_file)?;
         if file.physics.substeps.is_some() && file.physics.timestep.is_some() {

@@ -224,19 +224,18 @@ pub fn worst_estimate_error(estimates: &[f64], truth: &[Option<f64>]) -> Option<
     (!errs.is_empty()).then(|| errs.iter().fold(0.0f64, |a, e| a.max(e.abs())))
 }
 
-/// The largest distance of any estimate outside Ω at any tick (0 without Ω; ∞ for a NaN).
+/// The largest distance of any estimate outside Ω at any tick (0 without Ω; ∞ for a NaN),
+/// from the range every estimate took over the run ([`crate::sim::ThetaExtent`]: the same
+/// figure as a scan of every tick, since the farthest tick is an extreme).
 pub fn outside_bounds(result: &RunResult, bounds: Option<(&[f64], &[f64])>) -> f64 {
     let Some((lo, hi)) = bounds else { return 0.0 };
+    let x = &result.theta_extent;
     let mut worst = 0.0f64;
-    for t in &result.trace {
-        for (i, &v) in t.breakdown.theta().iter().enumerate().take(lo.len()) {
-            let out = if v.is_nan() {
-                f64::INFINITY
-            } else {
-                (lo[i] - v).max(v - hi[i]).max(0.0)
-            };
-            worst = worst.max(out);
+    for i in 0..x.n.min(lo.len()) {
+        if x.nan[i] {
+            return f64::INFINITY;
         }
+        worst = worst.max((lo[i] - x.min[i]).max(0.0)).max((x.max[i] - hi[i]).max(0.0));
     }
     worst
 }

@@ -22,7 +22,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
     std::fs::rename(&tmp, path).map_err(err)
 }
 
-/// Creates the output folder and checks that it is writable, before any run starts.
+/// The files whose presence says a result folder is complete: removed by
+/// [`prepare_out_dir`] before a command starts, written last by the command.
+pub const COMPLETION_FILES: [&str; 2] = ["summary.json", "sweep.json"];
+
+/// Creates the output folder, checks that it is writable and removes a previous command's
+/// [`COMPLETION_FILES`], before any run starts: an interrupted command never leaves an
+/// older summary.json beside its own partial files.
 pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
     let err = |err: std::io::Error| HarnessError::Write {
         path: dir.to_path_buf(),
@@ -31,7 +37,19 @@ pub fn prepare_out_dir(dir: &Path) -> Result<(), HarnessError> {
     std::fs::create_dir_all(dir).map_err(err)?;
     let probe = dir.join(format!(".write-test-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(err)?;
-    std::fs::remove_file(&probe).map_err(err)
+    std::fs::remove_file(&probe).map_err(err)?;
+    for f in COMPLETION_FILES {
+        match std::fs::remove_file(dir.join(f)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(HarnessError::Write {
+                    path: dir.join(f),
+                    err: e,
+                });
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// The text of a file, its error naming the file.

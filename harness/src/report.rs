@@ -31,6 +31,10 @@ pub struct TraceView<'a> {
     pub n_metric: usize,
     /// A two-axis run's X ticks, one per Y tick.
     pub x_trace: Option<&'a [XTick]>,
+    /// The metric window's ticks (the trace's last `n_metric` where it is not decimated), Y's
+    /// and X's.
+    pub window: &'a [Tick],
+    pub x_window: Option<&'a [XTick]>,
 }
 
 impl<'a> TraceView<'a> {
@@ -45,6 +49,8 @@ impl<'a> TraceView<'a> {
             trace: &o.result.trace,
             n_metric: o.result.n_metric,
             x_trace: o.result.x_axis.as_ref().map(|x| x.trace.as_slice()),
+            window: o.result.window(),
+            x_window: o.result.x_axis.as_ref().map(|x| x.window(o.result.n_metric)),
         }
     }
 }
@@ -213,14 +219,19 @@ fn estimate_panels(o: &TraceView) -> Vec<Panel> {
 
 /// The tool point of a two-axis run: its error, the induced part and the contour error.
 fn tool_panels(o: &TraceView) -> Vec<Panel> {
-    let Some(tx) = o.x_trace else { return vec![] };
+    let (Some(tx), Some(xw)) = (o.x_trace, o.x_window) else {
+        return vec![];
+    };
     let ty = o.trace;
+    let (Some(y0), Some(x0)) = (ty.first(), tx.first()) else {
+        return vec![];
+    };
     // Over the metric window (the last period): the start's transient would hide it.
-    let w0 = ty.len() - o.n_metric.min(ty.len());
-    let errs: Vec<(f64, crate::crossaxis::ToolError)> = ty[w0..]
+    let errs: Vec<(f64, crate::crossaxis::ToolError)> = o
+        .window
         .iter()
-        .zip(&tx[w0..])
-        .map(|(a, b)| (a.t, crate::crossaxis::tool_errors(a, b, (&ty[0], &tx[0]))))
+        .zip(xw)
+        .map(|(a, b)| (a.t, crate::crossaxis::tool_errors(a, b, (y0, x0))))
         .collect();
     let pts = |f: fn(&crate::crossaxis::ToolError) -> f64| -> Vec<(f64, f64)> {
         errs.iter().map(|(t, te)| (*t, f(te) * 1e6)).collect()
@@ -481,6 +492,8 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         trace: &trace,
         n_metric: log.n_metric(),
         x_trace: None,
+        window: &trace[trace.len() - log.n_metric().min(trace.len())..],
+        x_window: None,
     };
     let figs = scenario_figures(&[view]);
     let mut files = vec![];

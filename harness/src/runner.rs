@@ -145,8 +145,8 @@ impl RunOutcome {
                     "actuator '{}' saturated: the command left [{lo:.6}, {hi:.6}] V at {} of {} ticks ({:.2} %), first at t = {t0:.4} s",
                     g.plant.y.actuator,
                     s.ticks,
-                    self.result.trace.len(),
-                    100.0 * s.ticks as f64 / self.result.trace.len().max(1) as f64
+                    self.result.steps,
+                    100.0 * s.ticks as f64 / self.result.steps.max(1) as f64
                 ),
             }],
             _ => vec![],

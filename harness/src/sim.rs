@@ -56,6 +56,9 @@ pub struct LoopSpec {
     pub effects: Effects,
     /// The X axis's own closed loop (a two-axis run), or none: X is left alone.
     pub x_axis: Option<XLoopSpec>,
+    /// The most ticks kept for figures ([`TRACE_CAP`]; see [`RunResult`]); not a scenario
+    /// key: a test of the loop's memory sets it smaller.
+    pub trace_cap: usize,
 }
 
 /// The X axis in a two-axis run: its reference. X has no dead-zone; its encoder has Y's
@@ -83,6 +86,7 @@ impl LoopSpec {
             disturbance: Disturbance::default(),
             effects: Effects::default(),
             x_axis: None,
+            trace_cap: TRACE_CAP,
         }
     }
 
@@ -235,7 +239,6 @@ struct XLoop<'a> {
     spec: &'a XLoopSpec,
     ctrl: &'a mut dyn Controller,
     core: TickCore,
-    trace: Vec<XTick>,
     /// The tool-point site.
     site: usize,
     /// X's controller at the latest tick.
@@ -246,7 +249,10 @@ struct XLoop<'a> {
 #[derive(Clone, Debug)]
 pub struct XResult {
     pub controller: String,
+    /// X's ticks at the same indices as Y's [`RunResult::trace`].
     pub trace: Vec<XTick>,
+    /// X's ticks of the metric window, where the trace is decimated (see [`RunResult::window`]).
+    window: Option<Vec<XTick>>,
     /// X's tracking error ‖e‖ over the last period from MuJoCo's true position (m).
     pub truth: Norms,
     /// X's controller at the last tick (final estimates).
@@ -254,9 +260,25 @@ pub struct XResult {
 }
 
 /// The outcome of a run.
+///
+/// **Memory.** A run keeps every tick up to [`TRACE_CAP`] ticks (52 s at Ts = 0.2 ms:
+/// every scenario of the repository), and beyond that a trace decimated to at most
+/// `TRACE_CAP` ticks for the figures, plus the metric window's ticks in full: what it holds
+/// grows with `metric_period`, not with `duration`. The decimated trace keeps, of each run of
+/// `stride` consecutive ticks, the first one and the one with the largest |x − x_d| (the
+/// peaks a plot must show), and the run's last tick. Metrics never read a decimated trace:
+/// ‖e‖ comes from the window, `estimates_outside_bounds` from every tick's estimates
+/// ([`RunResult::theta_extent`]), the MCAP log gets every tick as it happens.
 #[derive(Clone, Debug)]
 pub struct RunResult {
+    /// The ticks the figures are drawn from: every tick, or the decimated trace (see above).
     pub trace: Vec<Tick>,
+    /// The metric window's ticks where the trace is decimated; none: the trace's last ones.
+    window: Option<Vec<Tick>>,
+    /// The run's number of ticks.
+    pub steps: usize,
+    /// Every estimate's smallest and largest value over all ticks, and whether it was NaN.
+    pub theta_extent: ThetaExtent,
     /// ‖e‖ over the last period from MuJoCo's true position (m).
     pub truth: Norms,
     /// The same from the measured position (m).
@@ -295,6 +317,158 @@ impl RunResult {
     /// The last tick's breakdown (final estimates).
     pub fn last(&self) -> Breakdown {
         self.trace.last().map(|t| t.breakdown).unwrap_or_default()
+    }
+
+    /// The metric window: the run's last `n_metric` ticks, every one.
+    pub fn window(&self) -> &[Tick] {
+        match &self.window {
+            Some(w) => w,
+            None => &self.trace[self.trace.len() - self.n_metric.min(self.trace.len())..],
+        }
+    }
+
+    /// Whether [`RunResult::trace`] is decimated (a run longer than [`TRACE_CAP`] ticks).
+    pub fn is_decimated(&self) -> bool {
+        self.window.is_some()
+    }
+}
+
+impl XResult {
+    /// X's ticks of the metric window (see [`RunResult::window`]).
+    pub fn window(&self, n_metric: usize) -> &[XTick] {
+        match &self.window {
+            Some(w) => w,
+            None => &self.trace[self.trace.len() - n_metric.min(self.trace.len())..],
+        }
+    }
+}
+
+/// The most ticks a run keeps for its figures (see [`RunResult`]).
+pub const TRACE_CAP: usize = 1 << 18;
+
+/// Every estimate's range over a run, for `estimates_outside_bounds`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThetaExtent {
+    pub min: [f64; rust_ctrl::interface::MAX_THETA],
+    pub max: [f64; rust_ctrl::interface::MAX_THETA],
+    pub nan: [bool; rust_ctrl::interface::MAX_THETA],
+    /// How many estimates the controller has.
+    pub n: usize,
+}
+
+impl Default for ThetaExtent {
+    fn default() -> Self {
+        Self {
+            min: [f64::INFINITY; rust_ctrl::interface::MAX_THETA],
+            max: [f64::NEG_INFINITY; rust_ctrl::interface::MAX_THETA],
+            nan: [false; rust_ctrl::interface::MAX_THETA],
+            n: 0,
+        }
+    }
+}
+
+impl ThetaExtent {
+    #[inline]
+    fn add(&mut self, b: &Breakdown) {
+        let th = b.theta();
+        self.n = self.n.max(th.len());
+        for (i, &v) in th.iter().enumerate() {
+            if v.is_nan() {
+                self.nan[i] = true;
+            } else {
+                self.min[i] = self.min[i].min(v);
+                self.max[i] = self.max[i].max(v);
+            }
+        }
+    }
+}
+
+/// The ticks a run keeps (see [`RunResult`]): all of them, or the decimated trace and the
+/// metric window. Its vectors are allocated before the loop; `push` allocates nothing.
+struct Keeper {
+    n: usize,
+    /// First tick of the metric window.
+    w0: usize,
+    /// Ticks per decimation bucket; 0: keep every tick.
+    stride: usize,
+    two_axis: bool,
+    trace: Vec<Tick>,
+    x_trace: Vec<XTick>,
+    window: Vec<Tick>,
+    x_window: Vec<XTick>,
+    /// The current bucket's first tick and its peak (|e|, index), with their X ticks.
+    first: Option<(usize, Tick, XTick)>,
+    peak: Option<(f64, usize, Tick, XTick)>,
+}
+
+impl Keeper {
+    fn new(n: usize, n_metric: usize, cap: usize, two_axis: bool) -> Self {
+        let cap = cap.max(4);
+        let stride = if n <= cap { 0 } else { n.div_ceil(cap / 2 - 1) };
+        let kept = if stride == 0 { n } else { cap };
+        let window = if stride == 0 { 0 } else { n_metric };
+        let x = |m: usize| if two_axis { m } else { 0 };
+        Self {
+            n,
+            w0: n - n_metric.min(n),
+            stride,
+            two_axis,
+            trace: Vec::with_capacity(kept),
+            x_trace: Vec::with_capacity(x(kept)),
+            window: Vec::with_capacity(window),
+            x_window: Vec::with_capacity(x(window)),
+            first: None,
+            peak: None,
+        }
+    }
+
+    fn keep(&mut self, tick: Tick, xt: XTick) {
+        self.trace.push(tick);
+        if self.two_axis {
+            self.x_trace.push(xt);
+        }
+    }
+
+    fn flush(&mut self) {
+        let first = self.first.take();
+        let peak = self.peak.take();
+        if let Some((k, t, x)) = first {
+            self.keep(t, x);
+            if let Some((_, kp, tp, xp)) = peak
+                && kp != k
+            {
+                self.keep(tp, xp);
+            }
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, k: usize, tick: Tick, xt: XTick) {
+        if self.stride == 0 {
+            self.keep(tick, xt);
+            return;
+        }
+        if k >= self.w0 {
+            self.window.push(tick);
+            if self.two_axis {
+                self.x_window.push(xt);
+            }
+        }
+        if k % self.stride == 0 {
+            self.flush();
+            self.first = Some((k, tick, xt));
+        }
+        let e = (tick.x - tick.reference.x).abs();
+        if self.peak.is_none_or(|p| e > p.0) {
+            self.peak = Some((e, k, tick, xt));
+        }
+        if k + 1 == self.n {
+            let last = (k, tick, xt);
+            self.flush();
+            if self.trace.last().is_none_or(|t| t.t != last.1.t) {
+                self.keep(last.1, last.2);
+            }
+        }
     }
 }
 
@@ -387,7 +561,8 @@ impl<'g> AxisLoop<'g> {
         let n_metric = spec.metric_steps();
         let fx = &spec.effects;
         let mut core = spec.y_core()?;
-        let mut trace = Vec::with_capacity(n);
+        let mut keeper = Keeper::new(n, n_metric, spec.trace_cap, spec.x_axis.is_some());
+        let mut extent = ThetaExtent::default();
         self.data.reset();
         ctrl.reset();
         let (iq, idof, ia) = (g.y.qpos, g.y.dof, g.y.actuator);
@@ -404,7 +579,6 @@ impl<'g> AxisLoop<'g> {
                     spec: xl,
                     ctrl,
                     core: spec.x_core()?,
-                    trace: Vec::with_capacity(n),
                     site: g.tool_site.ok_or_else(|| {
                         SettingError::new(
                             "x_axis",
@@ -446,6 +620,7 @@ impl<'g> AxisLoop<'g> {
             let w = y.w;
             self.data.ctrl_mut()[ia] = w;
             saturation.count(w, y_limit, t);
+            let mut x_tick = XTick::default();
             if let Some(xl) = xs.as_mut() {
                 // Positions of every body and site at t_k (mj_step computes them too, but
                 // for the state it starts from only after it has been called).
@@ -476,7 +651,7 @@ impl<'g> AxisLoop<'g> {
                     tool,
                 };
                 sink.x_tick(k, &xt)?;
-                xl.trace.push(xt);
+                x_tick = xt;
             }
             let f_u = if has_fu {
                 spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t))
@@ -511,7 +686,8 @@ impl<'g> AxisLoop<'g> {
                 breakdown: y.out.breakdown,
             };
             sink.tick(k, &tick)?;
-            trace.push(tick);
+            extent.add(&tick.breakdown);
+            keeper.push(k, tick, x_tick);
             if stop.load(Ordering::Relaxed) {
                 return Err(HarnessError::Interrupted {
                     step: k,
@@ -519,20 +695,34 @@ impl<'g> AxisLoop<'g> {
                 });
             }
         }
-        let last = &trace[n - n_metric..];
-        let truth = Norms::of(last.iter().map(|tk| tk.x - tk.reference.x));
-        let measured = Norms::of(last.iter().map(|tk| tk.q - tk.reference.x));
+        let window: &[Tick] = if keeper.stride == 0 {
+            &keeper.trace[n - n_metric..]
+        } else {
+            &keeper.window
+        };
+        let truth = Norms::of(window.iter().map(|tk| tk.x - tk.reference.x));
+        let measured = Norms::of(window.iter().map(|tk| tk.q - tk.reference.x));
+        let decimated = keeper.stride != 0;
         let x_axis = xs.map(|xl| {
-            let truth = Norms::of(xl.trace[n - n_metric..].iter().map(|tk| tk.x - tk.reference.x));
+            let xw: &[XTick] = if decimated {
+                &keeper.x_window
+            } else {
+                &keeper.x_trace[n - n_metric..]
+            };
+            let truth = Norms::of(xw.iter().map(|tk| tk.x - tk.reference.x));
             XResult {
                 controller: xl.ctrl.name().to_string(),
-                trace: xl.trace,
+                trace: std::mem::take(&mut keeper.x_trace),
+                window: decimated.then(|| std::mem::take(&mut keeper.x_window)),
                 truth,
                 last: xl.last,
             }
         });
         Ok(RunResult {
-            trace,
+            trace: keeper.trace,
+            window: decimated.then_some(keeper.window),
+            steps: n,
+            theta_extent: extent,
             truth,
             measured,
             n_metric,

@@ -315,7 +315,11 @@ fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>>
         let json = serde_json::to_string(c).unwrap_or_default();
         d.set_item("cross_axis_json", json)?;
     }
+    // Every tick, or for a run longer than harness::sim::TRACE_CAP ticks the decimated trace
+    // the figures are drawn from (`decimated` says which; the metrics never use it).
     let tr = &o.result.trace;
+    d.set_item("steps", o.result.steps)?;
+    d.set_item("decimated", o.result.is_decimated())?;
     let cols = PyDict::new(py);
     cols.set_item("t", f64_bytes(py, tr.iter().map(|k| k.t)))?;
     cols.set_item("x_d", f64_bytes(py, tr.iter().map(|k| k.reference.x)))?;

@@ -24,11 +24,13 @@ pub(crate) fn run(
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.
-    prepare_out_dir(&out)?;
     let path = spec.unwrap_or_else(|| env.defaults.spec.clone());
     let spec = Spec::load(&path, &env.ctx)?;
     // The baseline is read before anything runs: a bad folder stops the check at once.
     let base = baseline.as_deref().map(Results::load).transpose()?;
+    // Then the output folder, whose stale summary goes (a baseline in the same folder was
+    // read above).
+    prepare_out_dir(&out)?;
     let junit = junit.unwrap_or_else(|| out.join("junit.xml"));
     let n_scenarios = spec.file.scenarios.len();
     let n_bars: usize = spec

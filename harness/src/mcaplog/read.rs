@@ -46,7 +46,9 @@ impl LogContents {
             return None;
         }
         let ty: Vec<Tick> = self.ticks.iter().map(|(_, t)| *t).collect();
-        crate::crossaxis::tool_norms(&ty, &self.x_ticks, self.n_metric())
+        let n = ty.len().min(self.x_ticks.len());
+        let w0 = n - self.n_metric().min(n);
+        crate::crossaxis::tool_norms((ty.first()?, self.x_ticks.first()?), &ty[w0..n], &self.x_ticks[w0..n])
     }
 
     /// How many of the logged ticks the last period's metrics cover (fewer in a decimated log).
