@@ -454,7 +454,7 @@ impl Keeper {
                 self.x_window.push(xt);
             }
         }
-        if k % self.stride == 0 {
+        if k.is_multiple_of(self.stride) {
             self.flush();
             self.first = Some((k, tick, xt));
         }
