@@ -164,6 +164,23 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// A long run for its memory and speed: one controller of a scenario (default: C3 of
+    /// Experiment I) for `--duration` simulated seconds without logs, printing the resident
+    /// memory and the throughput every `--every` simulated seconds.
+    Soak {
+        /// The scenario (default: scenarios/exp1.toml).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Its controller to run (default: C3, or the first).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Simulated time (s).
+        #[arg(long, default_value_t = 3600.0)]
+        duration: f64,
+        /// A line every this many simulated seconds.
+        #[arg(long, default_value_t = 300.0)]
+        every: f64,
+    },
     /// Writes a scenario and a spec for a model of one's own: introspects the MJCF (its
     /// drivable slide joints and motors, each axis's M, B, A, E and gravity, the truth θ for
     /// the dead-zone) and explains each value it chose (Ω, θ(0), H of Lemma 2).

@@ -120,6 +120,30 @@ impl LoopSpec {
                 format!("must not be longer than duration = {}", self.duration),
             ));
         }
+        let steps = self.duration / self.ts;
+        if steps > MAX_STEPS {
+            return Err(SettingError::new(
+                "duration",
+                self.duration,
+                format!(
+                    "is {steps:.3e} control ticks at control.ts = {} s; at most {MAX_STEPS:.0e} (about {:.1} days of simulated time, an hour of computing per run)",
+                    self.ts,
+                    MAX_STEPS * self.ts / 86_400.0
+                ),
+            ));
+        }
+        let window = self.metric_period / self.ts;
+        if window > MAX_WINDOW as f64 {
+            return Err(SettingError::new(
+                "metric_period",
+                self.metric_period,
+                format!(
+                    "is {window:.3e} ticks at control.ts = {} s, which a run keeps in memory for its metrics; at most {MAX_WINDOW} ({:.0} s)",
+                    self.ts,
+                    MAX_WINDOW as f64 * self.ts
+                ),
+            ));
+        }
         if self.duration < self.ts {
             return Err(SettingError::new(
                 "duration",
@@ -342,6 +366,14 @@ impl XResult {
         }
     }
 }
+
+/// The most control ticks a run may have (2e9: 4.6 days at Ts = 0.2 ms, roughly an hour of
+/// computing for one run on a 2-core machine). A longer duration is a typo, not a run.
+pub const MAX_STEPS: f64 = 2e9;
+
+/// The most ticks a metric window may hold (2^20: 210 s at Ts = 0.2 ms, about 200 MB): the
+/// window is kept in full (see [`RunResult`]), so its length bounds a run's memory.
+pub const MAX_WINDOW: usize = 1 << 20;
 
 /// The most ticks a run keeps for its figures (see [`RunResult`]).
 pub const TRACE_CAP: usize = 1 << 18;

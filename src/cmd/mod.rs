@@ -21,6 +21,7 @@ mod init;
 mod merge;
 mod review;
 mod run;
+mod soak;
 mod sweep;
 
 /// What every command runs with.
@@ -78,6 +79,12 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
         Command::Merge { parts, out } => merge::run(&parts, out),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
         Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
+        Command::Soak {
+            scenario,
+            controller,
+            duration,
+            every,
+        } => soak::run(scenario, controller, duration, every, env),
         Command::Init {
             model,
             axes,
