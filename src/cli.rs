@@ -136,8 +136,10 @@ pub enum Command {
         #[command(flatten)]
         common: Common,
         /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
+        /// `auto/N` takes I from the scheduler: Slurm's `SLURM_ARRAY_TASK_ID` counted from
+        /// `SLURM_ARRAY_TASK_MIN`, or Kubernetes' 0-based `JOB_COMPLETION_INDEX`.
         #[arg(long, value_parser = parse_shard)]
-        shard: Option<Shard>,
+        shard: Option<ShardArg>,
     },
     /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
     /// of the unsplit sweep, with its plot.
@@ -218,10 +220,107 @@ pub enum Command {
     },
 }
 
-fn parse_shard(s: &str) -> Result<Shard, String> {
-    s.parse()
+/// `--shard I/N`, or `auto/N` resolved from the scheduler's environment when the command runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShardArg {
+    Fixed(Shard),
+    Auto { count: usize },
+}
+
+impl ShardArg {
+    /// The shard, `auto` resolved from `var` (the process's environment): Slurm's
+    /// `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` (the array's base, 0 when unset), else
+    /// `JOB_COMPLETION_INDEX` (0-based), as part `index + 1` of `count`.
+    pub fn resolve(self, var: impl Fn(&str) -> Option<String>) -> Result<Shard, String> {
+        let count = match self {
+            ShardArg::Fixed(s) => return Ok(s),
+            ShardArg::Auto { count } => count,
+        };
+        let num = |name: &str| -> Result<Option<i64>, String> {
+            match var(name) {
+                None => Ok(None),
+                Some(v) => v
+                    .trim()
+                    .parse::<i64>()
+                    .map(Some)
+                    .map_err(|_| format!("--shard auto/{count}: {name} = '{v}' is not a whole number")),
+            }
+        };
+        let (index0, from) = if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            (
+                id - min,
+                format!("SLURM_ARRAY_TASK_ID = {id} from SLURM_ARRAY_TASK_MIN = {min}"),
+            )
+        } else if let Some(i) = num("JOB_COMPLETION_INDEX")? {
+            (i, format!("JOB_COMPLETION_INDEX = {i}"))
+        } else {
+            return Err(format!(
+                "--shard auto/{count}: neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX is set; give the part as I/{count}"
+            ));
+        };
+        if index0 < 0 || index0 as usize >= count {
+            return Err(format!(
+                "--shard auto/{count}: {from} is part {} of {count}, which does not exist",
+                index0 + 1
+            ));
+        }
+        Ok(Shard {
+            index: index0 as usize + 1,
+            count,
+        })
+    }
+}
+
+fn parse_shard(s: &str) -> Result<ShardArg, String> {
+    if let Some(n) = s.strip_prefix("auto/") {
+        return match n.trim().parse::<usize>() {
+            Ok(count) if count > 0 => Ok(ShardArg::Auto { count }),
+            _ => Err(format!("'{s}': expected auto/N with N >= 1, for example auto/4")),
+        };
+    }
+    s.parse().map(ShardArg::Fixed)
 }
 
 fn parse_percent(s: &str) -> Result<harness::baseline::Percent, String> {
     s.parse()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| vars.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+    }
+
+    #[test]
+    fn auto_shards_come_from_slurm_or_kubernetes() {
+        let auto = parse_shard("auto/3").unwrap();
+        let s = |index| Shard { index, count: 3 };
+        // A 1-based Slurm array (--array=1-3) and a 0-based one (--array=0-2).
+        assert_eq!(
+            auto.resolve(env(&[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "1")])),
+            Ok(s(1))
+        );
+        assert_eq!(
+            auto.resolve(env(&[("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_MIN", "1")])),
+            Ok(s(3))
+        );
+        assert_eq!(
+            auto.resolve(env(&[("SLURM_ARRAY_TASK_ID", "0"), ("SLURM_ARRAY_TASK_MIN", "0")])),
+            Ok(s(1))
+        );
+        // Kubernetes' Indexed Job: 0-based.
+        assert_eq!(auto.resolve(env(&[("JOB_COMPLETION_INDEX", "2")])), Ok(s(3)));
+        let e = auto.resolve(env(&[("JOB_COMPLETION_INDEX", "3")])).unwrap_err();
+        assert!(e.contains("part 4 of 3"), "{e}");
+        let e = auto.resolve(env(&[])).unwrap_err();
+        assert!(
+            e.contains("neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX"),
+            "{e}"
+        );
+        assert!(parse_shard("auto/0").is_err());
+        assert_eq!(parse_shard("2/4"), Ok(ShardArg::Fixed(Shard { index: 2, count: 4 })));
+    }
 }

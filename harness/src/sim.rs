@@ -180,7 +180,7 @@ impl LoopSpec {
     pub fn check_model(&self, g: &Gantry) -> Result<(), SettingError> {
         let within = |key: &str, axis: &str, traj: &Trajectory, range: Option<[f64; 2]>| {
             if let Some([lo, hi]) = range {
-                let (min, max) = traj.range();
+                let (min, max) = traj.sampled_range(self.ts, self.steps());
                 if min < lo || max > hi {
                     return Err(SettingError::new(
                         key,

@@ -207,6 +207,21 @@ impl Trajectory {
             Self::PointToPoint(p) => p.range(),
         }
     }
+
+    /// `(min, max)` of `x_d` over the samples a run of `steps` ticks of `ts` commands,
+    /// `t = k·ts` for `k = 0..=steps`: the real range a travel check needs. A sum of
+    /// sinusoids rarely reaches the sum of its amplitudes ([`Trajectory::range`]: trajectory
+    /// (35) is [−0.026, 0.446] m against the bound [0, 0.42] ± 0.21); a point-to-point
+    /// profile's range is its points, exactly.
+    pub fn sampled_range(&self, ts: f64, steps: usize) -> (f64, f64) {
+        match self {
+            Self::Sinusoids(s) => (0..=steps).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+                let x = s.at(k as f64 * ts).x;
+                (lo.min(x), hi.max(x))
+            }),
+            Self::PointToPoint(p) => p.range(),
+        }
+    }
 }
 
 #[cfg(test)]

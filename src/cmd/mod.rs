@@ -75,7 +75,13 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             scenarios,
             common,
         } => ablation::run(profile, scenarios, &common, env),
-        Command::Sweep { file, common, shard } => sweep::run(&file, &common, shard, env),
+        Command::Sweep { file, common, shard } => {
+            let shard = shard
+                .map(|s| s.resolve(|k| std::env::var(k).ok()))
+                .transpose()
+                .map_err(|e| anyhow::anyhow!(e))?;
+            sweep::run(&file, &common, shard, env)
+        }
         Command::Merge { parts, out } => merge::run(&parts, out),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
         Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
@@ -97,7 +103,16 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
 }
 
 /// The pool of `--jobs` (none: rayon's default, one thread per core).
+///
+/// Under Slurm, `--jobs` defaults to the job's `SLURM_CPUS_PER_TASK` (the cores it was
+/// given, where rayon would otherwise take every core of the node).
 pub(crate) fn pool(jobs: Option<usize>) -> anyhow::Result<Option<rayon::ThreadPool>> {
+    let jobs = jobs.or_else(|| {
+        std::env::var("SLURM_CPUS_PER_TASK")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0)
+    });
     match jobs {
         None => Ok(None),
         Some(0) => anyhow::bail!("--jobs = 0: must be at least 1"),
