@@ -140,6 +140,10 @@ pub enum Command {
         /// `SLURM_ARRAY_TASK_MIN`, or Kubernetes' 0-based `JOB_COMPLETION_INDEX`.
         #[arg(long, value_parser = parse_shard)]
         shard: Option<ShardArg>,
+        /// Keep the rows an earlier, interrupted run of this sweep finished into the same
+        /// --out (its rows/ folder), and run only the others.
+        #[arg(long)]
+        resume: bool,
     },
     /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
     /// of the unsplit sweep, with its plot.

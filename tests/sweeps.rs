@@ -91,7 +91,7 @@ fn rows_do_not_depend_on_threads_or_shards() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("4 of 12 rows missing") && err.contains("2, 5, 8, 11"),
+        err.contains("4 of 12 rows missing") && err.contains("2, 5, 8, 11") && err.contains("rerun shard 3/3"),
         "{err}"
     );
     assert!(!d.join("incomplete").join("sweep.json").exists());
@@ -150,4 +150,70 @@ fn a_sweep_can_vary_a_controllers_parameters() {
         rms[1] < 0.8 * rms[0],
         "a tenfold robust gain must track better: {rms:?}"
     );
+}
+
+/// A sweep stopped by SIGTERM (what `scancel` or a preemption sends) keeps the rows it had
+/// finished; `--resume` runs only the others, and the result is byte-identical to the
+/// uninterrupted sweep. A resume against an edited sweep is refused naming rows/plan.json.
+#[test]
+fn a_sweep_killed_mid_run_resumes_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // scenarios/sweeps/bench.toml's 16 rows of 10 s, on a copy of its base.
+    let base = std::fs::read_to_string(support::repo("scenarios/load_y_5kg.toml"))
+        .unwrap()
+        .replace("../models/gantry.xml", support::defaults().model.to_str().unwrap());
+    std::fs::write(d.join("load_y_5kg.toml"), base).unwrap();
+    let sweep = std::fs::read_to_string(support::repo("scenarios/sweeps/bench.toml"))
+        .unwrap()
+        .replace("../load_y_5kg.toml", "load_y_5kg.toml");
+    std::fs::write(d.join("bench.toml"), &sweep).unwrap();
+    std::fs::write(d.join("edited.toml"), sweep.replace("[0.5, 1.0,", "[0.6, 1.0,")).unwrap();
+    ok(&["sweep", "bench.toml", "--out", "whole"], d);
+    let child = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .args(["sweep", "bench.toml", "--out", "cut", "--jobs", "1"])
+        .current_dir(d)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let rows = |dir: &str| {
+        std::fs::read_dir(d.join(dir).join("rows"))
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("row-"))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    let start = std::time::Instant::now();
+    while rows("cut") < 3 && start.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait_with_output().unwrap().status;
+    let kept = rows("cut");
+    assert_eq!(
+        status.code(),
+        Some(143),
+        "the sweep was not stopped by SIGTERM ({kept} rows kept)"
+    );
+    assert!((3..16).contains(&kept), "{kept} rows kept");
+    assert!(!d.join("cut/sweep.json").exists());
+    let text = ok(&["sweep", "bench.toml", "--out", "cut", "--resume"], d);
+    assert!(
+        text.contains(&format!("resuming: {kept} of these rows were done")),
+        "{text}"
+    );
+    for f in ["sweep.csv", "sweep.json"] {
+        assert_eq!(read(d, &format!("whole/{f}")), read(d, &format!("cut/{f}")), "{f}");
+    }
+    // The same folder against an edited sweep: refused, nothing mixed.
+    let e = suite(&["sweep", "edited.toml", "--out", "cut", "--resume"], d);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(2), "{err}");
+    assert!(err.contains("plan.json") && err.contains("another plan"), "{err}");
 }

@@ -75,12 +75,17 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             scenarios,
             common,
         } => ablation::run(profile, scenarios, &common, env),
-        Command::Sweep { file, common, shard } => {
+        Command::Sweep {
+            file,
+            common,
+            shard,
+            resume,
+        } => {
             let shard = shard
                 .map(|s| s.resolve(|k| std::env::var(k).ok()))
                 .transpose()
                 .map_err(|e| anyhow::anyhow!(e))?;
-            sweep::run(&file, &common, shard, env)
+            sweep::run(&file, &common, shard, resume, env)
         }
         Command::Merge { parts, out } => merge::run(&parts, out),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),

@@ -1,23 +1,34 @@
-//! `sweep FILE.toml [--shard I/N]`: a parameter sweep, its rows in parallel, with a progress
-//! bar on a terminal; sweep.csv, sweep.json and the plot of its metric.
+//! `sweep FILE.toml [--shard I/N] [--resume]`: a parameter sweep, its rows in parallel, with a
+//! progress bar on a terminal; each row kept in `rows/` as it finishes (`--resume` picks them
+//! up after an interruption); sweep.csv, sweep.json and the plot of its metric.
 use std::path::Path;
 use std::process::ExitCode;
 
 use harness::output::prepare_out_dir;
 use harness::runner::RunOptions;
+use harness::sweep::checkpoint::Checkpoint;
 use harness::sweep::{Plan, Shard};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{Env, list, pool, threads};
 use crate::cli::Common;
 
-pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(
+    file: &Path,
+    common: &Common,
+    shard: Option<Shard>,
+    resume: bool,
+    env: &Env,
+) -> anyhow::Result<ExitCode> {
     let out = common.out_or("out/sweep");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.
     prepare_out_dir(&out)?;
     let plan = Plan::load(file, &env.ctx)?;
-    let todo = plan.rows_of(shard).len();
+    let checkpoint = Checkpoint::open(&out, &plan, resume)?;
+    let done = if resume { checkpoint.done()? } else { Default::default() };
+    let mine = plan.rows_of(shard);
+    let todo = mine.iter().filter(|i| !done.contains_key(i)).count();
     say!(
         "sweep {}: {} rows ({} parameter(s) × controllers){}, {} threads",
         file.display(),
@@ -28,6 +39,9 @@ pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env)
             .unwrap_or_default(),
         threads(&pool)
     );
+    if resume {
+        say!("resuming: {} of these rows were done, {todo} to run", mine.len() - todo);
+    }
     // A bar with ETA on a terminal (indicatif draws nothing elsewhere).
     let bar = ProgressBar::with_draw_target(Some(todo as u64), ProgressDrawTarget::stderr());
     bar.set_style(
@@ -43,8 +57,24 @@ pub(crate) fn run(file: &Path, common: &Common, shard: Option<Shard>, env: &Env)
         stop: env.stop,
         on_done: &|_| {},
     };
-    let table = plan.run(shard, &opts, &|_| bar.inc(1));
+    let save_error = std::sync::Mutex::new(None);
+    let table = plan.run_from(
+        shard,
+        &opts,
+        &|row| {
+            bar.inc(1);
+            if let Err(e) = checkpoint.save(row)
+                && let Ok(mut slot) = save_error.lock()
+            {
+                slot.get_or_insert(e);
+            }
+        },
+        done,
+    );
     bar.finish_and_clear();
+    if let Some(e) = save_error.into_inner().ok().flatten() {
+        return Err(e.into());
+    }
     let table = table?;
     say_raw!("{}", table.summary());
     let files = table.write(&out)?;

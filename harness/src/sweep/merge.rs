@@ -46,11 +46,28 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
     let missing: Vec<usize> = (0..first.rows_total).filter(|i| !rows.contains_key(i)).collect();
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(8).map(|i| i.to_string()).collect();
+        // The shards that own the missing rows (round robin: row r is in shard r mod N + 1),
+        // where the parts say how many there were.
+        let count = tables
+            .iter()
+            .find_map(|(_, t)| t.shard.as_deref()?.parse::<super::run::Shard>().ok())
+            .map(|s| s.count);
+        let rerun = count.map_or_else(String::new, |n| {
+            let mut shards: Vec<usize> = missing.iter().map(|r| r % n + 1).collect();
+            shards.dedup();
+            shards.sort_unstable();
+            shards.dedup();
+            let list: Vec<String> = shards.iter().map(|i| format!("{i}/{n}")).collect();
+            format!(
+                "; rerun shard {} (with --resume into its folder, if it was cut short)",
+                list.join(", ")
+            )
+        });
         return Err(SettingError::new(
             "merge",
             format!("{} of {} rows missing", missing.len(), first.rows_total),
             format!(
-                "no part has rows {}{}",
+                "no part has rows {}{}{rerun}",
                 shown.join(", "),
                 if missing.len() > 8 { ", …" } else { "" }
             ),

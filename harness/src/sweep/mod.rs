@@ -38,6 +38,8 @@
 //! | [`run`]     | the rows run in parallel, one table row each, shards |
 //! | [`table`]   | the table (sweep.json), its CSV, its plot, the text view |
 //! | [`merge`](mod@merge)   | the shards' tables joined into the unsplit sweep's |
+//! | [`checkpoint`] | finished rows kept on disk as they finish, for `sweep --resume` |
+pub mod checkpoint;
 pub mod expand;
 pub mod file;
 pub mod keypath;

@@ -58,7 +58,23 @@ impl Plan {
         opts: &RunOptions,
         on_row: &(dyn Fn(&Row) + Sync),
     ) -> Result<Table, HarnessError> {
-        let todo = self.rows_of(shard);
+        self.run_from(shard, opts, on_row, BTreeMap::new())
+    }
+
+    /// As [`Plan::run`], with the rows of `done` (finished earlier, read from a
+    /// [`super::checkpoint::Checkpoint`]) taken as they are and only the others run; `on_row`
+    /// sees the newly run rows. An error of `on_row` (a checkpoint that cannot be written)
+    /// stops the sweep.
+    pub fn run_from(
+        &self,
+        shard: Option<Shard>,
+        opts: &RunOptions,
+        on_row: &(dyn Fn(&Row) + Sync),
+        mut done: BTreeMap<usize, Row>,
+    ) -> Result<Table, HarnessError> {
+        let mine = self.rows_of(shard);
+        done.retain(|i, _| mine.contains(i));
+        let todo: Vec<usize> = mine.into_iter().filter(|i| !done.contains_key(i)).collect();
         let inner = opts.nested();
         let rows = runner::map(opts, &todo, |&i| {
             let r = self.run_row(i, &inner)?;
@@ -67,7 +83,8 @@ impl Plan {
         })
         .into_iter()
         .collect::<Result<Vec<Row>, HarnessError>>()?;
-        Ok(self.table(rows, shard))
+        done.extend(rows.into_iter().map(|r| (r.row, r)));
+        Ok(self.table(done.into_values().collect(), shard))
     }
 
     fn run_row(&self, i: usize, opts: &RunOptions) -> Result<Row, HarnessError> {
