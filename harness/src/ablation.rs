@@ -221,24 +221,34 @@ pub fn run(
         }
         pairs.push(pair);
     }
-    let inner = opts.nested();
-    let results = runner::map(opts, &pairs, |pair| runner::run(pair, &inner));
-    let mut out = vec![];
-    let mut warnings = vec![];
-    for ((name, e), r) in rows.into_iter().zip(results) {
-        let outs = match r {
-            Ok(o) => o,
-            Err(err @ HarnessError::Diverged { .. }) => {
-                warnings.push(format!("ablation row '{name}': {err}"));
-                vec![]
-            }
+    // A row's runs one after another on the thread that took the row, the rows in parallel;
+    // each row is made into its table row as soon as its runs end, so that only the runs of
+    // a row whose ordering breaks (kept for their figures) outlive it: memory grows with the
+    // number of threads, not of rows.
+    let inner = RunOptions {
+        in_place: true,
+        ..opts.nested()
+    };
+    let idx: Vec<usize> = (0..pairs.len()).collect();
+    let results = runner::map(opts, &idx, |&i| {
+        let (name, e) = &rows[i];
+        let (outs, warning) = match runner::run(&pairs[i], &inner) {
+            Ok(o) => (o, None),
+            Err(err @ HarnessError::Diverged { .. }) => (vec![], Some(format!("ablation row '{name}': {err}"))),
             Err(err) => return Err(err),
         };
-        let mut row = Row::of(name, e, ordering, &outs);
+        let mut row = Row::of(name.clone(), e.clone(), ordering, &outs);
         if !row.ordering_holds() {
             row.broken_runs = outs.into_iter().filter(|o| o.scenario() == "exp1").collect();
         }
+        Ok((row, warning))
+    });
+    let mut out = vec![];
+    let mut warnings = vec![];
+    for r in results {
+        let (row, warning) = r?;
         out.push(row);
+        warnings.extend(warning);
     }
     Ok(Ablation { rows: out, warnings })
 }
