@@ -13,6 +13,27 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
     let mut tables = vec![];
     for p in parts {
         let file = if p.is_dir() { p.join("sweep.json") } else { p.clone() };
+        let rows = p.join("rows");
+        if p.is_dir() && !file.exists() && rows.join("plan.json").is_file() {
+            // A part whose run was cut short (scancel, a time limit): its finished rows are
+            // kept; say how to complete it.
+            let kept = std::fs::read_dir(&rows)
+                .map(|r| {
+                    r.flatten()
+                        .filter(|e| e.file_name().to_string_lossy().starts_with("row-"))
+                        .count()
+                })
+                .unwrap_or(0);
+            return Err(HarnessError::rule(
+                p,
+                "sweep.json",
+                format!(
+                    "this part did not finish ({kept} rows kept in {}): rerun its shard into this folder with `sweep … --shard I/N --out {} --resume`",
+                    rows.display(),
+                    p.display()
+                ),
+            ));
+        }
         let text = read_text(&file)?;
         let t: Table = serde_json::from_str(&text)
             .map_err(|e| HarnessError::rule(&file, "(json)", format!("not a sweep table: {e}")))?;
