@@ -76,8 +76,9 @@ pub(crate) fn run(
         return Err(e.into());
     }
     let table = table?;
-    say_raw!("{}", table.summary());
+    // The files first: a reader that stops early (`| head`) or a closed stdout loses nothing.
     let files = table.write(&out)?;
+    say_raw!("{}", table.summary());
     let failed = table.rows.iter().filter(|r| !r.status.is_ok()).count();
     if failed > 0 {
         say!("{failed} row(s) did not finish (see their status)");
