@@ -220,7 +220,8 @@ pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
     let ts = rust_ctrl::TS_PAPER;
     let dt = plain.opt().timestep;
     let n = model::Substeps::FromModel.resolve(ts, dt).unwrap_or(1);
-    let g0 = Gantry::configure(model::compile(path, &Variant::default())?, path, ts, n, &plant)?;
+    // The plain model read above is the one configured: compiled once.
+    let g0 = Gantry::configure(plain, path, ts, n, &plant)?;
     let truth_at = |kg: f64| -> Result<AxisTruth, HarnessError> {
         if kg == 0.0 {
             return Ok(g0.truth_y);
