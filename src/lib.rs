@@ -204,6 +204,25 @@ pub fn main() -> ExitCode {
     main_with(Registry::builtin())
 }
 
+/// Lets freed large blocks (a run's ticks: 20 MB for 20 s) go back to the system. glibc
+/// raises its mmap threshold to the size of each mapped block that is freed (up to 32 MB), so
+/// after the first run ends every later trace comes from the heap and stays resident when
+/// freed: the ablation, whose rows each free six traces, peaked at 267 MB, 56 MB with the
+/// threshold fixed at glibc's initial 128 kB (`/usr/bin/time -v gantry-suite ablation`). Fixing
+/// it turns the adjustment off. Other C libraries return such blocks on their own.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+fn fixed_mmap_threshold() {
+    // SAFETY: mallopt only sets a parameter of the allocator; it is called before any thread
+    // of ours starts, and glibc serialises it against allocation anyway.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn fixed_mmap_threshold() {}
+
 /// The command line with the controllers of `registry`, and this checkout's defaults.
 pub fn main_with(registry: Registry) -> ExitCode {
     main_with_defaults(registry, Defaults::of_this_checkout())
@@ -229,6 +248,7 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
     if log::set_logger(&LOGGER).is_ok() {
         log::set_max_level(log::LevelFilter::Warn);
     }
+    fixed_mmap_threshold();
     watch_signals();
     let env = cmd::Env::new(registry, defaults, &STOP);
     match cmd::run(cli.command, &env) {

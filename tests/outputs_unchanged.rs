@@ -8,7 +8,9 @@
 //!   SHA-256 of every MCAP log's messages and metadata, leaving out the fields that name
 //!   versions, the commit or paths (a fresh clone lives elsewhere);
 //! - `check specs/paper.toml`: its exit code and every bar's line;
-//! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths;
+//! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths
+//!   and without the two keys added since for `merge`'s checks (`models_sha256`,
+//!   `suite_version`: issue 16);
 //! - `ablation`: ablation.csv and ablation.txt byte for byte;
 //! - `review --json` of a log;
 //! - every case of `tests/bad_inputs/cases.toml`: its exit code and stderr. A message that
@@ -190,7 +192,7 @@ fn record_all() -> BTreeMap<String, Value> {
         let csv = std::fs::read_to_string(Path::new(&out).join("sweep.csv")).unwrap();
         let mut table: Value =
             serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("sweep.json")).unwrap()).unwrap();
-        for k in ["sweep_file", "base"] {
+        for k in ["sweep_file", "base", "models_sha256", "suite_version"] {
             table.as_object_mut().unwrap().remove(k);
         }
         g.insert(

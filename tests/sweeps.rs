@@ -61,11 +61,14 @@ fn rows_do_not_depend_on_threads_or_shards() {
     assert!(rms.windows(2).any(|w| w[0] != w[1]));
     assert!(t.rows.iter().all(|r| r.status.is_ok()));
 
+    // Shard 3 names the sweep by its absolute path: sweep.json's paths are canonical, so
+    // the merge is still byte-identical.
+    let absolute = d.join("grid.toml").display().to_string();
     for i in 1..=3 {
         ok(
             &[
                 "sweep",
-                "grid.toml",
+                if i == 3 { &absolute } else { "grid.toml" },
                 "--out",
                 &format!("part{i}"),
                 "--shard",
@@ -98,6 +101,44 @@ fn rows_do_not_depend_on_threads_or_shards() {
     let o = suite(&["merge", "part1", "part1", "part2", "part3", "--out", "twice"], d);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("in two parts"));
+}
+
+#[test]
+fn merge_refuses_a_part_made_with_another_model_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let model = std::fs::read_to_string(support::defaults().model).unwrap();
+    std::fs::write(d.join("model.xml"), &model).unwrap();
+    let base = read(d, "base.toml");
+    let line = base.lines().find(|l| l.starts_with("model =")).unwrap().to_string();
+    std::fs::write(d.join("base.toml"), base.replace(&line, "model = \"model.xml\"")).unwrap();
+    ok(&["sweep", "grid.toml", "--out", "p1", "--shard", "1/2"], d);
+    ok(&["sweep", "grid.toml", "--out", "p2", "--shard", "2/2"], d);
+    ok(&["merge", "p1", "p2", "--out", "same"], d);
+    // The same sweep and base scenario, the model edited (a heavier Y carriage) before shard 2 ran
+    // again: its rows differ, and merge says why instead of mixing them.
+    let heavier = model.replacen("mass=\"15\"", "mass=\"16\"", 1);
+    assert_ne!(heavier, model);
+    std::fs::write(d.join("model.xml"), heavier).unwrap();
+    ok(&["sweep", "grid.toml", "--out", "p2b", "--shard", "2/2"], d);
+    assert_ne!(read(&d.join("p2b"), "sweep.csv"), read(&d.join("p2"), "sweep.csv"));
+    let o = suite(&["merge", "p1", "p2b", "--out", "mixed"], d);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("p2b") && err.contains("models_sha256") && err.contains("other model files"),
+        "{err}"
+    );
+    assert!(!d.join("mixed").join("sweep.json").exists());
+    // A part that says it was made by another suite version.
+    let mut other: serde_json::Value = serde_json::from_str(&read(&d.join("p2"), "sweep.json")).unwrap();
+    other["suite_version"] = "0.0.9".into();
+    std::fs::write(d.join("p2").join("sweep.json"), other.to_string()).unwrap();
+    let o = suite(&["merge", "p1", "p2", "--out", "mixed"], d);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("suite_version") && err.contains("0.0.9"), "{err}");
 }
 
 #[test]

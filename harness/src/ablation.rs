@@ -22,7 +22,7 @@ use crate::experiment::{Context, Experiment, Overrides};
 use crate::metrics::{estimate_errors, worst_estimate_error};
 use crate::output::{read_text, write_atomic};
 use crate::paper::{PaperFigures, TABLE_ONE, table_one as paper_table};
-use crate::report::TraceView;
+use crate::report::{RunFigures, TraceView};
 use crate::runner::{self, RunOptions, RunOutcome, find};
 use crate::scenario::from_toml;
 
@@ -154,9 +154,9 @@ pub struct Row {
     pub c3_worst_error_pct: [Option<f64>; 2],
     /// The paper's ordering: C3 ≈ C4 (within 20 %), C3 < C2 < C1 (Exp. I), C3 < C5 (Exp. II).
     pub ordering: Vec<(String, bool)>,
-    /// Exp. I's runs of a row whose ordering breaks, kept for its figures.
+    /// Exp. I's figures of a row whose ordering breaks (see [`RunFigures`]).
     #[serde(skip)]
-    pub broken_runs: Vec<RunOutcome>,
+    pub broken_figures: Option<RunFigures>,
 }
 
 impl Row {
@@ -179,7 +179,7 @@ impl Row {
                 .iter()
                 .map(|b| (b.name.clone(), b.passes(b.measure(outs))))
                 .collect(),
-            broken_runs: vec![],
+            broken_figures: None,
         }
     }
 
@@ -221,10 +221,11 @@ pub fn run(
         }
         pairs.push(pair);
     }
-    // A row's runs one after another on the thread that took the row, the rows in parallel;
-    // each row is made into its table row as soon as its runs end, so that only the runs of
-    // a row whose ordering breaks (kept for their figures) outlive it: memory grows with the
-    // number of threads, not of rows.
+    // A row's runs one after another on the thread that took the row, the rows in parallel.
+    // Each run gives its Exp. I figures' panels (decimated series, a few kB) as it ends and
+    // then lets its ticks go (`shed_ticks`): a row holds one run's trace at a time, and keeps
+    // the panels only if its ordering breaks. Memory grows with the number of threads, not
+    // of rows or runs; the figures drawn are the same as from the whole runs.
     let inner = RunOptions {
         in_place: true,
         ..opts.nested()
@@ -232,14 +233,31 @@ pub fn run(
     let idx: Vec<usize> = (0..pairs.len()).collect();
     let results = runner::map(opts, &idx, |&i| {
         let (name, e) = &rows[i];
-        let (outs, warning) = match runner::run(&pairs[i], &inner) {
-            Ok(o) => (o, None),
-            Err(err @ HarnessError::Diverged { .. }) => (vec![], Some(format!("ablation row '{name}': {err}"))),
-            Err(err) => return Err(err),
-        };
+        let mut figures = RunFigures::new(&format!("Exp. I under '{name}'"));
+        let mut outs = vec![];
+        let mut warning = None;
+        'runs: for exp in &pairs[i] {
+            for c in 0..exp.controllers.len() {
+                match runner::run_one(exp, c, &inner) {
+                    Ok(mut o) => {
+                        if o.scenario() == "exp1" {
+                            figures.add(&TraceView::of(&o));
+                        }
+                        o.result.shed_ticks();
+                        outs.push(o);
+                    }
+                    Err(err @ HarnessError::Diverged { .. }) => {
+                        warning = Some(format!("ablation row '{name}': {err}"));
+                        outs.clear();
+                        break 'runs;
+                    }
+                    Err(err) => return Err(err),
+                }
+            }
+        }
         let mut row = Row::of(name.clone(), e.clone(), ordering, &outs);
-        if !row.ordering_holds() {
-            row.broken_runs = outs.into_iter().filter(|o| o.scenario() == "exp1").collect();
+        if !row.ordering_holds() && !outs.is_empty() {
+            row.broken_figures = Some(figures);
         }
         Ok((row, warning))
     });
@@ -383,14 +401,9 @@ pub fn write(
     // Figures of every row whose ordering breaks: the finding, with its evidence.
     let mut written = vec![];
     let mut figs = String::new();
-    for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.broken_runs.is_empty()) {
-        let refs: Vec<TraceView> = r.broken_runs.iter().map(TraceView::of).collect();
-        let names = crate::report::run_figures(
-            dir,
-            &format!("ablation_row{i}"),
-            &format!("Exp. I under '{}'", r.name),
-            &refs,
-        )?;
+    for (i, r) in rows.iter().enumerate() {
+        let Some(figures) = &r.broken_figures else { continue };
+        let names = figures.draw(dir, &format!("ablation_row{i}"))?;
         let _ = write!(
             figs,
             "<h2>Exp. I under '{}': the ordering breaks</h2>",

@@ -177,13 +177,18 @@ fn panels_of(
 ) -> Vec<Panel> {
     outs.iter()
         .enumerate()
-        .map(|(i, o)| Panel {
-            title: format!("{} {what}", o.controller),
-            y_label: y_label.into(),
-            series: vec![f(o, PALETTE[i % 6])],
-            x_label: None,
-        })
+        .map(|(i, o)| panel_of(o, i, f, y_label, what))
         .collect()
+}
+
+/// Run `o`'s panel, the `i`th of its figure (which gives its colour).
+fn panel_of(o: &TraceView, i: usize, f: fn(&TraceView, plots::RGBColor) -> Series, y_label: &str, what: &str) -> Panel {
+    Panel {
+        title: format!("{} {what}", o.controller),
+        y_label: y_label.into(),
+        series: vec![f(o, PALETTE[i % 6])],
+        x_label: None,
+    }
 }
 
 /// One panel per estimate, with the truth as a dashed line.
@@ -301,27 +306,68 @@ pub fn cross_axis_table(outs: &[RunOutcome]) -> String {
 /// Writes `<stem>_errors` (tracking errors of `outs`) and, for each run with estimates,
 /// `<stem>_<controller>_estimates` into `dir`; returns the PNG file names.
 pub fn run_figures(dir: &Path, stem: &str, title: &str, outs: &[TraceView]) -> Result<Vec<String>, HarnessError> {
-    let mut names = vec![
-        plots::figure(
-            dir,
-            &format!("{stem}_errors"),
-            &format!("{title}: tracking errors"),
-            &panels_of(outs, error_series, "e (µm)", "tracking error"),
-        )?[0]
-            .clone(),
-    ];
-    for o in outs.iter().filter(|o| !o.theta_names.is_empty() && o.kind == "c3") {
-        names.push(
+    let mut figs = RunFigures::new(title);
+    for o in outs {
+        figs.add(o);
+    }
+    figs.draw(dir, stem)
+}
+
+/// The figures of [`run_figures`] as data, taken from one run after another: a caller that
+/// holds many runs (the ablation) takes each run's part as it ends and lets its trace go.
+/// The panels hold decimated series (see [`Series::line`]), a few kB per run.
+#[derive(Clone, Debug)]
+pub struct RunFigures {
+    title: String,
+    errors: Vec<Panel>,
+    /// Per run with estimates: its controller and its panels.
+    estimates: Vec<(String, Vec<Panel>)>,
+}
+
+impl RunFigures {
+    pub fn new(title: &str) -> Self {
+        Self {
+            title: title.to_string(),
+            errors: vec![],
+            estimates: vec![],
+        }
+    }
+
+    /// Takes the next run's panels (its colour is its place among the runs added).
+    pub fn add(&mut self, o: &TraceView) {
+        let i = self.errors.len();
+        self.errors
+            .push(panel_of(o, i, error_series, "e (µm)", "tracking error"));
+        if !o.theta_names.is_empty() && o.kind == "c3" {
+            self.estimates.push((o.controller.to_string(), estimate_panels(o)));
+        }
+    }
+
+    /// Writes the figures into `dir`; returns the PNG file names.
+    pub fn draw(&self, dir: &Path, stem: &str) -> Result<Vec<String>, HarnessError> {
+        let title = &self.title;
+        let mut names = vec![
             plots::figure(
                 dir,
-                &format!("{stem}_{}_estimates", o.controller),
-                &format!("{title}: {} estimates", o.controller),
-                &estimate_panels(o),
+                &format!("{stem}_errors"),
+                &format!("{title}: tracking errors"),
+                &self.errors,
             )?[0]
                 .clone(),
-        );
+        ];
+        for (controller, panels) in &self.estimates {
+            names.push(
+                plots::figure(
+                    dir,
+                    &format!("{stem}_{controller}_estimates"),
+                    &format!("{title}: {controller} estimates"),
+                    panels,
+                )?[0]
+                    .clone(),
+            );
+        }
+        Ok(names)
     }
-    Ok(names)
 }
 
 /// A figure to write: file stem, title, caption, panels.

@@ -355,6 +355,24 @@ impl RunResult {
     pub fn is_decimated(&self) -> bool {
         self.window.is_some()
     }
+
+    /// Lets the ticks go, keeping the first and the last (and X's): for a caller that needs
+    /// a finished run's figures of merit and not its figures (the ablation's rows). Every
+    /// [`crate::metrics::Metric`] reads the norms, extents and final estimates, which stay;
+    /// the metric window and the figures do not survive, so draw before shedding.
+    pub fn shed_ticks(&mut self) {
+        fn ends<T: Copy>(v: &mut Vec<T>) {
+            if let (Some(&a), Some(&b)) = (v.first(), v.last()) {
+                *v = if v.len() == 1 { vec![a] } else { vec![a, b] };
+            }
+        }
+        ends(&mut self.trace);
+        self.window = None;
+        if let Some(x) = &mut self.x_axis {
+            ends(&mut x.trace);
+            x.window = None;
+        }
+    }
 }
 
 impl XResult {

@@ -1,6 +1,7 @@
 //! `merge`: the parts of a sharded sweep (each a shard's sweep.json, or its folder) joined
 //! into the table of the unsplit sweep, byte for byte; it refuses parts of different sweeps
-//! (or versions of one), a row given twice, and missing rows, naming them.
+//! (or versions of one), parts made with other model files or another suite version, a row
+//! given twice, and missing rows, naming them and the shards to rerun.
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -53,6 +54,40 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, HarnessError> {
                     first_path.display()
                 ),
             ));
+        }
+        for (key, mine, theirs, what) in [
+            (
+                "models_sha256",
+                &t.models_sha256,
+                &first.models_sha256,
+                "other model files",
+            ),
+            (
+                "suite_version",
+                &t.suite_version,
+                &first.suite_version,
+                "another suite version",
+            ),
+        ] {
+            if mine != theirs {
+                let short = |s: &str| {
+                    if s.is_empty() {
+                        "(not recorded)".to_string()
+                    } else {
+                        s.chars().take(16).collect()
+                    }
+                };
+                return Err(HarnessError::rule(
+                    path,
+                    key,
+                    format!(
+                        "made with {what} ({}) than {} ({}): rerun the shards with the same model files and suite",
+                        short(mine),
+                        first_path.display(),
+                        short(theirs)
+                    ),
+                ));
+            }
         }
         for r in &t.rows {
             if rows.insert(r.row, r.clone()).is_some() {

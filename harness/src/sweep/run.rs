@@ -120,12 +120,24 @@ impl Plan {
         Ok(row)
     }
 
+    /// The table of `rows`. Its paths are canonical (absolute, links resolved), so that a
+    /// sweep named `scenarios/sweeps/x.toml` in one shard and `/abs/…/x.toml` in another (or
+    /// unsplit) writes the same sweep.json.
     fn table(&self, rows: Vec<Row>, shard: Option<Shard>) -> Table {
+        let id = super::checkpoint::PlanId::of(self);
+        let canonical = |p: &std::path::Path| {
+            std::fs::canonicalize(p)
+                .unwrap_or_else(|_| p.to_path_buf())
+                .display()
+                .to_string()
+        };
         Table {
             sweep: self.file.name.clone(),
-            sweep_file: self.path.display().to_string(),
-            base: self.base_path.display().to_string(),
+            sweep_file: canonical(&self.path),
+            base: canonical(&self.base_path),
             sweep_sha256: self.sha256.clone(),
+            models_sha256: id.models_sha256,
+            suite_version: id.suite_version,
             params: self.params.clone(),
             metric: self.metric.to_string(),
             plot_x: self.plot_x.clone(),

@@ -69,6 +69,13 @@ pub struct Table {
     pub base: String,
     /// SHA-256 of the sweep file's and the base scenario's text: shards of one sweep share it.
     pub sweep_sha256: String,
+    /// SHA-256 over the model files the rows ran (see [`super::checkpoint::PlanId`]), and the
+    /// suite's version: `merge` joins only parts that agree on both. Empty in a table written
+    /// before they were recorded, which therefore merges only with its own kind.
+    #[serde(default)]
+    pub models_sha256: String,
+    #[serde(default)]
+    pub suite_version: String,
     pub params: Vec<String>,
     pub metric: String,
     pub plot_x: String,
