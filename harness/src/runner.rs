@@ -170,6 +170,9 @@ pub fn find<'a>(outs: &'a [RunOutcome], scenario: &str, controller: &str) -> Opt
 /// Runs every controller of every experiment. A run that fails (diverges, is interrupted)
 /// still finishes its log, marked with how it ended; the first failure is returned.
 pub fn run(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Vec<RunOutcome>, HarnessError> {
+    if let Some(l) = opts.logging {
+        check_log_space(experiments, l, free_bytes(&l.dir))?;
+    }
     let jobs: Vec<(usize, usize)> = experiments
         .iter()
         .enumerate()
@@ -178,6 +181,57 @@ pub fn run(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Vec<Run
     map(opts, &jobs, |&(ei, ci)| run_one(&experiments[ei], ci, opts))
         .into_iter()
         .collect()
+}
+
+/// The free space (bytes) of the file system holding `dir` (or its nearest existing parent);
+/// `None` where it cannot be read.
+pub fn free_bytes(dir: &std::path::Path) -> Option<f64> {
+    let dir = dir.ancestors().find(|d| d.exists())?;
+    let s = rustix::fs::statvfs(dir).ok()?;
+    Some(s.f_bavail as f64 * s.f_frsize as f64)
+}
+
+/// Refuses, before anything runs, logs that would not fit in `free` bytes: their size is
+/// estimated per run ([`LogOptions::estimated_bytes`](crate::mcaplog::LogOptions::estimated_bytes)),
+/// and the error names the scenario whose runs take the most, its key `duration`, and the ways
+/// out. A disk that fills during a run would otherwise end it with a write error after hours,
+/// with a log cut short. `free = None` (unknown) passes.
+pub fn check_log_space(
+    experiments: &[Arc<Experiment>],
+    logging: &Logging,
+    free: Option<f64>,
+) -> Result<(), HarnessError> {
+    let Some(free) = free else { return Ok(()) };
+    let per_experiment: Vec<f64> = experiments
+        .iter()
+        .map(|e| {
+            e.controllers.len() as f64
+                * logging
+                    .options
+                    .estimated_bytes(e.loop_spec.steps(), e.loop_spec.x_axis.is_some())
+        })
+        .collect();
+    let need: f64 = per_experiment.iter().sum();
+    if need <= free {
+        return Ok(());
+    }
+    let (worst, _) = per_experiment
+        .iter()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
+    let e = &experiments[worst];
+    let runs: usize = experiments.iter().map(|e| e.controllers.len()).sum();
+    Err(HarnessError::rule(
+        &e.path,
+        "duration",
+        format!(
+            "{} s: the MCAP logs of {runs} run(s) would take about {:.1} GB, more than the {:.1} GB free in {}; shorten `duration`, log every N-th tick with --mcap-decimate N, or run with --no-mcap",
+            e.loop_spec.duration,
+            need / 1e9,
+            free / 1e9,
+            logging.dir.display()
+        ),
+    ))
 }
 
 /// `f` over `items` as `opts` says: one after another on the calling thread (`in_place`), or

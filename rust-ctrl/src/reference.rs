@@ -81,6 +81,26 @@ impl Sinusoids {
     pub fn amplitude_bound(&self) -> f64 {
         self.terms.iter().map(|s| s.amplitude.abs()).sum()
     }
+
+    /// The common period (s) of the terms, when their frequencies are commensurate: the
+    /// smallest multiple `n·2π/|ω₁|` (n ≤ 1000) that is a whole number of every term's period
+    /// to 1e-9. Trajectory (35) repeats every 10 s. `None` for incommensurate frequencies
+    /// (ω = 1 and √2 never repeat) and for no moving term.
+    pub fn period(&self) -> Option<f64> {
+        let moving: Vec<f64> = self
+            .terms
+            .iter()
+            .filter(|s| s.amplitude != 0.0 && s.omega != 0.0)
+            .map(|s| s.omega.abs())
+            .collect();
+        let first = std::f64::consts::TAU / *moving.first()?;
+        (1..=1000).map(|n| n as f64 * first).find(|&p| {
+            moving.iter().all(|w| {
+                let cycles = p * w / std::f64::consts::TAU;
+                (cycles - cycles.round()).abs() <= 1e-9 * cycles.max(1.0)
+            })
+        })
+    }
 }
 
 /// Rest-to-rest moves through `points` (m), each taking `move_time` s and followed by
@@ -210,18 +230,33 @@ impl Trajectory {
 
     /// `(min, max)` of `x_d` over the samples a run of `steps` ticks of `ts` commands,
     /// `t = k·ts` for `k = 0..=steps`: the real range a travel check needs. A sum of
-    /// sinusoids rarely reaches the sum of its amplitudes ([`Trajectory::range`]: trajectory
-    /// (35) is [−0.026, 0.446] m against the bound [0, 0.42] ± 0.21); a point-to-point
-    /// profile's range is its points, exactly.
+    /// sinusoids rarely reaches the sum of its amplitudes ([`Trajectory::range`]); a
+    /// point-to-point profile's range is its points, exactly.
+    ///
+    /// Beyond [`Trajectory::SAMPLED_TICKS`] ticks (14 min at 0.2 ms) a sum of sinusoids is
+    /// sampled over one common period instead ([`Sinusoids::period`]: the same range but for
+    /// the rounding of the sample instants, 1e-15 m for trajectory (35)), or where its frequencies never repeat, bounded by the sum of
+    /// its amplitudes, which such a sum comes arbitrarily close to over a long enough run.
+    /// So the check costs at most that many samples (0.1 s), whatever the duration.
     pub fn sampled_range(&self, ts: f64, steps: usize) -> (f64, f64) {
-        match self {
-            Self::Sinusoids(s) => (0..=steps).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+        let sample = |s: &Sinusoids, steps: usize| {
+            (0..=steps).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
                 let x = s.at(k as f64 * ts).x;
                 (lo.min(x), hi.max(x))
-            }),
+            })
+        };
+        match self {
+            Self::Sinusoids(s) if steps <= Self::SAMPLED_TICKS => sample(s, steps),
+            Self::Sinusoids(s) => match s.period().map(|p| (p / ts).ceil()) {
+                Some(n) if n <= Self::SAMPLED_TICKS as f64 => sample(s, n as usize),
+                _ => self.range(),
+            },
             Self::PointToPoint(p) => p.range(),
         }
     }
+
+    /// The most samples [`Trajectory::sampled_range`] takes (2^22).
+    pub const SAMPLED_TICKS: usize = 1 << 22;
 }
 
 #[cfg(test)]
@@ -240,6 +275,51 @@ mod tests {
             assert_relative_eq!(a.x, b.x, epsilon = 1e-12);
             assert_relative_eq!(a.v, b.v, epsilon = 1e-12);
         }
+    }
+
+    #[test]
+    fn a_long_run_samples_one_period_or_takes_the_bound() {
+        let paper = Trajectory::Sinusoids(Sinusoids::paper());
+        let Trajectory::Sinusoids(s) = &paper else {
+            unreachable!()
+        };
+        assert!((s.period().unwrap() - 10.0).abs() < 1e-12);
+        let ts = 2e-4;
+        // 20 s (sampled tick by tick) and 4e5 s (one period: 50 000 samples) agree.
+        let short = paper.sampled_range(ts, 100_000);
+        let long = paper.sampled_range(ts, 2_000_000_000);
+        assert_relative_eq!(short.0, long.0, epsilon = 1e-12);
+        assert_relative_eq!(short.1, long.1, epsilon = 1e-12);
+        assert!(short.0 > paper.range().0 - 1e-12 && short.1 < paper.range().1 + 1e-12);
+        let odd = Trajectory::Sinusoids(Sinusoids {
+            offset: 0.1,
+            terms: vec![
+                Sine {
+                    amplitude: 0.05,
+                    omega: 1.0,
+                    phase: 0.0,
+                },
+                Sine {
+                    amplitude: 0.03,
+                    omega: std::f64::consts::SQRT_2,
+                    phase: 0.0,
+                },
+            ],
+        });
+        let Trajectory::Sinusoids(o) = &odd else { unreachable!() };
+        assert_eq!(o.period(), None);
+        assert_eq!(odd.sampled_range(ts, 2_000_000_000), odd.range());
+        // Within the sampled ticks the range is the samples', inside the bound.
+        let r = odd.sampled_range(ts, 10_000);
+        assert!(r.1 < odd.range().1 && r.0 > odd.range().0);
+        assert_eq!(
+            Sinusoids {
+                offset: 1.0,
+                terms: vec![]
+            }
+            .period(),
+            None
+        );
     }
 
     #[test]

@@ -179,6 +179,13 @@ pub enum LogCompression {
     Zstd,
 }
 
+/// Bytes per logged tick of a zstd log, one-axis and two-axis runs, rounded up from what the
+/// repository's runs take: 237-268 B (`compare`'s six logs), 302-341 B (`run
+/// scenarios/cross_circle.toml`), 238 B (`cargo bench -p harness --bench logging`, which
+/// gives 444 B uncompressed). What a run's logs need is checked against the free space before
+/// it starts ([`crate::runner::check_log_space`]).
+pub const LOG_BYTES_PER_TICK: [f64; 2] = [300.0, 400.0];
+
 /// Logging options, checked when made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LogOptions {
@@ -225,6 +232,17 @@ impl LogOptions {
         })
     }
 
+    /// About how many bytes the log of a run of `steps` ticks takes: every `decimate`-th tick
+    /// at [`LOG_BYTES_PER_TICK`], doubled without compression.
+    pub fn estimated_bytes(&self, steps: usize, two_axis: bool) -> f64 {
+        let per = LOG_BYTES_PER_TICK[usize::from(two_axis)];
+        let per = match self.compression {
+            LogCompression::Zstd => per,
+            LogCompression::None => 2.0 * per,
+        };
+        steps.div_ceil(self.decimate) as f64 * per
+    }
+
     pub fn compression(&self) -> LogCompression {
         self.compression
     }
@@ -235,5 +253,22 @@ impl LogOptions {
 
     pub fn flush_every(&self) -> usize {
         self.flush_every
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_size_estimate_follows_ticks_decimation_axes_and_compression() {
+        let every = LogOptions::default();
+        assert_eq!(every.estimated_bytes(100_000, false), 100_000.0 * LOG_BYTES_PER_TICK[0]);
+        assert_eq!(every.estimated_bytes(100_000, true), 100_000.0 * LOG_BYTES_PER_TICK[1]);
+        // Every 5th of 100 001 ticks: 20 001 logged.
+        let fifth = LogOptions::new(5).unwrap();
+        assert_eq!(fifth.estimated_bytes(100_001, false), 20_001.0 * LOG_BYTES_PER_TICK[0]);
+        let raw = every.with_compression(LogCompression::None);
+        assert_eq!(raw.estimated_bytes(10, false), 2.0 * every.estimated_bytes(10, false));
     }
 }
