@@ -4,6 +4,8 @@
 use std::path::Path;
 use std::process::Command;
 
+mod support;
+
 fn suite() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
 }
@@ -173,41 +175,11 @@ fn a_reader_that_stops_early_does_not_stop_the_command() {
 #[test]
 fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     let tmp = tempfile::tempdir().unwrap();
-    let f = scenario(
-        tmp.path(),
-        "long",
-        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
-    );
-    let out = tmp.path().join("out");
-    std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("summary.json"), "{\"stale\": true}").unwrap();
-    let child = suite()
-        .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait until the run is under way (its log exists), then send SIGTERM.
-    let log = out.join("long_C3.mcap");
-    let start = std::time::Instant::now();
-    while !log.exists() && start.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    assert!(
-        !out.join("summary.json").exists(),
-        "the stale summary.json is still there"
-    );
-    let kill = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(143), "{err}");
+    let r = support::signal_a_long_run(tmp.path(), "TERM", true);
+    let err = String::from_utf8_lossy(&r.output.stderr);
+    assert_eq!(r.output.status.code(), Some(143), "{err}");
     assert!(err.contains("SIGTERM") && !err.contains("panicked"), "{err}");
-    assert!(!out.join("summary.json").exists());
-    let l = harness::mcaplog::read_log(&log).unwrap();
-    let status = l.end.as_ref().and_then(|m| m.get("status")).cloned();
-    assert_eq!(status.as_deref(), Some("interrupted"));
+    assert!(!r.out.join("summary.json").exists());
+    let l = harness::mcaplog::read_log(&r.log).unwrap();
+    assert_eq!(l.status(), Some("interrupted"));
 }

@@ -120,13 +120,13 @@ fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
             log.has_summary && log.read_error.is_none(),
             "{file} {param}: the log is finished"
         );
-        let end = log.end.expect("run_end metadata");
-        assert_ne!(end.get("status").map(String::as_str), Some("complete"), "{end:?}");
+        let status = log.status().expect("run_end metadata");
+        assert_ne!(status, "complete", "{:?}", log.end);
         assert_eq!(
             log.ticks.len(),
             2500,
             "{file} {param}: the ticks before the failure are logged"
         );
-        println!("{file} {param}: exit 2, log finished with run_end {end:?}");
+        println!("{file} {param}: exit 2, log finished with run_end {:?}", log.end);
     }
 }

@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod support;
+
 fn suite() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
 }
@@ -96,46 +98,17 @@ fn the_same_scenario_gives_byte_identical_logs_and_summaries() {
 #[test]
 fn ctrl_c_finishes_the_logs_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("long.toml");
-    std::fs::write(
-        &f,
-        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
-    )
-    .unwrap();
-    let out = dir.path().join("o");
-    let child = suite()
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(&out)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let log = out.join("long_C3.mcap");
-    let start = std::time::Instant::now();
-    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
-        assert!(start.elapsed().as_secs() < 60, "the run did not start logging");
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(130), "{err}");
+    let r = support::signal_a_long_run(dir.path(), "INT", false);
+    let err = String::from_utf8_lossy(&r.output.stderr);
+    assert_eq!(r.output.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupt"), "{err}");
-    let text = String::from_utf8_lossy(&suite().arg("review").arg(&log).output().unwrap().stdout).to_string();
+    let text = String::from_utf8_lossy(&suite().arg("review").arg(&r.log).output().unwrap().stdout).to_string();
     assert!(
         text.contains("run_end status: interrupted") && text.contains("finished"),
         "{text}"
     );
     assert!(
-        !out.join("summary.json").exists(),
+        !r.out.join("summary.json").exists(),
         "an interrupted run must not leave a summary"
     );
 }

@@ -69,11 +69,7 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
         for (topic, n) in &log.counts {
             say!("  {topic:<14} {n} messages");
         }
-        let status = log
-            .end
-            .as_ref()
-            .and_then(|e| e.get("status"))
-            .map_or("none (the run did not end)", |s| s.as_str());
+        let status = log.status().unwrap_or("none (the run did not end)");
         say!(
             "  run_end status: {status}{}",
             log.end

@@ -56,3 +56,57 @@ pub fn bad_inputs() -> (PathBuf, Corpus) {
     let corpus = toml::from_str(&std::fs::read_to_string(dir.join("cases.toml")).unwrap()).unwrap();
     (dir, corpus)
 }
+
+/// A long run (600 s of C3, logged) started in `dir`, sent `signal` (`"INT"`, `"TERM"`) once
+/// its log has 200 kB, and waited for. With `stale`, its folder first holds a previous
+/// command's summary.json, which must be gone by the time the run logs.
+pub struct Signalled {
+    pub output: std::process::Output,
+    pub out: PathBuf,
+    pub log: PathBuf,
+}
+
+pub fn signal_a_long_run(dir: &Path, signal: &str, stale: bool) -> Signalled {
+    let f = dir.join("long.toml");
+    std::fs::write(
+        &f,
+        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    if stale {
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("summary.json"), "{\"stale\": true}").unwrap();
+    }
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = out.join("long_C3.mcap");
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
+        assert!(start.elapsed().as_secs() < 60, "the run did not start logging");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    if stale {
+        assert!(
+            !out.join("summary.json").exists(),
+            "the stale summary.json is still there"
+        );
+    }
+    let kill = std::process::Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    Signalled {
+        output: child.wait_with_output().unwrap(),
+        out,
+        log,
+    }
+}

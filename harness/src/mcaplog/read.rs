@@ -29,15 +29,15 @@ pub struct LogContents {
 }
 
 impl LogContents {
+    /// The `run_end` status: `complete`, `interrupted` or `error` (`None`: the file ends
+    /// before it).
+    pub fn status(&self) -> Option<&str> {
+        self.end.as_ref()?.get("status").map(String::as_str)
+    }
+
     /// A complete run: finished, summary present, ended with status `complete`.
     pub fn is_complete(&self) -> bool {
-        self.has_summary
-            && self.read_error.is_none()
-            && self
-                .end
-                .as_ref()
-                .and_then(|m| m.get("status"))
-                .is_some_and(|s| s == "complete")
+        self.has_summary && self.read_error.is_none() && self.status() == Some("complete")
     }
 
     /// A two-axis log's tool-point figures over the last period (µm), recomputed from the log.
