@@ -183,3 +183,55 @@ fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     let l = harness::mcaplog::read_log(&r.log).unwrap();
     assert_eq!(l.status(), Some("interrupted"));
 }
+
+/// Off a terminal (here: stderr is a pipe) a long command prints a progress line per finished
+/// run or row and a line every `GANTRY_SUITE_PROGRESS_EVERY` seconds while nothing finishes.
+#[test]
+fn off_a_terminal_long_commands_print_progress_lines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = scenario(
+        tmp.path(),
+        "l",
+        "name = \"l\"\nduration = 60.0\n[[controllers]]\nkind = \"c3\"\n",
+    );
+    let spec = tmp.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        format!("name = \"s\"\n[[scenarios]]\nfile = {:?}\n[[bars]]\nname = \"b\"\nscenario = \"l\"\ncontroller = \"C3\"\nmetric = \"rms_um\"\nmax = 5.0\n", f.display().to_string()),
+    )
+    .unwrap();
+    let o = suite()
+        .args(["check", spec.to_str().unwrap(), "--out"])
+        .arg(tmp.path().join("out"))
+        .env("GANTRY_SUITE_PROGRESS_EVERY", "0.05")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("[check] 0/1 runs, "),
+        "no periodic line while the run ran:\n{err}"
+    );
+    assert!(err.contains("[check] 1/1 runs: l C3 done, "), "{err}");
+
+    std::fs::write(
+        tmp.path().join("sw.toml"),
+        "name = \"sw\"\nbase = \"l.toml\"\nmetric = \"rms_um\"\n[grid]\n\"dead_zone.m_r\" = [0.9, 0.95]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        tmp.path().join("l.toml"),
+        "name = \"l\"\nduration = 1.0\nmetric_period = 0.5\n[[controllers]]\nkind = \"c3\"\n",
+    )
+    .unwrap();
+    let o = suite()
+        .args(["sweep", "sw.toml", "--out", "swo"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    for i in 1..=2 {
+        assert!(err.contains(&format!("[sweep] {i}/2 rows: row ")), "{err}");
+    }
+}

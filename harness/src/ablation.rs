@@ -199,7 +199,7 @@ pub struct Ablation {
 /// Runs every row (all runs in parallel on the pool of `opts`); `exp1`, `exp2` are the
 /// paper's two experiments, `ordering` the bars of the paper's ordering (the default spec's
 /// `[[ordering]]`). A row whose run diverges leaves its cells empty, with a warning; other
-/// errors stop.
+/// errors stop. `opts.on_done` is called for every finished run (a command's progress).
 pub fn run(
     ctx: &Context,
     exp1: &Experiment,
@@ -240,6 +240,7 @@ pub fn run(
             for c in 0..exp.controllers.len() {
                 match runner::run_one(exp, c, &inner) {
                     Ok(mut o) => {
+                        (opts.on_done)(&o);
                         if o.scenario() == "exp1" {
                             figures.add(&TraceView::of(&o));
                         }

@@ -9,6 +9,7 @@ use harness::experiment::{Experiment, Overrides};
 use harness::output::prepare_out_dir;
 use harness::runner::RunOptions;
 
+use super::progress::Progress;
 use super::{Env, list, pool, threads};
 use crate::cli::Common;
 
@@ -42,14 +43,18 @@ pub(crate) fn run(
         rows.len(),
         threads(&pool)
     );
+    let progress = Progress::new("ablation", rows.len() * 6, "runs", true);
+    let on_done = |o: &harness::runner::RunOutcome| progress.done(&format!("{} {}", o.scenario(), o.controller()));
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
-        on_done: &|_| {},
+        on_done: &on_done,
     };
-    let table = ablation::run(&env.ctx, &exp1, &exp2, &prof, &ordering, &opts)?;
+    let table = ablation::run(&env.ctx, &exp1, &exp2, &prof, &ordering, &opts);
+    progress.finish();
+    let table = table?;
     for w in &table.warnings {
         say_err!("warning: {w}");
     }

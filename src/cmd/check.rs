@@ -10,6 +10,7 @@ use harness::check::{self, Spec};
 use harness::output::{prepare_out_dir, write_atomic};
 use harness::runner::RunOptions;
 
+use super::progress::Progress;
 use super::{Env, pool, progress_line, warn};
 use crate::cli::Common;
 
@@ -54,14 +55,21 @@ pub(crate) fn run(
     );
     let experiments: Vec<_> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
     warn(&experiments);
+    let progress = Progress::new("check", spec.runs.len(), "runs", false);
+    let on_done = |o: &harness::runner::RunOutcome| {
+        progress_line(o);
+        progress.done(&format!("{} {}", o.scenario(), o.controller()));
+    };
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
-        on_done: &progress_line,
+        on_done: &on_done,
     };
-    let checked = check::evaluate(&spec, &opts)?;
+    let checked = check::evaluate(&spec, &opts);
+    progress.finish();
+    let checked = checked?;
     let text = check::summary_text(&spec, &checked.bars);
     say_raw!("\n{text}");
     let changes = match &base {

@@ -45,7 +45,7 @@ pub(crate) fn run(
         list[0].loop_spec.duration,
         threads(&pool)
     );
-    let outs = run_with_progress(&list, logging.as_ref(), pool.as_ref(), env)?;
+    let outs = run_with_progress("compare", &list, logging.as_ref(), pool.as_ref(), env)?;
     let g = &list[0].gantry;
     let mut text = format!(
         "model {} ({} physics substep(s) per Ts, dt = {} s)\n\n",

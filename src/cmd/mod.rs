@@ -19,6 +19,7 @@ mod compare;
 mod diff;
 mod init;
 mod merge;
+mod progress;
 mod review;
 mod run;
 mod soak;
@@ -161,20 +162,29 @@ pub(crate) fn progress_line(o: &RunOutcome) {
 /// Runs `list` with a line per finished run (after the experiments' warnings): what
 /// `compare` and `run` do.
 pub(crate) fn run_with_progress(
+    what: &str,
     list: &[Arc<Experiment>],
     logging: Option<&Logging>,
     pool: Option<&rayon::ThreadPool>,
     env: &Env,
 ) -> anyhow::Result<Vec<RunOutcome>> {
     warn(list);
+    let runs = list.iter().map(|e| e.controllers.len()).sum();
+    let progress = progress::Progress::new(what, runs, "runs", false);
+    let on_done = |o: &RunOutcome| {
+        progress_line(o);
+        progress.done(&format!("{} {}", o.scenario(), o.controller()));
+    };
     let opts = harness::runner::RunOptions {
         logging,
         pool,
         in_place: false,
         stop: env.stop,
-        on_done: &progress_line,
+        on_done: &on_done,
     };
-    Ok(harness::runner::run(list, &opts)?)
+    let outs = harness::runner::run(list, &opts);
+    progress.finish();
+    Ok(outs?)
 }
 
 /// The last lines of `compare` and `run`: what they wrote.

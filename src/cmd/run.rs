@@ -37,7 +37,7 @@ pub(crate) fn run(
         e.loop_spec.duration
     );
     let list = vec![e];
-    let outs = run_with_progress(&list, logging.as_ref(), pool.as_ref(), env)?;
+    let outs = run_with_progress("run", &list, logging.as_ref(), pool.as_ref(), env)?;
     let mut text = String::new();
     for o in &outs {
         let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));

@@ -1,5 +1,5 @@
-//! `sweep FILE.toml [--shard I/N] [--resume]`: a parameter sweep, its rows in parallel, with a
-//! progress bar on a terminal; each row kept in `rows/` as it finishes (`--resume` picks them
+//! `sweep FILE.toml [--shard I/N] [--resume]`: a parameter sweep, its rows in parallel, with its
+//! progress on stderr (`progress`); each row kept in `rows/` as it finishes (`--resume` picks them
 //! up after an interruption); sweep.csv, sweep.json and the plot of its metric.
 use std::path::Path;
 use std::process::ExitCode;
@@ -8,8 +8,8 @@ use harness::output::prepare_out_dir;
 use harness::runner::RunOptions;
 use harness::sweep::checkpoint::Checkpoint;
 use harness::sweep::{Plan, Shard};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::progress::Progress;
 use super::{Env, list, pool, threads};
 use crate::cli::Common;
 
@@ -42,14 +42,7 @@ pub(crate) fn run(
     if resume {
         say!("resuming: {} of these rows were done, {todo} to run", mine.len() - todo);
     }
-    // A bar with ETA on a terminal (indicatif draws nothing elsewhere).
-    let bar = ProgressBar::with_draw_target(Some(todo as u64), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:36}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_message(plan.file.name.clone());
+    let progress = Progress::new("sweep", todo, "rows", true);
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
@@ -62,7 +55,7 @@ pub(crate) fn run(
         shard,
         &opts,
         &|row| {
-            bar.inc(1);
+            progress.done(&format!("row {} ({})", row.row, row.controller));
             if let Err(e) = checkpoint.save(row)
                 && let Ok(mut slot) = save_error.lock()
             {
@@ -71,7 +64,7 @@ pub(crate) fn run(
         },
         done,
     );
-    bar.finish_and_clear();
+    progress.finish();
     if let Some(e) = save_error.into_inner().ok().flatten() {
         return Err(e.into());
     }
