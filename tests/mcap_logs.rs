@@ -13,11 +13,20 @@ fn suite() -> Command {
 
 const SHORT: &str = "name = \"short\"\nduration = 2.0\nmetric_period = 1.0\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"c4\"\n";
 
+/// Runs [`SHORT`] into `dir/out`, its logs' times from a fixed origin (`SOURCE_DATE_EPOCH`),
+/// so that two runs' logs can be compared byte for byte.
 fn run_short(dir: &Path, out: &str) -> PathBuf {
     let f = dir.join("short.toml");
     std::fs::write(&f, SHORT).unwrap();
     let out = dir.join(out);
-    let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
+    let o = suite()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .env("SOURCE_DATE_EPOCH", "1765670400")
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out
 }
@@ -135,20 +144,59 @@ fn official_python_mcap_reads_every_message() {
     let dir = tempfile::tempdir().unwrap();
     let out = run_short(dir.path(), "o");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/read_mcap.py");
-    for (file, topics) in [("short_C3.mcap", 5), ("short_C4.mcap", 5)] {
+    // Per tick: the five signal topics and /tracking_error; /truth once per 2500-tick chunk,
+    // /tf at 100 Hz (every 50th tick).
+    for (file, topics) in [("short_C3.mcap", 6), ("short_C4.mcap", 6)] {
         let o = Command::new(&python).arg(&script).arg(out.join(file)).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let counts = v["counts"].as_object().unwrap();
-        assert_eq!(counts.len(), topics, "{v}");
+        assert_eq!(counts.len(), topics + 2, "{v}");
         for (topic, n) in counts {
+            let want = match topic.as_str() {
+                "/truth" => 4,
+                "/tf" => 200,
+                _ => 10_000,
+            };
             assert_eq!(
                 n.as_u64(),
-                Some(10_000),
+                Some(want),
                 "{file} {topic}: {n} messages for 10000 control steps"
             );
         }
-        assert_eq!(v["statistics_message_count"].as_u64(), Some(10_000 * topics as u64));
+        assert_eq!(
+            v["statistics_message_count"].as_u64(),
+            Some(10_000 * topics as u64 + 204)
+        );
+        let attached: Vec<&str> = v["attachments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a[0].as_str().unwrap())
+            .collect();
+        assert_eq!(attached, ["gantry.xml", "short.toml"], "{v}");
+        assert_eq!(v["attachment_count"].as_u64(), Some(2));
+        let in_ci = std::env::var("CI").is_ok();
+        match v["foxglove"].as_object() {
+            Some(fx) => {
+                assert_eq!(fx["count"].as_u64(), Some(200));
+                let frames: Vec<&str> = fx["frames"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| f[1].as_str().unwrap())
+                    .collect();
+                assert_eq!(frames, ["x_carriage", "y_carriage", "load", "tool"]);
+                // The Y carriage's frame follows the reference (35) from 0 towards 0.42 m.
+                let y = fx["y_carriage_y"].as_array().unwrap();
+                assert!(y[0].as_f64().unwrap() < 0.001 && y[1].as_f64().unwrap() > 0.1, "{y:?}");
+            }
+            None => assert!(!in_ci, "CI must decode /tf with foxglove-schemas-protobuf"),
+        }
+        if let Some(e) = v["tracking_error"].as_object() {
+            assert_eq!(e["ticks"].as_u64(), Some(10_000));
+            assert!(e["max_abs_diff_um"].as_f64().unwrap() < 1e-6, "{e:?}");
+        }
         assert!(
             v["metadata"]
                 .as_array()
@@ -196,4 +244,53 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
         "{text}"
     );
     assert!(text.contains("INCOMPLETE: finished"), "{text}");
+}
+
+/// `foxglove/gantry-layout.json` plots only fields a C3 log has: every `/topic.field` path
+/// of its panels is a field of that topic's schema (the FileDescriptorSet in the log), and
+/// its 3D panel's frames are `/tf`'s.
+#[test]
+fn the_foxglove_layout_plots_fields_the_logs_have() {
+    use prost::Message as _;
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_short(dir.path(), "o");
+    let bytes = std::fs::read(out.join("short_C3.mcap")).unwrap();
+    let mut fields: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let ch = m.unwrap().channel;
+        if fields.contains_key(&ch.topic) {
+            continue;
+        }
+        let schema = ch.schema.as_ref().unwrap();
+        let set = prost_types::FileDescriptorSet::decode(&schema.data[..]).unwrap();
+        let short = schema.name.rsplit('.').next().unwrap();
+        let msg = set
+            .file
+            .iter()
+            .flat_map(|f| &f.message_type)
+            .find(|d| d.name() == short)
+            .unwrap();
+        fields.insert(
+            ch.topic.clone(),
+            msg.field.iter().map(|f| f.name().to_string()).collect(),
+        );
+    }
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("foxglove/gantry-layout.json")).unwrap(),
+    )
+    .unwrap();
+    let mut n = 0;
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        for p in panel["paths"].as_array().into_iter().flatten() {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.split_once('.').unwrap();
+            assert!(
+                fields.get(topic).is_some_and(|f| f.iter().any(|x| x == field)),
+                "{id}: {path} is not in the log (topics and fields: {fields:?})"
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 16, "{n} plotted paths");
+    assert!(fields.contains_key("/tf") && layout["configById"]["3D!gantry"]["topics"]["/tf"]["visible"] == true);
 }

@@ -64,27 +64,45 @@ const VERSION_KEYS: [&str; 6] = [
     "model_path",
 ];
 
+/// Channels and a metadata key added since 016a443 for Foxglove (issue 17): the digest leaves
+/// them out, and counts times from the log's origin (`log_time_origin_ns`, 0 before), so
+/// that every message of 016a443's channels must still be what it was.
+const FOXGLOVE_TOPICS: [&str; 3] = ["/tracking_error", "/truth", "/tf"];
+const ORIGIN_KEY: &str = "log_time_origin_ns";
+
 /// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
 /// metadata record (name, entries but the version keys) of an MCAP file, in file order.
 fn mcap_digest(path: &Path) -> String {
     let bytes = std::fs::read(path).unwrap();
     let mut h = Sha256::new();
     let mut topics = BTreeMap::new();
+    let mut origin = 0u64;
     for rec in mcap::read::ChunkFlattener::new(&bytes).unwrap() {
         match rec.unwrap() {
             mcap::records::Record::Channel(c) => {
                 topics.insert(c.id, c.topic.clone());
             }
             mcap::records::Record::Message { header, data } => {
-                h.update(topics[&header.channel_id].as_bytes());
+                let topic = &topics[&header.channel_id];
+                if FOXGLOVE_TOPICS.contains(&topic.as_str()) {
+                    continue;
+                }
+                h.update(topic.as_bytes());
                 h.update(header.sequence.to_le_bytes());
-                h.update(header.log_time.to_le_bytes());
-                h.update(header.publish_time.to_le_bytes());
+                h.update((header.log_time - origin).to_le_bytes());
+                h.update((header.publish_time - origin).to_le_bytes());
                 h.update(&data);
             }
             mcap::records::Record::Metadata(m) => {
+                if let Some(o) = m.metadata.get(ORIGIN_KEY) {
+                    origin = o.parse().unwrap();
+                }
                 h.update(m.name.as_bytes());
-                for (k, v) in m.metadata.iter().filter(|(k, _)| !VERSION_KEYS.contains(&k.as_str())) {
+                for (k, v) in m
+                    .metadata
+                    .iter()
+                    .filter(|(k, _)| !VERSION_KEYS.contains(&k.as_str()) && k.as_str() != ORIGIN_KEY)
+                {
                     h.update(k.as_bytes());
                     h.update([0]);
                     h.update(v.as_bytes());
@@ -149,6 +167,12 @@ fn record_all() -> BTreeMap<String, Value> {
     let ran = suite(&r, &["review", "--json", &format!("{out}/exp1_C3.mcap")]);
     let mut review: Value = serde_json::from_str(&ran.stdout).unwrap();
     review.as_object_mut().unwrap().remove("file");
+    // The message counts of the channels added for Foxglove are not 016a443's.
+    if let Some(counts) = review.pointer_mut("/counts").and_then(Value::as_object_mut) {
+        for t in FOXGLOVE_TOPICS {
+            counts.remove(t);
+        }
+    }
     g.insert("review/exp1_C3".into(), json!({ "exit": ran.code, "json": review }));
 
     let mut files: Vec<PathBuf> = std::fs::read_dir(r.join("scenarios"))

@@ -1,9 +1,10 @@
 //! Cost of MCAP logging every signal at the full 5 kHz, against logging off, per closed-loop
-//! step, in one run; and the file size per simulated second.
+//! step, in one run, with every channel a run's log has (`/tf` included); and the file size
+//! per simulated second.
 //! `cargo bench -p harness --bench logging`. Target: logging adds at most 25 %.
 use std::time::Instant;
 
-use harness::mcaplog::{LogCompression, LogHeader, LogOptions, McapSink};
+use harness::mcaplog::{LogCompression, LogExtras, LogHeader, LogOptions, McapSink};
 use harness::sim::AxisLoop;
 use rust_ctrl::{Controller, Diarc, DiarcParams};
 
@@ -36,6 +37,18 @@ fn main() {
         decimate: 1,
         two_axis: false,
     };
+    // Every channel a run's log has: the frames of /tf (100 Hz) and the attachments too.
+    let (bodies, tool) = g.frame_names();
+    let extras = LogExtras {
+        origin_ns: harness::mcaplog::time_origin_ns(),
+        bodies,
+        tool,
+        attachments: vec![(
+            "gantry.xml".into(),
+            "application/xml".into(),
+            std::fs::read(&g.path).unwrap(),
+        )],
+    };
     let variants = [("zstd", LogCompression::Zstd), ("none", LogCompression::None)];
     let mut off = vec![];
     let mut on: Vec<Vec<f64>> = vec![vec![]; variants.len()];
@@ -47,7 +60,8 @@ fn main() {
         for (i, (name, comp)) in variants.iter().enumerate() {
             let path = dir.join(format!("{name}.mcap"));
             let t0 = Instant::now();
-            let mut sink = McapSink::create(&path, &header, LogOptions::default().with_compression(*comp)).unwrap();
+            let mut sink =
+                McapSink::create_with(&path, &header, LogOptions::default().with_compression(*comp), &extras).unwrap();
             std::hint::black_box(
                 lp.run_axes(&spec, &mut c3, None, &mut sink, &harness::sim::NEVER_STOP)
                     .unwrap()

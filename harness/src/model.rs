@@ -444,6 +444,19 @@ fn gravity_along(model: &MjModel, names: &AxisNames, mass: f64) -> f64 {
 }
 
 impl Gantry {
+    /// The model's bodies by id (`body<i>` where unnamed; 0 is the world) and the tool site's
+    /// name if the model has it: the frames of a log's `/tf`.
+    pub fn frame_names(&self) -> (Vec<String>, Option<String>) {
+        let m = &self.model;
+        let bodies = (0..m.ffi().nbody as usize)
+            .map(|b| {
+                m.id_to_name(MjtObjBase::mjOBJ_BODY, b)
+                    .map_or_else(|| format!("body{b}"), String::from)
+            })
+            .collect();
+        (bodies, self.tool_site.map(|_| self.plant.tool_site.clone()))
+    }
+
     /// Loads `path` for a control period `ts` (s) and `substeps` (see [`Gantry::configure`]).
     pub fn load(path: &Path, ts: f64, substeps: Substeps) -> Result<Self, HarnessError> {
         Self::load_variant(path, &Variant::default(), ts, substeps)

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use crate::crossaxis::{self, CrossAxis};
 use crate::error::HarnessError;
 use crate::experiment::{ControllerPlan, Experiment};
-use crate::mcaplog::{LogHeader, LogOptions, McapSink};
+use crate::mcaplog::{LogExtras, LogHeader, LogOptions, McapSink};
 use crate::metrics::{Metric, RunView};
 use crate::sim::{AxisLoop, NEVER_STOP, NoSink, RunResult};
 
@@ -247,6 +247,35 @@ pub fn map<I: Sync, T: Send>(opts: &RunOptions, items: &[I], f: impl Fn(&I) -> T
     }
 }
 
+/// What a run's log carries for Foxglove: the time origin (now, or `SOURCE_DATE_EPOCH`),
+/// every body of the model and the tool site as `/tf` frames, and the model file (as read:
+/// a scenario's payloads and mechanisms are applied on top of it) and the scenario as
+/// attachments.
+fn log_extras(e: &Experiment) -> Result<LogExtras, HarnessError> {
+    let (bodies, tool) = e.gantry.frame_names();
+    let model = std::fs::read(&e.model_path).map_err(|err| HarnessError::Read {
+        path: e.model_path.clone(),
+        err,
+    })?;
+    let file_name = |p: &std::path::Path, or: &str| {
+        p.file_name()
+            .map_or_else(|| or.to_string(), |n| n.to_string_lossy().into_owned())
+    };
+    Ok(LogExtras {
+        origin_ns: crate::mcaplog::time_origin_ns(),
+        bodies,
+        tool,
+        attachments: vec![
+            (file_name(&e.model_path, "model.xml"), "application/xml".into(), model),
+            (
+                file_name(&e.path, "scenario.toml"),
+                "application/toml".into(),
+                e.text.clone().into_bytes(),
+            ),
+        ],
+    })
+}
+
 /// One run: controller `index` of `e`.
 pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<RunOutcome, HarnessError> {
     let start = Instant::now();
@@ -280,7 +309,7 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
                 decimate: l.options.decimate(),
                 two_axis: spec.x_axis.is_some(),
             };
-            let mut sink = McapSink::create(&path, &header, l.options)?;
+            let mut sink = McapSink::create_with(&path, &header, l.options, &log_extras(e)?)?;
             let r = lp.run_axes(spec, ctrl.as_mut(), cx, &mut sink, opts.stop);
             let (status, msg) = match &r {
                 Ok(_) => ("complete", String::new()),

@@ -525,6 +525,20 @@ impl Keeper {
 /// Receives each tick as it happens (for example an MCAP log). An error stops the run.
 pub trait TickSink {
     fn tick(&mut self, k: usize, tick: &Tick) -> Result<(), HarnessError>;
+    /// Every this many ticks the sink takes the bodies' poses ([`TickSink::poses`]); 0: never.
+    fn pose_every(&self) -> usize {
+        0
+    }
+    /// Every body's pose in the world (index: body id, 0 the world) and the tool site's, at
+    /// tick `k` (before [`TickSink::tick`]).
+    fn poses(
+        &mut self,
+        _k: usize,
+        _bodies: &[crate::mcaplog::Pose],
+        _tool: Option<crate::mcaplog::Pose>,
+    ) -> Result<(), HarnessError> {
+        Ok(())
+    }
     /// The X axis and tool point of tick `k` in a two-axis run (before [`TickSink::tick`]).
     fn x_tick(&mut self, _k: usize, _x: &XTick) -> Result<(), HarnessError> {
         Ok(())
@@ -546,6 +560,31 @@ impl TickSink for NoSink {
 #[cold]
 fn reason(ctrl: &dyn Controller) -> String {
     ctrl.error().map(|e| format!(" ({e})")).unwrap_or_default()
+}
+
+/// The unit quaternion `[w, x, y, z]` of a row-major rotation matrix (as MuJoCo's
+/// `mju_mat2Quat`: the largest of the four candidates' divisors, for accuracy).
+fn mat_to_quat(m: &[f64; 9]) -> [f64; 4] {
+    let tr = m[0] + m[4] + m[8];
+    let q = if tr > 0.0 {
+        let s = 2.0 * (tr + 1.0).sqrt();
+        [0.25 * s, (m[7] - m[5]) / s, (m[2] - m[6]) / s, (m[3] - m[1]) / s]
+    } else if m[0] > m[4] && m[0] > m[8] {
+        let s = 2.0 * (1.0 + m[0] - m[4] - m[8]).sqrt();
+        [(m[7] - m[5]) / s, 0.25 * s, (m[1] + m[3]) / s, (m[2] + m[6]) / s]
+    } else if m[4] > m[8] {
+        let s = 2.0 * (1.0 + m[4] - m[0] - m[8]).sqrt();
+        [(m[2] - m[6]) / s, (m[1] + m[3]) / s, 0.25 * s, (m[5] + m[7]) / s]
+    } else {
+        let s = 2.0 * (1.0 + m[8] - m[0] - m[4]).sqrt();
+        [(m[3] - m[1]) / s, (m[2] + m[6]) / s, (m[5] + m[7]) / s, 0.25 * s]
+    };
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if n > 0.0 {
+        q.map(|v| v / n)
+    } else {
+        [1.0, 0.0, 0.0, 0.0]
+    }
 }
 
 /// A stop flag that is never set, for runs nobody interrupts.
@@ -654,6 +693,15 @@ impl<'g> AxisLoop<'g> {
             self.data.qpos_mut()[iq] = spec.trajectory.at(0.0).x;
         }
 
+        // The bodies' poses for a sink that logs them (`/tf`), allocated up front.
+        let pose_every = sink.pose_every();
+        let nbody = if pose_every > 0 {
+            g.model.ffi().nbody as usize
+        } else {
+            0
+        };
+        let mut poses = vec![crate::mcaplog::Pose::default(); nbody];
+
         for k in 0..n {
             let t = k as f64 * spec.ts;
             let r = spec.trajectory.at(t);
@@ -702,6 +750,21 @@ impl<'g> AxisLoop<'g> {
                 };
                 sink.x_tick(k, &xt)?;
                 x_tick = xt;
+            }
+            if pose_every > 0 && k.is_multiple_of(pose_every) {
+                if xs.is_none() {
+                    // Positions only; mj_step recomputes them from the same state.
+                    self.data.kinematics();
+                }
+                for (i, p) in poses.iter_mut().enumerate() {
+                    p.pos = self.data.xpos()[i];
+                    p.quat = self.data.xquat()[i];
+                }
+                let tool = g.tool_site.map(|s| crate::mcaplog::Pose {
+                    pos: self.data.site_xpos()[s],
+                    quat: mat_to_quat(&self.data.site_xmat()[s]),
+                });
+                sink.poses(k, &poses, tool)?;
             }
             let f_u = if has_fu {
                 spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t))
@@ -852,5 +915,27 @@ impl<'g> AxisLoop<'g> {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rotation_matrix_gives_its_quaternion() {
+        assert_eq!(
+            mat_to_quat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+            [1.0, 0.0, 0.0, 0.0]
+        );
+        // 90° about z: x → y.
+        let q = mat_to_quat(&[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        for (a, b) in q.iter().zip([h, 0.0, 0.0, h]) {
+            assert!((a - b).abs() < 1e-15, "{q:?}");
+        }
+        // 180° about x (trace −1: the second branch).
+        let q = mat_to_quat(&[1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]);
+        assert_eq!(q, [0.0, 1.0, 0.0, 0.0]);
     }
 }

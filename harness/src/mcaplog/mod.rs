@@ -1,7 +1,8 @@
 //! MCAP logs of closed-loop runs, for Foxglove, the official readers, and `review`.
 //!
 //! One file per run. Channels (protobuf, schemas in `proto`), one message per
-//! logged tick each, `log_time` = simulation time in ns (`k·Ts`), `sequence` = tick `k`:
+//! logged tick each, `log_time` = `t₀ + k·Ts` in ns with `t₀` the run's start
+//! ([`LogExtras::origin_ns`], [`time_origin_ns`]), `sequence` = tick `k`:
 //!
 //! | topic          | schema                  | fields |
 //! |----------------|-------------------------|--------|
@@ -11,6 +12,11 @@
 //! | `/control`     | `gantry.v1.Control`     | v, w, w_d, w_da1, w_da2, w_ds, s |
 //! | `/estimates`   | `gantry.v1.Estimates`   | θ̂ by name, d_c, cov_bound, update (0 none, 1 right, 2 left, 3 both, 4 lumped) |
 //! | `/x_axis`      | `gantry.v1.XAxis`       | two-axis runs only: x_d, v_d, position (true), measured, v, tool_x, tool_y, tool_z (the tool point in the world) |
+//! | `/tracking_error` | `gantry.v1.TrackingError` | true_um (x − x_d), measured_um (q − x_d) |
+//! | `/truth`       | `gantry.v1.Truth`       | the estimates' truth by name, once per chunk |
+//! | `/tf`          | `foxglove.FrameTransforms` | every body and the tool site in `world`, at [`TF_HZ`] |
+//!
+//! Attachments: the model file and the scenario ([`LogExtras::attachments`]).
 //!
 //! Metadata `gantry-suite/run` records the scenario file as run, the model's path and
 //! SHA-256, the versions of the suite, mujoco-rs and MuJoCo, the git commit when known, and
@@ -37,6 +43,7 @@ pub mod read;
 pub mod sink;
 pub(crate) mod writer;
 
+pub use proto::Pose;
 pub use read::{LogContents, read_log};
 pub use sink::McapSink;
 
@@ -163,6 +170,51 @@ pub(crate) fn defs(theta_names: &[String]) -> [MsgDef; 5] {
 }
 
 pub(crate) const X_TOPIC: &str = "/x_axis";
+pub(crate) const ERROR_TOPIC: &str = "/tracking_error";
+pub(crate) const TRUTH_TOPIC: &str = "/truth";
+pub(crate) const TF_TOPIC: &str = "/tf";
+/// The frame every `/tf` transform is relative to.
+pub const WORLD_FRAME: &str = "world";
+/// `/tf`'s rate (Hz): enough for the 3D panel, a fraction of the ticks' cost.
+pub const TF_HZ: f64 = 100.0;
+
+pub(crate) fn error_def() -> MsgDef {
+    MsgDef::new("gantry.v1.TrackingError", &["true_um", "measured_um"], None)
+}
+
+pub(crate) fn truth_def(theta_names: &[String]) -> MsgDef {
+    let names: Vec<&str> = theta_names.iter().map(String::as_str).collect();
+    MsgDef::new("gantry.v1.Truth", &names, None)
+}
+
+/// What a log carries beyond its ticks and metadata, for Foxglove: the time origin, the
+/// frames of `/tf`, and attached files.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LogExtras {
+    /// Unix time (ns) of tick 0: log times are `origin_ns + k·Ts`, so Foxglove's timeline
+    /// shows when the run was made. 0: simulation time from 1970.
+    pub origin_ns: u64,
+    /// The model's bodies by id (0, the world, is not a frame of its own) and the tool site's
+    /// name: `/tf` gives each one's pose in [`WORLD_FRAME`]. Empty: no `/tf`.
+    pub bodies: Vec<String>,
+    pub tool: Option<String>,
+    /// Files the log carries: (name, media type, bytes).
+    pub attachments: Vec<(String, String, Vec<u8>)>,
+}
+
+/// The time origin of a log made now: `SOURCE_DATE_EPOCH` (seconds; the reproducible-builds
+/// convention, for logs that must repeat byte for byte) or the current time, in whole seconds.
+pub fn time_origin_ns() -> u64 {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<u64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs())
+        });
+    secs.saturating_mul(1_000_000_000)
+}
 
 pub(crate) fn x_def() -> MsgDef {
     MsgDef::new(
@@ -180,11 +232,11 @@ pub enum LogCompression {
 }
 
 /// Bytes per logged tick of a zstd log, one-axis and two-axis runs, rounded up from what the
-/// repository's runs take: 237-268 B (`compare`'s six logs), 302-341 B (`run
-/// scenarios/cross_circle.toml`), 238 B (`cargo bench -p harness --bench logging`, which
-/// gives 444 B uncompressed). What a run's logs need is checked against the free space before
-/// it starts ([`crate::runner::check_log_space`]).
-pub const LOG_BYTES_PER_TICK: [f64; 2] = [300.0, 400.0];
+/// repository's runs take with every channel (the Foxglove ones included): 276-306 B
+/// (`compare`'s six logs), 345-383 B (`run scenarios/cross_circle.toml`), 276 B (`cargo bench
+/// -p harness --bench logging`, which gives 518 B uncompressed). What a run's logs need is
+/// checked against the free space before it starts ([`crate::runner::check_log_space`]).
+pub const LOG_BYTES_PER_TICK: [f64; 2] = [350.0, 450.0];
 
 /// Logging options, checked when made.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -78,6 +78,168 @@ impl MsgDef {
     }
 }
 
+/// Foxglove's `foxglove.FrameTransforms` schema (a list of `foxglove.FrameTransform`: a
+/// timestamp, parent and child frame ids, a translation and a rotation quaternion), with the
+/// files it imports, as Foxglove's own `.proto` definitions declare them (same packages,
+/// names, field numbers and types; `tests/mcap_logs.rs` decodes the messages with Foxglove's
+/// published Python classes).
+pub fn frame_transforms_descriptor_set() -> Vec<u8> {
+    let field = |name: &str, number: i32, t: Type, type_name: Option<&str>, label: Label| FieldDescriptorProto {
+        name: Some(name.into()),
+        number: Some(number),
+        label: Some(label as i32),
+        r#type: Some(t as i32),
+        type_name: type_name.map(Into::into),
+        json_name: Some(name.into()),
+        ..Default::default()
+    };
+    let opt = Label::Optional;
+    let file =
+        |name: &str, package: &str, deps: &[&str], msg: &str, fields: Vec<FieldDescriptorProto>| FileDescriptorProto {
+            name: Some(name.into()),
+            package: Some(package.into()),
+            dependency: deps.iter().map(|d| d.to_string()).collect(),
+            message_type: vec![DescriptorProto {
+                name: Some(msg.into()),
+                field: fields,
+                ..Default::default()
+            }],
+            syntax: Some("proto3".into()),
+            ..Default::default()
+        };
+    let xyz = |w: bool| {
+        let mut f: Vec<FieldDescriptorProto> = ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(i, n)| field(n, i as i32 + 1, Type::Double, None, opt))
+            .collect();
+        if w {
+            f.push(field("w", 4, Type::Double, None, opt));
+        }
+        f
+    };
+    let files = vec![
+        file(
+            "google/protobuf/timestamp.proto",
+            "google.protobuf",
+            &[],
+            "Timestamp",
+            vec![
+                field("seconds", 1, Type::Int64, None, opt),
+                field("nanos", 2, Type::Int32, None, opt),
+            ],
+        ),
+        file("foxglove/Vector3.proto", "foxglove", &[], "Vector3", xyz(false)),
+        file("foxglove/Quaternion.proto", "foxglove", &[], "Quaternion", xyz(true)),
+        file(
+            "foxglove/FrameTransform.proto",
+            "foxglove",
+            &[
+                "foxglove/Quaternion.proto",
+                "foxglove/Vector3.proto",
+                "google/protobuf/timestamp.proto",
+            ],
+            "FrameTransform",
+            vec![
+                field("timestamp", 1, Type::Message, Some(".google.protobuf.Timestamp"), opt),
+                field("parent_frame_id", 2, Type::String, None, opt),
+                field("child_frame_id", 3, Type::String, None, opt),
+                field("translation", 4, Type::Message, Some(".foxglove.Vector3"), opt),
+                field("rotation", 5, Type::Message, Some(".foxglove.Quaternion"), opt),
+            ],
+        ),
+        file(
+            "foxglove/FrameTransforms.proto",
+            "foxglove",
+            &["foxglove/FrameTransform.proto"],
+            "FrameTransforms",
+            vec![field(
+                "transforms",
+                1,
+                Type::Message,
+                Some(".foxglove.FrameTransform"),
+                Label::Repeated,
+            )],
+        ),
+    ];
+    FileDescriptorSet { file: files }.encode_to_vec()
+}
+
+/// One frame's pose in its parent: translation (m) and rotation `[w, x, y, z]` (MuJoCo's
+/// order).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pose {
+    pub pos: [f64; 3],
+    pub quat: [f64; 4],
+}
+
+fn put_varint(out: &mut Vec<u8>, mut v: u64) {
+    while v >= 0x80 {
+        out.push((v as u8) | 0x80);
+        v >>= 7;
+    }
+    out.push(v as u8);
+}
+
+fn put_len(out: &mut Vec<u8>, field: u32, len: usize) {
+    put_varint(out, u64::from(field << 3 | 2));
+    put_varint(out, len as u64);
+}
+
+fn put_double(out: &mut Vec<u8>, field: u32, v: f64) {
+    put_varint(out, u64::from(field << 3 | 1));
+    out.extend_from_slice(&v.to_le_bytes());
+}
+
+fn varint_len(mut v: u64) -> usize {
+    let mut n = 1;
+    while v >= 0x80 {
+        v >>= 7;
+        n += 1;
+    }
+    n
+}
+
+/// Encodes a `foxglove.FrameTransforms` of `frames` (child frame id, pose), each relative
+/// to `parent`, stamped `t_ns`, into `out` (cleared; its capacity is kept, so after the
+/// first call this allocates nothing).
+pub fn encode_frame_transforms<'a>(
+    out: &mut Vec<u8>,
+    t_ns: u64,
+    parent: &str,
+    frames: impl IntoIterator<Item = (&'a str, Pose)>,
+) {
+    out.clear();
+    let (secs, nanos) = (t_ns / 1_000_000_000, (t_ns % 1_000_000_000) as u32);
+    let stamp_len = 1 + varint_len(secs) + 1 + varint_len(u64::from(nanos));
+    for (child, p) in frames {
+        let body = (1 + varint_len(stamp_len as u64) + stamp_len)
+            + (1 + varint_len(parent.len() as u64) + parent.len())
+            + (1 + varint_len(child.len() as u64) + child.len())
+            + (2 + 27)
+            + (2 + 36);
+        put_len(out, 1, body);
+        put_len(out, 1, stamp_len);
+        put_varint(out, 1 << 3);
+        put_varint(out, secs);
+        put_varint(out, 2 << 3);
+        put_varint(out, u64::from(nanos));
+        put_len(out, 2, parent.len());
+        out.extend_from_slice(parent.as_bytes());
+        put_len(out, 3, child.len());
+        out.extend_from_slice(child.as_bytes());
+        put_len(out, 4, 27);
+        for (i, v) in p.pos.iter().enumerate() {
+            put_double(out, i as u32 + 1, *v);
+        }
+        put_len(out, 5, 36);
+        let [w, x, y, z] = p.quat;
+        for (i, v) in [x, y, z, w].iter().enumerate() {
+            put_double(out, i as u32 + 1, *v);
+        }
+    }
+}
+
 /// Largest encoded message: 15 doubles (one-byte keys) and a u32 varint.
 pub const MAX_ENCODED: usize = 15 * 9 + 1 + 5;
 
@@ -167,6 +329,90 @@ mod tests {
         for (a, b) in vals.iter().zip(out) {
             assert_eq!(a.to_bits(), b.to_bits());
         }
+    }
+
+    #[test]
+    fn frame_transforms_decode_with_prost_against_the_schema() {
+        // prost's well-known Timestamp and hand-written mirrors of Foxglove's messages.
+        #[derive(Clone, PartialEq, prost::Message)]
+        struct V3 {
+            #[prost(double, tag = "1")]
+            x: f64,
+            #[prost(double, tag = "2")]
+            y: f64,
+            #[prost(double, tag = "3")]
+            z: f64,
+        }
+        #[derive(Clone, PartialEq, prost::Message)]
+        struct Q {
+            #[prost(double, tag = "1")]
+            x: f64,
+            #[prost(double, tag = "2")]
+            y: f64,
+            #[prost(double, tag = "3")]
+            z: f64,
+            #[prost(double, tag = "4")]
+            w: f64,
+        }
+        #[derive(Clone, PartialEq, prost::Message)]
+        struct Ft {
+            #[prost(message, optional, tag = "1")]
+            timestamp: Option<prost_types::Timestamp>,
+            #[prost(string, tag = "2")]
+            parent_frame_id: String,
+            #[prost(string, tag = "3")]
+            child_frame_id: String,
+            #[prost(message, optional, tag = "4")]
+            translation: Option<V3>,
+            #[prost(message, optional, tag = "5")]
+            rotation: Option<Q>,
+        }
+        #[derive(Clone, PartialEq, prost::Message)]
+        struct Fts {
+            #[prost(message, repeated, tag = "1")]
+            transforms: Vec<Ft>,
+        }
+        let p = Pose {
+            pos: [0.1, -0.2, 0.3],
+            quat: [0.5, 0.5, -0.5, 0.5],
+        };
+        let mut buf = vec![];
+        encode_frame_transforms(
+            &mut buf,
+            1_765_000_000_123_456_789,
+            "world",
+            [("x_carriage", p), ("tool", Pose::default())],
+        );
+        let m = Fts::decode(buf.as_slice()).unwrap();
+        assert_eq!(m.transforms.len(), 2);
+        let f = &m.transforms[0];
+        assert_eq!(
+            (f.parent_frame_id.as_str(), f.child_frame_id.as_str()),
+            ("world", "x_carriage")
+        );
+        let ts = f.timestamp.unwrap();
+        assert_eq!((ts.seconds, ts.nanos), (1_765_000_000, 123_456_789));
+        assert_eq!(
+            f.translation,
+            Some(V3 {
+                x: 0.1,
+                y: -0.2,
+                z: 0.3
+            })
+        );
+        assert_eq!(
+            f.rotation,
+            Some(Q {
+                x: 0.5,
+                y: -0.5,
+                z: 0.5,
+                w: 0.5
+            })
+        );
+        assert_eq!(m.transforms[1].child_frame_id, "tool");
+        let set = FileDescriptorSet::decode(frame_transforms_descriptor_set().as_slice()).unwrap();
+        let names: Vec<&str> = set.file.iter().map(|f| f.name()).collect();
+        assert_eq!(names.last(), Some(&"foxglove/FrameTransforms.proto"));
     }
 
     #[test]

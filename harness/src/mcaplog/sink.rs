@@ -5,9 +5,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::proto::MsgDef;
+use super::proto::{MsgDef, Pose, encode_frame_transforms, frame_transforms_descriptor_set};
 use super::writer::{ChannelSpec, Mcap};
-use super::{CTRL, EST, LogCompression, LogHeader, LogOptions, MEAS, REF, TOPICS, TRUE, X_TOPIC, defs, x_def};
+use super::{
+    CTRL, ERROR_TOPIC, EST, LogCompression, LogExtras, LogHeader, LogOptions, MEAS, REF, TF_HZ, TF_TOPIC, TOPICS, TRUE,
+    TRUTH_TOPIC, WORLD_FRAME, X_TOPIC, defs, error_def, truth_def, x_def,
+};
 use crate::error::HarnessError;
 use crate::sim::{Tick, TickSink, XTick};
 
@@ -18,6 +21,17 @@ pub struct McapSink {
     has_estimates: bool,
     /// Index of the `/x_axis` channel (two-axis runs).
     x_channel: Option<usize>,
+    error_channel: usize,
+    /// `/truth` (runs with estimates) and its values (NaN where the truth is not known).
+    truth_channel: Option<usize>,
+    truth: Vec<f64>,
+    /// `/tf`: its channel, every how many ticks, the frames' names (body id order, then the
+    /// tool), and the message buffer (kept between messages: no allocation per message).
+    tf_channel: Option<usize>,
+    tf_every: usize,
+    frames: Vec<String>,
+    tf_buf: Vec<u8>,
+    origin_ns: u64,
     n_theta: usize,
     ts_ns: u64,
     opts: LogOptions,
@@ -36,15 +50,28 @@ impl std::fmt::Debug for McapSink {
 }
 
 impl McapSink {
+    /// A log without time origin, frames or attachments (see [`McapSink::create_with`]).
     pub fn create(path: &Path, header: &LogHeader, opts: LogOptions) -> Result<Self, HarnessError> {
+        Self::create_with(path, header, opts, &LogExtras::default())
+    }
+
+    /// A log of `header`'s run with `extras`: its times from `extras.origin_ns`, `/tf` of
+    /// `extras.bodies` and the tool, and the attachments, written first.
+    pub fn create_with(
+        path: &Path,
+        header: &LogHeader,
+        opts: LogOptions,
+        extras: &LogExtras,
+    ) -> Result<Self, HarnessError> {
         let has_estimates = !header.theta_names.is_empty();
-        let channel = |topic: &str, def: &MsgDef| ChannelSpec {
+        let spec = |topic: &str, name: &str, data: Vec<u8>| ChannelSpec {
             topic: topic.into(),
-            schema_name: def.full_name.clone(),
+            schema_name: name.into(),
             schema_encoding: "protobuf".into(),
-            schema_data: def.descriptor_set(),
+            schema_data: data,
             message_encoding: "protobuf".into(),
         };
+        let channel = |topic: &str, def: &MsgDef| spec(topic, &def.full_name, def.descriptor_set());
         let mut channels: Vec<ChannelSpec> = defs(&header.theta_names)
             .iter()
             .enumerate()
@@ -55,13 +82,46 @@ impl McapSink {
             channels.push(channel(X_TOPIC, &x_def()));
             channels.len() - 1
         });
+        channels.push(channel(ERROR_TOPIC, &error_def()));
+        let error_channel = channels.len() - 1;
+        let truth_channel = has_estimates.then(|| {
+            channels.push(channel(TRUTH_TOPIC, &truth_def(&header.theta_names)));
+            channels.len() - 1
+        });
+        let mut frames: Vec<String> = extras.bodies.iter().skip(1).cloned().collect();
+        frames.extend(extras.tool.clone());
+        let tf_channel = (!frames.is_empty()).then(|| {
+            channels.push(spec(
+                TF_TOPIC,
+                "foxglove.FrameTransforms",
+                frame_transforms_descriptor_set(),
+            ));
+            channels.len() - 1
+        });
+        let ticks = ((1.0 / (TF_HZ * header.ts)).round() as usize).max(1);
+        let tf_every = ticks.next_multiple_of(opts.decimate());
         let mut mcap = Mcap::create(path, &channels, opts.compression() == LogCompression::Zstd)?;
-        mcap.metadata("gantry-suite/run", &header.to_map())?;
+        let mut meta = header.to_map();
+        meta.insert("log_time_origin_ns".into(), extras.origin_ns.to_string());
+        mcap.metadata("gantry-suite/run", &meta)?;
+        for (name, media, data) in &extras.attachments {
+            mcap.attachment(name, media, extras.origin_ns, data)?;
+        }
         Ok(Self {
             path: path.to_path_buf(),
             mcap,
             has_estimates,
             x_channel,
+            error_channel,
+            truth_channel,
+            truth: (0..header.theta_names.len())
+                .map(|i| header.true_theta.get(i).copied().flatten().unwrap_or(f64::NAN))
+                .collect(),
+            tf_channel,
+            tf_every,
+            tf_buf: Vec::with_capacity(frames.len() * 128),
+            frames,
+            origin_ns: extras.origin_ns,
             n_theta: header.theta_names.len(),
             ts_ns: (header.ts * 1e9).round() as u64,
             opts,
@@ -77,7 +137,7 @@ impl McapSink {
 
     #[inline]
     fn put(&mut self, ch: usize, k: usize, n: usize, uint: Option<u32>) {
-        let t = k as u64 * self.ts_ns;
+        let t = self.origin_ns + k as u64 * self.ts_ns;
         self.mcap
             .message_doubles(ch as u16 + 1, k as u32, t, &self.vals[..n], uint);
     }
@@ -97,6 +157,20 @@ impl McapSink {
 }
 
 impl TickSink for McapSink {
+    fn pose_every(&self) -> usize {
+        if self.tf_channel.is_some() { self.tf_every } else { 0 }
+    }
+
+    fn poses(&mut self, k: usize, bodies: &[Pose], tool: Option<Pose>) -> Result<(), HarnessError> {
+        let Some(ch) = self.tf_channel else { return Ok(()) };
+        let t = self.origin_ns + k as u64 * self.ts_ns;
+        let poses = bodies.iter().skip(1).copied().chain(tool);
+        let frames = self.frames.iter().map(String::as_str).zip(poses);
+        encode_frame_transforms(&mut self.tf_buf, t, WORLD_FRAME, frames);
+        self.mcap.message_raw(ch as u16 + 1, k as u32, t, &self.tf_buf);
+        Ok(())
+    }
+
     #[inline]
     fn x_tick(&mut self, k: usize, x: &XTick) -> Result<(), HarnessError> {
         let Some(ch) = self.x_channel else { return Ok(()) };
@@ -129,6 +203,8 @@ impl TickSink for McapSink {
         self.put(MEAS, k, 2, None);
         self.vals[..3].copy_from_slice(&[t.x, t.xdot, t.f_u]);
         self.put(TRUE, k, 3, None);
+        self.vals[..2].copy_from_slice(&[(t.x - r.x) * 1e6, (t.q - r.x) * 1e6]);
+        self.put(self.error_channel, k, 2, None);
         let b = &t.breakdown;
         self.vals[..7].copy_from_slice(&[t.v, t.w, b.w_d, b.w_da1, b.w_da2, b.w_ds, b.s]);
         self.put(CTRL, k, 7, None);
@@ -138,6 +214,13 @@ impl TickSink for McapSink {
             self.vals[n] = b.d_c;
             self.vals[n + 1] = b.cov_bound;
             self.put(EST, k, n + 2, Some(b.update as u32));
+            // The truth beside the estimates, once per chunk: a flat line in a plot.
+            if let Some(ch) = self.truth_channel
+                && self.logged.is_multiple_of(self.opts.flush_every())
+            {
+                self.vals[..n].copy_from_slice(&self.truth[..n]);
+                self.put(ch, k, n, None);
+            }
         }
         self.logged += 1;
         self.last_k = Some(k);

@@ -35,6 +35,8 @@ mod op {
     pub const CHUNK: u8 = 0x06;
     pub const MESSAGE_INDEX: u8 = 0x07;
     pub const CHUNK_INDEX: u8 = 0x08;
+    pub const ATTACHMENT: u8 = 0x09;
+    pub const ATTACHMENT_INDEX: u8 = 0x0A;
     pub const STATISTICS: u8 = 0x0B;
     pub const METADATA: u8 = 0x0C;
     pub const METADATA_INDEX: u8 = 0x0D;
@@ -106,6 +108,8 @@ struct Chunk {
 enum Job {
     Chunk(Chunk),
     Metadata(String, Vec<u8>),
+    /// A whole Attachment record and its index record's fields after the offset and length.
+    Attachment(Vec<u8>, Vec<u8>),
     Finish,
 }
 
@@ -117,6 +121,7 @@ struct Back {
     compressed: Vec<u8>,
     chunk_indexes: Vec<Vec<u8>>,
     metadata_indexes: Vec<Vec<u8>>,
+    attachment_indexes: Vec<Vec<u8>>,
     counts: Vec<u64>,
     time: Option<(u64, u64)>,
     chunks: u32,
@@ -218,6 +223,17 @@ impl Back {
         self.out.flush()
     }
 
+    fn attachment(&mut self, rec: &[u8], index_tail: &[u8]) -> std::io::Result<()> {
+        let offset = self.pos;
+        self.write(rec)?;
+        let mut ai = Vec::with_capacity(16 + index_tail.len());
+        ai.extend_from_slice(&offset.to_le_bytes());
+        ai.extend_from_slice(&(rec.len() as u64).to_le_bytes());
+        ai.extend_from_slice(index_tail);
+        self.attachment_indexes.push(record(op::ATTACHMENT_INDEX, &ai));
+        self.out.flush()
+    }
+
     fn finish(&mut self, schemas: &[Vec<u8>], channels: &[Vec<u8>]) -> std::io::Result<()> {
         self.write(&record(op::DATA_END, &0u32.to_le_bytes()))?;
         let summary_start = self.pos;
@@ -239,7 +255,7 @@ impl Back {
         st.extend_from_slice(&self.counts.iter().sum::<u64>().to_le_bytes());
         st.extend_from_slice(&(schemas.len() as u16).to_le_bytes());
         st.extend_from_slice(&(channels.len() as u32).to_le_bytes());
-        st.extend_from_slice(&0u32.to_le_bytes());
+        st.extend_from_slice(&(self.attachment_indexes.len() as u32).to_le_bytes());
         st.extend_from_slice(&(self.metadata_indexes.len() as u32).to_le_bytes());
         st.extend_from_slice(&self.chunks.to_le_bytes());
         let (t0, t1) = self.time.unwrap_or((0, 0));
@@ -260,6 +276,8 @@ impl Back {
         group(self, op::STATISTICS, &[record(op::STATISTICS, &st)])?;
         let ci = std::mem::take(&mut self.chunk_indexes);
         group(self, op::CHUNK_INDEX, &ci)?;
+        let ai = std::mem::take(&mut self.attachment_indexes);
+        group(self, op::ATTACHMENT_INDEX, &ai)?;
         let mi = std::mem::take(&mut self.metadata_indexes);
         group(self, op::METADATA_INDEX, &mi)?;
         let offsets_start = self.pos;
@@ -294,6 +312,7 @@ fn back_loop(
         let r = match job {
             Job::Chunk(c) => back.chunk(c),
             Job::Metadata(name, rec) => back.metadata(&name, &rec),
+            Job::Attachment(rec, tail) => back.attachment(&rec, &tail),
             Job::Finish => {
                 return match first_err {
                     Some(e) => Err(e),
@@ -368,6 +387,7 @@ impl Mcap {
             compressed: Vec::new(),
             chunk_indexes: vec![],
             metadata_indexes: vec![],
+            attachment_indexes: vec![],
             counts: vec![0; channels.len()],
             time: None,
             chunks: 0,
@@ -420,6 +440,51 @@ impl Mcap {
         }
         c.end = c.end.max(log_time);
         c.messages += 1;
+    }
+
+    /// Appends one message on channel `id` whose data is `data` (already encoded), with
+    /// log and publish time `log_time`.
+    #[inline]
+    pub fn message_raw(&mut self, id: u16, sequence: u32, log_time: u64, data: &[u8]) {
+        let mut h = [0u8; 9 + 22];
+        h[0] = op::MESSAGE;
+        h[1..9].copy_from_slice(&((22 + data.len()) as u64).to_le_bytes());
+        h[9..11].copy_from_slice(&id.to_le_bytes());
+        h[11..15].copy_from_slice(&sequence.to_le_bytes());
+        h[15..23].copy_from_slice(&log_time.to_le_bytes());
+        h[23..31].copy_from_slice(&log_time.to_le_bytes());
+        let c = &mut self.chunk;
+        let offset = c.records.len() as u64;
+        c.records.extend_from_slice(&h);
+        c.records.extend_from_slice(data);
+        c.index[id as usize - 1].push((log_time, offset));
+        if c.messages == 0 {
+            c.start = log_time;
+        }
+        c.end = c.end.max(log_time);
+        c.messages += 1;
+    }
+
+    /// Writes an Attachment record (a file carried in the log: the model, the scenario) after
+    /// the current chunk, indexed in the summary so that readers list it without scanning.
+    pub fn attachment(&mut self, name: &str, media_type: &str, log_time: u64, data: &[u8]) -> Result<(), HarnessError> {
+        self.flush_chunk()?;
+        let mut c = Vec::with_capacity(data.len() + name.len() + media_type.len() + 40);
+        c.extend_from_slice(&log_time.to_le_bytes());
+        c.extend_from_slice(&log_time.to_le_bytes());
+        put_str(&mut c, name);
+        put_str(&mut c, media_type);
+        c.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        c.extend_from_slice(data);
+        let crc = crc32fast::hash(&c);
+        c.extend_from_slice(&crc.to_le_bytes());
+        let mut tail = Vec::new();
+        tail.extend_from_slice(&log_time.to_le_bytes());
+        tail.extend_from_slice(&log_time.to_le_bytes());
+        tail.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        put_str(&mut tail, name);
+        put_str(&mut tail, media_type);
+        self.send(Job::Attachment(record(op::ATTACHMENT, &c), tail))
     }
 
     fn send(&mut self, job: Job) -> Result<(), HarnessError> {
