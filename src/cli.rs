@@ -221,6 +221,22 @@ pub enum Command {
         /// Print the recomputed figures as JSON (the fields of summary.json).
         #[arg(long)]
         json: bool,
+        /// Draw these logged signals, TOPIC.FIELD separated by commas
+        /// (`/tracking_error.true_um,/control.w`), as PNG and SVG: `<log>_signals.*`.
+        #[arg(long, value_delimiter = ',')]
+        plot: Vec<String>,
+        /// Export the --plot signals to this CSV file (k, t, one column per signal).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// The signals from this simulated time (s).
+        #[arg(long)]
+        from: Option<f64>,
+        /// The signals up to this simulated time (s).
+        #[arg(long)]
+        to: Option<f64>,
+        /// Where --plot's figures go (default: the log's folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 

@@ -294,3 +294,48 @@ fn the_foxglove_layout_plots_fields_the_logs_have() {
     assert!(n >= 16, "{n} plotted paths");
     assert!(fields.contains_key("/tf") && layout["configById"]["3D!gantry"]["topics"]["/tf"]["visible"] == true);
 }
+
+/// `review --plot` draws any logged field over a window and `--csv` exports it: one row per
+/// tick of the window, the error equal to the true state minus the reference of that tick.
+#[test]
+fn review_plots_and_exports_any_logged_signal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_short(dir.path(), "o");
+    let log = out.join("short_C3.mcap");
+    let csv = dir.path().join("sig.csv");
+    let figs = dir.path().join("figs");
+    let o = suite()
+        .arg("review")
+        .arg(&log)
+        .args(["--plot", "/tracking_error.true_um,/true_state.position,/reference.x_d,/estimates.update"])
+        .args(["--from", "0.5", "--to", "1.0", "--csv"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&figs)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(figs.join("short_C3_signals.png").exists() && figs.join("short_C3_signals.svg").exists());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("k,t,/tracking_error.true_um,/true_state.position,/reference.x_d,/estimates.update")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    // Ticks 2500..=5000 at Ts = 0.2 ms.
+    assert_eq!(rows.len(), 2501);
+    assert_eq!((rows[0][0], rows[2500][0]), (2500.0, 5000.0));
+    for r in &rows {
+        assert!((r[2] - (r[3] - r[4]) * 1e6).abs() < 1e-9, "{r:?}");
+        assert!((0.0..=4.0).contains(&r[5]));
+    }
+    // A field the log lacks: exit 2, naming it and what the log has.
+    let o = suite().arg("review").arg(&log).args(["--plot", "/control.nope"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/control.nope") && err.contains("/tracking_error: measured_um, true_um"), "{err}");
+    assert!(o.stdout.is_empty(), "nothing printed before the error");
+}

@@ -531,18 +531,21 @@ pub trait TickSink {
     }
     /// Every body's pose in the world (index: body id, 0 the world) and the tool site's, at
     /// tick `k` (before [`TickSink::tick`]).
-    fn poses(
-        &mut self,
-        _k: usize,
-        _bodies: &[crate::mcaplog::Pose],
-        _tool: Option<crate::mcaplog::Pose>,
-    ) -> Result<(), HarnessError> {
+    fn poses(&mut self, _k: usize, _bodies: &[Pose], _tool: Option<Pose>) -> Result<(), HarnessError> {
         Ok(())
     }
     /// The X axis and tool point of tick `k` in a two-axis run (before [`TickSink::tick`]).
     fn x_tick(&mut self, _k: usize, _x: &XTick) -> Result<(), HarnessError> {
         Ok(())
     }
+}
+
+/// A frame's pose in the world: translation (m) and rotation `[w, x, y, z]` (MuJoCo's
+/// order), what [`TickSink::poses`] gets of each body.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pose {
+    pub pos: [f64; 3],
+    pub quat: [f64; 4],
 }
 
 /// A sink that keeps nothing.
@@ -700,7 +703,7 @@ impl<'g> AxisLoop<'g> {
         } else {
             0
         };
-        let mut poses = vec![crate::mcaplog::Pose::default(); nbody];
+        let mut poses = vec![Pose::default(); nbody];
 
         for k in 0..n {
             let t = k as f64 * spec.ts;
@@ -760,7 +763,7 @@ impl<'g> AxisLoop<'g> {
                     p.pos = self.data.xpos()[i];
                     p.quat = self.data.xquat()[i];
                 }
-                let tool = g.tool_site.map(|s| crate::mcaplog::Pose {
+                let tool = g.tool_site.map(|s| Pose {
                     pos: self.data.site_xpos()[s],
                     quat: mat_to_quat(&self.data.site_xmat()[s]),
                 });

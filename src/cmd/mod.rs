@@ -90,7 +90,25 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
         }
         Command::Merge { parts, out } => merge::run(&parts, out),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
-        Command::Review { file, plots, json } => review::run(&file, plots.as_deref(), json),
+        Command::Review {
+            file,
+            plots,
+            json,
+            plot,
+            csv,
+            from,
+            to,
+            out,
+        } => {
+            let signals = review::Signals {
+                paths: plot,
+                csv,
+                from,
+                to,
+                out,
+            };
+            review::run(&file, plots.as_deref(), json, &signals)
+        }
         Command::Soak {
             scenario,
             controller,

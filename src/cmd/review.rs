@@ -1,14 +1,19 @@
 //! `review FILE.mcap`: a run's log read back: how it ended, whether it is complete, its
 //! metrics recomputed from the log alone (bit for bit those of the run when the log is not
-//! decimated), a two-axis log's tool-point figures, and optionally its figures again.
+//! decimated), a two-axis log's tool-point figures, and optionally its figures again; with
+//! `--plot TOPIC.FIELD,…` any logged signals drawn (`--from`/`--to` a time window), with
+//! `--csv FILE` exported.
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use harness::crossaxis::ToolNorms;
+use harness::error::SettingError;
 use harness::mcaplog::read_log;
+use harness::mcaplog::signals::{Signal, read_signals, signals_csv};
 use harness::metrics::Norms;
-use harness::output::prepare_out_dir;
+use harness::output::{prepare_out_dir, write_atomic};
+use harness::plots::{self, PALETTE, Panel, Series};
 use harness::report;
 use serde::Serialize;
 
@@ -31,8 +36,109 @@ struct Reviewed<'a> {
     counts: &'a BTreeMap<String, u64>,
 }
 
-pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Result<ExitCode> {
+/// `review --plot … [--csv F] [--from T] [--to T] [--out DIR]`.
+#[derive(Debug, Default)]
+pub(crate) struct Signals {
+    pub paths: Vec<String>,
+    pub csv: Option<PathBuf>,
+    pub from: Option<f64>,
+    pub to: Option<f64>,
+    pub out: Option<PathBuf>,
+}
+
+impl Signals {
+    /// Checks the options together: --csv and a window need signals, a window is ordered.
+    fn check(&self) -> Result<(), SettingError> {
+        if self.paths.is_empty() {
+            for (key, given) in [
+                ("--csv", self.csv.is_some()),
+                ("--from", self.from.is_some()),
+                ("--to", self.to.is_some()),
+                ("--out", self.out.is_some()),
+            ] {
+                if given {
+                    return Err(SettingError::new(
+                        key,
+                        "given",
+                        "goes with --plot TOPIC.FIELD[,…], the signals it is about",
+                    ));
+                }
+            }
+        }
+        for (key, v) in [("--from", self.from), ("--to", self.to)] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(SettingError::new(key, v, "must be a time ≥ 0 (s)"));
+            }
+        }
+        if let (Some(a), Some(b)) = (self.from, self.to)
+            && a >= b
+        {
+            return Err(SettingError::new("--to", b, format!("must be later than --from {a}")));
+        }
+        Ok(())
+    }
+
+    /// The signals of `file` (none without --plot), read before anything is printed: a
+    /// path the log lacks stops the command first.
+    fn read(&self, file: &Path) -> anyhow::Result<Vec<Signal>> {
+        if self.paths.is_empty() {
+            return Ok(vec![]);
+        }
+        let signals = read_signals(file, &self.paths, self.from, self.to)?;
+        if let Some(s) = signals.iter().find(|s| s.samples.is_empty()) {
+            anyhow::bail!(
+                "{}: signal {} has no samples between {} and {} s",
+                file.display(),
+                s.path,
+                self.from.unwrap_or(0.0),
+                self.to.map_or("the end".into(), |t| t.to_string())
+            );
+        }
+        Ok(signals)
+    }
+
+    /// Draws `signals` of `file` (one panel each) and writes the CSV; returns the files.
+    fn write(&self, file: &Path, signals: &[Signal]) -> anyhow::Result<Vec<PathBuf>> {
+        let dir = self
+            .out
+            .clone()
+            .unwrap_or_else(|| file.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf));
+        std::fs::create_dir_all(&dir).map_err(|err| harness::HarnessError::Write { path: dir.clone(), err })?;
+        let stem = format!(
+            "{}_signals",
+            file.file_stem().map_or_else(|| "log".into(), |s| s.to_string_lossy())
+        );
+        let panels: Vec<Panel> = signals
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Panel {
+                title: s.path.clone(),
+                y_label: s.path.rsplit('.').next().unwrap_or(&s.path).to_string(),
+                series: vec![Series::line(
+                    s.path.clone(),
+                    s.samples.iter().map(|&(_, t, v)| (t, v)).collect(),
+                    PALETTE[i % PALETTE.len()],
+                )],
+                x_label: None,
+            })
+            .collect();
+        let title = format!("{}: {}", file.display(), self.paths.join(", "));
+        let names = plots::figure(&dir, &stem, &title, &panels)?;
+        let mut files: Vec<PathBuf> = names.iter().map(|n| dir.join(n)).collect();
+        if let Some(csv) = &self.csv {
+            write_atomic(csv, signals_csv(signals).as_bytes())?;
+            files.push(csv.clone());
+        }
+        Ok(files)
+    }
+}
+
+pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool, signals: &Signals) -> anyhow::Result<ExitCode> {
+    signals.check()?;
     let log = read_log(file)?;
+    let picked = signals.read(file)?;
     let h = &log.header;
     let (t, m) = log.metrics();
     let (t, m) = (t.scaled(1e6), m.scaled(1e6));
@@ -131,6 +237,12 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool) -> anyhow::Resu
         prepare_out_dir(dir)?;
         let files = report::log_figures(dir, &log)?;
         say!("wrote {} figure files into {}", files.len(), dir.display());
+    }
+    if !picked.is_empty() {
+        let files = signals.write(file, &picked)?;
+        if !json {
+            say!("wrote {}", super::list(&files));
+        }
     }
     Ok(if complete { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

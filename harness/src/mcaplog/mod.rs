@@ -33,6 +33,7 @@
 //! | `writer`   | the minimal MCAP writer behind it (compression on a background thread) |
 //! | `proto`    | protobuf schemas and encoders of the messages |
 //! | [`read`]   | [`read_log`]: a log back into ticks, for `review` |
+//! | [`signals`] | any logged field by `TOPIC.FIELD`, for `review --plot` / `--csv` |
 use std::collections::BTreeMap;
 
 use crate::error::SettingError;
@@ -40,10 +41,10 @@ use proto::MsgDef;
 
 pub(crate) mod proto;
 pub mod read;
+pub mod signals;
 pub mod sink;
 pub(crate) mod writer;
 
-pub use proto::Pose;
 pub use read::{LogContents, read_log};
 pub use sink::McapSink;
 

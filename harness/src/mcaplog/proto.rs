@@ -10,6 +10,8 @@ use prost::Message as _;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
 
+use crate::sim::Pose;
+
 /// A flat message: its name and its fields in field-number order (1, 2, …).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MsgDef {
@@ -163,14 +165,6 @@ pub fn frame_transforms_descriptor_set() -> Vec<u8> {
         ),
     ];
     FileDescriptorSet { file: files }.encode_to_vec()
-}
-
-/// One frame's pose in its parent: translation (m) and rotation `[w, x, y, z]` (MuJoCo's
-/// order).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Pose {
-    pub pos: [f64; 3],
-    pub quat: [f64; 4],
 }
 
 fn put_varint(out: &mut Vec<u8>, mut v: u64) {

@@ -5,14 +5,14 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::proto::{MsgDef, Pose, encode_frame_transforms, frame_transforms_descriptor_set};
+use super::proto::{MsgDef, encode_frame_transforms, frame_transforms_descriptor_set};
 use super::writer::{ChannelSpec, Mcap};
 use super::{
     CTRL, ERROR_TOPIC, EST, LogCompression, LogExtras, LogHeader, LogOptions, MEAS, REF, TF_HZ, TF_TOPIC, TOPICS, TRUE,
     TRUTH_TOPIC, WORLD_FRAME, X_TOPIC, defs, error_def, truth_def, x_def,
 };
 use crate::error::HarnessError;
-use crate::sim::{Tick, TickSink, XTick};
+use crate::sim::{Pose, Tick, TickSink, XTick};
 
 /// Writes one run's ticks into an MCAP file as they happen.
 pub struct McapSink {
