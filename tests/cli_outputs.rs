@@ -235,3 +235,33 @@ fn off_a_terminal_long_commands_print_progress_lines() {
         assert!(err.contains(&format!("[sweep] {i}/2 rows: row ")), "{err}");
     }
 }
+
+/// A two-axis run plots its X axis (error and command), and where Y holds still its
+/// estimate errors are not printed as if they were findings.
+#[test]
+fn a_two_axis_run_plots_x_and_says_when_y_held_still() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = suite()
+        .args(["run"])
+        .arg(root.join("scenarios/cross_ideal_reverse.toml"))
+        .arg("--out")
+        .arg(tmp.path())
+        .arg("--no-mcap")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("Y holds still here"), "{text}");
+    assert!(
+        !text.contains("14.70%"),
+        "an unexcited estimate's error is printed:\n{text}"
+    );
+    for ext in ["png", "svg"] {
+        assert!(tmp.path().join(format!("cross_ideal_reverse_C3_x_axis.{ext}")).exists());
+    }
+    let svg = std::fs::read_to_string(tmp.path().join("cross_ideal_reverse_C3_x_axis.svg")).unwrap();
+    assert!(svg.contains("X tracking error") && svg.contains("X control input"));
+    let html = std::fs::read_to_string(tmp.path().join("report.html")).unwrap();
+    assert!(html.contains("cross_ideal_reverse_C3_x_axis.png"));
+}

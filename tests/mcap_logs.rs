@@ -307,7 +307,10 @@ fn review_plots_and_exports_any_logged_signal() {
     let o = suite()
         .arg("review")
         .arg(&log)
-        .args(["--plot", "/tracking_error.true_um,/true_state.position,/reference.x_d,/estimates.update"])
+        .args([
+            "--plot",
+            "/tracking_error.true_um,/true_state.position,/reference.x_d,/estimates.update",
+        ])
         .args(["--from", "0.5", "--to", "1.0", "--csv"])
         .arg(&csv)
         .arg("--out")
@@ -333,9 +336,17 @@ fn review_plots_and_exports_any_logged_signal() {
         assert!((0.0..=4.0).contains(&r[5]));
     }
     // A field the log lacks: exit 2, naming it and what the log has.
-    let o = suite().arg("review").arg(&log).args(["--plot", "/control.nope"]).output().unwrap();
+    let o = suite()
+        .arg("review")
+        .arg(&log)
+        .args(["--plot", "/control.nope"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("/control.nope") && err.contains("/tracking_error: measured_um, true_um"), "{err}");
+    assert!(
+        err.contains("/control.nope") && err.contains("/tracking_error: measured_um, true_um"),
+        "{err}"
+    );
     assert!(o.stdout.is_empty(), "nothing printed before the error");
 }

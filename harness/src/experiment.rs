@@ -507,8 +507,10 @@ impl Experiment {
             }
         };
 
-        // 5. The model file's identity, for the logs.
+        // 5. The model file's identity, for the logs, and its path as people read it
+        //    (`scenarios/../models/gantry.xml` → `/…/models/gantry.xml`).
         let model_sha256 = sha256_file(&model_path)?;
+        let model_path = std::fs::canonicalize(&model_path).unwrap_or(model_path);
         Ok(Self {
             name: file.name.clone(),
             path: path.to_path_buf(),

@@ -31,6 +31,8 @@ pub struct TraceView<'a> {
     pub n_metric: usize,
     /// A two-axis run's X ticks, one per Y tick.
     pub x_trace: Option<&'a [XTick]>,
+    /// The X loop's controller of a two-axis run.
+    pub x_controller: Option<&'a str>,
     /// The metric window's ticks (the trace's last `n_metric` where it is not decimated), Y's
     /// and X's.
     pub window: &'a [Tick],
@@ -49,6 +51,7 @@ impl<'a> TraceView<'a> {
             trace: &o.result.trace,
             n_metric: o.result.n_metric,
             x_trace: o.result.x_axis.as_ref().map(|x| x.trace.as_slice()),
+            x_controller: o.result.x_axis.as_ref().map(|x| x.controller.as_str()),
             window: o.result.window(),
             x_window: o.result.x_axis.as_ref().map(|x| x.window(o.result.n_metric)),
         }
@@ -118,7 +121,20 @@ pub fn estimates_table(o: &RunOutcome) -> String {
     let mut s = String::new();
     let p = o.plan();
     let with_fig5 = p.kind == "c3" && o.scenario() == "exp1";
+    // A Y axis that holds still excites nothing: the estimates stay near θ̂(0), and their
+    // distance from the truth says nothing about the controller.
+    let still = o
+        .result
+        .trace
+        .iter()
+        .all(|t| t.reference.v == 0.0 && t.reference.a == 0.0);
     let _ = writeln!(s, "{} final estimates ({}):", o.controller(), o.scenario());
+    if still {
+        let _ = writeln!(
+            s,
+            "  (Y holds still here: nothing excites the estimates, so they stay near θ̂(0); their error against the truth is not a finding)"
+        );
+    }
     let _ = writeln!(
         s,
         "  {:<9}{:>10}{:>14}{:>9}{}",
@@ -141,6 +157,7 @@ pub fn estimates_table(o: &RunOutcome) -> String {
             .get(i)
             .copied()
             .flatten()
+            .filter(|_| !still)
             .map(|e| format!("{e:>8.2}%"))
             .unwrap_or(format!("{:>9}", "-"));
         let fig5 = if with_fig5 {
@@ -220,6 +237,36 @@ fn estimate_panels(o: &TraceView) -> Vec<Panel> {
             }
         })
         .collect()
+}
+
+/// The X axis of a two-axis run: its tracking error and its command.
+fn x_axis_panels(o: &TraceView) -> Vec<Panel> {
+    let Some(tx) = o.x_trace else { return vec![] };
+    let t = o.trace.iter().map(|t| t.t);
+    let who = format!("{} (X loop of the {} run)", o.x_controller.unwrap_or("X"), o.controller);
+    let panel = |title: &str, y_label: &str, label: &str, pts: Vec<(f64, f64)>| Panel {
+        title: format!("{who}: {title}"),
+        y_label: y_label.into(),
+        series: vec![Series::line(label, pts, PALETTE[0])],
+        x_label: None,
+    };
+    vec![
+        panel(
+            "X tracking error",
+            "e_x (µm)",
+            "x − x_d",
+            t.clone()
+                .zip(tx)
+                .map(|(t, x)| (t, (x.x - x.reference.x) * 1e6))
+                .collect(),
+        ),
+        panel(
+            "X control input",
+            "v_x (V)",
+            "v",
+            t.zip(tx).map(|(t, x)| (t, x.v)).collect(),
+        ),
+    ]
 }
 
 /// The tool point of a two-axis run: its error, the induced part and the contour error.
@@ -448,6 +495,12 @@ fn scenario_figures(outs: &[TraceView]) -> Vec<Fig> {
         });
         for o in runs.iter().filter(|o| o.x_trace.is_some()) {
             figs.push(Fig {
+                stem: format!("{sc}_{}_x_axis", o.controller),
+                title: format!("{sc}: {} X axis", o.controller),
+                caption: "The X axis under its own loop: tracking error x − x_d (µm, MuJoCo) and its controller's output v (V)".into(),
+                panels: x_axis_panels(o),
+            });
+            figs.push(Fig {
                 stem: format!("{sc}_{}_tool", o.controller),
                 title: format!("{sc}: {} tool point", o.controller),
                 caption: "Over the last period: tool-point error (X, Y), the part the encoders do not see (induced), and the contour error (µm)".into(),
@@ -538,6 +591,7 @@ pub fn log_figures(dir: &Path, log: &crate::mcaplog::LogContents) -> Result<Vec<
         trace: &trace,
         n_metric: log.n_metric(),
         x_trace: None,
+        x_controller: None,
         window: &trace[trace.len() - log.n_metric().min(trace.len())..],
         x_window: None,
     };
