@@ -110,12 +110,14 @@ pub fn figure(dir: &Path, a: &LogContents, b: &LogContents, labels: [&str; 2]) -
                 Series::line(labels[1], e(b), PALETTE[1]),
             ],
             x_label: None,
+            log_y: false,
         },
         Panel {
             title: format!("difference ({} − {})", labels[1], labels[0]),
             y_label: "Δe (µm)".into(),
             series: vec![Series::line("Δe", delta, PALETTE[3])],
             x_label: None,
+            log_y: false,
         },
     ];
     plots::figure(dir, "diff_errors", "diff: tracking errors", &panels)

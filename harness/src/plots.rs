@@ -20,8 +20,12 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     pub color: RGBColor,
     pub dashed: bool,
-    /// Draw each point as a marker, without a line (a scatter plot).
+    /// Draw each point as a marker.
     pub markers: bool,
+    /// Join the points with a line.
+    pub line: bool,
+    /// The points are the outline of a band (a min-max range), filled translucent.
+    pub fill: bool,
 }
 
 impl Series {
@@ -32,6 +36,36 @@ impl Series {
             color,
             dashed: false,
             markers: false,
+            line: true,
+            fill: false,
+        }
+    }
+
+    /// A line through points each drawn as a marker (a sweep's values).
+    pub fn line_markers(label: impl Into<String>, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            color,
+            dashed: false,
+            markers: true,
+            line: true,
+            fill: false,
+        }
+    }
+
+    /// The band between `lo` and `hi` at each x (`(x, lo, hi)`, x ascending), filled.
+    pub fn band(label: impl Into<String>, range: &[(f64, f64, f64)], color: RGBColor) -> Self {
+        let mut points: Vec<(f64, f64)> = range.iter().map(|&(x, lo, _)| (x, lo)).collect();
+        points.extend(range.iter().rev().map(|&(x, _, hi)| (x, hi)));
+        Self {
+            label: label.into(),
+            points,
+            color,
+            dashed: false,
+            markers: false,
+            line: false,
+            fill: true,
         }
     }
 
@@ -43,6 +77,8 @@ impl Series {
             color,
             dashed: false,
             markers: true,
+            line: false,
+            fill: false,
         }
     }
 
@@ -54,6 +90,8 @@ impl Series {
             color,
             dashed: true,
             markers: false,
+            line: true,
+            fill: false,
         }
     }
 }
@@ -66,6 +104,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// The x axis's label (default "t (s)").
     pub x_label: Option<String>,
+    /// A logarithmic y axis (every value must be > 0; the others are left out).
+    pub log_y: bool,
 }
 
 pub const PALETTE: [RGBColor; 6] = [
@@ -146,40 +186,102 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &
     let root = root.titled(title, ("sans-serif", 22)).map_err(e)?;
     let areas = root.split_evenly((panels.len().max(1), 1));
     for (area, p) in areas.iter().zip(panels) {
+        // A log axis: the series' log10, its labels the values again.
+        let logged;
+        let p = if p.log_y {
+            logged = Panel {
+                series: p
+                    .series
+                    .iter()
+                    .map(|s| Series {
+                        points: s
+                            .points
+                            .iter()
+                            .filter(|pt| pt.1 > 0.0)
+                            .map(|&(x, y)| (x, y.log10()))
+                            .collect(),
+                        label: s.label.clone(),
+                        ..*s
+                    })
+                    .collect(),
+                ..p.clone()
+            };
+            &logged
+        } else {
+            p
+        };
         let (x0, x1, y0, y1) = bounds(p);
         let mut chart = ChartBuilder::on(area)
             .caption(&p.title, ("sans-serif", 15))
             .margin(6)
+            .margin_right(26)
             .x_label_area_size(28)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(p.x_label.as_deref().unwrap_or("t (s)"))
-            .y_desc(p.y_label.as_str())
+        let log_label = |v: &f64| {
+            let x = 10f64.powf(*v);
+            if (1e-3..1e4).contains(&x.abs()) {
+                format!("{x:.3}")
+            } else {
+                format!("{x:.1e}")
+            }
+        };
+        let linear_label = |v: &f64| format!("{v}");
+        let y_fmt: &dyn Fn(&f64) -> String = if p.log_y { &log_label } else { &linear_label };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(p.x_label.as_deref().unwrap_or("t (s)"))
+            .y_desc(if p.log_y {
+                format!("{} (log scale)", p.y_label)
+            } else {
+                p.y_label.clone()
+            })
             .label_style(("sans-serif", 12))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(e)?;
+            .light_line_style(RGBColor(235, 235, 235));
+        if p.log_y {
+            mesh.y_label_formatter(y_fmt);
+        }
+        // Small x values (a squareness in rad) as 1.0e-4, not a clipped 0.0001.
+        let small_x = |v: &f64| if *v == 0.0 { "0".to_string() } else { format!("{v:.1e}") };
+        if x1.abs().max(x0.abs()) < 1e-2 {
+            mesh.x_label_formatter(&small_x);
+        }
+        mesh.draw().map_err(e)?;
         for s in &p.series {
             let style = ShapeStyle::from(&s.color).stroke_width(if s.dashed { 2 } else { 1 });
-            let anno = if s.markers {
-                let fill = ShapeStyle::from(&s.color).filled();
+            let anno = if s.fill {
+                let fill = s.color.mix(0.18).filled();
                 chart
-                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill)))
+                    .draw_series(std::iter::once(Polygon::new(s.points.clone(), fill)))
                     .map_err(e)?
             } else if s.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
                     .map_err(e)?
-            } else {
+            } else if s.line {
                 chart
                     .draw_series(LineSeries::new(s.points.iter().copied(), style))
                     .map_err(e)?
+            } else {
+                let fill = ShapeStyle::from(&s.color).filled();
+                chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill)))
+                    .map_err(e)?
             };
-            anno.label(s.label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            if s.fill {
+                let band = s.color.mix(0.18).filled();
+                anno.label(s.label.as_str())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 18, y + 4)], band));
+            } else {
+                anno.label(s.label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            }
+            if s.markers && s.line {
+                let fill = ShapeStyle::from(&s.color).filled();
+                chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, fill)))
+                    .map_err(e)?;
+            }
         }
         chart
             .configure_series_labels()

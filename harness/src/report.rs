@@ -205,6 +205,7 @@ fn panel_of(o: &TraceView, i: usize, f: fn(&TraceView, plots::RGBColor) -> Serie
         y_label: y_label.into(),
         series: vec![f(o, PALETTE[i % 6])],
         x_label: None,
+        log_y: false,
     }
 }
 
@@ -234,6 +235,7 @@ fn estimate_panels(o: &TraceView) -> Vec<Panel> {
                 y_label: name.clone(),
                 series,
                 x_label: None,
+                log_y: false,
             }
         })
         .collect()
@@ -249,6 +251,7 @@ fn x_axis_panels(o: &TraceView) -> Vec<Panel> {
         y_label: y_label.into(),
         series: vec![Series::line(label, pts, PALETTE[0])],
         x_label: None,
+        log_y: false,
     };
     vec![
         panel(
@@ -293,6 +296,7 @@ fn tool_panels(o: &TraceView) -> Vec<Panel> {
         y_label: "µm".into(),
         series,
         x_label: None,
+        log_y: false,
     };
     vec![
         panel(

@@ -122,6 +122,7 @@ impl Signals {
                     PALETTE[i % PALETTE.len()],
                 )],
                 x_label: None,
+                log_y: false,
             })
             .collect();
         let title = format!("{}: {}", file.display(), self.paths.join(", "));

@@ -85,6 +85,51 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
+/// A metric's axis label with its unit: `rms_um` → `‖e‖₂ (µm)`.
+fn metric_label(metric: &str) -> String {
+    let named = match metric {
+        "rms_um" => "‖e‖₂ (µm)",
+        "max_um" => "‖e‖∞ (µm)",
+        "rms_measured_um" => "‖e‖₂ measured (µm)",
+        "max_measured_um" => "‖e‖∞ measured (µm)",
+        "estimate_error_max_pct" => "worst estimate error (%)",
+        _ => "",
+    };
+    if !named.is_empty() {
+        named.to_string()
+    } else if let Some(stem) = metric.strip_suffix("_um") {
+        format!("{stem} (µm)")
+    } else if let Some(stem) = metric.strip_suffix("_pct") {
+        format!("{stem} (%)")
+    } else {
+        metric.to_string()
+    }
+}
+
+/// A swept key's axis label with its unit, where the key's last part names one the
+/// scenario format documents (`payloads[0].mass` → `payloads[0].mass (kg)`).
+fn key_label(key: &str) -> String {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    let unit = match last {
+        "mass" => "kg",
+        "squareness" | "yaw" => "rad",
+        "stiffness" => "N/m",
+        "damping" => "N·s/m",
+        "noise_std" | "pitch" | "resolution" => "m",
+        "ts" | "duration" | "metric_period" => "s",
+        "frequency_hz" | "velocity_cutoff_hz" | "cutoff_hz" => "Hz",
+        "b_r" | "b_l" => "V",
+        "m_r" | "m_l" => "1",
+        "amplitude" if key.contains("cogging") || key.contains("cutting") => "N",
+        _ => "",
+    };
+    if unit.is_empty() {
+        key.to_string()
+    } else {
+        format!("{key} ({unit})")
+    }
+}
+
 fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
@@ -134,7 +179,19 @@ impl Table {
     /// The chosen metric against `plot_x`: one line per controller (and per value of the
     /// other parameters, while there are at most 6 such groups; points otherwise).
     pub fn plot(&self, dir: &Path) -> Result<[String; 2], HarnessError> {
-        let others: Vec<&String> = self.params.iter().filter(|k| **k != self.plot_x).collect();
+        // Seeds (a key ending in `seed`) are repeats, not a parameter: one line per group
+        // through the mean over them, their min-max as a band.
+        let others: Vec<&String> = self
+            .params
+            .iter()
+            .filter(|k| **k != self.plot_x && !k.ends_with("seed"))
+            // A key with one value for every row says nothing about a line.
+            .filter(|k| {
+                let mut vals = self.rows.iter().map(|r| r.params.get(*k).map(json_scalar));
+                let first = vals.next().flatten();
+                vals.any(|v| v != first)
+            })
+            .collect();
         let group_of = |r: &Row, with_others: bool| {
             let mut g = r.controller.clone();
             if with_others {
@@ -161,23 +218,53 @@ impl Table {
                 groups.entry(group_of(r, with_others)).or_default().push((x, y));
             }
         }
-        let series = groups
-            .into_iter()
-            .enumerate()
-            .map(|(i, (label, mut pts))| {
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                if scatter {
-                    Series::points(label, pts, PALETTE[i % 6])
-                } else {
-                    Series::line(label, pts, PALETTE[i % 6])
+        let all: Vec<f64> = groups.values().flatten().map(|p| p.1).collect();
+        let (lo, hi) = all
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        // A log axis where the values span more than a decade (and are all positive): the
+        // cogging sweep's C2/C3 crossing sits an order of magnitude below C1.
+        let log_y = lo > 0.0 && hi / lo > 10.0;
+        let mut series = vec![];
+        for (i, (label, mut pts)) in groups.into_iter().enumerate() {
+            let color = PALETTE[i % 6];
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if scatter {
+                series.push(Series::points(label, pts, color));
+                continue;
+            }
+            // (x, mean, min, max) over the repeats at each x.
+            let mut at: Vec<(f64, f64, f64, f64, usize)> = vec![];
+            for (x, y) in pts {
+                match at.last_mut() {
+                    Some(last) if last.0 == x => {
+                        last.1 += y;
+                        last.2 = last.2.min(y);
+                        last.3 = last.3.max(y);
+                        last.4 += 1;
+                    }
+                    _ => at.push((x, y, y, y, 1)),
                 }
-            })
-            .collect();
+            }
+            if at.iter().any(|a| a.4 > 1) {
+                let range: Vec<(f64, f64, f64)> = at.iter().map(|a| (a.0, a.2, a.3)).collect();
+                series.push(Series::band(format!("{label}: min-max over seeds"), &range, color));
+                let mean = at.iter().map(|a| (a.0, a.1 / a.4 as f64)).collect();
+                series.push(Series::line_markers(format!("{label}: mean"), mean, color));
+            } else {
+                series.push(Series::line_markers(
+                    label,
+                    at.iter().map(|a| (a.0, a.1)).collect(),
+                    color,
+                ));
+            }
+        }
         let panel = Panel {
             title: format!("{} against {}", self.metric, self.plot_x),
-            y_label: self.metric.clone(),
+            y_label: metric_label(&self.metric),
             series,
-            x_label: Some(self.plot_x.clone()),
+            x_label: Some(key_label(&self.plot_x)),
+            log_y,
         };
         plots::figure(
             dir,
@@ -236,5 +323,20 @@ impl Table {
             let _ = writeln!(s, "{:>5}  {:<8}{vals}  {m}  {st}", r.row, r.controller);
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_labels_carry_units() {
+        assert_eq!(metric_label("rms_um"), "‖e‖₂ (µm)");
+        assert_eq!(metric_label("tool_x_rms_um"), "tool_x_rms (µm)");
+        assert_eq!(key_label("payloads[0].mass"), "payloads[0].mass (kg)");
+        assert_eq!(key_label("effects.cogging.amplitude"), "effects.cogging.amplitude (N)");
+        assert_eq!(key_label("mechanisms.squareness"), "mechanisms.squareness (rad)");
+        assert_eq!(key_label("sensor.seed"), "sensor.seed");
     }
 }
