@@ -7,7 +7,7 @@ use std::path::Path;
 /// The harness's modules, bottom layer first: a module may use only those of lower layers.
 const LAYERS: &[&[&str]] = &[
     &["error", "mjcf"],
-    &["output", "plots", "effects", "fmu"],
+    &["output", "plots", "html", "effects", "fmu"],
     &["variant"],
     &["model"],
     &["scenario", "sim"],

@@ -53,7 +53,16 @@ fn compare_writes_summary_figures_and_report() {
         assert!(svg.contains("<svg"), "{stem}.svg");
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("fig5_c3_estimates.png") && html.contains("Table I"));
+    assert!(html.contains("fig5_c3_estimates.svg") && html.contains("Table I"));
+    // One self-contained page: the figures embedded, real tables, PASS/FAIL, the versions.
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 6);
+    assert!(!html.contains("src=\"http"), "a network fetch");
+    for id in ["findings", "tracking", "estimates-exp1-C3", "estimates-exp2-C5"] {
+        assert!(html.contains(&format!("<table id=\"{id}\"")), "no table {id}");
+    }
+    assert!(html.contains("class=\"pass\">PASS") && html.contains("commit <code>"));
+    // A header row per table (8), the 11 findings, 6 runs, and each run's estimates.
+    assert_eq!(html.matches("<tr>").count(), 8 + 11 + 6 + (4 + 4 + 6 + 4) + (4 + 6));
     // No temporary file is left behind.
     assert!(
         std::fs::read_dir(&out)
@@ -263,5 +272,5 @@ fn a_two_axis_run_plots_x_and_says_when_y_held_still() {
     let svg = std::fs::read_to_string(tmp.path().join("cross_ideal_reverse_C3_x_axis.svg")).unwrap();
     assert!(svg.contains("X tracking error") && svg.contains("X control input"));
     let html = std::fs::read_to_string(tmp.path().join("report.html")).unwrap();
-    assert!(html.contains("cross_ideal_reverse_C3_x_axis.png"));
+    assert!(html.contains("cross_ideal_reverse_C3_x_axis.svg") && html.contains("Y holds still in this scenario"));
 }

@@ -95,6 +95,7 @@ pub mod effects;
 pub mod error;
 pub mod experiment;
 pub mod fmu;
+pub mod html;
 pub mod mcaplog;
 pub mod metrics;
 pub mod mjcf;

@@ -523,8 +523,141 @@ fn scenario_figures(outs: &[TraceView]) -> Vec<Fig> {
     figs
 }
 
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+/// Whether run `o`'s Y axis held still (its reference never moved): nothing excited its
+/// estimates, so their distance from the truth is not a finding.
+fn y_held_still(o: &RunOutcome) -> bool {
+    o.result
+        .trace
+        .iter()
+        .all(|t| t.reference.v == 0.0 && t.reference.a == 0.0)
+}
+
+/// report.html: the findings with PASS/FAIL, every run beside the paper's Table I where it
+/// has the run, the estimates against the truth, every figure (embedded), the scenario files,
+/// and the console's text; the versions, commit and date on top. One self-contained file.
+fn report_page(
+    dir: &Path,
+    title: &str,
+    outs: &[RunOutcome],
+    text_summary: &str,
+    findings: &[Finding],
+    figs: &[Fig],
+    written: &[[String; 2]],
+) -> Result<String, HarnessError> {
+    use crate::html::{Cell, Page};
+    let mut page = Page::new();
+    if !findings.is_empty() {
+        let passed = findings.iter().filter(|f| f.pass).count();
+        page.h2(&format!("Findings: {passed} of {} pass", findings.len()));
+        let rows: Vec<Vec<Cell>> = findings
+            .iter()
+            .map(|f| {
+                vec![
+                    Cell::Text(f.what.clone()),
+                    Cell::num(f.measured, 4),
+                    Cell::Text(f.bar.clone()),
+                    Cell::opt(f.paper, 3),
+                    Cell::Pass(f.pass),
+                ]
+            })
+            .collect();
+        page.table(
+            "findings",
+            "The paper's findings, measured",
+            &["finding", "measured", "bar", "paper", "result"],
+            &rows,
+        );
+    }
+    page.h2("Tracking over the last period, beside the paper's Table I (hardware)");
+    let rows: Vec<Vec<Cell>> = outs
+        .iter()
+        .map(|o| {
+            let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
+            let paper = paper_table(o.scenario(), o.controller());
+            vec![
+                Cell::Text(o.scenario().to_string()),
+                Cell::Text(o.controller().to_string()),
+                Cell::num(t.rms, 3),
+                Cell::opt(paper.map(|p| p.rms_um), 2),
+                Cell::num(t.max, 3),
+                Cell::opt(paper.map(|p| p.max_um), 2),
+                Cell::num(m.rms, 3),
+                Cell::num(m.max, 3),
+                Cell::num(o.wall_s, 2),
+            ]
+        })
+        .collect();
+    page.table(
+        "tracking",
+        "‖e‖ of x − x_d (µm): MuJoCo's true position, and the encoder's",
+        &[
+            "scenario",
+            "controller",
+            "‖e‖₂",
+            "paper ‖e‖₂",
+            "‖e‖∞",
+            "paper ‖e‖∞",
+            "measured ‖e‖₂",
+            "measured ‖e‖∞",
+            "wall (s)",
+        ],
+        &rows,
+    );
+    for o in outs.iter().filter(|o| !o.plan().theta_names.is_empty()) {
+        let p = o.plan();
+        let still = y_held_still(o);
+        let est = o.final_estimates();
+        let errs = estimate_errors(&est, &p.truth);
+        let rows: Vec<Vec<Cell>> = p
+            .theta_names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                vec![
+                    Cell::Text(name.clone()),
+                    Cell::num(est[i], 4),
+                    Cell::opt(p.truth.get(i).copied().flatten(), 4),
+                    if still {
+                        Cell::Num("–".into())
+                    } else {
+                        Cell::opt(errs.get(i).copied().flatten(), 2)
+                    },
+                ]
+            })
+            .collect();
+        page.h2(&format!(
+            "{} {}: final estimates against the model's truth",
+            o.scenario(),
+            o.controller()
+        ));
+        if still {
+            page.p("Y holds still in this scenario: nothing excites the estimates, so they stay near θ̂(0) and their error is not a finding.");
+        }
+        page.table(
+            &format!("estimates-{}-{}", o.scenario(), o.controller()),
+            "θ̂ at the end of the run; truth read from the model",
+            &["parameter", "estimate", "truth", "error (%)"],
+            &rows,
+        );
+    }
+    page.h2("Figures");
+    for (f, names) in figs.iter().zip(written) {
+        page.figure(&dir.join(&names[0]), &f.title, &f.caption, &names[1])?;
+    }
+    page.h2("Scenario files");
+    let mut seen = std::collections::BTreeSet::new();
+    for o in outs {
+        let e = &o.experiment;
+        if seen.insert(e.path.clone()) {
+            page.details_pre(
+                &format!("{} ({}), model {}", e.name, e.path.display(), e.model_path.display()),
+                &e.text,
+            );
+        }
+    }
+    page.details_pre("The console's summary", text_summary);
+    page.raw("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p>\n");
+    Ok(page.finish(title, &crate::html::meta_line(crate::mcaplog::GIT_COMMIT)))
 }
 
 /// Everything `compare` / `run` write into `dir` (the paper's Figs. 4-9 with
@@ -550,24 +683,7 @@ pub fn write_outputs(
         .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
         .collect::<Result<_, _>>()?;
 
-    let mut html = String::new();
-    let _ = write!(
-        html,
-        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1150px;margin:2em auto;color:#222}}pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{color:#555;margin-bottom:2em}}</style></head><body>\n<h1>{t}</h1>\n<pre>{s}</pre>\n",
-        t = html_escape(title),
-        s = html_escape(text_summary)
-    );
-    for (f, names) in figs.iter().zip(&written) {
-        let _ = writeln!(
-            html,
-            "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} (<a href=\"{}\">SVG</a>)</figcaption></figure>",
-            names[0],
-            html_escape(&f.title),
-            html_escape(&f.caption),
-            names[1]
-        );
-    }
-    html.push_str("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p></body></html>\n");
+    let html = report_page(dir, title, outs, text_summary, findings, &figs, &written)?;
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
 
     let summary = dir.join("summary.json");
