@@ -372,6 +372,127 @@ pub fn text(rows: &[Row]) -> String {
     s
 }
 
+/// ablation.html: the table (each row's ‖e‖₂ and ‖e‖∞ per column, the ordering as
+/// PASS/FAIL, C3's worst estimate error) beside the paper's hardware figures, a chart of ‖e‖₂
+/// per controller and row, C3's estimates per row, the figures of every row whose ordering
+/// breaks, and the console text; self-contained ([`crate::html`]). The figures it draws go
+/// into `written`.
+fn page(
+    dir: &Path,
+    rows: &[Row],
+    text: &str,
+    profile_path: &Path,
+    written: &mut Vec<std::path::PathBuf>,
+) -> Result<String, HarnessError> {
+    use crate::html::{Cell, Page};
+    use crate::plots::{self, PALETTE, Panel, Series};
+    let mut page = Page::new();
+    page.p(&format!("Profile: {}", profile_path.display()));
+    let col_name = |(e, c): &(&str, &str)| if *e == "exp2" { format!("{c}/II") } else { c.to_string() };
+    let mut header: Vec<String> = vec!["#".into(), "row".into()];
+    for col in COLUMNS.iter() {
+        header.push(format!("{} ‖e‖₂", col_name(col)));
+    }
+    for col in COLUMNS.iter() {
+        header.push(format!("{} ‖e‖∞", col_name(col)));
+    }
+    header.extend([
+        "paper's ordering".into(),
+        "C3 worst est. err. I (%)".into(),
+        "II (%)".into(),
+    ]);
+    let mut body: Vec<Vec<Cell>> = vec![];
+    let paper_row =
+        |f: fn(PaperFigures) -> f64| COLUMNS.iter().map(move |(e, c)| Cell::opt(paper_table(e, c).map(f), 2));
+    let mut paper: Vec<Cell> = vec![Cell::Text("–".into()), Cell::Text("paper (hardware)".into())];
+    paper.extend(paper_row(|p| p.rms_um));
+    paper.extend(paper_row(|p| p.max_um));
+    paper.extend([Cell::Text("–".into()), Cell::Text("–".into()), Cell::Text("–".into())]);
+    body.push(paper);
+    for (i, r) in rows.iter().enumerate() {
+        let mut cells = vec![Cell::Num(i.to_string()), Cell::Text(r.name.clone())];
+        cells.extend(r.rms_um.iter().map(|v| Cell::opt(*v, 2)));
+        cells.extend(r.max_um.iter().map(|v| Cell::opt(*v, 2)));
+        cells.push(Cell::Pass(r.ordering_holds()));
+        cells.extend(r.c3_worst_error_pct.iter().map(|v| Cell::opt(*v, 1)));
+        body.push(cells);
+    }
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    page.h2("Table I under each hardware effect (µm, the last period)");
+    page.table(
+        "ablation",
+        "Exp. I: C1-C4, Exp. II: C5, C3; the first row is the paper's hardware",
+        &header,
+        &body,
+    );
+    // The chart: ‖e‖₂ per controller (a line each) against the row number, log scale.
+    let series = COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(j, col)| {
+            let pts = rows
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| r.rms_um[j].map(|v| (i as f64, v)))
+                .collect();
+            Series::line_markers(col_name(col), pts, PALETTE[j % 6])
+        })
+        .collect();
+    let chart = Panel {
+        title: "‖e‖₂ per controller and row (rows numbered as in the table)".into(),
+        y_label: "‖e‖₂ (µm)".into(),
+        series,
+        x_label: Some("row #".into()),
+        log_y: true,
+    };
+    let names = plots::figure(dir, "ablation_chart", "Ablation: ‖e‖₂ per controller and row", &[chart])?;
+    written.extend(names.iter().map(|n| dir.join(n)));
+    page.figure(
+        &dir.join(&names[0]),
+        "the ablation chart",
+        "‖e‖₂ of each controller under each row (log scale)",
+        &names[1],
+    )?;
+    let n_theta = rows.iter().map(|r| r.c3_estimates.len()).max().unwrap_or(0);
+    if n_theta > 0 {
+        let mut head = vec!["row".to_string()];
+        head.extend((0..n_theta).map(|i| format!("θ̂{} (error %)", i + 1)));
+        let head: Vec<&str> = head.iter().map(String::as_str).collect();
+        let est_rows: Vec<Vec<Cell>> =
+            rows.iter()
+                .map(|r| {
+                    let mut c = vec![Cell::Text(r.name.clone())];
+                    c.extend(r.c3_estimates.iter().zip(&r.c3_errors_pct).map(|(v, e)| {
+                        Cell::Num(format!("{v:.4} ({})", e.map_or("–".into(), |e| format!("{e:+.1}%"))))
+                    }));
+                    c
+                })
+                .collect();
+        page.h2("C3's final estimates in Exp. I under each row");
+        page.table(
+            "c3-estimates",
+            "Against the model's truth (order of C3's θ: B, A, m_r, m_r·b_r, m_l, m_l·b_l)",
+            &head,
+            &est_rows,
+        );
+    }
+    for (i, r) in rows.iter().enumerate() {
+        let Some(figures) = &r.broken_figures else { continue };
+        page.h2(&format!("Exp. I under '{}': the ordering breaks", r.name));
+        let names = figures.draw(dir, &format!("ablation_row{i}"))?;
+        for n in names {
+            let svg = n.replace(".png", ".svg");
+            page.figure(&dir.join(&n), &n, &format!("Exp. I under '{}'", r.name), &svg)?;
+            written.push(dir.join(n));
+        }
+    }
+    page.details_pre("The console's table", text);
+    Ok(page.finish(
+        "Ablation: the hardware effects, alone and together",
+        &crate::html::meta_line(crate::mcaplog::GIT_COMMIT),
+    ))
+}
+
 /// Writes ablation.txt, ablation.csv, ablation.html and (last) ablation.json into `dir`.
 pub fn write(
     dir: &Path,
@@ -399,27 +520,8 @@ pub fn write(
             f(r.c3_worst_error_pct[1])
         );
     }
-    // Figures of every row whose ordering breaks: the finding, with its evidence.
     let mut written = vec![];
-    let mut figs = String::new();
-    for (i, r) in rows.iter().enumerate() {
-        let Some(figures) = &r.broken_figures else { continue };
-        let names = figures.draw(dir, &format!("ablation_row{i}"))?;
-        let _ = write!(
-            figs,
-            "<h2>Exp. I under '{}': the ordering breaks</h2>",
-            r.name.replace('<', "&lt;")
-        );
-        for n in names {
-            let _ = write!(figs, "<p><img src=\"{n}\" style=\"max-width:100%\"></p>");
-            written.push(dir.join(n));
-        }
-    }
-    let html = format!(
-        "<!doctype html><meta charset=\"utf-8\"><title>gantry-suite ablation</title><h1>Ablation: the hardware effects, alone and together</h1><p>Profile: {}</p><pre>{}</pre>{figs}",
-        profile_path.display(),
-        text.replace('&', "&amp;").replace('<', "&lt;")
-    );
+    let html = page(dir, rows, text, profile_path, &mut written)?;
     let files = [
         ("ablation.txt", text.to_string()),
         ("ablation.csv", csv),
