@@ -31,6 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::baseline::{Change, Percent};
 use crate::error::{HarnessError, Problem};
 use crate::experiment::{Context, Experiment, Overrides};
+use crate::html::escape;
 use crate::metrics::Metric;
 use crate::model::Substeps;
 use crate::output::read_text;
@@ -366,20 +367,13 @@ pub fn summary_text(spec: &Spec, results: &[BarResult]) -> String {
     s
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// A JUnit XML report (one testcase per bar, and one per metric compared with a
 /// baseline), for CI systems.
 pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> String {
     let failures = results.iter().filter(|r| !r.pass).count();
     let b_failures = baseline.iter().filter(|c| !c.pass()).count();
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let name = xml_escape(&spec.file.name);
+    let name = escape(&spec.file.name);
     let _ = writeln!(
         x,
         "<testsuites name=\"{name}\" tests=\"{}\" failures=\"{}\">",
@@ -395,9 +389,9 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> Str
         let _ = write!(
             x,
             "    <testcase classname=\"{name}.{}.{}\" name=\"{}\"",
-            xml_escape(&r.scenario),
-            xml_escape(&r.controller),
-            xml_escape(&r.label())
+            escape(&r.scenario),
+            escape(&r.controller),
+            escape(&r.label())
         );
         if r.pass {
             let _ = writeln!(x, "/>");
@@ -406,8 +400,8 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> Str
             let _ = writeln!(
                 x,
                 ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>",
-                xml_escape(&msg),
-                xml_escape(&msg)
+                escape(&msg),
+                escape(&msg)
             );
         }
     }
@@ -422,9 +416,9 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> Str
             let _ = write!(
                 x,
                 "    <testcase classname=\"{name}.baseline.{}.{}\" name=\"{}\"",
-                xml_escape(&c.scenario),
-                xml_escape(&c.controller),
-                xml_escape(&c.label())
+                escape(&c.scenario),
+                escape(&c.controller),
+                escape(&c.label())
             );
             if c.pass() {
                 let _ = writeln!(x, "/>");
@@ -439,8 +433,8 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> Str
                 let _ = writeln!(
                     x,
                     ">\n      <failure message=\"{}\">{}</failure>\n    </testcase>",
-                    xml_escape(&msg),
-                    xml_escape(&msg)
+                    escape(&msg),
+                    escape(&msg)
                 );
             }
         }

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use crate::error::HarnessError;
 
-/// `s` with `&`, `<`, `>` and `"` escaped.
+/// `s` with `&`, `<`, `>` and `"` escaped: text and attribute values of HTML and XML (the
+/// reports, and the JUnit XML of `check`).
 pub fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")

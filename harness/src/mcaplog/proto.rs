@@ -48,35 +48,56 @@ impl MsgDef {
     /// The `FileDescriptorSet` bytes that MCAP's protobuf profile stores as the schema.
     pub fn descriptor_set(&self) -> Vec<u8> {
         let (package, name) = self.full_name.rsplit_once('.').unwrap_or(("", &self.full_name));
-        let field = |i: usize, n: &str, t: Type| FieldDescriptorProto {
-            name: Some(n.to_string()),
-            number: Some(i as i32 + 1),
-            label: Some(Label::Optional as i32),
-            r#type: Some(t as i32),
-            json_name: Some(n.to_string()),
-            ..Default::default()
-        };
         let mut fields: Vec<FieldDescriptorProto> = self
             .doubles
             .iter()
             .enumerate()
-            .map(|(i, n)| field(i, n, Type::Double))
+            .map(|(i, n)| field(n, i as i32 + 1, Type::Double, None, Label::Optional))
             .collect();
         if let Some(u) = &self.uint {
-            fields.push(field(self.doubles.len(), u, Type::Uint32));
+            fields.push(field(
+                u,
+                self.doubles.len() as i32 + 1,
+                Type::Uint32,
+                None,
+                Label::Optional,
+            ));
         }
-        let file = FileDescriptorProto {
-            name: Some(format!("{}.proto", self.full_name.replace('.', "/"))),
-            package: Some(package.to_string()),
-            message_type: vec![DescriptorProto {
-                name: Some(name.to_string()),
-                field: fields,
-                ..Default::default()
-            }],
-            syntax: Some("proto3".into()),
+        let file_name = format!("{}.proto", self.full_name.replace('.', "/"));
+        FileDescriptorSet {
+            file: vec![file(&file_name, package, &[], name, fields)],
+        }
+        .encode_to_vec()
+    }
+}
+
+/// A field of a message descriptor; `type_name` names a message field's type
+/// (`.foxglove.Vector3`).
+fn field(name: &str, number: i32, t: Type, type_name: Option<&str>, label: Label) -> FieldDescriptorProto {
+    FieldDescriptorProto {
+        name: Some(name.into()),
+        number: Some(number),
+        label: Some(label as i32),
+        r#type: Some(t as i32),
+        type_name: type_name.map(Into::into),
+        json_name: Some(name.into()),
+        ..Default::default()
+    }
+}
+
+/// A proto3 file of one message, importing `deps`.
+fn file(name: &str, package: &str, deps: &[&str], msg: &str, fields: Vec<FieldDescriptorProto>) -> FileDescriptorProto {
+    FileDescriptorProto {
+        name: Some(name.into()),
+        package: Some(package.into()),
+        dependency: deps.iter().map(|d| d.to_string()).collect(),
+        message_type: vec![DescriptorProto {
+            name: Some(msg.into()),
+            field: fields,
             ..Default::default()
-        };
-        FileDescriptorSet { file: vec![file] }.encode_to_vec()
+        }],
+        syntax: Some("proto3".into()),
+        ..Default::default()
     }
 }
 
@@ -86,29 +107,7 @@ impl MsgDef {
 /// names, field numbers and types; `tests/mcap_logs.rs` decodes the messages with Foxglove's
 /// published Python classes).
 pub fn frame_transforms_descriptor_set() -> Vec<u8> {
-    let field = |name: &str, number: i32, t: Type, type_name: Option<&str>, label: Label| FieldDescriptorProto {
-        name: Some(name.into()),
-        number: Some(number),
-        label: Some(label as i32),
-        r#type: Some(t as i32),
-        type_name: type_name.map(Into::into),
-        json_name: Some(name.into()),
-        ..Default::default()
-    };
     let opt = Label::Optional;
-    let file =
-        |name: &str, package: &str, deps: &[&str], msg: &str, fields: Vec<FieldDescriptorProto>| FileDescriptorProto {
-            name: Some(name.into()),
-            package: Some(package.into()),
-            dependency: deps.iter().map(|d| d.to_string()).collect(),
-            message_type: vec![DescriptorProto {
-                name: Some(msg.into()),
-                field: fields,
-                ..Default::default()
-            }],
-            syntax: Some("proto3".into()),
-            ..Default::default()
-        };
     let xyz = |w: bool| {
         let mut f: Vec<FieldDescriptorProto> = ["x", "y", "z"]
             .iter()
