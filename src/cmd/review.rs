@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use harness::crossaxis::ToolNorms;
 use harness::error::SettingError;
-use harness::mcaplog::read_log;
+use harness::mcaplog::read::{read_bytes, read_log_bytes};
 use harness::mcaplog::signals::{Signal, read_signals, signals_csv};
 use harness::metrics::Norms;
 use harness::output::{prepare_out_dir, write_atomic};
@@ -82,11 +82,11 @@ impl Signals {
 
     /// The signals of `file` (none without --plot), read before anything is printed: a
     /// path the log lacks stops the command first.
-    fn read(&self, file: &Path) -> anyhow::Result<Vec<Signal>> {
+    fn read(&self, file: &Path, bytes: &[u8]) -> anyhow::Result<Vec<Signal>> {
         if self.paths.is_empty() {
             return Ok(vec![]);
         }
-        let signals = read_signals(file, &self.paths, self.from, self.to)?;
+        let signals = read_signals(file, bytes, &self.paths, self.from, self.to)?;
         if let Some(s) = signals.iter().find(|s| s.samples.is_empty()) {
             anyhow::bail!(
                 "{}: signal {} has no samples between {} and {} s",
@@ -138,8 +138,12 @@ impl Signals {
 
 pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool, signals: &Signals) -> anyhow::Result<ExitCode> {
     signals.check()?;
-    let log = read_log(file)?;
-    let picked = signals.read(file)?;
+    // The file is read once, for the run's figures and the signals alike, and let go
+    // before anything is drawn.
+    let bytes = read_bytes(file)?;
+    let log = read_log_bytes(file, &bytes)?;
+    let picked = signals.read(file, &bytes)?;
+    drop(bytes);
     let h = &log.header;
     let (t, m) = log.metrics();
     let (t, m) = (t.scaled(1e6), m.scaled(1e6));

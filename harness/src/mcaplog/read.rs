@@ -71,10 +71,19 @@ impl LogContents {
 
 /// Reads a log written by [`super::McapSink`]; a file cut short is read up to where it breaks.
 pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|err| HarnessError::Read {
+    read_log_bytes(path, &read_bytes(path)?)
+}
+
+/// The bytes of the log at `path`, its error naming the file.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, HarnessError> {
+    std::fs::read(path).map_err(|err| HarnessError::Read {
         path: path.to_path_buf(),
         err,
-    })?;
+    })
+}
+
+/// As [`read_log`], from the log's `bytes` already read (`path` names it in errors).
+pub fn read_log_bytes(path: &Path, bytes: &[u8]) -> Result<LogContents, HarnessError> {
     let bad = |err: LogError| HarnessError::ReadLog {
         path: path.to_path_buf(),
         err,
@@ -82,7 +91,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
     if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
         return Err(bad(LogError::NoMagic));
     }
-    let has_summary = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
+    let has_summary = matches!(mcap::Summary::read(bytes), Ok(Some(_)));
     let mut topics: BTreeMap<u16, String> = BTreeMap::new();
     let mut meta: Option<BTreeMap<String, String>> = None;
     let mut end = None;
@@ -92,7 +101,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, HarnessError> {
     let mut rows: BTreeMap<usize, ([bool; 5], Tick)> = BTreeMap::new();
     let mut x_rows: BTreeMap<usize, XTick> = BTreeMap::new();
     let mut n_theta = 0usize;
-    let reader = mcap::read::ChunkFlattener::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
+    let reader = mcap::read::ChunkFlattener::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
         .map_err(|e| bad(LogError::Mcap(e)))?;
     let mut vals = [0.0f64; 16];
     for rec in reader {

@@ -30,20 +30,18 @@ struct Wanted {
     varint: bool,
 }
 
-/// The signals at `paths` between `from` and `to` (s, inclusive; `None`: the whole log).
-/// A path whose topic or field the log lacks is an error naming it and what the log has.
+/// The signals at `paths` between `from` and `to` (s, inclusive; `None`: the whole log) of
+/// the log `bytes` read from `path` (see [`super::read::read_bytes`]). A path whose topic or
+/// field the log lacks is an error naming it and what the log has.
 pub fn read_signals(
     path: &Path,
+    bytes: &[u8],
     paths: &[String],
     from: Option<f64>,
     to: Option<f64>,
 ) -> Result<Vec<Signal>, HarnessError> {
-    let bytes = std::fs::read(path).map_err(|err| HarnessError::Read {
-        path: path.to_path_buf(),
-        err,
-    })?;
     let bad = |msg: String| HarnessError::rule(path, "(mcap)", msg);
-    let summary = mcap::Summary::read(&bytes)
+    let summary = mcap::Summary::read(bytes)
         .map_err(|e| bad(e.to_string()))?
         .ok_or_else(|| bad("the log has no summary section (cut short?): its channels are unknown".into()))?;
     // Every flat channel's fields: topic → (field name → (number, is varint)).
@@ -108,7 +106,7 @@ pub fn read_signals(
         .metadata_indexes
         .iter()
         .find(|m| m.name == "gantry-suite/run")
-        .and_then(|m| mcap::read::metadata(&bytes, m).ok())
+        .and_then(|m| mcap::read::metadata(bytes, m).ok())
         .and_then(|m| m.metadata.get("log_time_origin_ns").and_then(|o| o.parse::<u64>().ok()))
         .unwrap_or(0);
     let mut out: Vec<Signal> = paths
@@ -119,7 +117,7 @@ pub fn read_signals(
         })
         .collect();
     let mut doubles = [0.0f64; 32];
-    for m in mcap::MessageStream::new(&bytes).map_err(|e| bad(e.to_string()))? {
+    for m in mcap::MessageStream::new(bytes).map_err(|e| bad(e.to_string()))? {
         let m = match m {
             Ok(m) => m,
             Err(_) => break,
