@@ -50,6 +50,26 @@ fn a_baseline_gates_what_got_worse() {
         text.contains("1 of") && text.contains("exp1 C3 rms_um [substeps=1]"),
         "{text}"
     );
+    // check.html: a real page with the bars, the comparison (the worse figure in red), the
+    // headroom chart and each scenario's figures, embedded.
+    let html = std::fs::read_to_string(d.join("third/check.html")).unwrap();
+    for id in [
+        "bars",
+        "baseline",
+        "tracking",
+        "estimates-exp1-C3-s1",
+        "estimates-exp1-C3-s4",
+    ] {
+        assert!(html.contains(&format!("<table id=\"{id}\"")), "no table {id}");
+    }
+    assert!(html.contains("Bars: 26 of 26 pass") && html.contains("class=\"fail\">FAIL"));
+    assert!(html.contains("check_headroom.svg") && html.contains("exp1_C3_estimates.svg"));
+    let pngs = html.matches("src=\"data:image/png;base64,").count();
+    let on_disk = std::fs::read_dir(d.join("third"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+        .count();
+    assert!(pngs == on_disk && pngs > 10, "{pngs} figures embedded, {on_disk} drawn");
     let junit = std::fs::read_to_string(d.join("third/junit.xml")).unwrap();
     assert!(
         junit.contains("baseline.exp1.C3") && junit.contains("<failure message=\"rms_um: before"),

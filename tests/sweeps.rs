@@ -53,6 +53,11 @@ fn rows_do_not_depend_on_threads_or_shards() {
     let (csv, json) = (read(&d.join("two"), "sweep.csv"), read(&d.join("two"), "sweep.json"));
     assert_eq!(csv.lines().count(), 1 + 12, "6 variants × 2 controllers:\n{csv}");
     assert!(d.join("two").join("sweep_rms_um.png").exists() && d.join("two").join("sweep_rms_um.svg").exists());
+    // sweep.html: the plot embedded and a row per table row, each with its status.
+    let html = read(&d.join("two"), "sweep.html");
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 1);
+    assert!(html.contains("<table id=\"sweep\"") && html.contains("dead_zone.m_r (1)"));
+    assert_eq!(html.matches("<tr>").count(), 1 + 12);
     assert_eq!(read(&d.join("one"), "sweep.csv"), csv);
     assert_eq!(read(&d.join("one"), "sweep.json"), json);
     // Rows really differ between seeds (the noise is on), so equality is not vacuous.

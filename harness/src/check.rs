@@ -143,6 +143,8 @@ pub struct SpecRun {
 pub struct Spec {
     pub file: SpecFile,
     pub path: PathBuf,
+    /// The spec file's text, as read (for the report page).
+    pub text: String,
     /// Per `[[scenarios]]` entry, its experiment under each substep count, in file order.
     pub runs: Vec<SpecRun>,
     /// The `[baseline]` table's per-metric tolerances.
@@ -151,7 +153,8 @@ pub struct Spec {
 
 impl Spec {
     pub fn load(path: &Path, ctx: &Context) -> Result<Self, HarnessError> {
-        let file = SpecFile::load(path)?;
+        let text = read_text(path)?;
+        let file: SpecFile = from_toml(&text, path)?;
         let rule = |key: &str, msg: String| HarnessError::rule(path, key, msg);
         if file.scenarios.is_empty() {
             return Err(rule("scenarios", "at least one [[scenarios]] entry is needed".into()));
@@ -203,6 +206,7 @@ impl Spec {
         Ok(Self {
             file,
             path: path.to_path_buf(),
+            text,
             runs,
             tolerances,
         })
@@ -298,6 +302,20 @@ impl BarResult {
 
     pub fn bar_text(&self) -> String {
         bar_text(self.min, self.max)
+    }
+
+    /// How far the measured figure lies inside its bar, at the nearer bound: positive inside,
+    /// negative outside (NaN for a figure not measured); and the same as a fraction of that
+    /// bound's magnitude (`None` where the bound is 0). What "headroom" means in the report:
+    /// a bar that passes with 60 % to spare is a weaker test than one with 5 %.
+    pub fn headroom(&self) -> (f64, Option<f64>) {
+        let x = self.measured;
+        let sides = [self.min.map(|m| (x - m, m)), self.max.map(|m| (m - x, m))];
+        let nearer = sides.into_iter().flatten().min_by(|a, b| a.0.total_cmp(&b.0));
+        match nearer {
+            Some((d, bound)) if x.is_finite() => (d, (bound != 0.0).then(|| d / bound.abs())),
+            _ => (f64::NAN, None),
+        }
     }
 }
 
@@ -448,6 +466,29 @@ pub fn junit_xml(spec: &Spec, results: &[BarResult], baseline: &[Change]) -> Str
 mod tests {
     use super::*;
     use rust_ctrl::Registry;
+
+    #[test]
+    fn headroom_is_the_distance_inside_the_nearer_bound() {
+        let r = |measured, min, max| BarResult {
+            name: "b".into(),
+            scenario: "s".into(),
+            controller: "C3".into(),
+            substeps: None,
+            measured,
+            min,
+            max,
+            pass: true,
+        };
+        assert_eq!(r(2.0, None, Some(3.0)).headroom(), (1.0, Some(1.0 / 3.0)));
+        assert_eq!(r(4.0, None, Some(3.0)).headroom(), (-1.0, Some(-1.0 / 3.0)));
+        assert_eq!(r(9.0, Some(6.0), None).headroom(), (3.0, Some(0.5)));
+        // Both bounds: the nearer one counts.
+        let (d, rel) = r(1.1, Some(0.8), Some(1.2)).headroom();
+        assert!((d - 0.1).abs() < 1e-12 && (rel.unwrap() - 0.1 / 1.2).abs() < 1e-12);
+        // A bound of 0 has no relative headroom; a missing figure has none at all.
+        assert_eq!(r(0.0, None, Some(0.0)).headroom(), (0.0, None));
+        assert!(r(f64::NAN, None, Some(1.0)).headroom().0.is_nan());
+    }
 
     fn bar(metric: Metric, min: Option<f64>, max: Option<f64>) -> Bar {
         Bar {

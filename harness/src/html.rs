@@ -1,7 +1,8 @@
-//! Self-contained HTML pages for the reports (`report.html` of `compare` and `run`): real
-//! tables, PASS/FAIL in colour, the versions, the commit and the date, the scenario files,
-//! and every figure embedded as a `data:` URI, so that one file opens offline and can be
-//! mailed or attached to a CI run with nothing beside it.
+//! Self-contained HTML pages for the reports (`report.html` of `compare` and `run`,
+//! `check.html`, `ablation.html`, `sweep.html`): real tables, PASS/FAIL in colour, the
+//! versions, the commit and the date, the scenario files, and every figure embedded as a
+//! `data:` URI, so that one file opens offline and can be mailed or attached to a CI run
+//! with nothing beside it.
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -61,6 +62,8 @@ pub enum Cell {
     Num(String),
     /// A PASS (true) or FAIL (false) badge.
     Pass(bool),
+    /// What went wrong, in the FAIL badge's red (a sweep row that did not finish).
+    Failed(String),
 }
 
 impl Cell {
@@ -94,7 +97,7 @@ th{background:#f1f4f8;text-align:left}td.num{text-align:right;font-variant-numer
 tr:nth-child(even) td{background:#fafafa}.pass{background:#1e7d32;color:#fff;padding:.1em .5em;border-radius:3px;font-weight:600}\
 .fail{background:#c62828;color:#fff;padding:.1em .5em;border-radius:3px;font-weight:600}\
 pre{background:#f6f6f6;padding:1em;overflow-x:auto;font-size:.85em}img{max-width:100%;border:1px solid #ddd}\
-figure{margin:1.5em 0}figcaption{color:#555}details{margin:1em 0}summary{cursor:pointer;color:#1a4f8a}";
+figure{margin:1.5em 0}.wide{overflow-x:auto}figcaption{color:#555}details{margin:1em 0}summary{cursor:pointer;color:#1a4f8a}";
 
 const CHECK: &str = "var gsErrors=0;window.addEventListener('error',function(){gsErrors++;});\
 window.addEventListener('load',function(){var im=Array.prototype.slice.call(document.images);\
@@ -124,7 +127,7 @@ impl Page {
     pub fn table(&mut self, id: &str, caption: &str, header: &[&str], rows: &[Vec<Cell>]) {
         let _ = write!(
             self.body,
-            "<table id=\"{}\"><caption>{}</caption><thead><tr>",
+            "<div class=\"wide\"><table id=\"{}\"><caption>{}</caption><thead><tr>",
             escape(id),
             escape(caption)
         );
@@ -142,6 +145,9 @@ impl Page {
                     Cell::Num(t) => {
                         let _ = write!(self.body, "<td class=\"num\">{}</td>", escape(t));
                     }
+                    Cell::Failed(t) => {
+                        let _ = write!(self.body, "<td><span class=\"fail\">{}</span></td>", escape(t));
+                    }
                     Cell::Pass(ok) => {
                         let (class, word) = if *ok { ("pass", "PASS") } else { ("fail", "FAIL") };
                         let _ = write!(self.body, "<td><span class=\"{class}\">{word}</span></td>");
@@ -150,7 +156,7 @@ impl Page {
             }
             self.body.push_str("</tr>\n");
         }
-        self.body.push_str("</tbody></table>\n");
+        self.body.push_str("</tbody></table></div>\n");
         self.tables += 1;
     }
 

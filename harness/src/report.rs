@@ -10,11 +10,14 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::baseline::Change;
+use crate::check::{BarResult, Checked, Spec};
 use crate::error::HarnessError;
+use crate::html::{Cell, Page};
 use crate::metrics::{Metric, estimate_errors};
 use crate::output::write_atomic;
 use crate::paper::{FIG5, Finding, TABLE_ONE, table_one as paper_table};
-use crate::plots::{self, PALETTE, Panel, Series, TRUTH};
+use crate::plots::{self, PALETTE, Panel, RGBColor, Series, TRUTH};
 use crate::runner::{RunOutcome, find};
 use crate::sim::{Tick, XTick};
 
@@ -532,51 +535,55 @@ fn y_held_still(o: &RunOutcome) -> bool {
         .all(|t| t.reference.v == 0.0 && t.reference.a == 0.0)
 }
 
-/// report.html: the findings with PASS/FAIL, every run beside the paper's Table I where it
-/// has the run, the estimates against the truth, every figure (embedded), the scenario files,
-/// and the console's text; the versions, commit and date on top. One self-contained file.
-fn report_page(
-    dir: &Path,
-    title: &str,
-    outs: &[RunOutcome],
-    text_summary: &str,
-    findings: &[Finding],
-    figs: &[Fig],
-    written: &[[String; 2]],
-) -> Result<String, HarnessError> {
-    use crate::html::{Cell, Page};
-    let mut page = Page::new();
-    if !findings.is_empty() {
-        let passed = findings.iter().filter(|f| f.pass).count();
-        page.h2(&format!("Findings: {passed} of {} pass", findings.len()));
-        let rows: Vec<Vec<Cell>> = findings
-            .iter()
-            .map(|f| {
-                vec![
-                    Cell::Text(f.what.clone()),
-                    Cell::num(f.measured, 4),
-                    Cell::Text(f.bar.clone()),
-                    Cell::opt(f.paper, 3),
-                    Cell::Pass(f.pass),
-                ]
-            })
-            .collect();
-        page.table(
-            "findings",
-            "The paper's findings, measured",
-            &["finding", "measured", "bar", "paper", "result"],
-            &rows,
-        );
+/// Whether `outs` hold runs of one scenario and controller under more than one substep
+/// count (a spec's `substeps = [1, 4]`): then the tables name the substeps.
+fn several_substeps(outs: &[RunOutcome]) -> bool {
+    let mut seen = std::collections::BTreeSet::new();
+    outs.iter().any(|o| !seen.insert((o.scenario(), o.controller())))
+}
+
+/// `exp1 C3`, or `exp1 C3 (substeps 4)` where a page holds several substep counts.
+fn run_label(o: &RunOutcome, with_substeps: bool) -> String {
+    if with_substeps {
+        format!(
+            "{} {} (substeps {})",
+            o.scenario(),
+            o.controller(),
+            o.experiment.gantry.substeps
+        )
+    } else {
+        format!("{} {}", o.scenario(), o.controller())
     }
+}
+
+/// The id of a run's estimates table, `estimates-exp1-C3` (`…-s4` with several substep
+/// counts): what the CI's browser check looks up (`.ci/browser-check`).
+fn estimates_id(o: &RunOutcome, with_substeps: bool) -> String {
+    let base = format!("estimates-{}-{}", o.scenario(), o.controller());
+    if with_substeps {
+        format!("{base}-s{}", o.experiment.gantry.substeps)
+    } else {
+        base
+    }
+}
+
+/// Every run's ‖e‖ beside the paper's Table I (where it has the run): table `tracking`.
+fn tracking_table(page: &mut Page, outs: &[RunOutcome]) {
+    let subs = several_substeps(outs);
     page.h2("Tracking over the last period, beside the paper's Table I (hardware)");
     let rows: Vec<Vec<Cell>> = outs
         .iter()
         .map(|o| {
             let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
             let paper = paper_table(o.scenario(), o.controller());
-            vec![
+            let mut row = vec![
                 Cell::Text(o.scenario().to_string()),
                 Cell::Text(o.controller().to_string()),
+            ];
+            if subs {
+                row.push(Cell::Num(o.experiment.gantry.substeps.to_string()));
+            }
+            row.extend([
                 Cell::num(t.rms, 3),
                 Cell::opt(paper.map(|p| p.rms_um), 2),
                 Cell::num(t.max, 3),
@@ -584,25 +591,34 @@ fn report_page(
                 Cell::num(m.rms, 3),
                 Cell::num(m.max, 3),
                 Cell::num(o.wall_s, 2),
-            ]
+            ]);
+            row
         })
         .collect();
+    let mut header = vec!["scenario", "controller"];
+    if subs {
+        header.push("substeps");
+    }
+    header.extend([
+        "‖e‖₂",
+        "paper ‖e‖₂",
+        "‖e‖∞",
+        "paper ‖e‖∞",
+        "measured ‖e‖₂",
+        "measured ‖e‖∞",
+        "wall (s)",
+    ]);
     page.table(
         "tracking",
         "‖e‖ of x − x_d (µm): MuJoCo's true position, and the encoder's",
-        &[
-            "scenario",
-            "controller",
-            "‖e‖₂",
-            "paper ‖e‖₂",
-            "‖e‖∞",
-            "paper ‖e‖∞",
-            "measured ‖e‖₂",
-            "measured ‖e‖∞",
-            "wall (s)",
-        ],
+        &header,
         &rows,
     );
+}
+
+/// Per run with estimates, its final θ̂ against the model's truth: tables `estimates-…`.
+fn estimate_tables(page: &mut Page, outs: &[RunOutcome]) {
+    let subs = several_substeps(outs);
     for o in outs.iter().filter(|o| !o.plan().theta_names.is_empty()) {
         let p = o.plan();
         let still = y_held_still(o);
@@ -626,24 +642,32 @@ fn report_page(
             })
             .collect();
         page.h2(&format!(
-            "{} {}: final estimates against the model's truth",
-            o.scenario(),
-            o.controller()
+            "{}: final estimates against the model's truth",
+            run_label(o, subs)
         ));
         if still {
             page.p("Y holds still in this scenario: nothing excites the estimates, so they stay near θ̂(0) and their error is not a finding.");
         }
         page.table(
-            &format!("estimates-{}-{}", o.scenario(), o.controller()),
+            &estimates_id(o, subs),
             "θ̂ at the end of the run; truth read from the model",
             &["parameter", "estimate", "truth", "error (%)"],
             &rows,
         );
     }
+}
+
+/// The figures, embedded, each with its caption and a link to its SVG.
+fn figures(page: &mut Page, dir: &Path, figs: &[Fig], written: &[[String; 2]]) -> Result<(), HarnessError> {
     page.h2("Figures");
     for (f, names) in figs.iter().zip(written) {
         page.figure(&dir.join(&names[0]), &f.title, &f.caption, &names[1])?;
     }
+    Ok(())
+}
+
+/// Each scenario file the runs read (once), folded, with its model's path.
+fn scenario_files(page: &mut Page, outs: &[RunOutcome]) {
     page.h2("Scenario files");
     let mut seen = std::collections::BTreeSet::new();
     for o in outs {
@@ -655,9 +679,235 @@ fn report_page(
             );
         }
     }
+}
+
+/// report.html: the findings with PASS/FAIL, every run beside the paper's Table I where it
+/// has the run, the estimates against the truth, every figure (embedded), the scenario files,
+/// and the console's text; the versions, commit and date on top. One self-contained file.
+fn report_page(
+    dir: &Path,
+    title: &str,
+    outs: &[RunOutcome],
+    text_summary: &str,
+    findings: &[Finding],
+    figs: &[Fig],
+    written: &[[String; 2]],
+) -> Result<String, HarnessError> {
+    let mut page = Page::new();
+    if !findings.is_empty() {
+        let passed = findings.iter().filter(|f| f.pass).count();
+        page.h2(&format!("Findings: {passed} of {} pass", findings.len()));
+        let rows: Vec<Vec<Cell>> = findings
+            .iter()
+            .map(|f| {
+                vec![
+                    Cell::Text(f.what.clone()),
+                    Cell::num(f.measured, 4),
+                    Cell::Text(f.bar.clone()),
+                    Cell::opt(f.paper, 3),
+                    Cell::Pass(f.pass),
+                ]
+            })
+            .collect();
+        page.table(
+            "findings",
+            "The paper's findings, measured",
+            &["finding", "measured", "bar", "paper", "result"],
+            &rows,
+        );
+    }
+    tracking_table(&mut page, outs);
+    estimate_tables(&mut page, outs);
+    figures(&mut page, dir, figs, written)?;
+    scenario_files(&mut page, outs);
     page.details_pre("The console's summary", text_summary);
     page.raw("<p>Numbers for every run, with the settings that produced them: <a href=\"summary.json\">summary.json</a>.</p>\n");
     Ok(page.finish(title, &crate::html::meta_line(crate::mcaplog::GIT_COMMIT)))
+}
+
+/// The bars' headroom (see [`BarResult::headroom`]) as a chart: one point per bar, numbered
+/// as in the table, green where it passes and red where it fails, the bar's bound at 0.
+fn headroom_figure(bars: &[BarResult]) -> Fig {
+    let (mut pass, mut fail) = (vec![], vec![]);
+    for (i, b) in bars.iter().enumerate() {
+        if let (_, Some(h)) = b.headroom() {
+            let p = ((i + 1) as f64, 100.0 * h);
+            if b.pass { pass.push(p) } else { fail.push(p) }
+        }
+    }
+    let mut series = vec![Series::level(
+        "the bar's bound",
+        0.5,
+        bars.len() as f64 + 0.5,
+        0.0,
+        RGBColor(90, 90, 90),
+    )];
+    series.push(Series::points(format!("pass ({})", pass.len()), pass, PALETTE[2]));
+    if !fail.is_empty() {
+        series.push(Series::points(format!("fail ({})", fail.len()), fail, PALETTE[3]));
+    }
+    Fig {
+        stem: "check_headroom".into(),
+        title: "Headroom of each bar".into(),
+        caption: "How far each bar's measured figure lies inside its bound, as a percentage of that bound (below 0: outside, a failure), numbered as in the table; bars with a bound of 0 are left out".into(),
+        panels: vec![Panel {
+            title: "headroom per bar".into(),
+            y_label: "headroom (% of the bound)".into(),
+            series,
+            x_label: Some("bar (number in the table)".into()),
+            log_y: false,
+        }],
+    }
+}
+
+/// The bars measured: table `bars`, with each bar's headroom.
+fn bars_table(page: &mut Page, checked: &Checked) {
+    let passed = checked.bars.iter().filter(|b| b.pass).count();
+    page.h2(&format!("Bars: {passed} of {} pass", checked.bars.len()));
+    let rows: Vec<Vec<Cell>> = checked
+        .bars
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let (d, rel) = b.headroom();
+            vec![
+                Cell::Num((i + 1).to_string()),
+                Cell::Text(b.name.clone()),
+                Cell::Text(b.scenario.clone()),
+                Cell::Text(b.controller.clone()),
+                Cell::Num(b.substeps.map(|n| n.to_string()).unwrap_or_else(|| "–".into())),
+                Cell::num(b.measured, 4),
+                Cell::Text(b.bar_text()),
+                Cell::num(d, 4),
+                Cell::opt(rel.map(|r| 100.0 * r), 1),
+                Cell::Pass(b.pass),
+            ]
+        })
+        .collect();
+    page.table(
+        "bars",
+        "Each bar on its runs; headroom: the distance from the nearer bound, positive inside",
+        &[
+            "#",
+            "bar",
+            "scenario",
+            "controller",
+            "substeps",
+            "measured",
+            "bar",
+            "headroom",
+            "headroom (%)",
+            "result",
+        ],
+        &rows,
+    );
+}
+
+/// The comparison with a baseline folder: table `baseline`, every metric of every run.
+fn baseline_table(page: &mut Page, path: &Path, changes: &[Change]) {
+    let worse = changes.iter().filter(|c| !c.pass()).count();
+    page.h2(&format!(
+        "Against the baseline {}: {} of {} figures within their tolerance",
+        path.display(),
+        changes.len() - worse,
+        changes.len()
+    ));
+    let rows: Vec<Vec<Cell>> = changes
+        .iter()
+        .map(|c| {
+            vec![
+                Cell::Text(c.label()),
+                Cell::opt(c.before, 6),
+                Cell::opt(c.after, 6),
+                Cell::opt(c.change.map(|x| 100.0 * x), 2),
+                Cell::num(100.0 * c.tolerance, 1),
+                Cell::Text(format!("{:?}", c.status).to_lowercase()),
+                Cell::Pass(c.pass()),
+            ]
+        })
+        .collect();
+    page.table(
+        "baseline",
+        "Each metric before (the baseline) and after (this check); change relative to before",
+        &[
+            "run, metric",
+            "before",
+            "after",
+            "change (%)",
+            "tolerance (%)",
+            "status",
+            "result",
+        ],
+        &rows,
+    );
+}
+
+/// Everything `check` writes into `dir` besides summary.json and the JUnit XML: the
+/// headroom chart, each scenario's figures (at the spec's first substep count for it, the
+/// others differing only in the physics step), and check.html with the bars (PASS/FAIL and
+/// headroom), the baseline comparison, every run beside Table I, the estimates against the
+/// truth, every figure, the spec and the scenario files, and the console's text. Returns the
+/// written files.
+pub fn write_check_outputs(
+    dir: &Path,
+    spec: &Spec,
+    checked: &Checked,
+    baseline: Option<(&Path, &[Change])>,
+    text_summary: &str,
+) -> Result<Vec<PathBuf>, HarnessError> {
+    use rayon::prelude::*;
+    let mut seen = std::collections::BTreeSet::new();
+    let firsts: Vec<TraceView> = checked
+        .runs
+        .iter()
+        .filter(|o| seen.insert((o.scenario().to_string(), o.controller().to_string())))
+        .map(TraceView::of)
+        .collect();
+    let mut figs = vec![headroom_figure(&checked.bars)];
+    figs.extend(scenario_figures(&firsts));
+    let written: Vec<[String; 2]> = figs
+        .par_iter()
+        .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
+        .collect::<Result<_, _>>()?;
+    let mut page = Page::new();
+    let pass = checked.pass() && baseline.is_none_or(|(_, c)| c.iter().all(Change::pass));
+    page.raw(&format!(
+        "<p>Spec <code>{}</code>: {} scenario(s), {} run(s), {} bar(s). Result: {}</p>\n",
+        crate::html::escape(&spec.path.display().to_string()),
+        spec.file.scenarios.len(),
+        checked.runs.len(),
+        checked.bars.len(),
+        if pass {
+            "<span class=\"pass\">PASS</span>"
+        } else {
+            "<span class=\"fail\">FAIL</span>"
+        }
+    ));
+    bars_table(&mut page, checked);
+    if let Some((path, changes)) = baseline {
+        baseline_table(&mut page, path, changes);
+    }
+    tracking_table(&mut page, &checked.runs);
+    estimate_tables(&mut page, &checked.runs);
+    figures(&mut page, dir, &figs, &written)?;
+    page.h2("The spec");
+    page.details_pre(&format!("{} ({})", spec.file.name, spec.path.display()), &spec.text);
+    scenario_files(&mut page, &checked.runs);
+    page.details_pre("The console's summary", text_summary);
+    page.raw("<p>Every run and bar, with the settings: <a href=\"summary.json\">summary.json</a>; for CI systems: the JUnit XML.</p>\n");
+    let title = if spec.file.title.is_empty() {
+        &spec.file.name
+    } else {
+        &spec.file.title
+    };
+    let html = page.finish(
+        &format!("check: {title}"),
+        &crate::html::meta_line(crate::mcaplog::GIT_COMMIT),
+    );
+    write_atomic(&dir.join("check.html"), html.as_bytes())?;
+    let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();
+    files.push(dir.join("check.html"));
+    Ok(files)
 }
 
 /// Everything `compare` / `run` write into `dir` (the paper's Figs. 4-9 with

@@ -1,7 +1,8 @@
 //! `check [SPEC.toml] [--baseline DIR]`: runs a validation spec (default: the paper's
 //! findings); exit 0 when every bar passes and, against a baseline, no metric got worse
 //! beyond its tolerance; 1 otherwise. Writes summary.json (the runs, the bars, the
-//! comparison) and a JUnit XML report for CI systems.
+//! comparison), check.html (the bars with their headroom, the runs, every figure) and a
+//! JUnit XML report for CI systems.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -92,8 +93,16 @@ pub(crate) fn run(
     };
     let summary = out.join("summary.json");
     let compared = base.as_ref().map(|b| (b.path.as_path(), changes.as_slice()));
+    // The figures and check.html first, summary.json last: a folder with a summary is complete.
+    let files = harness::report::write_check_outputs(&out, &spec, &checked, compared, &text)?;
     harness::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
-    say!("JUnit report: {}; summary: {}", junit.display(), summary.display());
+    say!(
+        "report: {} ({} figures); JUnit report: {}; summary: {}",
+        out.join("check.html").display(),
+        files.len().saturating_sub(1) / 2,
+        junit.display(),
+        summary.display()
+    );
     env.wall_time();
     let pass = checked.pass() && changes.iter().all(|c| c.pass());
     Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })

@@ -1,6 +1,6 @@
 //! A sweep's table: one [`Row`] per (variant, controller), as `sweep.json` (the whole
 //! table, rows in order, every figure exact) and `sweep.csv` (one line per row), the plot
-//! of the chosen metric, and a short text view. Wall-clock times are not in the table, so a
+//! of the chosen metric, the page `sweep.html`, and a short text view. Wall-clock times are not in the table, so a
 //! row is the same however it was run.
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -274,14 +274,107 @@ impl Table {
         )
     }
 
-    /// Writes sweep.json and sweep.csv (and, for a whole sweep, the plot) into `dir`;
-    /// the JSON last, so a folder with sweep.json holds a complete part.
+    /// sweep.html: what was swept, the plot (embedded), every row with its parameters, status
+    /// (failed rows in red) and every metric some row has, the sweep file and the base
+    /// scenario, and the text view; self-contained ([`crate::html`]). `figure` is the plot's
+    /// PNG and SVG names in `dir`.
+    pub fn page(&self, dir: &Path, figure: &[String; 2]) -> Result<String, HarnessError> {
+        use crate::html::{Cell, Page};
+        let mut page = Page::new();
+        let failed = self.rows.iter().filter(|r| !r.status.is_ok()).count();
+        page.p(&format!(
+            "{} rows ({} parameter(s) × controllers) over the base scenario {}; metric {} against {}; {}.",
+            self.rows.len(),
+            self.params.len(),
+            self.base,
+            self.metric,
+            self.plot_x,
+            if failed == 0 {
+                "every row finished".to_string()
+            } else {
+                format!("{failed} row(s) did not finish")
+            }
+        ));
+        page.h2("Plot");
+        page.figure(
+            &dir.join(&figure[0]),
+            &format!("{} against {}", self.metric, self.plot_x),
+            &format!(
+                "{} against {}: one line per controller (and value of the other swept keys), the seeds as a mean with their min-max band",
+                metric_label(&self.metric),
+                key_label(&self.plot_x)
+            ),
+            &figure[1],
+        )?;
+        // The chosen metric first, then every other one some row has.
+        let mut metrics: Vec<&str> = vec![self.metric.as_str()];
+        metrics.extend(
+            Metric::SWEEP_COLUMNS
+                .iter()
+                .map(|m| m.as_str())
+                .filter(|m| *m != self.metric)
+                .filter(|m| self.rows.iter().any(|r| r.metrics.get(*m).copied().flatten().is_some())),
+        );
+        let mut header: Vec<String> = vec!["row".into(), "controller".into()];
+        header.extend(self.params.iter().map(|k| key_label(k)));
+        header.push("status".into());
+        header.extend(metrics.iter().map(|m| metric_label(m)));
+        header.push("truth outside Ω".into());
+        let rows: Vec<Vec<Cell>> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut row = vec![Cell::Num(r.row.to_string()), Cell::Text(r.controller.clone())];
+                row.extend(self.params.iter().map(|k| {
+                    let v = r.params.get(k);
+                    let text = v.map(json_scalar).unwrap_or_default();
+                    if v.is_some_and(|v| v.is_number()) {
+                        Cell::Num(text)
+                    } else {
+                        Cell::Text(text)
+                    }
+                }));
+                row.push(if r.status.is_ok() {
+                    Cell::Text("ok".into())
+                } else {
+                    Cell::Failed(r.status.as_str().to_string())
+                });
+                row.extend(
+                    metrics
+                        .iter()
+                        .map(|m| Cell::opt(r.metrics.get(*m).copied().flatten(), 4)),
+                );
+                row.push(Cell::Text(r.truth_outside_omega.join(", ")));
+                row
+            })
+            .collect();
+        page.h2("Rows");
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        page.table("sweep", "Every row; – where a run has no such figure", &header, &rows);
+        page.h2("The sweep file and its base scenario");
+        for path in [&self.sweep_file, &self.base] {
+            let text = std::fs::read_to_string(path).unwrap_or_else(|e| format!("(not readable now: {e})"));
+            page.details_pre(path, &text);
+        }
+        page.details_pre("The console's summary", &self.summary());
+        page.raw("<p>Every figure, exact: <a href=\"sweep.json\">sweep.json</a> and <a href=\"sweep.csv\">sweep.csv</a>.</p>\n");
+        Ok(page.finish(
+            &format!("sweep {}", self.sweep),
+            &crate::html::meta_line(crate::mcaplog::GIT_COMMIT),
+        ))
+    }
+
+    /// Writes sweep.json and sweep.csv (and, for a whole sweep, the plot and sweep.html)
+    /// into `dir`; the JSON last, so a folder with sweep.json holds a complete part.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, HarnessError> {
         let mut files = vec![];
         if self.shard.is_none() {
-            for f in self.plot(dir)? {
+            let figure = self.plot(dir)?;
+            for f in &figure {
                 files.push(dir.join(f));
             }
+            write_atomic(&dir.join("sweep.html"), self.page(dir, &figure)?.as_bytes())?;
+            files.push(dir.join("sweep.html"));
         }
         write_atomic(&dir.join("sweep.csv"), self.csv().as_bytes())?;
         files.push(dir.join("sweep.csv"));
