@@ -119,8 +119,15 @@ fn the_ablation_runs_every_effect_alone_and_together() {
     assert!(all.rms_um[2].unwrap() > ideal.rms_um[2].unwrap());
     assert!(text.contains("within a factor of 2 of the paper's"));
     let out = tempfile::tempdir().unwrap();
-    let files = ablation::write(out.path(), &rows, &text, &dir.join("hardware_like.toml")).unwrap();
-    assert!(out.path().join("ablation.json").exists() && out.path().join("ablation.html").exists());
+    let profile = dir.join("hardware_like.toml");
+    let profile_text = std::fs::read_to_string(&profile).unwrap();
+    let sources = [(profile.as_path(), profile_text.as_str())];
+    let files = ablation::write(out.path(), &rows, &text, &profile, &sources).unwrap();
+    assert!(out.path().join("ablation.json").exists());
+    // The page shows the profile's text (escaped) with the table and the chart.
+    let html = std::fs::read_to_string(out.path().join("ablation.html")).unwrap();
+    let first_line = profile_text.lines().next().unwrap();
+    assert!(html.contains(&harness::html::escape(first_line)) && html.contains("ablation_chart.svg"));
     for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.ordering_holds()) {
         assert!(text.contains(&format!("under '{}' the paper's ordering breaks", r.name)));
         // The finding comes with its figures.

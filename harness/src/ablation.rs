@@ -375,13 +375,14 @@ pub fn text(rows: &[Row]) -> String {
 /// ablation.html: the table (each row's ‖e‖₂ and ‖e‖∞ per column, the ordering as
 /// PASS/FAIL, C3's worst estimate error) beside the paper's hardware figures, a chart of ‖e‖₂
 /// per controller and row, C3's estimates per row, the figures of every row whose ordering
-/// breaks, and the console text; self-contained ([`crate::html`]). The figures it draws go
-/// into `written`.
+/// breaks, the profile and scenario files (`sources`: path, text), and the console text;
+/// self-contained ([`crate::html`]). The figures it draws go into `written`.
 fn page(
     dir: &Path,
     rows: &[Row],
     text: &str,
     profile_path: &Path,
+    sources: &[(&Path, &str)],
     written: &mut Vec<std::path::PathBuf>,
 ) -> Result<String, HarnessError> {
     use crate::html::{Cell, Page};
@@ -486,6 +487,10 @@ fn page(
             written.push(dir.join(n));
         }
     }
+    page.h2("The profile and the scenarios");
+    for (path, body) in sources {
+        page.details_pre(&path.display().to_string(), body);
+    }
     page.details_pre("The console's table", text);
     Ok(page.finish(
         "Ablation: the hardware effects, alone and together",
@@ -493,12 +498,14 @@ fn page(
     ))
 }
 
-/// Writes ablation.txt, ablation.csv, ablation.html and (last) ablation.json into `dir`.
+/// Writes ablation.txt, ablation.csv, ablation.html and (last) ablation.json into `dir`;
+/// `sources` (path, text) are the files the page shows: the profile and the scenarios.
 pub fn write(
     dir: &Path,
     rows: &[Row],
     text: &str,
     profile_path: &Path,
+    sources: &[(&Path, &str)],
 ) -> Result<Vec<std::path::PathBuf>, HarnessError> {
     let mut csv = String::from("row");
     for (e, c) in COLUMNS {
@@ -521,7 +528,7 @@ pub fn write(
         );
     }
     let mut written = vec![];
-    let html = page(dir, rows, text, profile_path, &mut written)?;
+    let html = page(dir, rows, text, profile_path, sources, &mut written)?;
     let files = [
         ("ablation.txt", text.to_string()),
         ("ablation.csv", csv),

@@ -60,7 +60,13 @@ pub(crate) fn run(
     }
     let text = ablation::text(&table.rows);
     say_raw!("\n{text}");
-    let files = ablation::write(&out, &table.rows, &text, &profile_path)?;
+    let profile_text = harness::output::read_text(&profile_path)?;
+    let sources = [
+        (profile_path.as_path(), profile_text.as_str()),
+        (exp1.path.as_path(), exp1.text.as_str()),
+        (exp2.path.as_path(), exp2.text.as_str()),
+    ];
+    let files = ablation::write(&out, &table.rows, &text, &profile_path, &sources)?;
     say!("\nwrote {}", list(&files));
     env.wall_time();
     Ok(ExitCode::SUCCESS)
