@@ -233,44 +233,39 @@ pub fn encode_frame_transforms<'a>(
     }
 }
 
-/// Largest encoded message: 15 doubles (one-byte keys) and a u32 varint.
-pub const MAX_ENCODED: usize = 15 * 9 + 1 + 5;
-
-/// Encodes `values` as fields 1..=n (doubles, n ≤ 15 so that every key is one byte) and
-/// `uint` as field n+1 (varint) into `out`; returns the number of bytes written.
+/// The length of [`encode_into`]'s output for `n` doubles and `uint`.
 #[inline]
-pub fn encode_to_slice(out: &mut [u8], values: &[f64], uint: Option<u32>) -> usize {
-    debug_assert!(values.len() <= 15, "one-byte field keys");
-    let mut p = 0;
-    for (i, v) in values.iter().enumerate() {
-        out[p] = (((i as u8) + 1) << 3) | 1;
-        out[p + 1..p + 9].copy_from_slice(&v.to_le_bytes());
-        p += 9;
-    }
-    if let Some(mut u) = uint {
-        out[p] = ((values.len() as u8) + 1) << 3;
-        p += 1;
-        while u >= 0x80 {
-            out[p] = (u as u8) | 0x80;
-            u >>= 7;
-            p += 1;
-        }
-        out[p] = u as u8;
-        p += 1;
-    }
-    p
+pub fn encoded_len(n: usize, uint: Option<u32>) -> usize {
+    9 * n + uint.map_or(0, |u| 1 + varint_len(u64::from(u)))
 }
 
-/// As [`encode_to_slice`], into `buf` (cleared): for tests.
+/// Appends `values` as fields 1..=n (doubles, n ≤ 15 so that every key is one byte) and
+/// `uint` as field n+1 (varint) to `out`, in fixed-size pieces (9 bytes per double): the
+/// loop's path, for which a caller has reserved [`encoded_len`] bytes.
+#[inline]
+pub fn encode_into(out: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
+    debug_assert!(values.len() <= 15, "one-byte field keys");
+    for (i, v) in values.iter().enumerate() {
+        let mut f = [0u8; 9];
+        f[0] = (((i as u8) + 1) << 3) | 1;
+        f[1..].copy_from_slice(&v.to_le_bytes());
+        out.extend_from_slice(&f);
+    }
+    if let Some(u) = uint {
+        out.push(((values.len() as u8) + 1) << 3);
+        put_varint(out, u64::from(u));
+    }
+}
+
+/// As [`encode_into`], into `buf` (cleared): for tests.
 #[cfg(test)]
 pub fn encode(buf: &mut Vec<u8>, values: &[f64], uint: Option<u32>) {
-    let mut out = [0u8; MAX_ENCODED];
-    let n = encode_to_slice(&mut out, values, uint);
     buf.clear();
-    buf.extend_from_slice(&out[..n]);
+    encode_into(buf, values, uint);
+    assert_eq!(buf.len(), encoded_len(values.len(), uint));
 }
 
-/// Decodes a message written by [`encode_to_slice`]: the doubles by field number (1-based → index)
+/// Decodes a message written by [`encode_into`]: the doubles by field number (1-based → index)
 /// into `doubles`, and the varint field, if present.
 pub fn decode(data: &[u8], doubles: &mut [f64]) -> Result<Option<u32>, String> {
     let mut i = 0usize;

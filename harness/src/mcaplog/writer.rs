@@ -293,8 +293,11 @@ impl Back {
         f.extend_from_slice(&0u32.to_le_bytes());
         self.write(&record(op::FOOTER, &f))?;
         self.write(MAGIC)?;
-        self.out.flush()?;
-        self.out.get_ref().sync_data()
+        // Flushed to the operating system, not fsynced: like the other result files
+        // (`output::write_atomic`) a log survives the process, and the footer written last
+        // tells a reader whether it is complete. An fsync cost 11 ms per 20 s run here, 5 %
+        // of the logging benchmark, for a durability against power loss no result file has.
+        self.out.flush()
     }
 }
 
@@ -418,22 +421,23 @@ impl Mcap {
 
     /// Appends one message on channel `id` (1-based, as declared) whose data is the flat
     /// protobuf record of `values` (fields 1..=n, doubles) and `uint` (field n+1, varint),
-    /// assembled on the stack and copied once (see [`super::proto::encode_to_slice`]).
+    /// appended in fixed-size pieces (see [`super::proto::encode_into`]).
     #[inline]
     pub fn message_doubles(&mut self, id: u16, sequence: u32, log_time: u64, values: &[f64], uint: Option<u32>) {
-        let mut b = [0u8; 9 + 22 + super::proto::MAX_ENCODED];
-        let mut p = 9;
-        b[0] = op::MESSAGE;
-        b[p..p + 2].copy_from_slice(&id.to_le_bytes());
-        b[p + 2..p + 6].copy_from_slice(&sequence.to_le_bytes());
-        b[p + 6..p + 14].copy_from_slice(&log_time.to_le_bytes());
-        b[p + 14..p + 22].copy_from_slice(&log_time.to_le_bytes());
-        p += 22;
-        p += super::proto::encode_to_slice(&mut b[p..], values, uint);
-        b[1..9].copy_from_slice(&((p - 9) as u64).to_le_bytes());
+        let data_len = super::proto::encoded_len(values.len(), uint);
         let c = &mut self.chunk;
         let offset = c.records.len() as u64;
-        c.records.extend_from_slice(&b[..p]);
+        // Fixed-size pieces straight into the chunk (one capacity check), nothing zeroed.
+        c.records.reserve(31 + data_len);
+        let mut h = [0u8; 31];
+        h[0] = op::MESSAGE;
+        h[1..9].copy_from_slice(&((22 + data_len) as u64).to_le_bytes());
+        h[9..11].copy_from_slice(&id.to_le_bytes());
+        h[11..15].copy_from_slice(&sequence.to_le_bytes());
+        h[15..23].copy_from_slice(&log_time.to_le_bytes());
+        h[23..31].copy_from_slice(&log_time.to_le_bytes());
+        c.records.extend_from_slice(&h);
+        super::proto::encode_into(&mut c.records, values, uint);
         c.index[id as usize - 1].push((log_time, offset));
         if c.messages == 0 {
             c.start = log_time;
