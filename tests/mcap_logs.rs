@@ -186,7 +186,7 @@ fn official_python_mcap_reads_every_message() {
                     .iter()
                     .map(|f| f[1].as_str().unwrap())
                     .collect();
-                assert_eq!(frames, ["x_carriage", "y_carriage", "load", "tool"]);
+                assert_eq!(frames, ["base", "x_carriage", "y_carriage", "load", "tool"]);
                 // The Y carriage's frame follows the reference (35) from 0 towards 0.42 m.
                 let y = fx["y_carriage_y"].as_array().unwrap();
                 assert!(y[0].as_f64().unwrap() < 0.001 && y[1].as_f64().unwrap() > 0.1, "{y:?}");

@@ -14,7 +14,7 @@
 //! | `/x_axis`      | `gantry.v1.XAxis`       | two-axis runs only: x_d, v_d, position (true), measured, v, tool_x, tool_y, tool_z (the tool point in the world) |
 //! | `/tracking_error` | `gantry.v1.TrackingError` | true_um (x − x_d), measured_um (q − x_d) |
 //! | `/truth`       | `gantry.v1.Truth`       | the estimates' truth by name, once per chunk |
-//! | `/tf`          | `foxglove.FrameTransforms` | every body and the tool site in `world`, at [`TF_HZ`] |
+//! | `/tf`          | `foxglove.FrameTransforms` | every body (the world body as `base`) and the tool site in `world`, at [`TF_HZ`] |
 //!
 //! Attachments: the model file and the scenario ([`LogExtras::attachments`]).
 //!
@@ -176,6 +176,9 @@ pub(crate) const TRUTH_TOPIC: &str = "/truth";
 pub(crate) const TF_TOPIC: &str = "/tf";
 /// The frame every `/tf` transform is relative to.
 pub const WORLD_FRAME: &str = "world";
+/// `/tf`'s name for the model's world body, where the base (its geoms, the guides) is fixed:
+/// an identity transform, so that the 3D panel shows the base beside the moving frames.
+pub const BASE_FRAME: &str = "base";
 /// `/tf`'s rate (Hz): enough for the 3D panel, a fraction of the ticks' cost.
 pub const TF_HZ: f64 = 100.0;
 

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use super::proto::{MsgDef, encode_frame_transforms, frame_transforms_descriptor_set};
 use super::writer::{ChannelSpec, Mcap};
 use super::{
-    CTRL, ERROR_TOPIC, EST, LogCompression, LogExtras, LogHeader, LogOptions, MEAS, REF, TF_HZ, TF_TOPIC, TOPICS, TRUE,
-    TRUTH_TOPIC, WORLD_FRAME, X_TOPIC, defs, error_def, truth_def, x_def,
+    BASE_FRAME, CTRL, ERROR_TOPIC, EST, LogCompression, LogExtras, LogHeader, LogOptions, MEAS, REF, TF_HZ, TF_TOPIC,
+    TOPICS, TRUE, TRUTH_TOPIC, WORLD_FRAME, X_TOPIC, defs, error_def, truth_def, x_def,
 };
 use crate::error::HarnessError;
 use crate::sim::{Pose, Tick, TickSink, XTick};
@@ -88,7 +88,13 @@ impl McapSink {
             channels.push(channel(TRUTH_TOPIC, &truth_def(&header.theta_names)));
             channels.len() - 1
         });
-        let mut frames: Vec<String> = extras.bodies.iter().skip(1).cloned().collect();
+        // Body 0, the world body, is the base; the others by their names.
+        let mut frames: Vec<String> = extras
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| if i == 0 { BASE_FRAME.to_string() } else { b.clone() })
+            .collect();
         frames.extend(extras.tool.clone());
         let tf_channel = (!frames.is_empty()).then(|| {
             channels.push(spec(
@@ -164,7 +170,7 @@ impl TickSink for McapSink {
     fn poses(&mut self, k: usize, bodies: &[Pose], tool: Option<Pose>) -> Result<(), HarnessError> {
         let Some(ch) = self.tf_channel else { return Ok(()) };
         let t = self.origin_ns + k as u64 * self.ts_ns;
-        let poses = bodies.iter().skip(1).copied().chain(tool);
+        let poses = bodies.iter().copied().chain(tool);
         let frames = self.frames.iter().map(String::as_str).zip(poses);
         encode_frame_transforms(&mut self.tf_buf, t, WORLD_FRAME, frames);
         self.mcap.message_raw(ch as u16 + 1, k as u32, t, &self.tf_buf);
