@@ -172,11 +172,15 @@ fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
     if x1 <= x0 {
         x1 = x0 + 1.0;
     }
-    let pad = if y1 > y0 {
-        0.05 * (y1 - y0)
-    } else {
-        0.5 * y0.abs().max(1e-9)
-    };
+    // A flat series (or one flat to rounding: a still axis's error of 1e-15 µm) gets a range
+    // around its value, ±1 around 0, so that its tick labels are not all "0.0" and "-0.0".
+    let scale = y0.abs().max(y1.abs());
+    if y1 - y0 <= 1e-9 * scale.max(1.0) {
+        let mid = 0.5 * (y0 + y1);
+        let pad = if scale < 1e-9 { 1.0 } else { 0.5 * scale };
+        return (x0, x1, mid - pad, mid + pad);
+    }
+    let pad = 0.05 * (y1 - y0);
     (x0, x1, y0 - pad, y1 + pad)
 }
 
@@ -334,6 +338,29 @@ pub fn figure(dir: &Path, stem: &str, title: &str, panels: &[Panel]) -> Result<[
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_flat_series_gets_a_readable_range() {
+        let panel = |ys: &[f64]| Panel {
+            title: String::new(),
+            y_label: String::new(),
+            series: vec![Series::line(
+                "s",
+                ys.iter().enumerate().map(|(i, y)| (i as f64, *y)).collect(),
+                TRUTH,
+            )],
+            x_label: None,
+            log_y: false,
+        };
+        assert_eq!(bounds(&panel(&[0.0, 0.0])), (0.0, 1.0, -1.0, 1.0));
+        // Flat to rounding, and flat at a value: a range around it.
+        let (_, _, lo, hi) = bounds(&panel(&[1e-15, -1e-15]));
+        assert!(lo <= -0.99 && hi >= 0.99);
+        assert_eq!(bounds(&panel(&[2.0, 2.0])), (0.0, 1.0, 1.0, 3.0));
+        // A series that moves keeps 5 % of its range either side.
+        let (_, _, lo, hi) = bounds(&panel(&[0.0, 10.0]));
+        assert!((lo + 0.5).abs() < 1e-12 && (hi - 10.5).abs() < 1e-12);
+    }
 
     #[test]
     fn decimation_keeps_extremes_and_ends() {
