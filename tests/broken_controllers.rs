@@ -123,3 +123,17 @@ fn wrong_regressor_sign_fails_convergence() {
         "estimate within 3 %",
     );
 }
+
+/// The worst gap issue 18 found: a controller with its projection off that reports no Ω
+/// passed, because the bar took Ω from the controller. Ω now comes from the scenario.
+#[test]
+fn a_controller_hiding_its_bounds_is_held_to_the_scenarios_omega() {
+    assert_fails(
+        Faults {
+            no_projection: true,
+            reports_no_bounds: true,
+            ..Default::default()
+        },
+        "stay inside Ω",
+    );
+}

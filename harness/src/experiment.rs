@@ -27,7 +27,7 @@ use sha2::{Digest, Sha256};
 
 use crate::error::{HarnessError, Problem, SettingError};
 use crate::model::{self, AxisTruth, Gantry, Substeps};
-use crate::scenario::{self, ControllerEntry, DEAD_ZONE_KINDS, ScenarioFile};
+use crate::scenario::{self, ControllerEntry, DEAD_ZONE_KINDS, PAPER_OMEGA, ScenarioFile};
 use crate::sim::{LoopSpec, XLoopSpec};
 
 /// What loading needs besides the file: the controller kinds, and the model a scenario
@@ -70,8 +70,13 @@ pub struct ControllerPlan {
     pub theta_names: Vec<String>,
     /// The model's truth of each estimate, where it has one ([`truth_of`]).
     pub truth: Vec<Option<f64>>,
-    /// The set Ω its estimates are kept in, `(min, max)`, if it has one.
+    /// The set Ω its estimates must stay in, `(min, max)`, from the scenario
+    /// ([`scenario_omega`]), if it has one.
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// The Ω the controller itself reports (`Controller::bounds`), for comparison only.
+    pub reported_bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// Whether the controller reports another Ω than the scenario's, or none (a warning).
+    pub omega_differs: bool,
     /// The estimates whose truth lies outside Ω (Assumption 2 violated), described.
     pub truth_outside_omega: Vec<String>,
     /// Lemma 2 for a controller that estimates the dead-zone with a threshold H (C3).
@@ -206,6 +211,90 @@ pub fn truth_of(name: &str, truth: &AxisTruth, dz: Option<&DeadZone>) -> Option<
         "e" => Some(1.0 / (truth.e * dz.m_r)),
         _ => None,
     }
+}
+
+/// A box `(min, max)`, one interval per estimate.
+pub type Bounds = (Vec<f64>, Vec<f64>);
+
+/// The set Ω a controller's estimates are checked against (metric
+/// `estimates_outside_bounds`, the truths outside Ω, Lemma 2), from the scenario and never
+/// from the controller under test, which could report any set, or none, and pass:
+/// 1. the entry's `omega = { NAME = [min, max], … }`, estimates it does not name unbounded;
+/// 2. else the entry's `params.theta_min` and `params.theta_max` (the paper's notation for
+///    C3's Ω, as the scenario sets it), where both have one number per estimate;
+/// 3. else, for a controller whose estimates carry C3's six names, the paper's Ω (38)
+///    ([`crate::scenario::PAPER_OMEGA`]);
+/// 4. else none: the controller's estimates have no Ω to be checked against.
+///
+/// `key` is the entry's key (`controllers[0]`) for errors: an `omega` name that is not one
+/// of the controller's estimates, or a `[min, max]` that is not ordered and finite.
+pub fn scenario_omega(
+    entry: &ControllerEntry,
+    names: &[String],
+    path: &Path,
+    key: &str,
+) -> Result<Option<Bounds>, HarnessError> {
+    if let Some(omega) = &entry.omega {
+        let (mut lo, mut hi) = (vec![f64::NEG_INFINITY; names.len()], vec![f64::INFINITY; names.len()]);
+        for (name, [a, b]) in omega {
+            let k = format!("{key}.omega.{name}");
+            let Some(i) = names.iter().position(|n| n == name) else {
+                return Err(HarnessError::rule(
+                    path,
+                    &k,
+                    format!(
+                        "the controller has no estimate named {name:?} (its estimates: {})",
+                        names.join(", ")
+                    ),
+                ));
+            };
+            if !(a.is_finite() && b.is_finite() && a <= b) {
+                return Err(HarnessError::rule(
+                    path,
+                    &k,
+                    format!("[{a}, {b}] is not a finite [min, max]"),
+                ));
+            }
+            (lo[i], hi[i]) = (*a, *b);
+        }
+        return Ok(Some((lo, hi)));
+    }
+    let param = |k: &str| -> Option<Vec<f64>> {
+        let v = entry.params.as_ref()?.get(k)?.as_array()?;
+        let xs: Vec<f64> = v
+            .iter()
+            .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+            .collect::<Option<_>>()?;
+        (xs.len() == names.len()).then_some(xs)
+    };
+    let paper = || {
+        PAPER_OMEGA
+            .iter()
+            .map(|(n, a, b)| names.iter().position(|x| x == n).map(|i| (i, *a, *b)))
+            .collect::<Option<Vec<_>>>()
+            .filter(|_| names.len() == PAPER_OMEGA.len())
+    };
+    let (mut lo, mut hi) = match paper() {
+        Some(rows) => {
+            let (mut lo, mut hi) = (vec![0.0; names.len()], vec![0.0; names.len()]);
+            for (i, a, b) in rows {
+                (lo[i], hi[i]) = (a, b);
+            }
+            (lo, hi)
+        }
+        None => (vec![f64::NEG_INFINITY; names.len()], vec![f64::INFINITY; names.len()]),
+    };
+    let given = (param("theta_min"), param("theta_max"));
+    if given.0.is_none() && given.1.is_none() && paper().is_none() {
+        return Ok(None);
+    }
+    if let Some(m) = given.0 {
+        lo = m;
+    }
+    if let Some(m) = given.1 {
+        hi = m;
+    }
+    Ok(Some((lo, hi)))
 }
 
 /// Descriptions of the estimates whose truth lies outside `(min, max)`.
@@ -347,6 +436,7 @@ impl Experiment {
                 kind: "c1".into(),
                 name: None,
                 params: None,
+                omega: None,
                 settings: toml::Table::new(),
             })
         });
@@ -450,7 +540,14 @@ impl Experiment {
                 .iter()
                 .map(|n| truth_of(n, axis.0, axis.1))
                 .collect::<Vec<_>>();
-            let bounds = probe.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
+            // Ω from the scenario; what the controller reports is only compared with it.
+            let bounds = scenario_omega(entry, &theta_names, path, key)?;
+            let reported = probe.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
+            let omega_differs = match (&bounds, &reported) {
+                (Some(s), Some(r)) => s != r,
+                (Some(_), None) => true,
+                (None, _) => false,
+            };
             let truth_outside_omega = outside(&theta_names, &truth, &bounds);
             let lemma2 = axis
                 .1
@@ -465,6 +562,8 @@ impl Experiment {
                 bounds,
                 truth_outside_omega,
                 lemma2,
+                reported_bounds: reported,
+                omega_differs,
             })
         };
         let controllers = file
@@ -550,6 +649,26 @@ impl Experiment {
                     ),
                 });
             }
+            if c.omega_differs {
+                let fmt = |b: &Option<(Vec<f64>, Vec<f64>)>| match b {
+                    None => "none".to_string(),
+                    Some((lo, hi)) => lo
+                        .iter()
+                        .zip(hi)
+                        .map(|(a, b)| format!("[{a}, {b}]"))
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                };
+                out.push(Warning {
+                    scenario: self.name.clone(),
+                    controller: c.name.clone(),
+                    message: format!(
+                        "it reports Ω {} where the scenario's is {}: its estimates are checked against the scenario's (set `omega` or params.theta_min/theta_max in its [[controllers]] entry to change it)",
+                        fmt(&c.reported_bounds),
+                        fmt(&c.bounds)
+                    ),
+                });
+            }
             let g = self.gantry.truth_y.gravity;
             if g != 0.0 && c.lemma2.is_some() {
                 out.push(Warning {
@@ -577,5 +696,58 @@ impl Experiment {
     /// The controller plan named `name`.
     pub fn controller(&self, name: &str) -> Option<&ControllerPlan> {
         self.controllers.iter().find(|c| c.name == name)
+    }
+}
+
+#[cfg(test)]
+mod omega_tests {
+    use super::*;
+
+    fn entry(text: &str) -> ControllerEntry {
+        toml::from_str(text).unwrap()
+    }
+
+    fn names(n: &[&str]) -> Vec<String> {
+        n.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn omega_comes_from_the_scenario_then_the_paper() {
+        let c3 = names(&rust_ctrl::diarc::THETA_NAMES);
+        let p = Path::new("s.toml");
+        // C3's names, nothing set: the paper's (38).
+        let (lo, hi) = scenario_omega(&entry("kind = \"c3\""), &c3, p, "c").unwrap().unwrap();
+        assert_eq!(lo, [0.7, 0.1, 1.2, 1.4, 1.2, -1.8]);
+        assert_eq!(hi, [1.0, 0.4, 1.7, 1.9, 1.9, -1.2]);
+        // The scenario's params widen it.
+        let e = entry("kind = \"c3\"\nparams = { theta_max = [1.0, 0.4, 2.0, 1.9, 1.9, -1.2] }");
+        let (lo, hi) = scenario_omega(&e, &c3, p, "c").unwrap().unwrap();
+        assert_eq!((lo[2], hi[2]), (1.2, 2.0));
+        // `omega` by name; the estimates it does not name are unbounded.
+        let e = entry("kind = \"pd\"\nomega = { K = [1.0, 2.0] }");
+        let (lo, hi) = scenario_omega(&e, &names(&["K", "D"]), p, "c").unwrap().unwrap();
+        assert_eq!(
+            (lo[0], hi[0], lo[1], hi[1]),
+            (1.0, 2.0, f64::NEG_INFINITY, f64::INFINITY)
+        );
+        // Other names and nothing set: no Ω, whatever the controller would report.
+        assert_eq!(
+            scenario_omega(&entry("kind = \"c4\""), &names(&["B", "A", "E", "f_N"]), p, "c").unwrap(),
+            None
+        );
+        // A wrong name is an error naming the key.
+        let e = entry("kind = \"c3\"\nomega = { Q = [0.0, 1.0] }");
+        let err = scenario_omega(&e, &c3, p, "controllers[0]").unwrap_err().to_string();
+        assert!(err.contains("controllers[0].omega.Q"), "{err}");
+    }
+
+    /// The suite's Ω (38) is the paper's, as C3's defaults also have it.
+    #[test]
+    fn the_papers_omega_is_c3s_default() {
+        let d = rust_ctrl::DiarcParams::default();
+        for (i, (name, lo, hi)) in PAPER_OMEGA.iter().enumerate() {
+            assert_eq!(*name, rust_ctrl::diarc::THETA_NAMES[i]);
+            assert_eq!((*lo, *hi), (d.theta_min[i], d.theta_max[i]));
+        }
     }
 }

@@ -35,6 +35,17 @@ use crate::mjcf;
 use crate::model::{Carriages, PlantMap, Substeps};
 use crate::variant::{Mechanisms, PayloadSpec, Variant};
 
+/// The paper's Ω (38), by the names of C3's estimates: the default set the check keeps a
+/// controller's estimates of these names in (Section IV).
+pub const PAPER_OMEGA: [(&str, f64, f64); 6] = [
+    ("B", 0.7, 1.0),
+    ("A", 0.1, 0.4),
+    ("m_r", 1.2, 1.7),
+    ("m_r*b_r", 1.4, 1.9),
+    ("m_l", 1.2, 1.9),
+    ("m_l*b_l", -1.8, -1.2),
+];
+
 /// One `[[controllers]]` entry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ControllerEntry {
@@ -47,6 +58,11 @@ pub struct ControllerEntry {
     /// `*Params` types).
     #[serde(default)]
     pub params: Option<toml::Table>,
+    /// The set Ω the run's estimates are checked against, by estimate name (`B = [0.7, 1.0]`);
+    /// see [`crate::experiment::scenario_omega`] for the default. The check takes Ω from
+    /// here, never from the controller under test.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<std::collections::BTreeMap<String, [f64; 2]>>,
     /// The entry's other keys: settings of a kind that takes them (an FMU's `path`,
     /// `inputs`, `output`, `parameters`); any other kind refuses them, naming the key.
     #[serde(flatten)]

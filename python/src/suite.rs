@@ -355,6 +355,7 @@ fn experiment(
             kind: "python".into(),
             name: Some(name.to_string()),
             params: None,
+            omega: None,
             settings: Default::default(),
         }];
     }

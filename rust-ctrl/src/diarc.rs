@@ -150,6 +150,18 @@ pub struct Faults {
     pub monitor_ignored: bool,
     /// The estimator's velocity regressor `−ẋ` entered as `+ẋ`.
     pub regressor_sign: bool,
+    /// `bounds()` reports no Ω (with `no_projection`: a controller that hides that its
+    /// estimates leave Ω; the check takes Ω from the scenario).
+    pub reports_no_bounds: bool,
+    /// `S_f = sign(ẋ)` in place of `(2/π)·atan(900·ẋ)`, in the regressor and the
+    /// compensation `Â·S_f(ẋ_d)` of (12).
+    pub sign_friction: bool,
+    /// k_s halved: a weaker robust feedback `w_ds = −(k_s/2)·s`.
+    pub weak_feedback: bool,
+    /// Covariance limiting off (ρ_M = ∞): forgetting never stops.
+    pub no_covariance_limit: bool,
+    /// The condition monitor checks only the newer of the two inputs a sample spans.
+    pub monitor_newer_only: bool,
 }
 
 /// C3 (see the module documentation).
@@ -186,6 +198,13 @@ impl Diarc {
     pub fn with_faults(mut self, faults: Faults) -> Self {
         if faults.no_projection {
             self.ls.disable_projection();
+        }
+        if faults.no_covariance_limit {
+            self.ls.disable_covariance_limit();
+        }
+        if faults.weak_feedback {
+            let p = &self.p;
+            self.law = Law::new(p.lambda, 0.5 * p.k_s, p.gamma, p.d_cm, p.ts);
         }
         self.faults = faults;
         self
@@ -255,7 +274,11 @@ impl Controller for Diarc {
             if faults.regressor_sign {
                 phi[0] = -phi[0];
             }
-            let sure = faults.monitor_ignored || (sample.sure[0] && sample.sure[1] && self.ls.speed_ok(sample.xdot));
+            if faults.sign_friction {
+                phi[1] = -sample.xdot.signum() * f64::from(u8::from(sample.xdot != 0.0));
+            }
+            let older_sure = sample.sure[1] || faults.monitor_newer_only;
+            let sure = faults.monitor_ignored || (sample.sure[0] && older_sure && self.ls.speed_ok(sample.xdot));
             if !faults.frozen && self.ls.push(&phi, sample.xddot, sure) {
                 update = side;
             }
@@ -263,7 +286,15 @@ impl Controller for Diarc {
         let th = *self.ls.theta();
 
         // (2) The control law (12), (14) and the inverse (4)-(6).
-        let terms = self.law.terms(input, th[0], th[1], 0.0);
+        let mut terms = self.law.terms(input, th[0], th[1], 0.0);
+        if faults.sign_friction {
+            // Â·sign(ẋ_d) in place of Â·S_f(ẋ_d) in (12).
+            let v_d = input.reference.v;
+            let sign = v_d.signum() * f64::from(u8::from(v_d != 0.0));
+            let delta = th[1] * (sign - crate::s_f(v_d));
+            terms.w_da1 += delta;
+            terms.w_d += delta;
+        }
         let w_d = terms.w_d;
         let v = if faults.inverse_sign || faults.kappa_swapped {
             Self::faulty_inverse(&th, w_d, self.v_prev, faults)
@@ -304,6 +335,9 @@ impl Controller for Diarc {
     }
 
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
+        if self.faults.reports_no_bounds {
+            return None;
+        }
         Some((&self.p.theta_min, &self.p.theta_max))
     }
 

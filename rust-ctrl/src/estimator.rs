@@ -239,6 +239,12 @@ impl<const N: usize> FilteredLs<N> {
         self.project = false;
     }
 
+    /// Turns covariance limiting off, ρ_M = ∞ (a deliberate defect; see `Diarc::with_faults`).
+    #[cfg(any(test, feature = "faults"))]
+    pub(crate) fn disable_covariance_limit(&mut self) {
+        self.ls.rho_m = f64::INFINITY;
+    }
+
     #[inline]
     pub fn theta(&self) -> &SVector<f64, N> {
         &self.theta
