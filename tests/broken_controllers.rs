@@ -137,3 +137,16 @@ fn a_controller_hiding_its_bounds_is_held_to_the_scenarios_omega() {
         "stay inside Ω",
     );
 }
+
+/// k_s halved passed all 26 bars of the old spec (‖e‖∞ 2.39 µm against a bar of 3): C3 is
+/// now also compared with C4 in ‖e‖∞, where it goes from 1.00 to 1.34.
+#[test]
+fn a_weaker_robust_feedback_fails_the_max_norm_ratio() {
+    assert_fails(
+        Faults {
+            weak_feedback: true,
+            ..Default::default()
+        },
+        "within 20 % of each other in ‖e‖∞",
+    );
+}

@@ -137,3 +137,45 @@ fn the_ablation_runs_every_effect_alone_and_together() {
         );
     }
 }
+
+/// `effects.friction = { shape = "atan" }` moves the Y joint's dry friction out of MuJoCo
+/// and applies `−F_c·(2/π)·atan(gain·ẋ)`. A steady push of 2 N, below the 4.6 N breakaway:
+/// MuJoCo's frictionloss holds the carriage; the atan law lets it creep at the velocity where
+/// the push equals damping and friction, 16·v + 4.6·(2/π)·atan(900·v) = 2 (about 0.9 mm/s).
+#[test]
+fn an_atan_friction_creeps_where_mujocos_holds() {
+    let run = |effects: &str| {
+        let text = format!(
+            "name = \"f\"\nduration = 0.5\nmetric_period = 0.1\ntrajectory = {{ kind = \"sinusoids\", offset = 0.0 }}\n\
+             disturbance = {{ constant = 0.1 }}\n{effects}\
+             [[controllers]]\nkind = \"pd\"\nparams = {{ k_p = 0.0, k_d = 0.0, k_ff = 0.0 }}\n"
+        );
+        let o = &runner::run(&[scenario(&text)], &RunOptions::default()).unwrap()[0];
+        (o.result.trace.last().unwrap().xdot, o.experiment.gantry.truth_y.a)
+    };
+    let (held, truth_held) = run("");
+    let (crept, truth_crept) = run("[effects]\nfriction = { shape = \"atan\", gain = 900.0 }\n");
+    // The push: M·f_u = 20 kg · 0.1 m/s² = 2 N.
+    let (push, damping, f_c) = (2.0, 16.0, 4.6);
+    let g = |v: f64| damping * v + f_c * std::f64::consts::FRAC_2_PI * (900.0 * v).atan() - push;
+    let (mut lo, mut hi) = (0.0, 0.01);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 { hi = mid } else { lo = mid }
+    }
+    let want = 0.5 * (lo + hi);
+    assert!(
+        held.abs() < 1e-5,
+        "MuJoCo's frictionloss lets the carriage move at {held} m/s"
+    );
+    assert!(
+        (crept / want - 1.0).abs() < 0.01,
+        "creeps at {crept} m/s, the atan law gives {want} m/s"
+    );
+    // The truth keeps A = F_c/M = 0.23: the Coulomb level is the same, only its shape moved.
+    assert!(
+        truth_held == truth_crept && (truth_crept - 0.23).abs() < 1e-12,
+        "{truth_held} {truth_crept}"
+    );
+    println!("push 2 N: MuJoCo's friction {held:e} m/s, atan {crept:e} m/s (law {want:e} m/s)");
+}

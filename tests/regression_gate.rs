@@ -26,7 +26,7 @@ fn a_baseline_gates_what_got_worse() {
         runs.iter()
             .all(|r| r["metrics"]["rms_um"].is_f64() && r["substeps"].is_u64())
     );
-    assert_eq!(summary["bars"].as_array().unwrap().len(), 26);
+    assert_eq!(summary["bars"].as_array().unwrap().len(), 28);
 
     // Against itself: nothing is worse.
     let (code, text) = check(&["--out", "second", "--baseline", "first"], d);
@@ -62,7 +62,7 @@ fn a_baseline_gates_what_got_worse() {
     ] {
         assert!(html.contains(&format!("<table id=\"{id}\"")), "no table {id}");
     }
-    assert!(html.contains("Bars: 26 of 26 pass") && html.contains("class=\"fail\">FAIL"));
+    assert!(html.contains("Bars: 28 of 28 pass") && html.contains("class=\"fail\">FAIL"));
     assert!(html.contains("check_headroom.svg") && html.contains("exp1_C3_estimates.svg"));
     let pngs = html.matches("src=\"data:image/png;base64,").count();
     let on_disk = std::fs::read_dir(d.join("third"))

@@ -11,6 +11,7 @@
 //! | `noise_std` | measurement noise beyond quantization | Gaussian (m) added before the 0.5 µm rounding, independent of `sensor.noise_std` (their variances add) |
 //! | `velocity_window`, `velocity_cutoff_hz` | the velocity estimate | `(q_k − q_{k−N})/(N·Ts)`, then optionally a first-order low-pass (Tustin) |
 //! | `f_u = {kind = "cutting", …}` or `{kind = "sine", …}` | a time-varying lumped disturbance | applied as the force `M·f_u(t)` (see [`TimeFu`]) |
+//! | `friction = {shape = "atan", gain}` | dry friction of the assumed shape | the joint's frictionloss F_c moved out of MuJoCo and applied as `−F_c·(2/π)·atan(gain·ẋ)` every physics step (see [`Friction`]) |
 //! | `resonance = {frequency_hz, damping_ratio}` | structural resonance | the 5 kg load mounted on the Y carriage through a spring-damper along y instead of rigidly (a slide joint with stiffness and damping in the variant) |
 //!
 //! The resonance keeps the Y axis's ground truth: MuJoCo's `dof_M0` of `y` still counts the
@@ -164,6 +165,30 @@ pub struct Resonance {
     pub damping_ratio: f64,
 }
 
+/// The Y axis's dry friction in another shape than MuJoCo's: MuJoCo's `frictionloss` is a
+/// constraint that acts like `F_c·sign(ẋ)` while sliding and holds the carriage at rest up
+/// to F_c. With `friction` set, the joint's frictionloss F_c is taken out of MuJoCo (set to
+/// 0 in the run's model) and applied instead, every physics step, as a force of this shape.
+/// The truth keeps A = F_c/M, the Coulomb level the paper's `A·S_f(ẋ)` scales.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Friction {
+    /// `F = −F_c·(2/π)·atan(gain·ẋ)`: with gain 900 s/m, the shape S_f the paper's
+    /// controllers assume, which differs from sign(ẋ) below about 5 mm/s (0.86 there,
+    /// 0.5 at 1.1 mm/s). A plant that has it makes the assumed shape testable.
+    Atan { gain: f64 },
+}
+
+impl Friction {
+    /// The friction force (N) on the joint at velocity `xdot` (m/s) for a Coulomb level `f_c` (N).
+    #[inline]
+    pub fn force(&self, f_c: f64, xdot: f64) -> f64 {
+        match *self {
+            Friction::Atan { gain } => -f_c * std::f64::consts::FRAC_2_PI * (gain * xdot).atan(),
+        }
+    }
+}
+
 /// Every effect; the default is none of them (the ideal plant).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -180,6 +205,8 @@ pub struct Effects {
     pub velocity_cutoff_hz: Option<f64>,
     pub f_u: Option<TimeFu>,
     pub resonance: Option<Resonance>,
+    /// The dry friction's shape, in place of MuJoCo's (see [`Friction`]).
+    pub friction: Option<Friction>,
 }
 
 /// Most periods of computation delay a scenario may ask for.
@@ -193,7 +220,7 @@ impl Effects {
     /// Whether a force is applied to the Y dof from its position or the motor force, so it
     /// must be computed every physics step.
     pub fn has_position_force(&self) -> bool {
-        self.cogging.is_some() || self.ripple.is_some()
+        self.cogging.is_some() || self.ripple.is_some() || self.friction.is_some()
     }
 
     /// The cogging and ripple force (N) at position `y` with motor force `f_motor` (N).
@@ -250,6 +277,9 @@ impl Effects {
                 );
             }
             positive("ripple.pitch", r.pitch)?;
+        }
+        if let Some(Friction::Atan { gain }) = self.friction {
+            positive("friction.gain", gain)?;
         }
         if self.delay > MAX_DELAY {
             return bad("delay", self.delay.to_string(), "at most 8 control periods");

@@ -510,8 +510,12 @@ impl Experiment {
                 e.in_file(path)
             }
         })?;
-        let gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)
+        let mut gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)
             .map_err(|e| plant_key(e, &file.plant, path))?;
+        if loop_spec.effects.friction.is_some() {
+            // The friction shape replaces MuJoCo's frictionloss (its truth already read).
+            gantry.take_friction();
+        }
 
         // 3. The references against the model's travel.
         loop_spec.check_model(&gantry).map_err(in_file)?;

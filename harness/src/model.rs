@@ -444,6 +444,16 @@ fn gravity_along(model: &MjModel, names: &AxisNames, mass: f64) -> f64 {
 }
 
 impl Gantry {
+    /// Takes the Y joint's dry friction out of MuJoCo (its `frictionloss` set to 0) for an
+    /// effect that applies it in another shape ([`crate::effects::Friction`]); the truth keeps
+    /// A = frictionloss/M as read before.
+    pub fn take_friction(&mut self) {
+        let dof = self.y.dof;
+        let mut model = (*self.model).clone();
+        model.dof_frictionloss_mut()[dof] = 0.0;
+        self.model = Arc::new(model);
+    }
+
     /// The model's bodies by id (`body<i>` where unnamed; 0 is the world) and the tool site's
     /// name if the model has it: the frames of a log's `/tf`.
     pub fn frame_names(&self) -> (Vec<String>, Option<String>) {

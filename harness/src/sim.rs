@@ -663,6 +663,8 @@ impl<'g> AxisLoop<'g> {
         let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
         let per_step_force = fx.has_position_force();
         let gear = g.truth_y.e * g.truth_y.mass;
+        // The Coulomb level a friction shape applies (taken out of MuJoCo: `Gantry::take_friction`).
+        let f_c = g.truth_y.a * g.truth_y.mass;
         // The X loop's state, allocated up front like the trace.
         let mut xs = match (&spec.x_axis, ctrl_x) {
             (Some(xl), Some(ctrl)) => {
@@ -779,9 +781,14 @@ impl<'g> AxisLoop<'g> {
             }
             for _ in 0..g.substeps {
                 if per_step_force {
-                    // Cogging and ripple depend on the position: computed before every physics step.
+                    // Cogging and ripple depend on the position, a friction shape on the
+                    // velocity: computed before every physics step.
                     let y = self.data.qpos()[iq];
-                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, gear * w);
+                    let mut f = force_per_accel * f_u + fx.force(y, gear * w);
+                    if let Some(fr) = &fx.friction {
+                        f += fr.force(f_c, self.data.qvel()[idof]);
+                    }
+                    self.data.qfrc_applied_mut()[idof] = f;
                 }
                 self.data.step();
             }
