@@ -1,6 +1,7 @@
 //! The suite catches broken controllers: C3 with one deliberate defect each (rust-ctrl's
-//! `faults` feature) fails the default spec (specs/paper.toml), and the failure names the
-//! bar. The spec is used as shipped; nothing here loosens or edits it.
+//! `faults` feature) fails the default spec (specs/paper.toml) or the mechanisms spec
+//! (specs/mechanisms.toml), and the failure names the bar. The specs are used as shipped;
+//! nothing here loosens or edits them.
 use harness::check::{self, BarResult, Spec};
 use harness::experiment::Context;
 use harness::runner::RunOptions;
@@ -9,6 +10,11 @@ use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
 mod support;
 
 fn failed_bars(faults: Faults) -> Vec<BarResult> {
+    failed_bars_in(&support::defaults().spec, faults)
+}
+
+/// As [`failed_bars`], against the spec at `spec` (the default one, or specs/mechanisms.toml).
+fn failed_bars_in(spec: &std::path::Path, faults: Faults) -> Vec<BarResult> {
     // The registry's C3 swapped for a broken copy: the spec and its scenarios as shipped.
     let mut registry = Registry::builtin();
     registry.replace("c3", "C3", move |a| {
@@ -19,7 +25,7 @@ fn failed_bars(faults: Faults) -> Vec<BarResult> {
         Ok(Diarc::new(a.name, p)?.with_faults(faults))
     });
     let ctx = Context::new(registry, support::defaults().model);
-    let spec = Spec::load(&support::defaults().spec, &ctx).unwrap();
+    let spec = Spec::load(spec, &ctx).unwrap();
     // A broken controller may also make the run diverge: that is a failure too, and the
     // error must say so; here every fault below still runs to the end.
     let results = check::evaluate(&spec, &RunOptions::default())
@@ -42,7 +48,11 @@ fn names(f: &[BarResult]) -> Vec<String> {
 }
 
 fn assert_fails(faults: Faults, bar_fragment: &str) {
-    let f = failed_bars(faults);
+    assert_fails_in(&support::defaults().spec, faults, bar_fragment);
+}
+
+fn assert_fails_in(spec: &std::path::Path, faults: Faults, bar_fragment: &str) {
+    let f = failed_bars_in(spec, faults);
     for r in &f {
         eprintln!(
             "{faults:?}: FAIL {}: measured {:.4}, bar {}",
@@ -148,5 +158,21 @@ fn a_weaker_robust_feedback_fails_the_max_norm_ratio() {
             ..Default::default()
         },
         "within 20 % of each other in ‖e‖∞",
+    );
+}
+
+/// S_f = sign(ẋ) in place of (2/π)·atan(900·ẋ) passed the default spec, MuJoCo's friction
+/// being sign-like. On a plant whose friction has the assumed shape
+/// (scenarios/mech_friction_atan.toml) C3's A ends 1.37 % off instead of 0.10 %.
+#[test]
+fn a_sign_shaped_friction_model_fails_on_a_plant_with_the_assumed_shape() {
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
+    assert_fails_in(
+        &spec,
+        Faults {
+            sign_friction: true,
+            ..Default::default()
+        },
+        "C3's A within 0.5 %",
     );
 }

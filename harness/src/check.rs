@@ -51,6 +51,10 @@ pub struct Bar {
     pub min: Option<f64>,
     #[serde(default)]
     pub max: Option<f64>,
+    /// With `estimate_error_max_pct`: only these estimates count (by name; default all),
+    /// for a bar on one mechanism's estimate, such as A on a low-speed run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub estimates: Vec<String>,
 }
 
 impl Bar {
@@ -74,6 +78,17 @@ impl Bar {
                 .as_deref()
                 .and_then(|d| find(outs, &self.scenario, d))
                 .and_then(|d| self.metric.ratio(&o.view(), &d.view()))
+        } else if !self.estimates.is_empty() {
+            // The worst error among the named estimates (`check_bar` made sure they exist).
+            let p = o.plan();
+            let est = o.final_estimates();
+            let keep: Vec<Option<f64>> = p
+                .theta_names
+                .iter()
+                .zip(&p.truth)
+                .map(|(n, t)| if self.estimates.contains(n) { *t } else { None })
+                .collect();
+            crate::metrics::worst_estimate_error(&est, &keep)
         } else {
             o.metric(self.metric)
         };
@@ -249,6 +264,26 @@ fn check_bar(path: &Path, key: &str, b: &Bar, runs: &[SpecRun]) -> Result<(), Ha
     }
     if b.min.is_none() && b.max.is_none() {
         return Err(rule("min", "a bar needs `min`, `max` or both".into()));
+    }
+    if !b.estimates.is_empty() {
+        if b.metric != Metric::EstimateErrorMaxPct {
+            return Err(rule(
+                "estimates",
+                format!("`estimates` goes only with estimate_error_max_pct, not {}", b.metric),
+            ));
+        }
+        let plan = run.experiment.controller(&b.controller);
+        let have: Vec<&str> = plan
+            .map(|p| p.theta_names.iter().map(String::as_str).collect())
+            .unwrap_or_default();
+        for (i, n) in b.estimates.iter().enumerate() {
+            if !have.contains(&n.as_str()) {
+                return Err(rule(
+                    &format!("estimates[{i}]"),
+                    format!("{} has no estimate named {n:?} (it has {have:?})", b.controller),
+                ));
+            }
+        }
     }
     for (k, v) in [("min", b.min), ("max", b.max)] {
         if let Some(v) = v
@@ -499,6 +534,7 @@ mod tests {
             over: None,
             min,
             max,
+            estimates: vec![],
         }
     }
 
