@@ -9,11 +9,8 @@ use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
 
 mod support;
 
-fn failed_bars(faults: Faults) -> Vec<BarResult> {
-    failed_bars_in(&support::defaults().spec, faults)
-}
-
-/// As [`failed_bars`], against the spec at `spec` (the default one, or specs/mechanisms.toml).
+/// The bars C3 with `faults` fails in the spec at `spec` (the default one, or
+/// specs/mechanisms.toml), each checked to be named in the summary.
 fn failed_bars_in(spec: &std::path::Path, faults: Faults) -> Vec<BarResult> {
     // The registry's C3 swapped for a broken copy: the spec and its scenarios as shipped.
     let mut registry = Registry::builtin();
