@@ -113,6 +113,10 @@ pub enum Command {
         /// tolerance table overrides it per metric).
         #[arg(long, default_value = "5%", value_parser = parse_percent)]
         tolerance: harness::baseline::Percent,
+        /// Also write this check's figures as a baseline file (every run's metrics, no paths:
+        /// the file to commit, as specs/baselines/ holds).
+        #[arg(long)]
+        save_baseline: Option<PathBuf>,
         #[command(flatten)]
         common: Common,
     },

@@ -75,8 +75,18 @@ fn a_baseline_gates_what_got_worse() {
         junit.contains("baseline.exp1.C3") && junit.contains("<failure message=\"rms_um: before"),
         "{junit}"
     );
-    // A looser tolerance lets it through.
-    let (code, text) = check(&["--out", "fourth", "--baseline", "better", "--tolerance", "30%"], d);
+    // Within the spec's own tolerance for rms_um (8 %, argued in specs/paper.toml's
+    // [baseline], which overrides --tolerance for the metrics it names): 5 % better passes.
+    let mut slightly = summary.clone();
+    for r in slightly["runs"].as_array_mut().unwrap() {
+        if r["experiment"] == "exp1" && r["controller"] == "C3" && r["substeps"] == 1 {
+            let lower = r["metrics"]["rms_um"].as_f64().unwrap() * 0.95;
+            r["metrics"]["rms_um"] = lower.into();
+        }
+    }
+    std::fs::create_dir_all(d.join("slightly")).unwrap();
+    std::fs::write(d.join("slightly/summary.json"), serde_json::to_string(&slightly).unwrap()).unwrap();
+    let (code, text) = check(&["--out", "fourth", "--baseline", "slightly"], d);
     assert_eq!(code, Some(0), "{text}");
 
     // A baseline without the outside-Ω scenario: its run is new, not a failure.
@@ -142,4 +152,53 @@ fn diff_shows_what_changed_and_where_the_traces_part() {
     assert!(d.join("other/diff_errors.png").is_file() && d.join("other/diff_errors.svg").is_file());
     let (code, text) = suite(&["diff", "a", "a/short_C3.mcap"], d);
     assert_eq!(code, Some(2), "{text}");
+}
+
+/// The figures committed in specs/baselines/ hold: every run of both specs is within the
+/// spec's argued tolerances of its baseline (`.ci/run` checks the same), and a baseline
+/// written now has the same runs and metric names as the committed one.
+#[test]
+fn the_committed_baselines_hold() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    for spec in ["paper", "mechanisms"] {
+        let committed = root.join(format!("specs/baselines/{spec}.json"));
+        let fresh = tmp.path().join(format!("{spec}.json"));
+        let (code, text) = suite(
+            &[
+                "check",
+                root.join(format!("specs/{spec}.toml")).to_str().unwrap(),
+                "--out",
+                spec,
+                "--baseline",
+                committed.to_str().unwrap(),
+                "--save-baseline",
+                fresh.to_str().unwrap(),
+            ],
+            tmp.path(),
+        );
+        assert_eq!(code, Some(0), "{text}");
+        assert!(text.contains("no metric worse than before"), "{text}");
+        let keys = |p: &Path| -> Vec<(String, String, u64, Vec<String>)> {
+            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+            v["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| {
+                    (
+                        r["experiment"].as_str().unwrap().to_string(),
+                        r["controller"].as_str().unwrap().to_string(),
+                        r["substeps"].as_u64().unwrap(),
+                        r["metrics"].as_object().unwrap().keys().cloned().collect(),
+                    )
+                })
+                .collect()
+        };
+        assert_eq!(
+            keys(&committed),
+            keys(&fresh),
+            "{spec}: regenerate with --save-baseline"
+        );
+    }
 }

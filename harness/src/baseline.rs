@@ -106,6 +106,32 @@ pub struct Results {
     pub runs: Vec<Recorded>,
 }
 
+/// A baseline file of `runs` (what `check --save-baseline` writes, what specs/baselines/
+/// holds): schema, the spec's name, the suite's version, and per run its experiment,
+/// controller, substeps and metrics, in the order run. [`Results::load`] reads it like a
+/// summary.json, whose runs have the same keys; it has no paths, so it reads the same on any
+/// machine.
+pub fn baseline_json(spec: &str, runs: &[Recorded]) -> String {
+    let runs: Vec<serde_json::Value> = runs
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "experiment": r.experiment,
+                "controller": r.controller,
+                "substeps": r.substeps,
+                "metrics": r.metrics,
+            })
+        })
+        .collect();
+    let v = serde_json::json!({
+        "schema": "gantry-suite/baseline/1",
+        "spec": spec,
+        "suite_version": crate::SUITE_VERSION,
+        "runs": runs,
+    });
+    format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default())
+}
+
 impl Results {
     /// The runs of `dir/summary.json` (or of the summary.json file given).
     pub fn load(dir: &Path) -> Result<Self, HarnessError> {

@@ -1,4 +1,4 @@
-//! `check [SPEC.toml] [--baseline DIR]`: runs a validation spec (default: the paper's
+//! `check [SPEC.toml] [--baseline DIR] [--save-baseline FILE]`: runs a validation spec (default: the paper's
 //! findings); exit 0 when every bar passes and, against a baseline, no metric got worse
 //! beyond its tolerance; 1 otherwise. Writes summary.json (the runs, the bars, the
 //! comparison), check.html (the bars with their headroom, the runs, every figure) and a
@@ -20,6 +20,7 @@ pub(crate) fn run(
     junit: Option<PathBuf>,
     baseline: Option<PathBuf>,
     tolerance: Percent,
+    save_baseline: Option<PathBuf>,
     common: &Common,
     env: &Env,
 ) -> anyhow::Result<ExitCode> {
@@ -96,6 +97,11 @@ pub(crate) fn run(
     // The figures and check.html first, summary.json last: a folder with a summary is complete.
     let files = harness::report::write_check_outputs(&out, &spec, &checked, compared, &text)?;
     harness::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
+    if let Some(file) = &save_baseline {
+        let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
+        write_atomic(file, baseline::baseline_json(&spec.file.name, &now).as_bytes())?;
+        say!("baseline: {} ({} runs)", file.display(), now.len());
+    }
     say!(
         "report: {} ({} figures); JUnit report: {}; summary: {}",
         out.join("check.html").display(),

@@ -69,8 +69,9 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             junit,
             baseline,
             tolerance,
+            save_baseline,
             common,
-        } => check::run(spec, junit, baseline, tolerance, &common, env),
+        } => check::run(spec, junit, baseline, tolerance, save_baseline, &common, env),
         Command::Ablation {
             profile,
             scenarios,
