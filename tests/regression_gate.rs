@@ -85,7 +85,11 @@ fn a_baseline_gates_what_got_worse() {
         }
     }
     std::fs::create_dir_all(d.join("slightly")).unwrap();
-    std::fs::write(d.join("slightly/summary.json"), serde_json::to_string(&slightly).unwrap()).unwrap();
+    std::fs::write(
+        d.join("slightly/summary.json"),
+        serde_json::to_string(&slightly).unwrap(),
+    )
+    .unwrap();
     let (code, text) = check(&["--out", "fourth", "--baseline", "slightly"], d);
     assert_eq!(code, Some(0), "{text}");
 

@@ -57,3 +57,47 @@ fn reset_restores_the_initial_state() {
     let b = run(&mut c3, plant, 2.0);
     assert_eq!(a, b);
 }
+
+/// The fast adaptation (18) on a plant with a constant disturbance (issue 18: the crate's
+/// tests missed every d̂_c defect, their plant having none). With f_u = 1 m/s², θ̂ runs into
+/// Ω's bounds (m_r·b_r at its minimum 1.4) and cannot absorb it; d̂_c takes it up (0.93) and
+/// keeps ‖e‖₂ at 3.3 µm, where C3 without fast adaptation (γ = 0) reaches 18.9 µm. Beyond
+/// d_cM (f_u = 3 > 2), d̂_c stays on its bound.
+#[test]
+fn fast_adaptation_takes_up_a_constant_disturbance_within_its_bound() {
+    let run_with = |f_u: f64, gamma: f64| {
+        let plant = PlantParams {
+            f_u,
+            ..PlantParams::default()
+        };
+        let mut c3 = Diarc::new(
+            "C3",
+            DiarcParams {
+                gamma,
+                ..DiarcParams::default()
+            },
+        )
+        .unwrap();
+        run(&mut c3, plant, 20.0)
+    };
+    let adapted = run_with(1.0, 1000.0);
+    let d_c = adapted.last.breakdown.d_c;
+    assert!(d_c > 0.85 && d_c < 1.0, "d̂_c = {d_c} for f_u = 1");
+    assert!(adapted.rms < 4e-6, "rms {} m", adapted.rms);
+    let without = run_with(1.0, 0.0);
+    assert!(without.last.breakdown.d_c == 0.0);
+    assert!(without.rms > 3.0 * adapted.rms, "γ = 0: rms {} m", without.rms);
+    let beyond = run_with(3.0, 1000.0);
+    assert_eq!(beyond.last.breakdown.d_c, 2.0, "d̂_c leaves |d̂_c| <= d_cM");
+}
+
+/// S_f is the paper's (2/π)·atan(900·ẋ), which the regression and the compensation use.
+#[test]
+fn s_f_is_the_papers_smooth_sign() {
+    for v in [-0.01, -1e-3, 0.0, 1e-4, 5e-3, 0.2] {
+        let want = std::f64::consts::FRAC_2_PI * (900.0f64 * v).atan();
+        assert_eq!(s_f(v), want);
+    }
+    // Below about 5 mm/s it differs from sign(ẋ) by more than 10 %.
+    assert!(s_f(5e-3) < 0.87 && s_f(1.1e-3) < 0.51 && s_f(-0.2) < -0.99);
+}
