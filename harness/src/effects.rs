@@ -10,7 +10,7 @@
 //! | `delay` | computation delay | the output computed at tick k reaches the motor at tick k + delay (at most 8) |
 //! | `noise_std` | measurement noise beyond quantization | Gaussian (m) added before the 0.5 µm rounding, independent of `sensor.noise_std` (their variances add) |
 //! | `velocity_window`, `velocity_cutoff_hz` | the velocity estimate | `(q_k − q_{k−N})/(N·Ts)`, then optionally a first-order low-pass (Tustin) |
-//! | `f_u = {kind = "cutting", …}` or `{kind = "sine", …}` | a time-varying lumped disturbance | applied as the force `M·f_u(t)` (see [`TimeFu`]) |
+//! | `f_u = {kind = "cutting", …}`, `{kind = "sine", …}` or `{kind = "step", at, before, after}` | a time-varying lumped disturbance | applied as the force `M·f_u(t)` (see [`TimeFu`]) |
 //! | `friction = {shape = "atan", gain}` | dry friction of the assumed shape | the joint's frictionloss F_c moved out of MuJoCo and applied as `−F_c·(2/π)·atan(gain·ẋ)` every physics step (see [`Friction`]) |
 //! | `resonance = {frequency_hz, damping_ratio}` | structural resonance | the 5 kg load mounted on the Y carriage through a spring-damper along y instead of rigidly (a slide joint with stiffness and damping in the variant) |
 //!
@@ -72,6 +72,13 @@ pub struct Cutting {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TimeFu {
     Cutting(Cutting),
+    /// `before` until `at` (s), `after` from then on: a load put down or picked up, a
+    /// cutting force that starts (a plant that changes mid-run).
+    Step {
+        at: f64,
+        before: f64,
+        after: f64,
+    },
     /// `constant + amplitude·sin(omega·t + phase)`.
     Sine {
         #[serde(default)]
@@ -93,6 +100,13 @@ impl TimeFu {
                 omega,
                 phase,
             } => constant + amplitude * (omega * t + phase).sin(),
+            TimeFu::Step { at, before, after } => {
+                if t < at {
+                    before
+                } else {
+                    after
+                }
+            }
             TimeFu::Cutting(c) => {
                 if t < c.start {
                     return 0.0;
@@ -328,6 +342,11 @@ impl Effects {
                     finite(k, v)?;
                 }
             }
+            Some(TimeFu::Step { at, before, after }) => {
+                for (k, v) in [("f_u.at", at), ("f_u.before", before), ("f_u.after", after)] {
+                    finite(k, v)?;
+                }
+            }
             None => {}
         }
         if let Some(r) = &self.resonance {
@@ -365,6 +384,25 @@ mod tests {
         // Periodic in the pitch (the ripple's pitch divides it).
         assert!((e.force(y + 0.03, 50.0) - e.force(y, 50.0)).abs() < 1e-9);
         assert!(e.has_position_force() && e.validate().is_ok());
+    }
+
+    #[test]
+    fn a_step_changes_at_its_instant() {
+        let s = TimeFu::Step {
+            at: 2.0,
+            before: 0.5,
+            after: -1.0,
+        };
+        assert_eq!((s.at(0.0), s.at(1.9999), s.at(2.0), s.at(50.0)), (0.5, 0.5, -1.0, -1.0));
+        let fx = Effects {
+            f_u: Some(TimeFu::Step {
+                at: f64::NAN,
+                before: 0.0,
+                after: 1.0,
+            }),
+            ..Effects::default()
+        };
+        assert!(fx.validate().unwrap_err().to_string().contains("f_u.at"));
     }
 
     #[test]
