@@ -61,8 +61,8 @@ fn compare_writes_summary_figures_and_report() {
         assert!(html.contains(&format!("<table id=\"{id}\"")), "no table {id}");
     }
     assert!(html.contains("class=\"pass\">PASS") && html.contains("commit <code>"));
-    // A header row per table (8), the 11 findings, 6 runs, and each run's estimates.
-    assert_eq!(html.matches("<tr>").count(), 8 + 11 + 6 + (4 + 4 + 6 + 4) + (4 + 6));
+    // A header row per table (8), the 12 findings, 6 runs, and each run's estimates.
+    assert_eq!(html.matches("<tr>").count(), 8 + 12 + 6 + (4 + 4 + 6 + 4) + (4 + 6));
     // No temporary file is left behind.
     assert!(
         std::fs::read_dir(&out)

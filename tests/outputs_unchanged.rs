@@ -7,7 +7,8 @@
 //!   `final_estimates`, `true_theta`, `cross_axis` (every figure as an exact f64), and a
 //!   SHA-256 of every MCAP log's messages and metadata, leaving out the fields that name
 //!   versions, the commit or paths (a fresh clone lives elsewhere);
-//! - `check specs/paper.toml`: its exit code and every bar's line;
+//! - `check specs/paper.toml`: its exit code and every bar's line (bars added since are left
+//!   out: [`ADDED_BARS`]);
 //! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths
 //!   and without the two keys added since for `merge`'s checks (`models_sha256`,
 //!   `suite_version`: issue 16);
@@ -68,6 +69,10 @@ const VERSION_KEYS: [&str; 6] = [
 /// them out, and counts times from the log's origin (`log_time_origin_ns`, 0 before), so
 /// that every message of 016a443's channels must still be what it was.
 const FOXGLOVE_TOPICS: [&str; 3] = ["/tracking_error", "/truth", "/tf"];
+
+/// Bars added to specs/paper.toml since the refit, left out of its comparison (every other
+/// bar's line must be as before): C3 against C4 in ‖e‖∞ too (issue 18).
+const ADDED_BARS: [&str; 1] = ["Exp. I: C3 and C4 within 20 % of each other in ‖e‖∞"];
 const ORIGIN_KEY: &str = "log_time_origin_ns";
 
 /// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
@@ -200,6 +205,7 @@ fn record_all() -> BTreeMap<String, Value> {
         .stdout
         .lines()
         .filter(|l| l.starts_with("  PASS ") || l.starts_with("  FAIL "))
+        .filter(|l| !ADDED_BARS.iter().any(|b| l.contains(b)))
         .collect();
     g.insert("check/paper".into(), json!({ "exit": ran.code, "bars": bars }));
 
