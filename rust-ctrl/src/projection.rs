@@ -82,6 +82,28 @@ mod tests {
 
     const NAMES: [&str; 6] = ["B", "A", "m_r", "m_r*b_r", "m_l", "m_l*b_l"];
 
+    /// The box is closed: its bounds are inside, a point beyond any one bound of any one
+    /// component is not (issue 18: `contains` returning true, `&&` for `||`, and `<` for
+    /// `<=` in `check_inside` survived the crate's tests).
+    #[test]
+    fn the_box_is_closed_and_every_side_counts() {
+        let lo = [0.7, 0.1, 1.2, 1.4, 1.2, -1.8];
+        let hi = [1.0, 0.4, 1.7, 1.9, 1.9, -1.2];
+        let o = BoxSet::new(lo, hi, &NAMES, "C3").unwrap();
+        assert!(o.contains(&SVector::from(lo)) && o.contains(&SVector::from(hi)));
+        assert!(o.check_inside(&lo, &NAMES, "theta0").is_ok());
+        assert!(o.check_inside(&hi, &NAMES, "theta0").is_ok());
+        for i in 0..6 {
+            for (base, step) in [(lo, -1e-9), (hi, 1e-9)] {
+                let mut x = base;
+                x[i] += step;
+                assert!(!o.contains(&SVector::from(x)), "component {i} beyond its bound");
+                let err = o.check_inside(&x, &NAMES, "theta0").unwrap_err().to_string();
+                assert!(err.contains(&format!("theta0[{}]", NAMES[i])), "{err}");
+            }
+        }
+    }
+
     fn omega() -> BoxSet<6> {
         BoxSet::new(
             [0.7, 0.1, 1.2, 1.4, 1.2, -1.8],
