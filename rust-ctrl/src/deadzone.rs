@@ -133,6 +133,26 @@ pub fn inverse_products(m_r: f64, mb_r: f64, m_l: f64, mb_l: f64, w_d: f64, v_pr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tie rule of (5) at w_d = 0, with break points that only the right arithmetic
+    /// gives (b̂_r = 1.08/0.9 = 1.2, b̂_l = −1.08/1.2 = −0.9), and the products with
+    /// b_l ≠ −1 (issue 18: with b_l = −1, m_l·b_l and m_l/b_l agree, and five mutants of
+    /// these lines survived the crate's tests).
+    #[test]
+    fn the_tie_rule_picks_the_nearer_break_point() {
+        // v_prev = 0.12 is nearer b̂_l (1.02 away) than b̂_r (1.08): κ₋, v = b̂_l.
+        assert_eq!(inverse_products(0.9, 1.08, 1.2, -1.08, 0.0, 0.12), -1.08 / 1.2);
+        // v_prev = 0.2 is nearer b̂_r (1.0) than b̂_l (1.1): κ₊, v = b̂_r.
+        assert_eq!(inverse_products(0.9, 1.08, 1.2, -1.08, 0.0, 0.2), 1.08 / 0.9);
+        assert!(!kappa_plus(0.0, 0.12, 1.2, -0.9) && kappa_plus(0.0, 0.2, 1.2, -0.9));
+        let dz = DeadZone {
+            m_r: 0.9,
+            b_r: 1.2,
+            m_l: 1.2,
+            b_l: -0.9,
+        };
+        assert_eq!(dz.products(), [0.9, 0.9 * 1.2, 1.2, 1.2 * -0.9]);
+    }
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
