@@ -42,11 +42,16 @@ pub struct Profile {
     pub effects: Effects,
     #[serde(default)]
     pub extra: Vec<Extra>,
+    /// The file's text, as read (ablation.html shows it).
+    #[serde(skip)]
+    pub text: String,
 }
 
 impl Profile {
     pub fn load(path: &Path) -> Result<Self, HarnessError> {
-        let p: Profile = from_toml(&read_text(path)?, path)?;
+        let text = read_text(path)?;
+        let mut p: Profile = from_toml(&text, path)?;
+        p.text = text;
         p.effects.validate().map_err(|e| e.in_file(path))?;
         for (i, x) in p.extra.iter().enumerate() {
             x.effects.validate().map_err(|e| {

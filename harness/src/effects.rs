@@ -231,16 +231,17 @@ impl Effects {
         *self == Effects::default()
     }
 
-    /// Whether a force is applied to the Y dof from its position or the motor force, so it
-    /// must be computed every physics step.
-    pub fn has_position_force(&self) -> bool {
+    /// Whether a force is applied to the Y dof from its position, its velocity or the motor
+    /// force, so it must be computed every physics step.
+    pub fn has_per_step_force(&self) -> bool {
         self.cogging.is_some() || self.ripple.is_some() || self.friction.is_some()
     }
 
-    /// The cogging and ripple force (N) at position `y` with motor force `f_motor` (N).
+    /// The cogging, ripple and friction-shape force (N) at position `y` and velocity `ydot`,
+    /// with motor force `f_motor` (N) and the Coulomb level `f_c` (N) a friction shape applies.
     #[inline]
-    pub fn force(&self, y: f64, f_motor: f64) -> f64 {
-        let mut f = 0.0;
+    pub fn force(&self, y: f64, ydot: f64, f_motor: f64, f_c: f64) -> f64 {
+        let mut f = self.friction.map_or(0.0, |fr| fr.force(f_c, ydot));
         if let Some(c) = &self.cogging {
             let k = std::f64::consts::TAU * y / c.pitch;
             for (h, ch) in c.harmonics.iter().enumerate() {
@@ -380,10 +381,17 @@ mod tests {
         };
         let y = 0.0075; // a quarter of the cogging pitch
         let want = 2.0 * (1.0 + 0.3 * std::f64::consts::PI.sin()) + 0.02 * 50.0 * (std::f64::consts::TAU * 0.75).sin();
-        assert!((e.force(y, 50.0) - want).abs() < 1e-12);
+        assert!((e.force(y, 0.1, 50.0, 4.6) - want).abs() < 1e-12);
         // Periodic in the pitch (the ripple's pitch divides it).
-        assert!((e.force(y + 0.03, 50.0) - e.force(y, 50.0)).abs() < 1e-9);
-        assert!(e.has_position_force() && e.validate().is_ok());
+        assert!((e.force(y + 0.03, 0.1, 50.0, 4.6) - e.force(y, 0.1, 50.0, 4.6)).abs() < 1e-9);
+        assert!(e.has_per_step_force() && e.validate().is_ok());
+        // A friction shape adds its velocity-dependent force, from the Coulomb level given.
+        let fr = Effects {
+            friction: Some(Friction::Atan { gain: 900.0 }),
+            ..e.clone()
+        };
+        let atan = -4.6 * std::f64::consts::FRAC_2_PI * (900.0f64 * 1e-3).atan();
+        assert!((fr.force(y, 1e-3, 50.0, 4.6) - (want + atan)).abs() < 1e-12);
     }
 
     #[test]

@@ -72,15 +72,20 @@ pub struct ControllerPlan {
     pub truth: Vec<Option<f64>>,
     /// The set Ω its estimates must stay in, `(min, max)`, from the scenario
     /// ([`scenario_omega`]), if it has one.
-    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    pub bounds: Option<Bounds>,
     /// The Ω the controller itself reports (`Controller::bounds`), for comparison only.
-    pub reported_bounds: Option<(Vec<f64>, Vec<f64>)>,
-    /// Whether the controller reports another Ω than the scenario's, or none (a warning).
-    pub omega_differs: bool,
+    pub reported_bounds: Option<Bounds>,
     /// The estimates whose truth lies outside Ω (Assumption 2 violated), described.
     pub truth_outside_omega: Vec<String>,
     /// Lemma 2 for a controller that estimates the dead-zone with a threshold H (C3).
     pub lemma2: Option<Lemma2>,
+}
+
+impl ControllerPlan {
+    /// Whether the controller reports another Ω than the scenario's, or none (a warning).
+    pub fn omega_differs(&self) -> bool {
+        self.bounds.is_some() && self.bounds != self.reported_bounds
+    }
 }
 
 /// Lemma 2 checked for one controller: its threshold H against the bound for its Ω and the
@@ -267,34 +272,23 @@ pub fn scenario_omega(
             .collect::<Option<_>>()?;
         (xs.len() == names.len()).then_some(xs)
     };
-    let paper = || {
-        PAPER_OMEGA
-            .iter()
-            .map(|(n, a, b)| names.iter().position(|x| x == n).map(|i| (i, *a, *b)))
-            .collect::<Option<Vec<_>>>()
-            .filter(|_| names.len() == PAPER_OMEGA.len())
-    };
-    let (mut lo, mut hi) = match paper() {
-        Some(rows) => {
+    // The paper's (38), placed by name, for exactly C3's six estimates.
+    let paper: Option<Bounds> = (names.len() == PAPER_OMEGA.len())
+        .then(|| {
             let (mut lo, mut hi) = (vec![0.0; names.len()], vec![0.0; names.len()]);
-            for (i, a, b) in rows {
+            for (n, a, b) in PAPER_OMEGA {
+                let i = names.iter().position(|x| x == n)?;
                 (lo[i], hi[i]) = (a, b);
             }
-            (lo, hi)
-        }
-        None => (vec![f64::NEG_INFINITY; names.len()], vec![f64::INFINITY; names.len()]),
-    };
-    let given = (param("theta_min"), param("theta_max"));
-    if given.0.is_none() && given.1.is_none() && paper().is_none() {
+            Some((lo, hi))
+        })
+        .flatten();
+    let (min, max) = (param("theta_min"), param("theta_max"));
+    if paper.is_none() && min.is_none() && max.is_none() {
         return Ok(None);
     }
-    if let Some(m) = given.0 {
-        lo = m;
-    }
-    if let Some(m) = given.1 {
-        hi = m;
-    }
-    Ok(Some((lo, hi)))
+    let (lo, hi) = paper.unwrap_or_else(|| (vec![f64::NEG_INFINITY; names.len()], vec![f64::INFINITY; names.len()]));
+    Ok(Some((min.unwrap_or(lo), max.unwrap_or(hi))))
 }
 
 /// Descriptions of the estimates whose truth lies outside `(min, max)`.
@@ -547,11 +541,6 @@ impl Experiment {
             // Ω from the scenario; what the controller reports is only compared with it.
             let bounds = scenario_omega(entry, &theta_names, path, key)?;
             let reported = probe.bounds().map(|(a, b)| (a.to_vec(), b.to_vec()));
-            let omega_differs = match (&bounds, &reported) {
-                (Some(s), Some(r)) => s != r,
-                (Some(_), None) => true,
-                (None, _) => false,
-            };
             let truth_outside_omega = outside(&theta_names, &truth, &bounds);
             let lemma2 = axis
                 .1
@@ -567,7 +556,6 @@ impl Experiment {
                 truth_outside_omega,
                 lemma2,
                 reported_bounds: reported,
-                omega_differs,
             })
         };
         let controllers = file
@@ -653,8 +641,8 @@ impl Experiment {
                     ),
                 });
             }
-            if c.omega_differs {
-                let fmt = |b: &Option<(Vec<f64>, Vec<f64>)>| match b {
+            if c.omega_differs() {
+                let fmt = |b: &Option<Bounds>| match b {
                     None => "none".to_string(),
                     Some((lo, hi)) => lo
                         .iter()

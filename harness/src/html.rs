@@ -17,6 +17,15 @@ pub fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The PASS (true) or FAIL (false) badge, as HTML.
+pub fn badge(pass: bool) -> &'static str {
+    if pass {
+        "<span class=\"pass\">PASS</span>"
+    } else {
+        "<span class=\"fail\">FAIL</span>"
+    }
+}
+
 /// Standard base64 (RFC 4648, with padding).
 pub fn base64(data: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -149,8 +158,7 @@ impl Page {
                         let _ = write!(self.body, "<td><span class=\"fail\">{}</span></td>", escape(t));
                     }
                     Cell::Pass(ok) => {
-                        let (class, word) = if *ok { ("pass", "PASS") } else { ("fail", "FAIL") };
-                        let _ = write!(self.body, "<td><span class=\"{class}\">{word}</span></td>");
+                        let _ = write!(self.body, "<td>{}</td>", badge(*ok));
                     }
                 }
             }

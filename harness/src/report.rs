@@ -657,6 +657,19 @@ fn estimate_tables(page: &mut Page, outs: &[RunOutcome]) {
     }
 }
 
+/// Draws `figs` into `dir`, in parallel; their PNG and SVG names, in order.
+fn draw(dir: &Path, figs: &[Fig]) -> Result<Vec<[String; 2]>, HarnessError> {
+    use rayon::prelude::*;
+    figs.par_iter()
+        .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
+        .collect()
+}
+
+/// The paths of the figure files [`draw`] wrote.
+fn written_files(dir: &Path, written: &[[String; 2]]) -> Vec<PathBuf> {
+    written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect()
+}
+
 /// The figures, embedded, each with its caption and a link to its SVG.
 fn figures(page: &mut Page, dir: &Path, figs: &[Fig], written: &[[String; 2]]) -> Result<(), HarnessError> {
     page.h2("Figures");
@@ -855,7 +868,6 @@ pub fn write_check_outputs(
     baseline: Option<(&Path, &[Change])>,
     text_summary: &str,
 ) -> Result<Vec<PathBuf>, HarnessError> {
-    use rayon::prelude::*;
     let mut seen = std::collections::BTreeSet::new();
     let firsts: Vec<TraceView> = checked
         .runs
@@ -865,10 +877,7 @@ pub fn write_check_outputs(
         .collect();
     let mut figs = vec![headroom_figure(&checked.bars)];
     figs.extend(scenario_figures(&firsts));
-    let written: Vec<[String; 2]> = figs
-        .par_iter()
-        .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
-        .collect::<Result<_, _>>()?;
+    let written = draw(dir, &figs)?;
     let mut page = Page::new();
     let pass = checked.pass() && baseline.is_none_or(|(_, c)| c.iter().all(Change::pass));
     page.raw(&format!(
@@ -877,11 +886,7 @@ pub fn write_check_outputs(
         spec.file.scenarios.len(),
         checked.runs.len(),
         checked.bars.len(),
-        if pass {
-            "<span class=\"pass\">PASS</span>"
-        } else {
-            "<span class=\"fail\">FAIL</span>"
-        }
+        crate::html::badge(pass)
     ));
     bars_table(&mut page, checked);
     if let Some((path, changes)) = baseline {
@@ -905,7 +910,7 @@ pub fn write_check_outputs(
         &crate::html::meta_line(crate::mcaplog::GIT_COMMIT),
     );
     write_atomic(&dir.join("check.html"), html.as_bytes())?;
-    let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();
+    let mut files = written_files(dir, &written);
     files.push(dir.join("check.html"));
     Ok(files)
 }
@@ -921,17 +926,13 @@ pub fn write_outputs(
     text_summary: &str,
     findings: &[Finding],
 ) -> Result<Vec<PathBuf>, HarnessError> {
-    use rayon::prelude::*;
     let figs = if paper_figures {
         compare_figures(outs)
     } else {
         let views: Vec<TraceView> = outs.iter().map(TraceView::of).collect();
         scenario_figures(&views)
     };
-    let written: Vec<[String; 2]> = figs
-        .par_iter()
-        .map(|f| plots::figure(dir, &f.stem, &f.title, &f.panels))
-        .collect::<Result<_, _>>()?;
+    let written = draw(dir, &figs)?;
 
     let html = report_page(dir, title, outs, text_summary, findings, &figs, &written)?;
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
@@ -942,7 +943,7 @@ pub fn write_outputs(
         crate::summary::summary_json(&summary, outs, findings, serde_json::Map::new())?.as_bytes(),
     )?;
 
-    let mut files: Vec<PathBuf> = written.iter().flat_map(|n| n.iter().map(|n| dir.join(n))).collect();
+    let mut files = written_files(dir, &written);
     files.push(dir.join("report.html"));
     files.push(summary);
     Ok(files)

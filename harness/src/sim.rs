@@ -6,8 +6,8 @@
 //!    rounding, backward difference, optional noise and velocity filter), the controller
 //!    returns `v_k`, the simulated dead-zone gives `w_k = D(v_k)`, a computation delay (if
 //!    any) holds it back; `ctrl = w`; `qfrc_applied = M·f_u(t_k)`;
-//! 3. `mj_step` × substeps (cogging and ripple, which depend on the position, recomputed
-//!    before each), then MuJoCo's warnings and the state are checked: a bad
+//! 3. `mj_step` × substeps (cogging, ripple and a friction shape, which depend on the
+//!    position or the velocity, recomputed before each), then MuJoCo's warnings and the state are checked: a bad
 //!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
 //!    with [`HarnessError::Diverged`] naming the step, the time and the quantity.
 //!
@@ -661,7 +661,7 @@ impl<'g> AxisLoop<'g> {
         let range = g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
         let force_per_accel = g.truth_y.mass;
         let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
-        let per_step_force = fx.has_position_force();
+        let per_step_force = fx.has_per_step_force();
         let gear = g.truth_y.e * g.truth_y.mass;
         // The Coulomb level a friction shape applies (taken out of MuJoCo: `Gantry::take_friction`).
         let f_c = g.truth_y.a * g.truth_y.mass;
@@ -783,12 +783,8 @@ impl<'g> AxisLoop<'g> {
                 if per_step_force {
                     // Cogging and ripple depend on the position, a friction shape on the
                     // velocity: computed before every physics step.
-                    let y = self.data.qpos()[iq];
-                    let mut f = force_per_accel * f_u + fx.force(y, gear * w);
-                    if let Some(fr) = &fx.friction {
-                        f += fr.force(f_c, self.data.qvel()[idof]);
-                    }
-                    self.data.qfrc_applied_mut()[idof] = f;
+                    let (y, ydot) = (self.data.qpos()[iq], self.data.qvel()[idof]);
+                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, ydot, gear * w, f_c);
                 }
                 self.data.step();
             }

@@ -164,6 +164,11 @@ pub struct Faults {
     pub monitor_newer_only: bool,
 }
 
+/// sign(x) with sign(0) = 0: the `sign_friction` fault's S_f.
+fn sign(x: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x.signum() }
+}
+
 /// C3 (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct Diarc {
@@ -275,7 +280,7 @@ impl Controller for Diarc {
                 phi[0] = -phi[0];
             }
             if faults.sign_friction {
-                phi[1] = -sample.xdot.signum() * f64::from(u8::from(sample.xdot != 0.0));
+                phi[1] = -sign(sample.xdot);
             }
             let older_sure = sample.sure[1] || faults.monitor_newer_only;
             let sure = faults.monitor_ignored || (sample.sure[0] && older_sure && self.ls.speed_ok(sample.xdot));
@@ -290,8 +295,7 @@ impl Controller for Diarc {
         if faults.sign_friction {
             // Â·sign(ẋ_d) in place of Â·S_f(ẋ_d) in (12).
             let v_d = input.reference.v;
-            let sign = v_d.signum() * f64::from(u8::from(v_d != 0.0));
-            let delta = th[1] * (sign - crate::s_f(v_d));
+            let delta = th[1] * (sign(v_d) - crate::s_f(v_d));
             terms.w_da1 += delta;
             terms.w_d += delta;
         }

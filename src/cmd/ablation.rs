@@ -60,9 +60,8 @@ pub(crate) fn run(
     }
     let text = ablation::text(&table.rows);
     say_raw!("\n{text}");
-    let profile_text = harness::output::read_text(&profile_path)?;
     let sources = [
-        (profile_path.as_path(), profile_text.as_str()),
+        (profile_path.as_path(), prof.text.as_str()),
         (exp1.path.as_path(), exp1.text.as_str()),
         (exp2.path.as_path(), exp2.text.as_str()),
     ];
