@@ -173,3 +173,86 @@ fn a_sign_shaped_friction_model_fails_on_a_plant_with_the_assumed_shape() {
         "C3's A within 0.5 %",
     );
 }
+
+/// Covariance limiting off (ρ_M = ∞) was bit-identical to the unbroken C3 in every 20-24 s
+/// scenario: Γ never came near ρ_M. Holding against a constant load for 60 s between moves
+/// (scenarios/mech_hold_load.toml) keeps the estimator updating with data that excite one
+/// direction, so forgetting winds Γ up; the next move's ‖e‖₂ goes from 0.64 to 5.8 µm.
+#[test]
+fn covariance_limiting_off_fails_when_a_held_load_winds_the_covariance_up() {
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
+    assert_fails_in(
+        &spec,
+        Faults {
+            no_covariance_limit: true,
+            ..Default::default()
+        },
+        "Held load: C3 ‖e‖₂",
+    );
+}
+
+/// The linear error dynamics that (12)-(18) leave after a step Δ in f_u, with the estimates
+/// converged and the inverse exact: `ṡ = −k_s·s + Δ − d̂_c`, `d̂_c' = γ·s`, `x̃' = s − λ·x̃`,
+/// from rest, over `t_end`. Returns the peak |x̃| and the RMS of x̃ (m).
+fn step_response(lambda: f64, k_s: f64, gamma: f64, delta: f64, t_end: f64) -> (f64, f64) {
+    // Semi-implicit Euler at 1 µs: 200× below the fastest time constant (1/λ = 5 ms).
+    let dt = 1e-6;
+    let n = (t_end / dt).round() as usize;
+    let (mut s, mut dc, mut e, mut peak, mut sq) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..n {
+        s += (-k_s * s + delta - dc) * dt;
+        dc += gamma * s * dt;
+        e += (s - lambda * e) * dt;
+        peak = peak.max(e.abs());
+        sq += e * e;
+    }
+    (peak, (sq / n as f64).sqrt())
+}
+
+/// The step-force bars of specs/mechanisms.toml are derived from Section IV's gains, not
+/// fitted: each is 1.15× what the linear error dynamics predict (the ‖e‖₂ with Exp. I's own
+/// tracking error over those 2 s, 0.284 µm measured without the step, added in quadrature).
+/// A weaker feedback (k_s halved) predicts a peak past the bar, and the broken C3 fails it.
+#[test]
+fn the_disturbance_bars_follow_from_the_gains() {
+    let p = DiarcParams::default();
+    let (delta, window, own_rms_um) = (0.5, 2.0, 0.284);
+    let (peak, rms) = step_response(p.lambda, p.k_s, p.gamma, delta, window);
+    let (peak_um, rms_um) = (peak * 1e6, (rms * 1e6).hypot(own_rms_um));
+    eprintln!("predicted: peak {peak_um:.3} µm, ‖e‖₂ {rms_um:.3} µm");
+    assert!(delta < p.d_cm, "d̂_c can take up the step");
+    let spec_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
+    let spec = harness::check::SpecFile::load(&spec_path).unwrap();
+    let bar = |metric: &str| {
+        spec.bars
+            .iter()
+            .find(|b| b.scenario == "mech_disturbance_step" && b.metric.as_str() == metric)
+            .and_then(|b| b.max)
+            .unwrap_or_else(|| panic!("a {metric} bar on mech_disturbance_step"))
+    };
+    assert!(
+        (bar("max_um") - 1.15 * peak_um).abs() < 0.01,
+        "{} vs 1.15 × {peak_um}",
+        bar("max_um")
+    );
+    assert!(
+        (bar("rms_um") - 1.15 * rms_um).abs() < 0.01,
+        "{} vs 1.15 × {rms_um}",
+        bar("rms_um")
+    );
+    let (weak_peak, _) = step_response(p.lambda, p.k_s / 2.0, p.gamma, delta, window);
+    assert!(
+        weak_peak * 1e6 > bar("max_um") * 1.3,
+        "k_s halved predicts {} µm",
+        weak_peak * 1e6
+    );
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
+    assert_fails_in(
+        &spec,
+        Faults {
+            weak_feedback: true,
+            ..Default::default()
+        },
+        "Step force: C3 ‖e‖∞",
+    );
+}

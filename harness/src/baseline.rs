@@ -64,12 +64,14 @@ impl std::fmt::Display for Percent {
     }
 }
 
-/// How much worse a metric may get: a default, and overrides per metric (a spec's
-/// `[baseline] tolerance = { max_um = "10%" }`).
+/// How much worse a metric may get: a default, overrides per metric (a spec's
+/// `[baseline] tolerance = { max_um = "10%" }`) and, over those, per scenario (`[baseline.
+/// scenarios.NAME] max_um = "100%"`: a scenario whose figure is known to spread more).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tolerances {
     pub default: Percent,
     pub per_metric: BTreeMap<Metric, Percent>,
+    pub per_scenario: BTreeMap<String, BTreeMap<Metric, Percent>>,
 }
 
 impl Default for Tolerances {
@@ -77,13 +79,20 @@ impl Default for Tolerances {
         Self {
             default: Percent(0.05),
             per_metric: BTreeMap::new(),
+            per_scenario: BTreeMap::new(),
         }
     }
 }
 
 impl Tolerances {
-    pub fn of(&self, m: Metric) -> Percent {
-        self.per_metric.get(&m).copied().unwrap_or(self.default)
+    /// The tolerance of metric `m` in scenario `scenario`.
+    pub fn of(&self, scenario: &str, m: Metric) -> Percent {
+        self.per_scenario
+            .get(scenario)
+            .and_then(|t| t.get(&m))
+            .or_else(|| self.per_metric.get(&m))
+            .copied()
+            .unwrap_or(self.default)
     }
 }
 
@@ -263,7 +272,7 @@ pub fn compare(base: &Results, now: &[Recorded], tol: &Tolerances) -> Vec<Change
                 b.metrics.get(m.as_str()).copied().flatten(),
                 r.metrics.get(m.as_str()).copied().flatten(),
             );
-            let t = tol.of(m).0;
+            let t = tol.of(&r.experiment, m).0;
             let status = match (before, after) {
                 (None, None) => continue,
                 (None, Some(_)) => Status::New,

@@ -130,12 +130,15 @@ pub struct SpecFile {
 }
 
 /// A spec's `[baseline]` table: per-metric tolerances over the command line's default,
-/// `tolerance = { max_um = "10%", estimate_error_max_pct = "20%" }`.
+/// `tolerance = { max_um = "10%", estimate_error_max_pct = "20%" }`, and per scenario over
+/// those, `scenarios.NAME = { max_um = "100%" }`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BaselineSpec {
     #[serde(default)]
     pub tolerance: std::collections::BTreeMap<String, Percent>,
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub scenarios: std::collections::BTreeMap<String, std::collections::BTreeMap<String, Percent>>,
 }
 
 impl SpecFile {
@@ -164,6 +167,8 @@ pub struct Spec {
     pub runs: Vec<SpecRun>,
     /// The `[baseline]` table's per-metric tolerances.
     pub tolerances: std::collections::BTreeMap<Metric, Percent>,
+    /// Its per-scenario tolerances (`[baseline.scenarios.NAME]`).
+    pub scenario_tolerances: std::collections::BTreeMap<String, std::collections::BTreeMap<Metric, Percent>>,
 }
 
 impl Spec {
@@ -207,16 +212,30 @@ impl Spec {
                 check_bar(path, &format!("{list}[{i}]"), b, &runs)?;
             }
         }
-        let mut tolerances = std::collections::BTreeMap::new();
-        for (k, v) in &file.baseline.tolerance {
-            let m: Metric = k.parse().map_err(|e| rule(&format!("baseline.tolerance.{k}"), e))?;
-            if m.is_ratio() {
+        let metric_tolerances = |key: &str, table: &std::collections::BTreeMap<String, Percent>| {
+            let mut out = std::collections::BTreeMap::new();
+            for (k, v) in table {
+                let m: Metric = k.parse().map_err(|e| rule(&format!("{key}.{k}"), e))?;
+                if m.is_ratio() {
+                    return Err(rule(&format!("{key}.{k}"), "a ratio is not a figure of one run".into()));
+                }
+                out.insert(m, *v);
+            }
+            Ok(out)
+        };
+        let tolerances = metric_tolerances("baseline.tolerance", &file.baseline.tolerance)?;
+        let mut scenario_tolerances = std::collections::BTreeMap::new();
+        for (name, table) in &file.baseline.scenarios {
+            let key = format!("baseline.scenarios.{name}");
+            if !runs.iter().any(|r| &r.experiment.name == name) {
+                let mut known: Vec<&str> = runs.iter().map(|r| r.experiment.name.as_str()).collect();
+                known.dedup();
                 return Err(rule(
-                    &format!("baseline.tolerance.{k}"),
-                    "a ratio is not a figure of one run".into(),
+                    &key,
+                    format!("'{name}' is no scenario of this spec (it has: {})", known.join(", ")),
                 ));
             }
-            tolerances.insert(m, *v);
+            scenario_tolerances.insert(name.clone(), metric_tolerances(&key, table)?);
         }
         Ok(Self {
             file,
@@ -224,6 +243,7 @@ impl Spec {
             text,
             runs,
             tolerances,
+            scenario_tolerances,
         })
     }
 

@@ -53,6 +53,7 @@ pub fn exact() -> Tolerances {
     Tolerances {
         default: Percent(0.0),
         per_metric: Default::default(),
+        per_scenario: Default::default(),
     }
 }
 

@@ -423,6 +423,29 @@ impl Experiment {
                     "must be finite (m)",
                 )));
             }
+            for (key, t) in [("from", p.from), ("until", p.until)] {
+                if let Some(t) = t
+                    && !(t.is_finite() && t > 0.0 && t < file.duration)
+                {
+                    return Err(in_file(SettingError::new(
+                        format!("payloads[{i}].{key}"),
+                        t,
+                        format!(
+                            "must be a time (s) inside the run, after 0 and before duration = {}",
+                            file.duration
+                        ),
+                    )));
+                }
+            }
+            if let (Some(f), Some(u)) = (p.from, p.until)
+                && f >= u
+            {
+                return Err(in_file(SettingError::new(
+                    format!("payloads[{i}].until"),
+                    u,
+                    format!("must come after from = {f} s (a payload is picked up before it is put down)"),
+                )));
+            }
         }
         file.mechanisms.validate().map_err(in_file)?;
         let x_entry = file.x_axis.as_ref().map(|x| {
@@ -494,7 +517,7 @@ impl Experiment {
         } else {
             model::Carriages::default()
         };
-        let model = model::compile(&model_path, &file.variant(&carriages))?;
+        let model = model::compile(&model_path, &file.variant_at(&carriages, 0.0))?;
         let substeps = over.substeps.unwrap_or(file.substeps());
         let n = substeps.resolve(loop_spec.ts, model.opt().timestep).map_err(|e| {
             // A command's override is not a key of the file.
@@ -506,6 +529,13 @@ impl Experiment {
         })?;
         let mut gantry = Gantry::configure(model, &model_path, loop_spec.ts, n, &file.plant)
             .map_err(|e| plant_key(e, &file.plant, path))?;
+        // A payload picked up or put down: the plant at each change, swapped in mid-run.
+        for at in file.payload_changes() {
+            let m = model::compile(&model_path, &file.variant_at(&carriages, at))?;
+            let changed = Gantry::configure(m, &model_path, loop_spec.ts, n, &file.plant)
+                .map_err(|e| plant_key(e, &file.plant, path))?;
+            gantry.push_change(at, changed)?;
+        }
         if loop_spec.effects.friction.is_some() {
             // The friction shape replaces MuJoCo's frictionloss (its truth already read).
             gantry.take_friction();
@@ -564,7 +594,9 @@ impl Experiment {
             .zip(names)
             .enumerate()
             .map(|(i, (c, name))| {
-                let y = (&gantry.truth_y, Some(&file.dead_zone));
+                // The truth at the run's end: after a payload change, the new plant's.
+                let truth_y = gantry.final_truth_y();
+                let y = (&truth_y, Some(&file.dead_zone));
                 plan(&format!("controllers[{i}]"), name, c, c.params.as_ref(), y)
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -138,6 +138,21 @@ pub struct Gantry {
     /// What the model does that a user should know about and that does not stop a run
     /// (an actuator that clips, for example), each naming the element.
     pub warnings: Vec<String>,
+    /// The plant changing mid-run (a payload picked up or put down), in time order; empty:
+    /// `model` throughout. See [`PlantChange`].
+    pub changes: Vec<PlantChange>,
+}
+
+/// The model a run switches to at time `at` (s): the same layout as the gantry's own (a
+/// payload that does not ride keeps its body with no mass), so the loop swaps it into its
+/// `MjData` (`MjData::swap_model`) between two control ticks and the state carries on.
+/// Its truth is what the estimates must re-converge to.
+#[derive(Clone, Debug)]
+pub struct PlantChange {
+    pub at: f64,
+    pub model: Arc<MjModel>,
+    pub truth_y: AxisTruth,
+    pub truth_x: Option<AxisTruth>,
 }
 
 /// How many physics steps a control period gets: given directly, or from a timestep that
@@ -449,9 +464,15 @@ impl Gantry {
     /// A = frictionloss/M as read before.
     pub fn take_friction(&mut self) {
         let dof = self.y.dof;
-        let mut model = (*self.model).clone();
-        model.dof_frictionloss_mut()[dof] = 0.0;
-        self.model = Arc::new(model);
+        let without = |m: &Arc<MjModel>| {
+            let mut model = (**m).clone();
+            model.dof_frictionloss_mut()[dof] = 0.0;
+            Arc::new(model)
+        };
+        self.model = without(&self.model);
+        for c in &mut self.changes {
+            c.model = without(&c.model);
+        }
     }
 
     /// The model's bodies by id (`body<i>` where unnamed; 0 is the world) and the tool site's
@@ -539,7 +560,38 @@ impl Gantry {
             substeps,
             tool_site,
             warnings,
+            changes: vec![],
         })
+    }
+
+    /// Y's truth at the end of a run (after the last [`PlantChange`]): what the estimates
+    /// are checked against.
+    pub fn final_truth_y(&self) -> AxisTruth {
+        self.changes.last().map_or(self.truth_y, |c| c.truth_y)
+    }
+
+    /// X's truth at the end of a run.
+    pub fn final_truth_x(&self) -> Option<AxisTruth> {
+        self.changes.last().map_or(self.truth_x, |c| c.truth_x)
+    }
+
+    /// Appends the plant of `other` (the same model file's variant, configured alike) as
+    /// the change at `at`. Its layout must equal this gantry's, which MuJoCo checks.
+    pub fn push_change(&mut self, at: f64, other: Gantry) -> Result<(), HarnessError> {
+        if !self.model.is_compatible_with_model(&other.model) {
+            return Err(HarnessError::AxisRule {
+                path: self.path.clone(),
+                element: format!("the plant at t = {at} s"),
+                rule: "does not have the layout of the plant at the start (MuJoCo cannot swap it in)".into(),
+            });
+        }
+        self.changes.push(PlantChange {
+            at,
+            model: other.model,
+            truth_y: other.truth_y,
+            truth_x: other.truth_x,
+        });
+        Ok(())
     }
 
     /// Physics timestep (s).

@@ -146,6 +146,25 @@ pub struct Payload {
     /// Position on the carriage (m).
     #[serde(default)]
     pub offset: [f64; 3],
+    /// Picked up at this time (s): the payload rides from then on (a plant that changes
+    /// mid-run; default: from the start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// Put down at this time (s) (default: never).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+}
+
+impl Payload {
+    /// Whether the payload rides at time `t`: `from ≤ t < until`.
+    pub fn rides_at(&self, t: f64) -> bool {
+        self.from.is_none_or(|f| f <= t) && self.until.is_none_or(|u| t < u)
+    }
+
+    /// Whether it is picked up or put down during the run.
+    pub fn is_timed(&self) -> bool {
+        self.from.is_some() || self.until.is_some()
+    }
 }
 
 /// The X axis under its own closed loop (a two-axis run; see [`crate::crossaxis`]).
@@ -265,6 +284,33 @@ impl ScenarioFile {
     /// Whether the variant needs the carriages' bodies (payloads, the yaw hinge).
     pub fn needs_carriages(&self) -> bool {
         !self.payloads.is_empty() || self.mechanisms.yaw.is_some()
+    }
+
+    /// The times (s, ascending, each once) at which a payload is picked up or put down.
+    pub fn payload_changes(&self) -> Vec<f64> {
+        let mut t: Vec<f64> = self
+            .payloads
+            .iter()
+            .flat_map(|p| p.from.into_iter().chain(p.until))
+            .collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    }
+
+    /// What this scenario changes in its model file (payloads, mechanisms, the resonance),
+    /// with `carriages` the bodies of Y's and X's joints (see [`crate::model::carriages`];
+    /// needed only where [`ScenarioFile::needs_carriages`]), as the plant is at time `t`: a
+    /// payload that does not ride then keeps its body, with no mass, so that every model of
+    /// a run has one layout and MuJoCo can swap them mid-run.
+    pub fn variant_at(&self, carriages: &Carriages, t: f64) -> Variant {
+        let mut v = self.variant(carriages);
+        for (spec, p) in v.payloads.iter_mut().zip(&self.payloads) {
+            if !p.rides_at(t) {
+                spec.mass = 0.0;
+            }
+        }
+        v
     }
 
     /// What this scenario changes in its model file (payloads, mechanisms, the resonance),

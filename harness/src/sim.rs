@@ -655,6 +655,12 @@ impl<'g> AxisLoop<'g> {
         let mut core = spec.y_core()?;
         let mut keeper = Keeper::new(n, n_metric, spec.trace_cap, spec.x_axis.is_some());
         let mut extent = ThetaExtent::default();
+        if !g.changes.is_empty() {
+            // A run with a plant change starts on the plant at t = 0 (a previous run on
+            // this data may have ended on another).
+            self.data.swap_model(g.model.clone());
+        }
+        let mut next_change = 0;
         self.data.reset();
         ctrl.reset();
         let (iq, idof, ia) = (g.y.qpos, g.y.dof, g.y.actuator);
@@ -778,6 +784,14 @@ impl<'g> AxisLoop<'g> {
             };
             if has_fu {
                 self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
+            }
+            if let Some(c) = g.changes.get(next_change)
+                && t >= c.at
+            {
+                // A payload picked up or put down at t_k: the plant of the next steps. The
+                // state carries on (an Arc's count, no allocation).
+                self.data.swap_model(c.model.clone());
+                next_change += 1;
             }
             for _ in 0..g.substeps {
                 if per_step_force {

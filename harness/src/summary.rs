@@ -97,7 +97,7 @@ impl RunSummary {
                 "ctrl_limit": ix.ctrl_limit,
             })
         };
-        let plant = serde_json::json!({
+        let mut plant = serde_json::json!({
             "y": axis(&g.plant.y, &g.truth_y, &g.y),
             "x": match (&g.plant.x, &g.truth_x, &g.x) {
                 (Some(n), Some(t), Some(ix)) => axis(n, t, ix),
@@ -105,6 +105,14 @@ impl RunSummary {
             },
             "tool_site": g.tool_site.map(|_| g.plant.tool_site.clone()),
         });
+        if !g.changes.is_empty() {
+            // A payload picked up or put down: Y's plant from each change on.
+            plant["changes"] = g
+                .changes
+                .iter()
+                .map(|c| serde_json::json!({ "at": c.at, "y": axis(&g.plant.y, &c.truth_y, &g.y) }))
+                .collect();
+        }
         let saturation = g.y.ctrl_limit.map(|limit| {
             let s = o.result.saturation;
             serde_json::json!({ "ticks": s.ticks, "first_t": s.first_t, "limit": limit })

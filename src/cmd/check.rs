@@ -80,6 +80,7 @@ pub(crate) fn run(
             let tol = Tolerances {
                 default: tolerance,
                 per_metric: spec.tolerances.clone(),
+                per_scenario: spec.scenario_tolerances.clone(),
             };
             let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
             let changes = baseline::compare(b, &now, &tol);
