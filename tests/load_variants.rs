@@ -123,3 +123,73 @@ fn c3_learns_each_load_variant_and_stays_ahead_of_c2() {
         );
     }
 }
+
+/// A payload picked up mid-run (`payloads[].from`): the run is the unloaded one, bit for
+/// bit, up to the tick of the change and departs from it after; the estimates are checked
+/// against the loaded plant's truth, that of a run with the payload throughout; summary.json
+/// lists the change.
+#[test]
+fn a_payload_picked_up_mid_run_changes_the_plant_from_then_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = support::defaults().model;
+    let write = |name: &str, payload: &str| {
+        let f = dir.path().join(format!("{name}.toml"));
+        std::fs::write(
+            &f,
+            format!(
+                "name = \"{name}\"\nmodel = {:?}\nduration = 2.0\nmetric_period = 1.0\n{payload}[[controllers]]\nkind = \"c3\"\n",
+                model.display().to_string()
+            ),
+        )
+        .unwrap();
+        f
+    };
+    let none = support::load(&write("none", ""));
+    let timed = support::load(&write(
+        "timed",
+        "[[payloads]]\ncarriage = \"y\"\nmass = 2.0\nfrom = 1.0\n",
+    ));
+    let always = support::load(&write("always", "[[payloads]]\ncarriage = \"y\"\nmass = 2.0\n"));
+    let outs = runner::run(&[none, timed, always], &RunOptions::default()).unwrap();
+    let get = |n: &str| runner::find(&outs, n, "C3").unwrap();
+    let (a, b, c) = (get("none"), get("timed"), get("always"));
+    let (ta, tb) = (&a.result.trace, &b.result.trace);
+    assert_eq!(ta.len(), tb.len());
+    // The tick at t = 1.0 s reads the state before the change acts.
+    let k_change = ta.iter().position(|t| t.t >= 1.0).unwrap();
+    for k in 0..=k_change {
+        assert_eq!(
+            ta[k].x.to_bits(),
+            tb[k].x.to_bits(),
+            "tick {k}: the same plant until 1 s"
+        );
+    }
+    let departs = (k_change + 1..ta.len()).find(|&k| ta[k].x != tb[k].x);
+    assert_eq!(
+        departs,
+        Some(k_change + 1),
+        "the heavier carriage moves differently at once"
+    );
+    // The truth checked is the loaded plant's: M = 22 kg, as in the run that carries it throughout.
+    assert_eq!(b.plan().truth, c.plan().truth);
+    assert_ne!(b.plan().truth, a.plan().truth);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .arg("run")
+        .arg(dir.path().join("timed.toml"))
+        .arg("--no-mcap")
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("o/summary.json")).unwrap()).unwrap();
+    let changes = &summary["runs"][0]["plant"]["changes"];
+    assert_eq!(changes[0]["at"], 1.0);
+    approx::assert_relative_eq!(changes[0]["y"]["mass"].as_f64().unwrap(), 22.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        summary["runs"][0]["plant"]["y"]["mass"].as_f64().unwrap(),
+        20.0,
+        max_relative = 1e-12
+    );
+}

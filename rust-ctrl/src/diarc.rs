@@ -364,6 +364,44 @@ mod tests {
         assert!(p.h >= p.lemma2_h());
     }
 
+    /// What C3 reports about itself (the names, Ω, H, θ̂(0), its parameters) is what it was
+    /// given. The suite no longer trusts `bounds()` for its bars (Ω comes from the scenario),
+    /// but it still compares the two and warns, so a wrong report must be caught here.
+    #[test]
+    fn what_c3_reports_about_itself_is_what_it_was_given() {
+        let mut p = DiarcParams {
+            h: 0.9,
+            theta0: [0.85, 0.2, 1.5, 1.7, 1.6, -1.5],
+            ..DiarcParams::default()
+        };
+        p.theta_min[0] = 0.6;
+        p.theta_max[5] = -1.1;
+        let c = Diarc::new("C3", p.clone()).unwrap();
+        assert_eq!(c.theta_names(), &["B", "A", "m_r", "m_r*b_r", "m_l", "m_l*b_l"]);
+        assert_eq!(c.bounds(), Some((&p.theta_min[..], &p.theta_max[..])));
+        assert_eq!(c.lemma2_h(), Some(0.9));
+        assert_eq!(c.theta(), p.theta0);
+        assert_eq!(c.params(), &p);
+    }
+
+    /// Lemma 2's condition at its edges: `(H + (m_r b_r)_min)/m_r,max ≥ b_r` and
+    /// `(−H + (m_l b_l)_max)/m_l,max ≤ b_l`, each side failing alone, and the 1e-12 tolerance.
+    #[test]
+    fn lemma_2_condition_holds_to_its_edges_and_fails_past_them() {
+        let p = DiarcParams::default();
+        let right = (p.h + p.theta_min[3]) / p.theta_max[2]; // 2.1/1.7 = 1.2353
+        let left = (-p.h + p.theta_max[5]) / p.theta_max[4]; // −1.9/1.9 = −1
+        let dz = |b_r: f64, b_l: f64| DeadZone::new(1.0, b_r, 1.0, b_l).unwrap();
+        assert!(p.lemma2_holds_for(&dz(1.2, -1.0)));
+        assert!(p.lemma2_holds_for(&dz(right + 0.5e-12, left)), "within the tolerance");
+        assert!(
+            !p.lemma2_holds_for(&dz(right + 1e-3, -1.0)),
+            "the right side alone fails"
+        );
+        assert!(!p.lemma2_holds_for(&dz(1.2, left - 1e-3)), "the left side alone fails");
+        assert!(p.lemma2_holds_for(&dz(1.2, left + 0.2)));
+    }
+
     fn bad(f: impl FnOnce(&mut DiarcParams)) -> ParamError {
         let mut p = DiarcParams::default();
         f(&mut p);
