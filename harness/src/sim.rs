@@ -5,7 +5,9 @@
 //! 2. the tick core ([`rust_ctrl::tick`]): the sensor turns `x` into `(q_k, v_k)` (0.5 µm
 //!    rounding, backward difference, optional noise and velocity filter), the controller
 //!    returns `v_k`, the simulated dead-zone gives `w_k = D(v_k)`, a computation delay (if
-//!    any) holds it back; `ctrl = w`; `qfrc_applied = M·f_u(t_k)`;
+//!    any) holds it back; `ctrl = w`; `qfrc_applied = M·f_u(t_k)` (M the plant's at t = 0: f_u
+//!    is a force); a payload picked up or put down at t_k swaps the model in (see
+//!    [`crate::model::PlantChange`]);
 //! 3. `mj_step` × substeps (cogging, ripple and a friction shape, which depend on the
 //!    position or the velocity, recomputed before each), then MuJoCo's warnings and the state are checked: a bad
 //!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
