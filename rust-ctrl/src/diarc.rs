@@ -402,6 +402,83 @@ mod tests {
         assert!(p.lemma2_holds_for(&dz(1.2, left + 0.2)));
     }
 
+    /// Drives C3 at rest on its reference (x = x_d = 0, so s = 0 and w_d = ẍ_d exactly) with
+    /// the commands `a[k]` as ẍ_d, and returns which ticks updated the estimates. Each sample
+    /// completed at tick k spans the inputs of ticks k−1 and k−2.
+    fn updates_for(c: &mut Diarc, a: &[f64]) -> Vec<bool> {
+        a.iter()
+            .enumerate()
+            .map(|(k, &a)| {
+                let input = Input {
+                    t: k as f64 * c.p.ts,
+                    reference: crate::interface::Reference { x: 0.0, v: 0.0, a },
+                    measured: Default::default(),
+                };
+                let out = c.step(&input);
+                assert_eq!(out.breakdown.w_d, a, "w_d = ẍ_d at rest on the reference");
+                out.breakdown.update != Update::None
+            })
+            .collect()
+    }
+
+    /// Lemma 2's monitor: a sample updates only when |w_d| ≥ H at *both* inputs it spans.
+    /// The filtered unsure weight starts at 1 (no data yet) and falls below `unsure_tol` =
+    /// 0.1 after ln(10)/(Ts/τ_f) ≈ 115 sure samples; from then on one unsure input
+    /// (|w_d| = 0.3 < H = 0.7) at tick 200 blocks the sample of tick 201 (its newer input
+    /// unsure) and of tick 202 (its older input unsure), and no other: one unsure sample
+    /// adds only 0.02 to the filtered weight. Commands that straddle the break points
+    /// change side with w_d's sign, and the sample whose inputs lie on both sides updates
+    /// both regressions.
+    #[test]
+    fn the_monitor_needs_both_inputs_of_a_sample_sure() {
+        let mut c = Diarc::new("C3", DiarcParams::default()).unwrap();
+        let mut a = vec![1.0; 260];
+        a[200] = 0.3;
+        let up = updates_for(&mut c, &a);
+        let first = up.iter().position(|&u| u).unwrap();
+        assert!(
+            (110..=120).contains(&first),
+            "the unsure weight decays from 1: first update at {first}"
+        );
+        for (k, &u) in up.iter().enumerate().skip(first) {
+            assert_eq!(u, k != 201 && k != 202, "tick {k}");
+        }
+        // Both sides: w_d = +1 until tick 199, then −1 (v from above b̂_r to below b̂_l).
+        let mut c = Diarc::new("C3", DiarcParams::default()).unwrap();
+        let a: Vec<f64> = (0..210).map(|k| if k < 200 { 1.0 } else { -1.0 }).collect();
+        let kinds: Vec<Update> = a
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| {
+                let input = Input {
+                    t: k as f64 * c.p.ts,
+                    reference: crate::interface::Reference { x: 0.0, v: 0.0, a },
+                    measured: Default::default(),
+                };
+                c.step(&input).breakdown.update
+            })
+            .collect();
+        assert_eq!(kinds[200], Update::Right);
+        assert_eq!(
+            kinds[201],
+            Update::Both,
+            "the sample spanning inputs 199 and 200 straddles"
+        );
+        assert_eq!(kinds[202], Update::Left);
+        #[cfg(feature = "faults")]
+        {
+            // The defect that checks only the newer input updates at tick 202 too.
+            let mut c = Diarc::new("C3", DiarcParams::default()).unwrap().with_faults(Faults {
+                monitor_newer_only: true,
+                ..Faults::default()
+            });
+            let mut a = vec![1.0; 260];
+            a[200] = 0.3;
+            let up = updates_for(&mut c, &a);
+            assert!(!up[201] && up[202]);
+        }
+    }
+
     fn bad(f: impl FnOnce(&mut DiarcParams)) -> ParamError {
         let mut p = DiarcParams::default();
         f(&mut p);
