@@ -164,6 +164,20 @@ pub struct Faults {
     pub monitor_newer_only: bool,
 }
 
+impl Faults {
+    /// Whether a defect acts on the regressor.
+    #[inline]
+    fn in_regression(self) -> bool {
+        self.regressor_sign || self.sign_friction
+    }
+
+    /// Whether a defect acts on the inverse (4).
+    #[inline]
+    fn in_inverse(self) -> bool {
+        self.inverse_sign || self.kappa_swapped
+    }
+}
+
 /// sign(x) with sign(0) = 0: the `sign_friction` fault's S_f.
 fn sign(x: f64) -> f64 {
     if x == 0.0 { 0.0 } else { x.signum() }
@@ -223,6 +237,25 @@ impl Diarc {
         (*self.ls.theta()).into()
     }
 
+    /// The regressor's defects: the sign of −ẋ, or sign(ẋ) in place of S_f(ẋ).
+    #[cold]
+    fn faulty_regression(phi: &mut SVector<f64, 6>, sample: &Sample, f: Faults) {
+        if f.regressor_sign {
+            phi[0] = -phi[0];
+        }
+        if f.sign_friction {
+            phi[1] = -sign(sample.xdot);
+        }
+    }
+
+    /// `sign_friction` in (12): Â·sign(ẋ_d) in place of Â·S_f(ẋ_d).
+    #[cold]
+    fn faulty_compensation(terms: &mut crate::law::Terms, a_hat: f64, v_d: f64) {
+        let delta = a_hat * (sign(v_d) - crate::s_f(v_d));
+        terms.w_da1 += delta;
+        terms.w_d += delta;
+    }
+
     #[cold]
     fn faulty_inverse(th: &SVector<f64, 6>, w_d: f64, v_prev: f64, f: Faults) -> f64 {
         let sign = if f.inverse_sign { -1.0 } else { 1.0 };
@@ -276,11 +309,8 @@ impl Controller for Diarc {
         let faults = self.faults;
         if let Some(sample) = self.diff.push_position(input.measured.x) {
             let (mut phi, side) = Self::regression(&sample);
-            if faults.regressor_sign {
-                phi[0] = -phi[0];
-            }
-            if faults.sign_friction {
-                phi[1] = -sign(sample.xdot);
+            if faults.in_regression() {
+                Self::faulty_regression(&mut phi, &sample, faults);
             }
             let older_sure = sample.sure[1] || faults.monitor_newer_only;
             let sure = faults.monitor_ignored || (sample.sure[0] && older_sure && self.ls.speed_ok(sample.xdot));
@@ -293,14 +323,10 @@ impl Controller for Diarc {
         // (2) The control law (12), (14) and the inverse (4)-(6).
         let mut terms = self.law.terms(input, th[0], th[1], 0.0);
         if faults.sign_friction {
-            // Â·sign(ẋ_d) in place of Â·S_f(ẋ_d) in (12).
-            let v_d = input.reference.v;
-            let delta = th[1] * (sign(v_d) - crate::s_f(v_d));
-            terms.w_da1 += delta;
-            terms.w_d += delta;
+            Self::faulty_compensation(&mut terms, th[1], input.reference.v);
         }
         let w_d = terms.w_d;
-        let v = if faults.inverse_sign || faults.kappa_swapped {
+        let v = if faults.in_inverse() {
             Self::faulty_inverse(&th, w_d, self.v_prev, faults)
         } else {
             inverse_products(th[2], th[3], th[4], th[5], w_d, self.v_prev)
