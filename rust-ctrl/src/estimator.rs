@@ -381,6 +381,107 @@ mod tests {
         assert!(g.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
     }
 
+    fn two_d(ls: LsParams, gamma0: [f64; 2]) -> FilteredLs<2> {
+        let omega = BoxSet::new([-50.0; 2], [50.0; 2], &["a", "b"], "t").unwrap();
+        FilteredLs::new(1e-3, ls, omega, SVector::from([0.5, -0.25]), SVector::from(gamma0))
+    }
+
+    /// One update is the closed form of the module documentation, checked against the
+    /// information form it stands for: forgetting `Γ⁻¹ ← (1 − αTs)·Γ⁻¹`, then the rank-one
+    /// information `+ c·φφᵀ` with the normalisation `c = Ts/(1 + ν·φᵀ(fΓ)φ)`, and
+    /// `θ̂ ← θ̂ − c·Γ_new·φ·(φᵀθ̂ − y)`. α and ν are exaggerated (f = 1/(1 − αTs) = 1.25,
+    /// ν = 0.5) so that every factor shows, where Section IV's α = 0.1, ν = 0 would hide them.
+    #[test]
+    fn one_update_is_the_recursive_least_squares_step() {
+        let ls = LsParams {
+            alpha: 200.0,
+            nu: 0.5,
+            ..LsParams::default()
+        };
+        let mut est = two_d(ls, [3.0, 2.0]);
+        est.gamma[(0, 1)] = 0.5;
+        est.gamma[(1, 0)] = 0.5;
+        est.cov_bound = gershgorin(&est.gamma);
+        est.phi_f = SVector::from([1.5, -0.7]);
+        est.y_f = 2.0;
+        let (g0, th0, phi) = (est.gamma, est.theta, est.phi_f);
+        est.update();
+        let f = 1.0 / (1.0 - 200.0 * 1e-3);
+        let c = 1e-3 / (1.0 + 0.5 * phi.dot(&(g0 * f * phi)));
+        let info = (g0 * f).try_inverse().unwrap() + phi * phi.transpose() * c;
+        let gamma = info.try_inverse().unwrap();
+        let theta = th0 - gamma * phi * (c * (phi.dot(&th0) - 2.0));
+        assert_relative_eq!(est.gamma, gamma, max_relative = 1e-12);
+        assert_relative_eq!(est.theta, theta, max_relative = 1e-12);
+        assert_relative_eq!(est.cov_bound(), gershgorin(&gamma), max_relative = 1e-12);
+    }
+
+    /// Covariance limiting: data that excite one direction only (φ = [1, 0], every sample
+    /// sure) let forgetting grow Γ's other direction by f = 1/(1 − αTs) per update until its
+    /// Gershgorin bound passes ρ_M; then forgetting stops and Γ no longer grows. With the
+    /// limit off, the same data grow it on.
+    #[test]
+    fn forgetting_grows_the_unexcited_covariance_until_rho_m() {
+        let ls = LsParams {
+            alpha: 10.0,
+            rho_m: 50.0,
+            ..LsParams::default()
+        };
+        let mut est = two_d(ls, [1.0, 1.0]);
+        let phi = SVector::from([1.0, 0.0]);
+        let mut last = 0.0;
+        let mut n = 0;
+        for k in 0..5000 {
+            let updated = est.push(&phi, 0.5, true);
+            let g11 = est.gamma()[(1, 1)];
+            if updated {
+                n += 1;
+                if est.cov_bound() <= 50.0 {
+                    // Still below the limit: Γ₁₁ grew by exactly f at this update.
+                    assert!(g11 > last, "tick {k}");
+                }
+            }
+            last = g11;
+        }
+        let f: f64 = 1.0 / (1.0 - 10.0 * 1e-3);
+        // Γ₁₁ (untouched by the information) is f^m for the m updates that forgot; it stops
+        // at the first power of f past ρ_M, the only direction that can pass it.
+        assert!(n > 1000);
+        let g11 = est.gamma()[(1, 1)];
+        assert!(g11 > 50.0 && g11 <= 50.0 * f * (1.0 + 1e-12), "Γ₁₁ = {g11}");
+        let m = g11.ln() / f.ln();
+        assert_relative_eq!(m, m.round(), epsilon = 1e-6);
+        // Without the limit the same data take it past 1e10.
+        let mut free = two_d(
+            LsParams {
+                rho_m: f64::INFINITY,
+                ..ls
+            },
+            [1.0, 1.0],
+        );
+        for _ in 0..5000 {
+            free.push(&phi, 0.5, true);
+        }
+        assert!(free.gamma()[(1, 1)] > 1e10, "{}", free.gamma()[(1, 1)]);
+        // The excited direction still learns: θ̂_0 → 0.5.
+        assert_relative_eq!(est.theta()[0], 0.5, epsilon = 1e-6);
+    }
+
+    /// The speed gate: |ẋ| ≥ v_min is usable, below is not; v_min = 0 takes every sample.
+    #[test]
+    fn the_speed_gate_refuses_samples_below_v_min() {
+        let gated = two_d(
+            LsParams {
+                v_min: 1e-3,
+                ..LsParams::default()
+            },
+            [1.0; 2],
+        );
+        assert!(gated.speed_ok(1e-3) && gated.speed_ok(-2e-3));
+        assert!(!gated.speed_ok(0.999e-3) && !gated.speed_ok(0.0));
+        assert!(two_d(LsParams::default(), [1.0; 2]).speed_ok(0.0));
+    }
+
     #[test]
     fn unsure_samples_hold_the_estimate() {
         let names = ["a", "b"];
