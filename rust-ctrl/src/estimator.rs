@@ -398,7 +398,8 @@ mod tests {
             nu: 0.5,
             ..LsParams::default()
         };
-        let mut est = two_d(ls, [3.0, 2.0]);
+        // Γ's second row dominates, so its Gershgorin sum needs the off-diagonal term too.
+        let mut est = two_d(ls, [2.0, 3.0]);
         est.gamma[(0, 1)] = 0.5;
         est.gamma[(1, 0)] = 0.5;
         est.cov_bound = gershgorin(&est.gamma);
