@@ -84,3 +84,20 @@ pub(crate) mod check {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ParamError;
+    use super::check;
+
+    /// The edges: 0 is not negative, a NaN anywhere in a list is named by its index.
+    #[test]
+    fn the_checks_hold_at_their_edges() {
+        assert!(matches!(check::negative("x", 0.0), Err(ParamError::NotNegative { .. })));
+        assert_eq!(check::negative("x", -1e-300), Ok(-1e-300));
+        assert_eq!(check::all_finite("v", &[1.0, 2.0]), Ok(()));
+        assert!(
+            matches!(check::all_finite("v", &[1.0, f64::NAN]), Err(ParamError::NonFinite { field, .. }) if field == "v[1]")
+        );
+    }
+}

@@ -146,6 +146,27 @@ pub(crate) fn input_at(x: f64, v: f64, reference: Reference) -> Input {
 mod tests {
     use super::*;
 
+    /// A controller that says nothing of itself reports no Ω, no H and no error.
+    #[test]
+    fn the_trait_reports_nothing_by_default() {
+        struct Plain;
+        impl Controller for Plain {
+            fn name(&self) -> &str {
+                "plain"
+            }
+            fn theta_names(&self) -> &'static [&'static str] {
+                &[]
+            }
+            fn step(&mut self, _: &Input) -> Output {
+                Output::default()
+            }
+            fn reset(&mut self) {}
+        }
+        assert_eq!(Plain.bounds(), None);
+        assert_eq!(Plain.lemma2_h(), None);
+        assert_eq!(Plain.error(), None);
+    }
+
     #[test]
     fn update_codes_round_trip() {
         for u in Update::ALL {

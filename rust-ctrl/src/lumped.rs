@@ -247,6 +247,29 @@ impl Controller for LumpedDiarc {
 mod tests {
     use super::*;
 
+    /// What C1/C2/C4 report about themselves is what they were given, and `reset` returns
+    /// them to their start.
+    #[test]
+    fn what_the_lumped_law_reports_is_what_it_was_given() {
+        assert_eq!(LumpedParams::c1(), LumpedParams::default());
+        assert_eq!(LumpedParams::c1().inverse, InverseMode::None);
+        let mut p = LumpedParams::c1();
+        p.theta_min[0] = 0.55;
+        p.theta_max[3] = 1.5;
+        let mut c = LumpedDiarc::new("C1", p.clone()).unwrap();
+        assert_eq!(c.params(), &p);
+        assert_eq!(c.theta_names(), &["B", "A", "E", "f_N"]);
+        assert_eq!(c.bounds(), Some((&p.theta_min[..], &p.theta_max[..])));
+        // A few ticks away from the reference move d̂_c and the estimates; reset undoes it.
+        let start = c.step(&crate::interface::input_at(0.0, 0.0, Default::default()));
+        for k in 0..400 {
+            let r = crate::interface::Reference { x: 0.0, v: 0.0, a: 3.0 };
+            c.step(&crate::interface::input_at(1e-5 * k as f64, 1e-3, r));
+        }
+        c.reset();
+        assert_eq!(c.step(&crate::interface::input_at(0.0, 0.0, Default::default())), start);
+    }
+
     #[test]
     fn c2_nominal_inverse_in_volts() {
         let p = LumpedParams::c2([1.6, 1.8, 1.8, -1.4]);

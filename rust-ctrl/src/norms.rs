@@ -47,5 +47,6 @@ mod tests {
         assert_eq!(n.max, 4.0);
         assert_eq!(Norms::of([]), Norms::default());
         assert_eq!(n.scaled(2.0).max, 8.0);
+        assert!((n.scaled(1e6).rms - 1e6 * (12.5f64).sqrt()).abs() < 1e-6);
     }
 }

@@ -103,7 +103,12 @@ mod tests {
         let w_d = 0.5 - 1e4 * 1e-5 - 200.0 * (0.19 - 0.2);
         assert!((out.v - w_d / 2.0).abs() < 1e-12, "{}", out.v);
         assert!((out.breakdown.w_d - w_d).abs() < 1e-12);
-        assert!((out.breakdown.w_da1 + out.breakdown.w_ds - w_d).abs() < 1e-12);
+        assert!((out.breakdown.w_da1 - 0.5).abs() < 1e-12, "the feedforward k_ff·a");
+        assert!((out.breakdown.w_ds - (w_d - 0.5)).abs() < 1e-12, "the feedback");
+        assert!(
+            (out.breakdown.s - (0.19 - 0.2)).abs() < 1e-12,
+            "s is the velocity error"
+        );
         assert_eq!(out.breakdown.theta(), &[] as &[f64]);
         // No state: the same input gives the same output.
         assert_eq!(pd.step(&input), out);
