@@ -256,3 +256,22 @@ fn the_disturbance_bars_follow_from_the_gains() {
         "Step force: C3 ‖e‖∞",
     );
 }
+
+/// A monitor that checks only the newer of the two inputs a sample spans was
+/// indistinguishable from C3 wherever the filtered unsure weight (unsure_tol = 0.1) also
+/// gates the update: that gate holds back most samples next to an unsure input. With the
+/// monitor as the paper writes it (scenarios/mech_monitor_literal.toml, unsure_tol = 1), the
+/// samples after each crossing of the band get in: C3's worst estimate error goes from 3.05
+/// to 8.50 %.
+#[test]
+fn a_monitor_checking_only_the_newer_input_fails_when_it_gates_alone() {
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
+    assert_fails_in(
+        &spec,
+        Faults {
+            monitor_newer_only: true,
+            ..Default::default()
+        },
+        "Literal monitor: every C3 estimate within 5 %",
+    );
+}
