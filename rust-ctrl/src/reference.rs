@@ -322,6 +322,152 @@ mod tests {
         );
     }
 
+    /// The minimum-jerk profile at known instants, the segment bookkeeping (which move, the
+    /// move back with `repeat`, the wrap, the end), and the period.
+    #[test]
+    fn point_to_point_follows_the_minimum_jerk_formula_segment_by_segment() {
+        let p = PointToPoint {
+            start: 0.1,
+            points: vec![0.3, 0.2],
+            move_time: 0.5,
+            dwell: 0.25,
+            repeat: true,
+        };
+        assert_eq!(p.period(), 3.0 * 0.75);
+        assert_eq!(
+            PointToPoint {
+                repeat: false,
+                ..p.clone()
+            }
+            .period(),
+            2.0 * 0.75
+        );
+        // Second move (0.3 → 0.2) at u = 0.25 of its 0.5 s: s(u) = 10u³ − 15u⁴ + 6u⁵.
+        let (u, d, tm) = (0.25f64, -0.1, 0.5);
+        let r = p.at(0.75 + u * tm);
+        assert_relative_eq!(
+            r.x,
+            0.3 + d * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5)),
+            epsilon = 1e-15
+        );
+        assert_relative_eq!(
+            r.v,
+            d / tm * (30.0 * u * u - 60.0 * u.powi(3) + 30.0 * u.powi(4)),
+            epsilon = 1e-14
+        );
+        assert_relative_eq!(
+            r.a,
+            d / (tm * tm) * (60.0 * u - 180.0 * u * u + 120.0 * u.powi(3)),
+            epsilon = 1e-12
+        );
+        // Mid-move: half-way, peak speed 1.875·d/tm, no acceleration.
+        let mid = p.at(0.25);
+        assert_relative_eq!(mid.x, 0.2, epsilon = 1e-15);
+        assert_relative_eq!(mid.v, 1.875 * 0.2 / 0.5, epsilon = 1e-14);
+        assert_relative_eq!(mid.a, 0.0, epsilon = 1e-12);
+        // The move back to `start`, its dwell, and the wrap into the next pass.
+        assert_relative_eq!(p.at(1.5 + 0.25).x, 0.15, epsilon = 1e-15);
+        assert_eq!(p.at(1.5 + 0.6).x, 0.1);
+        let (a, b) = (p.at(0.4), p.at(0.4 + 2.25));
+        assert_relative_eq!(a.x, b.x, epsilon = 1e-14);
+        assert_relative_eq!(a.v, b.v, epsilon = 1e-12);
+        assert_eq!(p.at(0.5).x, 0.3, "at the end of a move it rests at the point");
+        assert_eq!(p.at(-1.0).x, 0.1);
+        let once = PointToPoint {
+            repeat: false,
+            ..p.clone()
+        };
+        assert_eq!(once.at(10.0), Reference { x: 0.2, v: 0.0, a: 0.0 });
+        assert_eq!(
+            PointToPoint {
+                points: vec![],
+                ..p.clone()
+            }
+            .at(1.0)
+            .x,
+            0.1
+        );
+        // Through the enum, and its range.
+        let t = Trajectory::PointToPoint(p.clone());
+        assert_eq!(t.at(0.9), p.at(0.9));
+        assert_eq!(t.range(), (0.1, 0.3));
+        assert_eq!(t.sampled_range(2e-4, 10), (0.1, 0.3));
+        // Bad settings are named.
+        let bad = |q: PointToPoint| Trajectory::PointToPoint(q).validate("tr").unwrap_err().to_string();
+        assert!(
+            bad(PointToPoint {
+                move_time: 0.0,
+                ..p.clone()
+            })
+            .contains("tr.move_time")
+        );
+        assert!(
+            bad(PointToPoint {
+                dwell: -1.0,
+                ..p.clone()
+            })
+            .contains("tr.dwell")
+        );
+        assert!(
+            bad(PointToPoint {
+                points: vec![0.1, f64::NAN],
+                ..p.clone()
+            })
+            .contains("tr.points[1]")
+        );
+        assert!(
+            bad(PointToPoint {
+                start: f64::INFINITY,
+                ..p
+            })
+            .contains("tr.start")
+        );
+    }
+
+    /// A sum of sinusoids: its bound, range and sampled range, its period from the moving
+    /// terms only, and its settings named when bad.
+    #[test]
+    fn sinusoids_bound_range_period_and_validation() {
+        let sine = |amplitude, omega| Sine {
+            amplitude,
+            omega,
+            phase: 0.0,
+        };
+        let s = Sinusoids {
+            offset: 0.5,
+            terms: vec![sine(0.1, std::f64::consts::TAU / 3.0), sine(-0.05, 0.0), sine(0.0, 1.0)],
+        };
+        assert_relative_eq!(s.amplitude_bound(), 0.15, epsilon = 1e-15);
+        assert_relative_eq!(Sinusoids::paper().amplitude_bound(), 0.21, epsilon = 1e-15);
+        // A 3 s period: the zero-amplitude term at ω = 1 and the still term do not count.
+        assert_relative_eq!(s.period().unwrap(), 3.0, epsilon = 1e-12);
+        let t = Trajectory::Sinusoids(s.clone());
+        assert_eq!(t.range(), (0.35, 0.65));
+        // 3 s at 0.25 s per sample: x = 0.5 + 0.1·sin(2πk/12), extremes at k = 3 and 9.
+        let (lo, hi) = t.sampled_range(0.25, 12);
+        assert_relative_eq!(hi, 0.6, epsilon = 1e-12);
+        assert_relative_eq!(lo, 0.4, epsilon = 1e-12);
+        assert_eq!(t.at(0.7), s.at(0.7));
+        let bad = |s: Sinusoids| Trajectory::Sinusoids(s).validate("tr").unwrap_err().to_string();
+        assert!(
+            bad(Sinusoids {
+                offset: f64::NAN,
+                ..s.clone()
+            })
+            .contains("tr.offset")
+        );
+        for (i, key) in ["amplitude", "omega", "phase"].iter().enumerate() {
+            let mut q = s.clone();
+            let term = &mut q.terms[1];
+            match i {
+                0 => term.amplitude = f64::NAN,
+                1 => term.omega = f64::NAN,
+                _ => term.phase = f64::NAN,
+            }
+            assert!(bad(q).contains(&format!("tr.terms[1].{key}")), "{key}");
+        }
+    }
+
     #[test]
     fn point_to_point_rests_at_its_points_and_has_consistent_derivatives() {
         let p = PointToPoint {
