@@ -388,6 +388,48 @@ mod tests {
         }
     }
 
+    /// The registry's bookkeeping: names, membership, its Debug listing, the period each
+    /// built-in kind is given, nested tables merged key by key, and a setting no kind takes.
+    #[test]
+    fn the_registry_knows_its_kinds_and_passes_the_period_on() {
+        let r = Registry::builtin();
+        assert_eq!(r.default_name("c3"), Some("C3"));
+        assert_eq!(r.default_name("pd"), Some("PD"));
+        assert_eq!(r.default_name("c9"), None);
+        assert!(r.contains("c5") && !r.contains("c9"));
+        assert!(format!("{r:?}").contains("\"c4\""), "{r:?}");
+        assert_eq!(Registry::empty().kinds().count(), 0);
+        // Each law with a period takes the scenario's: a bad one is refused, naming it.
+        for kind in ["c1", "c2", "c3", "c4", "c5"] {
+            let e = r.plan(kind, &BuildArgs::new("K", -1.0)).err().unwrap();
+            assert!(e.to_string().contains("K.ts"), "{kind}: {e}");
+        }
+        let mut base = table("k = 1\nls = { a = 1, b = 2 }\n");
+        merge(&mut base, &table("ls = { a = 3 }\nz = 4\n"));
+        assert_eq!(base, table("k = 1\nz = 4\nls = { a = 3, b = 2 }\n"));
+        let settings = table("path = \"x.fmu\"\n");
+        let a = BuildArgs {
+            settings: Some(&settings),
+            ..BuildArgs::new("C3", 2e-4)
+        };
+        let e = r.plan("c3", &a).err().unwrap();
+        assert!(
+            matches!(&e, BuildError::UnknownSetting { key, .. } if key == "path"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("takes `kind`, `name`, `params`"), "{e}");
+        assert!(
+            r.plan(
+                "c3",
+                &BuildArgs {
+                    settings: Some(&toml::Table::new()),
+                    ..BuildArgs::new("C3", 2e-4)
+                }
+            )
+            .is_ok()
+        );
+    }
+
     #[test]
     fn the_overlay_changes_only_the_given_keys_and_names_unknown_ones() {
         let over = table("k_s = 150.0\nls = { tau_f = 0.02 }\n");

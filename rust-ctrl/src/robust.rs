@@ -212,6 +212,29 @@ mod tests {
         assert!(e_hat > 0.0);
     }
 
+    /// The robust term −sign(z₂)·D̂ of (40) on each side of z₂ = 0 and at 0, once D̂ has
+    /// grown (D̂' = μ|z₂|), and the names of the estimates.
+    #[test]
+    fn the_switching_term_follows_the_sign_of_z2() {
+        let mut c = RobustAdaptive::new("C5", RobustParams::default()).unwrap();
+        assert_eq!(c.theta_names(), &["B", "A", "e", "D"]);
+        let r = Reference { x: 0.1, v: 0.0, a: 0.0 };
+        for _ in 0..50 {
+            c.step(&input(0.1 + 1e-4, 0.0, r));
+        }
+        let term = |c: &mut RobustAdaptive, x: f64| {
+            let b = c.step(&input(x, 0.0, r)).breakdown;
+            (b.w_da2, b.theta[3])
+        };
+        let (w, d) = term(&mut c, 0.1 + 1e-6);
+        assert!(d > 0.0);
+        assert_eq!(w, -d, "z₂ > 0");
+        let (w, d) = term(&mut c, 0.1 - 1e-6);
+        assert_eq!(w, d, "z₂ < 0");
+        let (w, _) = term(&mut c, 0.1);
+        assert_eq!(w, 0.0, "z₂ = 0");
+    }
+
     #[test]
     fn the_terms_are_law_40() {
         let p = RobustParams::default();
