@@ -179,6 +179,26 @@ mod tests {
         assert_relative_eq!(v2, 0.0025, epsilon = 1e-12);
     }
 
+    /// The encoder's accessors and reset; the low-pass on the velocity is the Tustin filter
+    /// with `a = π·f_c·Ts`: its first output after a unit difference is `a/(1 + a)`.
+    #[test]
+    fn the_encoder_resets_and_the_velocity_low_pass_has_its_coefficient() {
+        let mut enc = Encoder::new(0.5e-6, 1e-3);
+        assert_eq!(enc.resolution(), 0.5e-6);
+        enc.read(0.0);
+        assert_eq!(enc.read(1e-6).1, 1e-3);
+        enc.reset();
+        assert_eq!(enc.read(2e-6).1, 0.0, "no previous position after a reset");
+        let (ts, fc) = (1e-3, 100.0);
+        let mut s = Sensor::new(0.0, ts, 0.0, 0).unwrap().with_velocity(1, Some(fc), ts);
+        assert_eq!(s.read(0.0), (0.0, 0.0));
+        let a = std::f64::consts::PI * fc * ts;
+        let (_, v) = s.read(1e-3); // raw difference 1 m/s
+        assert_relative_eq!(v, a / (1.0 + a), epsilon = 1e-15);
+        let (_, v2) = s.read(2e-3);
+        assert_relative_eq!(v2, ((1.0 - a) * v + a * 2.0) / (1.0 + a), epsilon = 1e-15);
+    }
+
     #[test]
     fn seeded_noise_repeats_and_seeds_differ() {
         let xs: Vec<f64> = (0..200).map(|k| k as f64 * 1e-7).collect();
