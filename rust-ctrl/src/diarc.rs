@@ -429,9 +429,9 @@ mod tests {
     }
 
     /// Drives C3 at rest on its reference (x = x_d = 0, so s = 0 and w_d = ẍ_d exactly) with
-    /// the commands `a[k]` as ẍ_d, and returns which ticks updated the estimates. Each sample
-    /// completed at tick k spans the inputs of ticks k−1 and k−2.
-    fn updates_for(c: &mut Diarc, a: &[f64]) -> Vec<bool> {
+    /// the commands `a[k]` as ẍ_d, and returns which regression each tick updated. Each
+    /// sample completed at tick k spans the inputs of ticks k−1 and k−2.
+    fn update_kinds(c: &mut Diarc, a: &[f64]) -> Vec<Update> {
         a.iter()
             .enumerate()
             .map(|(k, &a)| {
@@ -442,9 +442,14 @@ mod tests {
                 };
                 let out = c.step(&input);
                 assert_eq!(out.breakdown.w_d, a, "w_d = ẍ_d at rest on the reference");
-                out.breakdown.update != Update::None
+                out.breakdown.update
             })
             .collect()
+    }
+
+    /// Which ticks updated the estimates (see [`update_kinds`]).
+    fn updates_for(c: &mut Diarc, a: &[f64]) -> Vec<bool> {
+        update_kinds(c, a).into_iter().map(|u| u != Update::None).collect()
     }
 
     /// Lemma 2's monitor: a sample updates only when |w_d| ≥ H at *both* inputs it spans.
@@ -472,18 +477,7 @@ mod tests {
         // Both sides: w_d = +1 until tick 199, then −1 (v from above b̂_r to below b̂_l).
         let mut c = Diarc::new("C3", DiarcParams::default()).unwrap();
         let a: Vec<f64> = (0..210).map(|k| if k < 200 { 1.0 } else { -1.0 }).collect();
-        let kinds: Vec<Update> = a
-            .iter()
-            .enumerate()
-            .map(|(k, &a)| {
-                let input = Input {
-                    t: k as f64 * c.p.ts,
-                    reference: crate::interface::Reference { x: 0.0, v: 0.0, a },
-                    measured: Default::default(),
-                };
-                c.step(&input).breakdown.update
-            })
-            .collect();
+        let kinds = update_kinds(&mut c, &a);
         assert_eq!(kinds[200], Update::Right);
         assert_eq!(
             kinds[201],
