@@ -40,6 +40,11 @@ fn failed_bars_in(spec: &std::path::Path, faults: Faults) -> Vec<BarResult> {
     failed
 }
 
+/// specs/mechanisms.toml, as shipped.
+fn mechanisms_spec() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml")
+}
+
 fn names(f: &[BarResult]) -> Vec<String> {
     f.iter().map(|r| r.name.clone()).collect()
 }
@@ -163,9 +168,8 @@ fn a_weaker_robust_feedback_fails_the_max_norm_ratio() {
 /// (scenarios/mech_friction_atan.toml) C3's A ends 1.37 % off instead of 0.10 %.
 #[test]
 fn a_sign_shaped_friction_model_fails_on_a_plant_with_the_assumed_shape() {
-    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
     assert_fails_in(
-        &spec,
+        &mechanisms_spec(),
         Faults {
             sign_friction: true,
             ..Default::default()
@@ -180,9 +184,8 @@ fn a_sign_shaped_friction_model_fails_on_a_plant_with_the_assumed_shape() {
 /// direction, so forgetting winds Γ up; the next move's ‖e‖₂ goes from 0.64 to 5.8 µm.
 #[test]
 fn covariance_limiting_off_fails_when_a_held_load_winds_the_covariance_up() {
-    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
     assert_fails_in(
-        &spec,
+        &mechanisms_spec(),
         Faults {
             no_covariance_limit: true,
             ..Default::default()
@@ -221,8 +224,7 @@ fn the_disturbance_bars_follow_from_the_gains() {
     let (peak_um, rms_um) = (peak * 1e6, (rms * 1e6).hypot(own_rms_um));
     eprintln!("predicted: peak {peak_um:.3} µm, ‖e‖₂ {rms_um:.3} µm");
     assert!(delta < p.d_cm, "d̂_c can take up the step");
-    let spec_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
-    let spec = harness::check::SpecFile::load(&spec_path).unwrap();
+    let spec = harness::check::SpecFile::load(&mechanisms_spec()).unwrap();
     let bar = |metric: &str| {
         spec.bars
             .iter()
@@ -246,9 +248,8 @@ fn the_disturbance_bars_follow_from_the_gains() {
         "k_s halved predicts {} µm",
         weak_peak * 1e6
     );
-    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
     assert_fails_in(
-        &spec,
+        &mechanisms_spec(),
         Faults {
             weak_feedback: true,
             ..Default::default()
@@ -265,9 +266,8 @@ fn the_disturbance_bars_follow_from_the_gains() {
 /// to 8.50 %.
 #[test]
 fn a_monitor_checking_only_the_newer_input_fails_when_it_gates_alone() {
-    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/mechanisms.toml");
     assert_fails_in(
-        &spec,
+        &mechanisms_spec(),
         Faults {
             monitor_newer_only: true,
             ..Default::default()
