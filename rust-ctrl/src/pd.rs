@@ -90,7 +90,8 @@ mod tests {
         let p = PdParams {
             k_p: 1e4,
             k_d: 200.0,
-            k_ff: 1.0,
+            // Not 1: with k_ff = 1 and a = 0.5, `w_d − k_ff + a` would equal `w_d − k_ff·a`.
+            k_ff: 0.8,
             e_n: 2.0,
         };
         let mut pd = Pd::new("PD", p).unwrap();
@@ -100,11 +101,11 @@ mod tests {
             measured: Measurement { x: 0.1 + 1e-5, v: 0.19 },
         };
         let out = pd.step(&input);
-        let w_d = 0.5 - 1e4 * 1e-5 - 200.0 * (0.19 - 0.2);
+        let w_d = 0.4 - 1e4 * 1e-5 - 200.0 * (0.19 - 0.2);
         assert!((out.v - w_d / 2.0).abs() < 1e-12, "{}", out.v);
         assert!((out.breakdown.w_d - w_d).abs() < 1e-12);
-        assert!((out.breakdown.w_da1 - 0.5).abs() < 1e-12, "the feedforward k_ff·a");
-        assert!((out.breakdown.w_ds - (w_d - 0.5)).abs() < 1e-12, "the feedback");
+        assert!((out.breakdown.w_da1 - 0.4).abs() < 1e-12, "the feedforward k_ff·a");
+        assert!((out.breakdown.w_ds - (w_d - 0.4)).abs() < 1e-12, "the feedback");
         assert!(
             (out.breakdown.s - (0.19 - 0.2)).abs() < 1e-12,
             "s is the velocity error"

@@ -322,6 +322,53 @@ mod tests {
         );
     }
 
+    fn pair(omega2: f64, phase2: f64) -> Sinusoids {
+        Sinusoids {
+            offset: 0.0,
+            terms: vec![
+                Sine {
+                    amplitude: 1.0,
+                    omega: 1.0,
+                    phase: 0.0,
+                },
+                Sine {
+                    amplitude: 1.0,
+                    omega: omega2,
+                    phase: phase2,
+                },
+            ],
+        }
+    }
+
+    /// The common period is a multiple of the first term's period 2π/ω₁ (not of ω₁ itself),
+    /// every term a whole number of cycles in it to 1e-9 of those cycles.
+    #[test]
+    fn the_common_period_is_whole_cycles_of_every_term_to_1e9() {
+        use std::f64::consts::TAU;
+        // ω = 1 and 2: 2π. ω = 1 and 4/3 written to ten digits: 3 cycles of the first, the
+        // second's 3.999999999 cycles whole to 1e-9 × 4.
+        assert_relative_eq!(pair(2.0, 0.0).period().unwrap(), TAU, epsilon = 1e-12);
+        assert_relative_eq!(pair(1.333_333_333, 0.0).period().unwrap(), 3.0 * TAU, epsilon = 1e-9);
+        // ω₂ = 1 + 1/(2π) makes 1.159… cycles in 2π: a remainder of 1 rad, not a whole cycle.
+        assert_eq!(pair(1.0 + 1.0 / TAU, 0.0).period(), None);
+    }
+
+    /// A common period longer than the sampled ticks is not sampled: the range is the bound,
+    /// the sum of the amplitudes, though the sum sin θ + cos 2θ never reaches it (its maximum
+    /// is 1.125 at sin θ = 1/4).
+    #[test]
+    fn a_period_beyond_the_sampled_ticks_takes_the_bound() {
+        let ts = 2e-4;
+        let slow = pair(2.0, std::f64::consts::FRAC_PI_2);
+        let mut s = slow.clone();
+        for t in &mut s.terms {
+            t.omega *= std::f64::consts::TAU / 1000.0; // a 1000 s period: 5·10⁶ ticks
+        }
+        let tr = Trajectory::Sinusoids(s);
+        assert_eq!(tr.sampled_range(ts, 10_000_000), tr.range());
+        assert_eq!(tr.range().1, 2.0);
+    }
+
     /// The minimum-jerk profile at known instants, the segment bookkeeping (which move, the
     /// move back with `repeat`, the wrap, the end), and the period.
     #[test]

@@ -489,6 +489,14 @@ mod tests {
                 .err(),
             Some(RegistryError::BadName("my kind".into()))
         );
+        // Letters, digits, '_' and '-' make a kind.
+        for ok in ["my_kind", "my-kind", "K2"] {
+            assert!(
+                r.register(ok, "X", |a| Ok(Pd::new(a.name, PdParams::default())?))
+                    .is_ok(),
+                "{ok}"
+            );
+        }
         r.replace("c3", "C3", |a| Ok(Pd::new(a.name, PdParams::default())?));
         assert_eq!(
             r.build("c3", &BuildArgs::new("C3", 2e-4)).unwrap().theta_names().len(),

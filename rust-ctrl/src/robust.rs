@@ -255,6 +255,32 @@ mod tests {
         assert_relative_eq!(d1, p.ts * p.mu * z2.abs(), epsilon = 1e-15);
     }
 
+    /// The adaptation of (40), one explicit Euler step at Ts after the output: the next
+    /// tick reports ê + Ts·(−β·w_d·z₂) and θ̂_p + Γ·φᵀ·z₂·Ts.
+    #[test]
+    fn the_estimates_adapt_by_one_euler_step_of_law_40() {
+        let p = RobustParams {
+            gamma: [10.0, 30.0],
+            ..RobustParams::default()
+        };
+        let mut c = RobustAdaptive::new("C5", p.clone()).unwrap();
+        let r = Reference { x: 0.1, v: 0.2, a: 0.3 };
+        let (x, xdot) = (0.1 + 2e-6, 0.2 - 1e-3);
+        let b = c.step(&input(x, xdot, r)).breakdown;
+        let z2 = b.s;
+        let next = c.step(&input(x, xdot, r)).breakdown.theta;
+        assert_relative_eq!(next[2], p.e0 + p.ts * (-p.beta * b.w_d * z2), epsilon = 1e-15);
+        let phi = [-xdot, -s_f(xdot)];
+        for i in 0..2 {
+            assert_relative_eq!(
+                next[i],
+                p.theta_p0[i] + p.gamma[i] * phi[i] * z2 * p.ts,
+                epsilon = 1e-15
+            );
+        }
+        assert!(next[2] != p.e0 && next[0] != p.theta_p0[0] && next[1] != p.theta_p0[1]);
+    }
+
     #[test]
     fn the_projection_keeps_e_hat_in_its_bounds_and_reset_restores_the_start() {
         let mut c = RobustAdaptive::new("C5", RobustParams::default()).unwrap();

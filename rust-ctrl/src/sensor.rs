@@ -208,6 +208,14 @@ mod tests {
         };
         assert_eq!(run(7), run(7));
         assert_ne!(run(7), run(8));
+        // The noise is added to the position: the stream of Normal(0, σ) over ChaCha8
+        // seeded with the seed, sample by sample (no quantization here).
+        let mut bare = Sensor::new(0.0, 2e-4, 1e-6, 7).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = Normal::new(0.0, 1e-6).unwrap();
+        for &x in &xs[..20] {
+            assert_eq!(bare.read(x + 0.1).0, x + 0.1 + n.sample(&mut rng));
+        }
         // Every reading is a whole number of counts.
         for q in run(7) {
             let counts = q / 0.5e-6;
