@@ -16,6 +16,12 @@ use harness::sweep::Shard;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// A default of one controller parameter for every [[controllers]] entry of the given
+    /// kinds in every scenario the command loads (a key an entry sets itself keeps its
+    /// value): KIND[,KIND...].KEY=VALUE, VALUE in TOML. Repeatable. E.g. C1, C2 and C4 under the other reading of their E bound:
+    /// --params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'
+    #[arg(long = "params", global = true, value_name = "KINDS.KEY=VALUE")]
+    pub params: Vec<String>,
 }
 
 /// Flags every command that runs something has.

@@ -250,7 +250,16 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
     }
     fixed_mmap_threshold();
     watch_signals();
-    let env = cmd::Env::new(registry, defaults, &STOP);
+    let mut env = cmd::Env::new(registry, defaults, &STOP);
+    for p in &cli.params {
+        match harness::experiment::ParamOverlay::parse(p) {
+            Ok(o) => env.ctx.params.push(o),
+            Err(e) => {
+                say_err!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
     match cmd::run(cli.command, &env) {
         Ok(code) => code,
         Err(e) => {

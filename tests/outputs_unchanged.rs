@@ -18,6 +18,12 @@
 //!   was changed on purpose is listed, with the reason, in `tests/golden/changed_messages.toml`
 //!   (it must still name file, key and value: `tests/bad_input.rs` checks that).
 //!
+//! Changed on purpose since, each shown here to be the only change:
+//! - issue 19's default bound on the E of C1, C2 and C4: every case but the bad inputs runs
+//!   under the former bound ([`FORMER_E_BOUNDS`], the command line's `--params`);
+//! - issue 19's effects in the hardware-like profile: the ablation's rows are compared one
+//!   by one, all but the whole profile's ([`CHANGED_ABLATION_ROWS`]) as they were.
+//!
 //! Re-recording (only ever from the old binary): `GOLDEN_RECORD=1 GOLDEN_BIN=<binary>
 //! cargo test --test outputs_unchanged`.
 use std::collections::BTreeMap;
@@ -43,6 +49,31 @@ struct Ran {
     code: Option<i32>,
     stdout: String,
     stderr: String,
+}
+
+/// Issue 19 moved the default bound on C1's, C2's and C4's E from [1.0, 2.0] to (38)'s
+/// [1.2, 1.9] (see `rust_ctrl::lumped::LumpedParams::theta_min`). Every case but the bad
+/// inputs runs under the former reading, so that everything else is shown unchanged.
+const FORMER_E_BOUNDS: [&str; 4] = [
+    "--params",
+    "c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]",
+    "--params",
+    "c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]",
+];
+
+/// The metadata key the runs under [`FORMER_E_BOUNDS`] add to their logs (the command line's
+/// `--params`): left out of the digest.
+const COMMAND_PARAMS_KEY: &str = "command_params";
+
+/// The ablation's rows that issue 19 changed on purpose: the whole profile gained its
+/// effects (every row that existed before must be as it was).
+const CHANGED_ABLATION_ROWS: [&str; 1] = ["\"hardware-like (all)\""];
+
+/// The gantry-suite binary under the former reading of the E bound.
+fn suite_former(dir: &Path, args: &[&str]) -> Ran {
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(FORMER_E_BOUNDS);
+    suite(dir, &all)
 }
 
 fn suite(dir: &Path, args: &[&str]) -> Ran {
@@ -103,11 +134,9 @@ fn mcap_digest(path: &Path) -> String {
                     origin = o.parse().unwrap();
                 }
                 h.update(m.name.as_bytes());
-                for (k, v) in m
-                    .metadata
-                    .iter()
-                    .filter(|(k, _)| !VERSION_KEYS.contains(&k.as_str()) && k.as_str() != ORIGIN_KEY)
-                {
+                for (k, v) in m.metadata.iter().filter(|(k, _)| {
+                    !VERSION_KEYS.contains(&k.as_str()) && k.as_str() != ORIGIN_KEY && k.as_str() != COMMAND_PARAMS_KEY
+                }) {
                     h.update(k.as_bytes());
                     h.update([0]);
                     h.update(v.as_bytes());
@@ -157,19 +186,21 @@ fn summary_figures(out: &Path) -> Value {
     Value::Array(runs)
 }
 
-fn record_all() -> BTreeMap<String, Value> {
+/// Every case; with `known`, only the sweeps it has (a sweep added since has no "before",
+/// and running it here would only cost time).
+fn record_all(known: Option<&BTreeMap<String, Value>>) -> BTreeMap<String, Value> {
     let tmp = tempfile::tempdir().unwrap();
     let t = |name: &str| tmp.path().join(name).display().to_string();
     let mut g = BTreeMap::new();
     let r = root();
 
     let out = t("compare");
-    let ran = suite(&r, &["compare", "--out", &out]);
+    let ran = suite_former(&r, &["compare", "--out", &out]);
     g.insert(
         "compare".into(),
         json!({ "exit": ran.code, "runs": summary_figures(Path::new(&out)) }),
     );
-    let ran = suite(&r, &["review", "--json", &format!("{out}/exp1_C3.mcap")]);
+    let ran = suite_former(&r, &["review", "--json", &format!("{out}/exp1_C3.mcap")]);
     let mut review: Value = serde_json::from_str(&ran.stdout).unwrap();
     review.as_object_mut().unwrap().remove("file");
     // The message counts of the channels added for Foxglove are not 016a443's.
@@ -191,7 +222,7 @@ fn record_all() -> BTreeMap<String, Value> {
             continue;
         }
         let out = t(&format!("run-{stem}"));
-        let ran = suite(&r, &["run", &format!("scenarios/{stem}.toml"), "--out", &out]);
+        let ran = suite_former(&r, &["run", &format!("scenarios/{stem}.toml"), "--out", &out]);
         assert_eq!(ran.code, Some(0), "run {stem}: {}", ran.stderr);
         g.insert(
             format!("run/{stem}"),
@@ -200,7 +231,7 @@ fn record_all() -> BTreeMap<String, Value> {
     }
 
     let out = t("check");
-    let ran = suite(&r, &["check", "specs/paper.toml", "--out", &out]);
+    let ran = suite_former(&r, &["check", "specs/paper.toml", "--out", &out]);
     let bars: Vec<&str> = ran
         .stdout
         .lines()
@@ -216,8 +247,11 @@ fn record_all() -> BTreeMap<String, Value> {
     sweeps.sort();
     for f in &sweeps {
         let stem = f.file_stem().unwrap().to_string_lossy().to_string();
+        if known.is_some_and(|k| !k.contains_key(&format!("sweep/{stem}"))) {
+            continue;
+        }
         let out = t(&format!("sweep-{stem}"));
-        let ran = suite(&r, &["sweep", &format!("scenarios/sweeps/{stem}.toml"), "--out", &out]);
+        let ran = suite_former(&r, &["sweep", &format!("scenarios/sweeps/{stem}.toml"), "--out", &out]);
         assert_eq!(ran.code, Some(0), "sweep {stem}: {}", ran.stderr);
         let csv = std::fs::read_to_string(Path::new(&out).join("sweep.csv")).unwrap();
         let mut table: Value =
@@ -232,7 +266,7 @@ fn record_all() -> BTreeMap<String, Value> {
     }
 
     let out = t("ablation");
-    let ran = suite(&r, &["ablation", "--out", &out]);
+    let ran = suite_former(&r, &["ablation", "--out", &out]);
     let read = |f: &str| std::fs::read_to_string(Path::new(&out).join(f)).unwrap();
     g.insert(
         "ablation".into(),
@@ -272,13 +306,18 @@ struct ChangedMessage {
 #[test]
 fn every_output_is_what_it_was_before_the_refit() {
     let golden = root().join("tests/golden/outputs.json");
-    let now = record_all();
-    if std::env::var_os("GOLDEN_RECORD").is_some() {
+    let recording = std::env::var_os("GOLDEN_RECORD").is_some();
+    let before: BTreeMap<String, Value> = if recording {
+        BTreeMap::new()
+    } else {
+        serde_json::from_str(&std::fs::read_to_string(&golden).unwrap()).unwrap()
+    };
+    let now = record_all((!recording).then_some(&before));
+    if recording {
         std::fs::write(&golden, serde_json::to_string_pretty(&now).unwrap() + "\n").unwrap();
         eprintln!("recorded {} cases into {}", now.len(), golden.display());
         return;
     }
-    let before: BTreeMap<String, Value> = serde_json::from_str(&std::fs::read_to_string(&golden).unwrap()).unwrap();
     let changed: Changed =
         toml::from_str(&std::fs::read_to_string(root().join("tests/golden/changed_messages.toml")).unwrap()).unwrap();
     let may_change: Vec<&str> = changed.message.iter().map(|m| m.case.as_str()).collect();
@@ -291,6 +330,33 @@ fn every_output_is_what_it_was_before_the_refit() {
         if case.starts_with("bad/") && may_change.contains(&case.strip_prefix("bad/").unwrap()) {
             if was["exit"] != is["exit"] {
                 diffs.push(format!("{case}: exit {} before, {} now", was["exit"], is["exit"]));
+            }
+            continue;
+        }
+        if case == "ablation" {
+            // Row by row: each row of before as it was, but those changed on purpose.
+            if was["exit"] != is["exit"] {
+                diffs.push(format!("ablation: exit {} before, {} now", was["exit"], is["exit"]));
+            }
+            let rows = |v: &Value| -> BTreeMap<String, String> {
+                v["csv"]
+                    .as_str()
+                    .unwrap_or("")
+                    .lines()
+                    .map(|l| (l.split(',').next().unwrap_or("").to_string(), l.to_string()))
+                    .collect()
+            };
+            let (rb, rn) = (rows(was), rows(is));
+            for (name, line) in &rb {
+                if CHANGED_ABLATION_ROWS.contains(&name.as_str()) {
+                    continue;
+                }
+                if rn.get(name) != Some(line) {
+                    diffs.push(format!(
+                        "ablation row {name}:\n--- before\n{line}\n--- now\n{}",
+                        rn.get(name).map_or("(missing)", String::as_str)
+                    ));
+                }
             }
             continue;
         }

@@ -36,6 +36,7 @@ fn main() {
         steps: n,
         decimate: 1,
         two_axis: false,
+        command_params: vec![],
     };
     // Every channel a run's log has: the frames of /tf (100 Hz) and the attachments too.
     let (bodies, tool) = g.frame_names();

@@ -126,6 +126,56 @@ impl Profile {
                 },
             ));
         }
+        // The effects of issue 19, each alone, in the order of the drive chain.
+        if let Some(fr) = e.friction {
+            let name = match fr {
+                crate::effects::Friction::Atan { .. } => "friction atan".to_string(),
+                crate::effects::Friction::Lugre(l) => format!("friction LuGre (F_s = {}·F_c)", l.static_ratio),
+            };
+            rows.push((
+                name,
+                Effects {
+                    friction: Some(fr),
+                    ..none.clone()
+                },
+            ));
+        }
+        if let Some(d) = e.dac {
+            rows.push((
+                format!("DAC {} bit", d.bits),
+                Effects {
+                    dac: Some(d),
+                    ..none.clone()
+                },
+            ));
+        }
+        if e.amplifier.is_some() {
+            rows.push((
+                "amplifier".into(),
+                Effects {
+                    amplifier: e.amplifier,
+                    ..none.clone()
+                },
+            ));
+        }
+        if e.force_constant.is_some() {
+            rows.push((
+                "force constant".into(),
+                Effects {
+                    force_constant: e.force_constant,
+                    ..none.clone()
+                },
+            ));
+        }
+        if e.interpolation.is_some() {
+            rows.push((
+                "encoder interpolation".into(),
+                Effects {
+                    interpolation: e.interpolation.clone(),
+                    ..none.clone()
+                },
+            ));
+        }
         for x in &self.extra {
             rows.push((format!("{} (extra)", x.name), x.effects.clone()));
         }

@@ -36,6 +36,9 @@ use crate::sim::{LoopSpec, XLoopSpec};
 pub struct Context {
     pub registry: Registry,
     pub default_model: PathBuf,
+    /// The command line's `--params` (see [`ParamOverlay`]): laid over the `params` of every
+    /// `[[controllers]]` entry of the kinds they name, in every scenario loaded.
+    pub params: Vec<ParamOverlay>,
 }
 
 impl Context {
@@ -43,7 +46,62 @@ impl Context {
         Self {
             registry,
             default_model: default_model.into(),
+            params: vec![],
         }
+    }
+}
+
+/// `KINDS.KEY=VALUE` from the command line: a default of one controller parameter for every
+/// entry of the given kinds (`c1,c2,c4.theta_min=[0.7, 0.1, 1.0, -2.0]`, `c3.ls.rho_m=1e300`),
+/// laid under the entry's own `params` (a key the entry sets keeps the entry's value), so
+/// that a whole spec can be run under another reading of a default without a copy of its
+/// scenarios. VALUE is a TOML value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamOverlay {
+    pub kinds: Vec<String>,
+    /// The key path under `params`, as a nested table holding the value.
+    pub table: toml::Table,
+    /// As written, for messages.
+    pub text: String,
+}
+
+impl ParamOverlay {
+    /// Parses `KINDS.KEY=VALUE`; the error says what is wrong with `text`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let form = "the form KIND[,KIND...].KEY[.KEY...]=VALUE, e.g. c1,c2,c4.theta_min=[0.7,0.1,1.2,-2.0]";
+        let (lhs, rhs) = text
+            .split_once('=')
+            .ok_or_else(|| format!("--params {text:?}: no '=' ({form})"))?;
+        let (kinds, path) = lhs
+            .trim()
+            .split_once('.')
+            .ok_or_else(|| format!("--params {text:?}: no '.' between the kinds and the key ({form})"))?;
+        let kinds: Vec<String> = kinds.split(',').map(|k| k.trim().to_string()).collect();
+        let keys: Vec<&str> = path.split('.').map(str::trim).collect();
+        if kinds.iter().any(String::is_empty) || keys.iter().any(|k| k.is_empty()) {
+            return Err(format!("--params {text:?}: an empty kind or key ({form})"));
+        }
+        let value: toml::Table = toml::from_str(&format!("v = {}", rhs.trim())).map_err(|e| {
+            format!(
+                "--params {text:?}: {:?} is not a TOML value: {}",
+                rhs.trim(),
+                e.message()
+            )
+        })?;
+        let mut v = value["v"].clone();
+        for k in keys.iter().rev() {
+            let mut t = toml::Table::new();
+            t.insert((*k).to_string(), v);
+            v = toml::Value::Table(t);
+        }
+        let toml::Value::Table(table) = v else {
+            unreachable!("at least one key")
+        };
+        Ok(Self {
+            kinds,
+            table,
+            text: text.to_string(),
+        })
     }
 }
 
@@ -192,6 +250,9 @@ pub struct Experiment {
     pub controllers: Vec<ControllerPlan>,
     /// X's controller in a two-axis run.
     pub x_axis: Option<ControllerPlan>,
+    /// The command line's `--params` ([`Context::params`]) that applied to a controller of
+    /// this scenario, as written (recorded in logs).
+    pub command_params: Vec<String>,
 }
 
 /// The model's truth of an estimate named `name` (see the module comment), for an axis
@@ -379,6 +440,21 @@ impl Experiment {
         ctx: &Context,
         over: &Overrides,
     ) -> Result<Self, HarnessError> {
+        let mut file = file;
+        // The command line's `--params`, under the entries' own.
+        let mut command_params = vec![];
+        for o in &ctx.params {
+            if file.controllers.iter().any(|c| o.kinds.contains(&c.kind)) {
+                command_params.push(o.text.clone());
+            }
+            for c in file.controllers.iter_mut().filter(|c| o.kinds.contains(&c.kind)) {
+                let mut t = o.table.clone();
+                if let Some(own) = &c.params {
+                    rust_ctrl::registry::merge(&mut t, own);
+                }
+                c.params = Some(t);
+            }
+        }
         let in_file = |e: SettingError| e.in_file(path);
         let rule = |key: &str, msg: String| HarnessError::rule(path, key, msg);
         // 1. The file's keys and the loop's settings.
@@ -645,6 +721,7 @@ impl Experiment {
             loop_spec,
             controllers,
             x_axis,
+            command_params,
         })
     }
 

@@ -64,7 +64,7 @@
 //! | [`variant`]    | model variants by MjSpec editing: payloads, squareness, yaw, tool     |
 //! | [`fmu`]        | FMI 2.0 and 3.0 co-simulation FMUs as controllers (`kind = "fmu"`)  |
 //! | [`mjcf`]       | the names the harness looks for in a model                           |
-//! | [`effects`]    | hardware effects: cogging, ripple, delay, noise, f_u(t), resonance  |
+//! | [`effects`]    | hardware effects: cogging, ripple, delay, noise, f_u(t), resonance, friction (atan, LuGre), DAC, amplifier, force constant, encoder interpolation |
 //! | [`sim`]        | the closed loop of one or both axes, its trace, divergence checks     |
 //! | [`crossaxis`]  | tool-point and contour errors, the mechanisms' analytic estimates     |
 //! | [`runner`]     | runs every (experiment, controller) pair in parallel                 |

@@ -308,6 +308,7 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
                 steps: spec.steps(),
                 decimate: l.options.decimate(),
                 two_axis: spec.x_axis.is_some(),
+                command_params: e.command_params.clone(),
             };
             let mut sink = McapSink::create_with(&path, &header, l.options, &log_extras(e)?)?;
             let r = lp.run_axes(spec, ctrl.as_mut(), cx, &mut sink, opts.stop);

@@ -32,7 +32,7 @@ use rust_ctrl::reference::Trajectory;
 use rust_ctrl::sensor::Sensor;
 use rust_ctrl::tick::TickCore;
 
-use crate::effects::{Disturbance, Effects};
+use crate::effects::{AmplifierState, Disturbance, Effects, FrictionForce};
 use crate::error::{HarnessError, SettingError};
 use crate::model::Gantry;
 use rust_ctrl::norms::Norms;
@@ -177,9 +177,18 @@ impl LoopSpec {
         Ok(())
     }
 
-    /// What the settings need of the model: every reference inside its axis's travel, and a
-    /// tool site for a two-axis run.
+    /// What the settings need of the model: every reference inside its axis's travel, a
+    /// tool site for a two-axis run, and a LuGre friction's bristle spring stable on the
+    /// carriage at the physics step.
     pub fn check_model(&self, g: &Gantry) -> Result<(), SettingError> {
+        if let Some(fr) = self.effects.friction {
+            FrictionForce::new(
+                fr,
+                g.truth_y.a * g.truth_y.mass,
+                g.truth_y.mass,
+                self.ts / g.substeps as f64,
+            )?;
+        }
         let within = |key: &str, axis: &str, traj: &Trajectory, range: Option<[f64; 2]>| {
             if let Some([lo, hi]) = range {
                 let (min, max) = traj.sampled_range(self.ts, self.steps());
@@ -670,9 +679,17 @@ impl<'g> AxisLoop<'g> {
         let force_per_accel = g.truth_y.mass;
         let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
         let per_step_force = fx.has_per_step_force();
+        let per_step_drive = fx.has_per_step_drive();
         let gear = g.truth_y.e * g.truth_y.mass;
+        // The physics step, which the amplifier and a friction shape integrate over.
+        let h = spec.ts / g.substeps as f64;
         // The Coulomb level a friction shape applies (taken out of MuJoCo: `Gantry::take_friction`).
         let f_c = g.truth_y.a * g.truth_y.mass;
+        let mut friction = fx
+            .friction
+            .map(|fr| FrictionForce::new(fr, f_c, g.truth_y.mass, h))
+            .transpose()?;
+        let mut amplifier = fx.amplifier.map(|a| AmplifierState::new(a, h));
         // The X loop's state, allocated up front like the trace.
         let mut xs = match (&spec.x_axis, ctrl_x) {
             (Some(xl), Some(ctrl)) => {
@@ -720,7 +737,16 @@ impl<'g> AxisLoop<'g> {
             let r = spec.trajectory.at(t);
             let x = self.data.qpos()[iq];
             let xdot = self.data.qvel()[idof];
-            let y = core.tick(t, r, x, ctrl);
+            // What the encoder reads: the true position with its sub-division error, if any.
+            let read = match &fx.interpolation {
+                Some(i) => {
+                    let mut read = x;
+                    i.add_to(&mut read, x);
+                    read
+                }
+                None => x,
+            };
+            let y = core.tick(t, r, read, ctrl);
             if !y.out.v.is_finite() {
                 return Err(HarnessError::Diverged {
                     step: k,
@@ -728,7 +754,11 @@ impl<'g> AxisLoop<'g> {
                     what: format!("controller {} output v = {}{}", ctrl.name(), y.out.v, reason(ctrl)),
                 });
             }
-            let w = y.w;
+            // The converter writes D(v) (delayed, if so) at the control instant.
+            let w = match &fx.dac {
+                Some(d) => d.convert(y.w),
+                None => y.w,
+            };
             self.data.ctrl_mut()[ia] = w;
             saturation.count(w, y_limit, t);
             let mut x_tick = XTick::default();
@@ -796,11 +826,25 @@ impl<'g> AxisLoop<'g> {
                 next_change += 1;
             }
             for _ in 0..g.substeps {
+                let mut motor = w;
+                if per_step_drive {
+                    // The amplifier's mean output over the step, scaled by the force
+                    // constant where the carriage is.
+                    let y = self.data.qpos()[iq];
+                    if let Some(a) = amplifier.as_mut() {
+                        motor = a.step(motor);
+                    }
+                    if let Some(k) = &fx.force_constant {
+                        motor *= k.factor(y);
+                    }
+                    self.data.ctrl_mut()[ia] = motor;
+                }
                 if per_step_force {
                     // Cogging and ripple depend on the position, a friction shape on the
                     // velocity: computed before every physics step.
                     let (y, ydot) = (self.data.qpos()[iq], self.data.qvel()[idof]);
-                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, ydot, gear * w, f_c);
+                    let fr = friction.as_mut().map_or(0.0, |f| f.step(ydot, h));
+                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, fr, gear * motor);
                 }
                 self.data.step();
             }

@@ -58,9 +58,21 @@ pub struct LumpedParams {
     pub d_cm: f64,
     /// θ̂(0) = [B, A, E, f_N], Section IV: [0.8, 0.23, 1.55, 0].
     pub theta0: [f64; 4],
-    /// Bounds on [B, A, E, f_N]. B and A as in (38); E ∈ [1.0, 2.0] m/s²/V around the
-    /// identified 1.55 (the paper gives none; the span matches (38)'s slope range, ±30 %);
-    /// f_N ∈ [−2, 2] m/s² like d̂_c's bound d_cM.
+    /// Bounds on [B, A, E, f_N]. B and A as in (38); f_N ∈ [−2, 2] m/s² like d̂_c's bound
+    /// d_cM.
+    ///
+    /// E ∈ [1.2, 1.9] m/s²/V. The paper gives no bound on E for C1, C2 and C4. The reading
+    /// chosen (issue 19): (38)'s bounds on the E-folded slopes, m_r ∈ [1.2, 1.7] and
+    /// m_l ∈ [1.2, 1.9], bound the same quantity: the gain from the command (V) to the
+    /// acceleration (m/s²), which (37) writes as E·m and C1's model, having no dead-zone,
+    /// writes as E. Section IV-B says the bounds of Exp. II are "chosen as similar as that
+    /// of (38)", and an independent reproduction stops C1's Ê at 1.2 too. Until issue 19
+    /// the suite used E ∈ [1.0, 2.0] (the identified 1.55 ± 30 %, a span of its own); C1
+    /// ends on the lower bound under both, so its figure depends on the choice:
+    /// `--params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params
+    /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs the former reading (the closing note of
+    /// issue 19 gives Table I and the default spec under both). The upper bound is never
+    /// reached (C2's and C4's Ê stay near 1.55); 1.9 keeps every slope of (38) inside.
     pub theta_min: [f64; 4],
     pub theta_max: [f64; 4],
     /// Diagonal of Γ(0) = 1000·I₄.
@@ -78,8 +90,8 @@ impl Default for LumpedParams {
             gamma: 1000.0,
             d_cm: 2.0,
             theta0: [0.8, 0.23, 1.55, 0.0],
-            theta_min: [0.7, 0.1, 1.0, -2.0],
-            theta_max: [1.0, 0.4, 2.0, 2.0],
+            theta_min: [0.7, 0.1, 1.2, -2.0],
+            theta_max: [1.0, 0.4, 1.9, 2.0],
             gamma0: [1000.0; 4],
             ls: LsParams::default(),
             inverse: InverseMode::None,

@@ -11,7 +11,12 @@
 //! | `noise_std` | measurement noise beyond quantization | Gaussian (m) added before the 0.5 µm rounding, independent of `sensor.noise_std` (their variances add) |
 //! | `velocity_window`, `velocity_cutoff_hz` | the velocity estimate | `(q_k − q_{k−N})/(N·Ts)`, then optionally a first-order low-pass (Tustin) |
 //! | `f_u = {kind = "cutting", …}`, `{kind = "sine", …}` or `{kind = "step", at, before, after}` | a time-varying lumped disturbance | applied as the force `M·f_u(t)` (see [`TimeFu`]) |
-//! | `friction = {shape = "atan", gain}` | dry friction of the assumed shape | the joint's frictionloss F_c moved out of MuJoCo and applied as `−F_c·(2/π)·atan(gain·ẋ)` every physics step (see [`Friction`]) |
+//! | `friction = {shape = "atan", gain}` | dry friction of the assumed shape | the joint's frictionloss F_c moved out of MuJoCo and applied as `−F_c·(2/π)·atan(gain·ẋ)` every physics step (see [`friction`]) |
+//! | `friction = {shape = "lugre", static_ratio, stribeck_velocity, exponent, presliding, damping_ratio}` | Stribeck friction and pre-sliding | the frictionloss F_c applied through a LuGre bristle model with static friction `static_ratio·F_c` (see [`friction`]) |
+//! | `dac = {bits, range}` | the output converter | `D(v)` rounded to the codes of a `bits`-bit converter over ±range V (see [`drive`]) |
+//! | `amplifier = {bandwidth_hz, order, damping_ratio, saturation, slew_rate}` | the current amplifier | saturation, a first- or second-order current loop and a rate limit between the converter and the motor, integrated within each physics step (see [`drive`]) |
+//! | `force_constant = {gradient, amplitude, pitch, phase}` | the motor's force constant along the travel | the motor force scaled by `1 + gradient·y + amplitude·sin(2π·y/pitch + φ)` (see [`drive`]) |
+//! | `interpolation = {amplitude, pitch, harmonics, phase}` | the encoder's sub-division error | `x + A·Σ_h c_h·sin(2π·h·x/pitch + φ)` (m) read in place of `x`, before noise and quantization: periodic in the grating's signal period |
 //! | `resonance = {frequency_hz, damping_ratio}` | structural resonance | the 5 kg load mounted on the Y carriage through a spring-damper along y instead of rigidly (a slide joint with stiffness and damping in the variant) |
 //!
 //! The resonance keeps the Y axis's ground truth: MuJoCo's `dof_M0` of `y` still counts the
@@ -20,13 +25,21 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SettingError;
 
-/// Cogging force of an iron-core linear motor: `A·Σ_h c_h·sin(2π·h·y/pitch + φ)` (N).
+pub mod drive;
+pub mod friction;
+
+pub use drive::{Amplifier, AmplifierState, Dac, ForceConstant};
+pub use friction::{Friction, FrictionForce, LuGre};
+
+/// A position-periodic quantity `A·Σ_h c_h·sin(2π·h·y/pitch + φ)`: the cogging force of an
+/// iron-core linear motor (N, `pitch` the magnet pitch the forcer's teeth see) and the
+/// encoder's sub-division error (m, `pitch` the signal period of the grating).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Cogging {
-    /// Amplitude A (N) of the first harmonic.
+pub struct Periodic {
+    /// Amplitude A of the first harmonic.
     pub amplitude: f64,
-    /// Spatial period (m): the magnet pitch the forcer's teeth see.
+    /// Spatial period (m).
     pub pitch: f64,
     /// Relative amplitudes c_h of harmonics 1, 2, … (default `[1]`).
     #[serde(default = "one_harmonic")]
@@ -38,6 +51,44 @@ pub struct Cogging {
 
 fn one_harmonic() -> Vec<f64> {
     vec![1.0]
+}
+
+/// The cogging force (N) of `effects.cogging`.
+pub type Cogging = Periodic;
+/// The encoder's sub-division error (m) of `effects.interpolation`.
+pub type Interpolation = Periodic;
+
+impl Periodic {
+    /// Adds the value at `y` to `acc`, harmonic by harmonic.
+    #[inline]
+    pub fn add_to(&self, acc: &mut f64, y: f64) {
+        let k = std::f64::consts::TAU * y / self.pitch;
+        for (h, ch) in self.harmonics.iter().enumerate() {
+            *acc += self.amplitude * ch * ((h + 1) as f64 * k + self.phase).sin();
+        }
+    }
+
+    /// Range checks, naming `effects.<key>.<field>`.
+    fn validate(&self, key: &str) -> Result<(), SettingError> {
+        let bad = |k: &str, v: String, why: &str| Err(SettingError::new(format!("effects.{key}.{k}"), v, why));
+        if !self.amplitude.is_finite() {
+            return bad("amplitude", self.amplitude.to_string(), "must be a finite number");
+        }
+        if !(self.pitch.is_finite() && self.pitch > 0.0) {
+            return bad("pitch", self.pitch.to_string(), "must be a positive number");
+        }
+        if !self.phase.is_finite() {
+            return bad("phase", self.phase.to_string(), "must be a finite number");
+        }
+        if self.harmonics.is_empty() || self.harmonics.len() > 16 || !self.harmonics.iter().all(|h| h.is_finite()) {
+            return bad(
+                "harmonics",
+                format!("{:?}", self.harmonics),
+                "must be 1 to 16 finite relative amplitudes",
+            );
+        }
+        Ok(())
+    }
 }
 
 /// Force ripple: `fraction·F_motor·sin(2π·y/pitch)`.
@@ -179,30 +230,6 @@ pub struct Resonance {
     pub damping_ratio: f64,
 }
 
-/// The Y axis's dry friction in another shape than MuJoCo's: MuJoCo's `frictionloss` is a
-/// constraint that acts like `F_c·sign(ẋ)` while sliding and holds the carriage at rest up
-/// to F_c. With `friction` set, the joint's frictionloss F_c is taken out of MuJoCo (set to
-/// 0 in the run's model) and applied instead, every physics step, as a force of this shape.
-/// The truth keeps A = F_c/M, the Coulomb level the paper's `A·S_f(ẋ)` scales.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Friction {
-    /// `F = −F_c·(2/π)·atan(gain·ẋ)`: with gain 900 s/m, the shape S_f the paper's
-    /// controllers assume, which differs from sign(ẋ) below about 5 mm/s (0.86 there,
-    /// 0.5 at 1.1 mm/s). A plant that has it makes the assumed shape testable.
-    Atan { gain: f64 },
-}
-
-impl Friction {
-    /// The friction force (N) on the joint at velocity `xdot` (m/s) for a Coulomb level `f_c` (N).
-    #[inline]
-    pub fn force(&self, f_c: f64, xdot: f64) -> f64 {
-        match *self {
-            Friction::Atan { gain } => -f_c * std::f64::consts::FRAC_2_PI * (gain * xdot).atan(),
-        }
-    }
-}
-
 /// Every effect; the default is none of them (the ideal plant).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -219,8 +246,16 @@ pub struct Effects {
     pub velocity_cutoff_hz: Option<f64>,
     pub f_u: Option<TimeFu>,
     pub resonance: Option<Resonance>,
-    /// The dry friction's shape, in place of MuJoCo's (see [`Friction`]).
+    /// The dry friction's shape, in place of MuJoCo's (see [`friction`]).
     pub friction: Option<Friction>,
+    /// The output converter (see [`drive`]).
+    pub dac: Option<Dac>,
+    /// The current amplifier (see [`drive`]).
+    pub amplifier: Option<Amplifier>,
+    /// The force constant along the travel (see [`drive`]).
+    pub force_constant: Option<ForceConstant>,
+    /// The encoder's sub-division error (m), periodic in the grating's signal period.
+    pub interpolation: Option<Interpolation>,
 }
 
 /// Most periods of computation delay a scenario may ask for.
@@ -237,16 +272,20 @@ impl Effects {
         self.cogging.is_some() || self.ripple.is_some() || self.friction.is_some()
     }
 
-    /// The cogging, ripple and friction-shape force (N) at position `y` and velocity `ydot`,
-    /// with motor force `f_motor` (N) and the Coulomb level `f_c` (N) a friction shape applies.
+    /// Whether the motor's command changes within a control period (the amplifier's
+    /// dynamics, the force constant along the travel), so it is set every physics step.
+    pub fn has_per_step_drive(&self) -> bool {
+        self.amplifier.is_some() || self.force_constant.is_some()
+    }
+
+    /// The friction-shape force `friction` (N, from [`FrictionForce::step`]; 0 without a
+    /// shape) plus the cogging and ripple force (N) at position `y`, with motor force
+    /// `f_motor` (N).
     #[inline]
-    pub fn force(&self, y: f64, ydot: f64, f_motor: f64, f_c: f64) -> f64 {
-        let mut f = self.friction.map_or(0.0, |fr| fr.force(f_c, ydot));
+    pub fn force(&self, y: f64, friction: f64, f_motor: f64) -> f64 {
+        let mut f = friction;
         if let Some(c) = &self.cogging {
-            let k = std::f64::consts::TAU * y / c.pitch;
-            for (h, ch) in c.harmonics.iter().enumerate() {
-                f += c.amplitude * ch * ((h + 1) as f64 * k + c.phase).sin();
-            }
+            c.add_to(&mut f, y);
         }
         if let Some(r) = &self.ripple {
             f += r.fraction * f_motor * (std::f64::consts::TAU * y / r.pitch).sin();
@@ -272,16 +311,19 @@ impl Effects {
             }
         };
         if let Some(c) = &self.cogging {
-            finite("cogging.amplitude", c.amplitude)?;
-            positive("cogging.pitch", c.pitch)?;
-            finite("cogging.phase", c.phase)?;
-            if c.harmonics.is_empty() || c.harmonics.len() > 16 || !c.harmonics.iter().all(|h| h.is_finite()) {
-                return bad(
-                    "cogging.harmonics",
-                    format!("{:?}", c.harmonics),
-                    "must be 1 to 16 finite relative amplitudes",
-                );
-            }
+            c.validate("cogging")?;
+        }
+        if let Some(i) = &self.interpolation {
+            i.validate("interpolation")?;
+        }
+        if let Some(d) = &self.dac {
+            d.validate()?;
+        }
+        if let Some(a) = &self.amplifier {
+            a.validate()?;
+        }
+        if let Some(k) = &self.force_constant {
+            k.validate()?;
         }
         if let Some(r) = &self.ripple {
             if !(r.fraction.is_finite() && r.fraction.abs() < 1.0) {
@@ -293,8 +335,8 @@ impl Effects {
             }
             positive("ripple.pitch", r.pitch)?;
         }
-        if let Some(Friction::Atan { gain }) = self.friction {
-            positive("friction.gain", gain)?;
+        if let Some(fr) = &self.friction {
+            fr.validate()?;
         }
         if self.delay > MAX_DELAY {
             return bad("delay", self.delay.to_string(), "at most 8 control periods");
@@ -381,17 +423,50 @@ mod tests {
         };
         let y = 0.0075; // a quarter of the cogging pitch
         let want = 2.0 * (1.0 + 0.3 * std::f64::consts::PI.sin()) + 0.02 * 50.0 * (std::f64::consts::TAU * 0.75).sin();
-        assert!((e.force(y, 0.1, 50.0, 4.6) - want).abs() < 1e-12);
+        assert!((e.force(y, 0.0, 50.0) - want).abs() < 1e-12);
         // Periodic in the pitch (the ripple's pitch divides it).
-        assert!((e.force(y + 0.03, 0.1, 50.0, 4.6) - e.force(y, 0.1, 50.0, 4.6)).abs() < 1e-9);
-        assert!(e.has_per_step_force() && e.validate().is_ok());
-        // A friction shape adds its velocity-dependent force, from the Coulomb level given.
-        let fr = Effects {
-            friction: Some(Friction::Atan { gain: 900.0 }),
-            ..e.clone()
+        assert!((e.force(y + 0.03, 0.0, 50.0) - e.force(y, 0.0, 50.0)).abs() < 1e-9);
+        assert!(e.has_per_step_force() && !e.has_per_step_drive() && e.validate().is_ok());
+        // A friction shape's force is added to them.
+        assert!((e.force(y, -1.25, 50.0) - (want - 1.25)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_interpolation_error_has_its_period_and_amplitude() {
+        // A 20 µm signal period, 0.1 µm first harmonic and half of it at the second: the
+        // error repeats every 20 µm, and its extremes over a period are those of
+        // sin θ + 0.5·sin 2θ (±1.2990 at θ = ±π/3), times 0.1 µm.
+        let i = Interpolation {
+            amplitude: 0.1e-6,
+            pitch: 20e-6,
+            harmonics: vec![1.0, 0.5],
+            phase: 0.0,
         };
-        let atan = -4.6 * std::f64::consts::FRAC_2_PI * (900.0f64 * 1e-3).atan();
-        assert!((fr.force(y, 1e-3, 50.0, 4.6) - (want + atan)).abs() < 1e-12);
+        let err = |x: f64| {
+            let mut read = x;
+            i.add_to(&mut read, x);
+            read - x
+        };
+        let xs: Vec<f64> = (0..20_000).map(|k| 0.21 + k as f64 * 1e-9).collect();
+        let (lo, hi) = xs
+            .iter()
+            .map(|&x| err(x))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| (lo.min(e), hi.max(e)));
+        let peak = 0.1e-6 * (3f64.sqrt() / 2.0) * 1.5;
+        assert!((hi - peak).abs() < 1e-11 && (lo + peak).abs() < 1e-11, "{lo:e} {hi:e}");
+        for &x in xs.iter().step_by(997) {
+            assert!((err(x + 20e-6) - err(x)).abs() < 1e-15);
+        }
+        assert!(
+            Effects {
+                interpolation: Some(Interpolation { pitch: 0.0, ..i }),
+                ..Effects::default()
+            }
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("effects.interpolation.pitch")
+        );
     }
 
     #[test]

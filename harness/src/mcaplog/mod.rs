@@ -69,6 +69,9 @@ pub struct LogHeader {
     pub decimate: usize,
     /// A two-axis run: the log has the `/x_axis` channel.
     pub two_axis: bool,
+    /// The command line's `--params` that set defaults of this scenario's controllers (the
+    /// scenario's text does not have them); the key is written only when there are some.
+    pub command_params: Vec<String>,
 }
 
 /// The git commit the suite was built from (captured at build time by harness/build.rs;
@@ -96,6 +99,9 @@ impl LogHeader {
         m.insert("steps".into(), j(&self.steps));
         m.insert("decimate".into(), j(&self.decimate));
         m.insert("two_axis".into(), j(&self.two_axis));
+        if !self.command_params.is_empty() {
+            m.insert("command_params".into(), j(&self.command_params));
+        }
         m.insert("suite_version".into(), crate::SUITE_VERSION.into());
         m.insert("mujoco_rs_version".into(), crate::MUJOCO_RS_VERSION.into());
         m.insert("mujoco_version".into(), crate::MUJOCO_VERSION.into());
@@ -131,6 +137,11 @@ impl LogHeader {
                 get(m, "two_axis")?
             } else {
                 false
+            },
+            command_params: if m.contains_key("command_params") {
+                get(m, "command_params")?
+            } else {
+                vec![]
             },
         })
     }
