@@ -443,14 +443,27 @@ impl Experiment {
         let mut file = file;
         // The command line's `--params`, under the entries' own.
         let mut command_params = vec![];
+        // Per entry, the `params` keys the command line set (where the entry did not), so
+        // that an error in one names the flag, not the file.
+        let mut from_command: Vec<Vec<(String, String)>> = vec![vec![]; file.controllers.len()];
         for o in &ctx.params {
             if file.controllers.iter().any(|c| o.kinds.contains(&c.kind)) {
                 command_params.push(o.text.clone());
             }
-            for c in file.controllers.iter_mut().filter(|c| o.kinds.contains(&c.kind)) {
+            for (i, c) in file
+                .controllers
+                .iter_mut()
+                .enumerate()
+                .filter(|(_, c)| o.kinds.contains(&c.kind))
+            {
                 let mut t = o.table.clone();
                 if let Some(own) = &c.params {
+                    for k in o.table.keys().filter(|k| !own.contains_key(*k)) {
+                        from_command[i].push((k.clone(), o.text.clone()));
+                    }
                     rust_ctrl::registry::merge(&mut t, own);
+                } else {
+                    from_command[i].extend(o.table.keys().map(|k| (k.clone(), o.text.clone())));
                 }
                 c.params = Some(t);
             }
@@ -673,7 +686,16 @@ impl Experiment {
                 // The truth at the run's end: after a payload change, the new plant's.
                 let truth_y = gantry.final_truth_y();
                 let y = (&truth_y, Some(&file.dead_zone));
-                plan(&format!("controllers[{i}]"), name, c, c.params.as_ref(), y)
+                plan(&format!("controllers[{i}]"), name, c, c.params.as_ref(), y).map_err(|mut e| {
+                    if let HarnessError::InFile { key, .. } = &mut e
+                        && let Some((_, text)) = from_command[i]
+                            .iter()
+                            .find(|(k, _)| key.starts_with(&format!("controllers[{i}].params.{k}")))
+                    {
+                        key.push_str(&format!(" (set by the command line's --params '{text}')"));
+                    }
+                    e
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let x_axis = match &x_entry {
