@@ -447,25 +447,22 @@ impl Experiment {
         // that an error in one names the flag, not the file.
         let mut from_command: Vec<Vec<(String, String)>> = vec![vec![]; file.controllers.len()];
         for o in &ctx.params {
-            if file.controllers.iter().any(|c| o.kinds.contains(&c.kind)) {
-                command_params.push(o.text.clone());
-            }
-            for (i, c) in file
-                .controllers
-                .iter_mut()
-                .enumerate()
-                .filter(|(_, c)| o.kinds.contains(&c.kind))
-            {
-                let mut t = o.table.clone();
-                if let Some(own) = &c.params {
-                    for k in o.table.keys().filter(|k| !own.contains_key(*k)) {
-                        from_command[i].push((k.clone(), o.text.clone()));
-                    }
-                    rust_ctrl::registry::merge(&mut t, own);
-                } else {
-                    from_command[i].extend(o.table.keys().map(|k| (k.clone(), o.text.clone())));
+            let mut applied = false;
+            for (i, c) in file.controllers.iter_mut().enumerate() {
+                if !o.kinds.contains(&c.kind) {
+                    continue;
                 }
+                applied = true;
+                let own = c.params.take().unwrap_or_default();
+                for k in o.table.keys().filter(|k| !own.contains_key(*k)) {
+                    from_command[i].push((k.clone(), o.text.clone()));
+                }
+                let mut t = o.table.clone();
+                rust_ctrl::registry::merge(&mut t, &own);
                 c.params = Some(t);
+            }
+            if applied {
+                command_params.push(o.text.clone());
             }
         }
         let in_file = |e: SettingError| e.in_file(path);

@@ -827,10 +827,10 @@ impl<'g> AxisLoop<'g> {
             }
             for _ in 0..g.substeps {
                 let mut motor = w;
+                let (y, ydot) = (self.data.qpos()[iq], self.data.qvel()[idof]);
                 if per_step_drive {
                     // The amplifier's mean output over the step, scaled by the force
                     // constant where the carriage is.
-                    let y = self.data.qpos()[iq];
                     if let Some(a) = amplifier.as_mut() {
                         motor = a.step(motor);
                     }
@@ -842,7 +842,6 @@ impl<'g> AxisLoop<'g> {
                 if per_step_force {
                     // Cogging and ripple depend on the position, a friction shape on the
                     // velocity: computed before every physics step.
-                    let (y, ydot) = (self.data.qpos()[iq], self.data.qvel()[idof]);
                     let fr = friction.as_mut().map_or(0.0, |f| f.step(ydot, h));
                     self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, fr, gear * motor);
                 }

@@ -27,6 +27,7 @@
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 
+use super::{check_finite, check_positive};
 use crate::error::SettingError;
 
 /// The output converter: a `bits`-bit DAC over ±`range` V.
@@ -108,10 +109,8 @@ impl Amplifier {
             ("saturation", self.saturation),
             ("slew_rate", self.slew_rate),
         ] {
-            if let Some(v) = v
-                && !(v.is_finite() && v > 0.0)
-            {
-                return bad(k, v, "must be a positive number");
+            if let Some(v) = v {
+                check_positive(&format!("amplifier.{k}"), v)?;
             }
         }
         if !(self.order == 1 || self.order == 2) {
@@ -177,11 +176,6 @@ impl AmplifierState {
             gamma,
             x: [0.0; 2],
         }
-    }
-
-    /// Back at rest at 0 V.
-    pub fn reset(&mut self) {
-        self.x = [0.0; 2];
     }
 
     /// The amplifier's output now (V).
@@ -265,21 +259,9 @@ impl ForceConstant {
             ("amplitude", self.amplitude),
             ("phase", self.phase),
         ] {
-            if !v.is_finite() {
-                return Err(SettingError::new(
-                    format!("effects.force_constant.{k}"),
-                    v,
-                    "must be a finite number",
-                ));
-            }
+            check_finite(&format!("force_constant.{k}"), v)?;
         }
-        if !(self.pitch.is_finite() && self.pitch > 0.0) {
-            return Err(SettingError::new(
-                "effects.force_constant.pitch",
-                self.pitch,
-                "must be a positive number",
-            ));
-        }
+        check_positive("force_constant.pitch", self.pitch)?;
         if self.amplitude.abs() >= 0.5 {
             return Err(SettingError::new(
                 "effects.force_constant.amplitude",

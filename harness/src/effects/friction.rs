@@ -29,6 +29,7 @@
 //! `scenarios/hardware_like.toml`), which [`LuGre::validate`] checks.
 use serde::{Deserialize, Serialize};
 
+use super::check_positive;
 use crate::error::SettingError;
 
 /// The friction shape (see the module comment).
@@ -85,9 +86,7 @@ impl LuGre {
             ("exponent", self.exponent),
             ("presliding", self.presliding),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(k, v, "must be a positive number");
-            }
+            check_positive(&format!("friction.{k}"), v)?;
         }
         if !(self.damping_ratio.is_finite() && self.damping_ratio >= 0.0) {
             return bad("damping_ratio", self.damping_ratio, "must be >= 0");
@@ -115,24 +114,14 @@ impl Friction {
     /// [`FrictionForce::new`]).
     pub fn validate(&self) -> Result<(), SettingError> {
         match *self {
-            Friction::Atan { gain } => {
-                if gain.is_finite() && gain > 0.0 {
-                    Ok(())
-                } else {
-                    Err(SettingError::new(
-                        "effects.friction.gain",
-                        gain,
-                        "must be a positive number",
-                    ))
-                }
-            }
+            Friction::Atan { gain } => check_positive("friction.gain", gain),
             Friction::Lugre(l) => l.validate(None, None, None),
         }
     }
 }
 
 /// The friction of one run: the shape, the model's Coulomb level and mass, and the bristle
-/// state. Allocation-free; one per run, reset with the run.
+/// state. Allocation-free; each run makes its own, at rest.
 #[derive(Clone, Copy, Debug)]
 pub struct FrictionForce {
     shape: Friction,

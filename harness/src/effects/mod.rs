@@ -53,6 +53,32 @@ fn one_harmonic() -> Vec<f64> {
     vec![1.0]
 }
 
+/// `effects.<key>` must be a finite number: the check every effect's settings share.
+pub(crate) fn check_finite(key: &str, v: f64) -> Result<(), SettingError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(SettingError::new(
+            format!("effects.{key}"),
+            v.to_string(),
+            "must be a finite number",
+        ))
+    }
+}
+
+/// `effects.<key>` must be a positive (finite) number.
+pub(crate) fn check_positive(key: &str, v: f64) -> Result<(), SettingError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SettingError::new(
+            format!("effects.{key}"),
+            v.to_string(),
+            "must be a positive number",
+        ))
+    }
+}
+
 /// The cogging force (N) of `effects.cogging`.
 pub type Cogging = Periodic;
 /// The encoder's sub-division error (m) of `effects.interpolation`.
@@ -70,22 +96,15 @@ impl Periodic {
 
     /// Range checks, naming `effects.<key>.<field>`.
     fn validate(&self, key: &str) -> Result<(), SettingError> {
-        let bad = |k: &str, v: String, why: &str| Err(SettingError::new(format!("effects.{key}.{k}"), v, why));
-        if !self.amplitude.is_finite() {
-            return bad("amplitude", self.amplitude.to_string(), "must be a finite number");
-        }
-        if !(self.pitch.is_finite() && self.pitch > 0.0) {
-            return bad("pitch", self.pitch.to_string(), "must be a positive number");
-        }
-        if !self.phase.is_finite() {
-            return bad("phase", self.phase.to_string(), "must be a finite number");
-        }
+        check_finite(&format!("{key}.amplitude"), self.amplitude)?;
+        check_positive(&format!("{key}.pitch"), self.pitch)?;
+        check_finite(&format!("{key}.phase"), self.phase)?;
         if self.harmonics.is_empty() || self.harmonics.len() > 16 || !self.harmonics.iter().all(|h| h.is_finite()) {
-            return bad(
-                "harmonics",
+            return Err(SettingError::new(
+                format!("effects.{key}.harmonics"),
                 format!("{:?}", self.harmonics),
                 "must be 1 to 16 finite relative amplitudes",
-            );
+            ));
         }
         Ok(())
     }
@@ -296,20 +315,6 @@ impl Effects {
     /// Range checks, naming `effects.<key>`.
     pub fn validate(&self) -> Result<(), SettingError> {
         let bad = |k: &str, v: String, why: &str| Err(SettingError::new(format!("effects.{k}"), v, why));
-        let finite = |k: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                bad(k, v.to_string(), "must be a finite number")
-            }
-        };
-        let positive = |k: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                bad(k, v.to_string(), "must be a positive number")
-            }
-        };
         if let Some(c) = &self.cogging {
             c.validate("cogging")?;
         }
@@ -333,7 +338,7 @@ impl Effects {
                     "must be a fraction of the motor force below 1",
                 );
             }
-            positive("ripple.pitch", r.pitch)?;
+            check_positive("ripple.pitch", r.pitch)?;
         }
         if let Some(fr) = &self.friction {
             fr.validate()?;
@@ -350,12 +355,12 @@ impl Effects {
             return bad("velocity_window", w.to_string(), "must be 1 to 1000 periods");
         }
         if let Some(f) = self.velocity_cutoff_hz {
-            positive("velocity_cutoff_hz", f)?;
+            check_positive("velocity_cutoff_hz", f)?;
         }
         match self.f_u {
             Some(TimeFu::Cutting(c)) => {
-                finite("f_u.amplitude", c.amplitude)?;
-                positive("f_u.period", c.period)?;
+                check_finite("f_u.amplitude", c.amplitude)?;
+                check_positive("f_u.period", c.period)?;
                 if !(c.duty > 0.0 && c.duty <= 1.0) {
                     return bad("f_u.duty", c.duty.to_string(), "must be in (0, 1]");
                 }
@@ -366,9 +371,9 @@ impl Effects {
                         "must be >= 0 and fit twice in one engagement (duty·period)",
                     );
                 }
-                finite("f_u.tooth_hz", c.tooth_hz)?;
-                finite("f_u.tooth_depth", c.tooth_depth)?;
-                finite("f_u.start", c.start)?;
+                check_finite("f_u.tooth_hz", c.tooth_hz)?;
+                check_finite("f_u.tooth_depth", c.tooth_depth)?;
+                check_finite("f_u.start", c.start)?;
             }
             Some(TimeFu::Sine {
                 constant,
@@ -382,18 +387,18 @@ impl Effects {
                     ("f_u.omega", omega),
                     ("f_u.phase", phase),
                 ] {
-                    finite(k, v)?;
+                    check_finite(k, v)?;
                 }
             }
             Some(TimeFu::Step { at, before, after }) => {
                 for (k, v) in [("f_u.at", at), ("f_u.before", before), ("f_u.after", after)] {
-                    finite(k, v)?;
+                    check_finite(k, v)?;
                 }
             }
             None => {}
         }
         if let Some(r) = &self.resonance {
-            positive("resonance.frequency_hz", r.frequency_hz)?;
+            check_positive("resonance.frequency_hz", r.frequency_hz)?;
             if !(r.damping_ratio.is_finite() && r.damping_ratio >= 0.0) {
                 return bad("resonance.damping_ratio", r.damping_ratio.to_string(), "must be >= 0");
             }
