@@ -102,6 +102,7 @@ pub mod mjcf;
 pub mod model;
 pub mod output;
 pub mod paper;
+pub mod plant;
 pub mod plots;
 pub mod report;
 pub mod runner;

@@ -22,6 +22,7 @@
 //! The loop is given a stop flag: when it is set the run ends at the next tick with
 //! [`HarnessError::Interrupted`] (so its log can still be finished). The trace is allocated
 //! before the loop (`Vec::with_capacity`), so the loop allocates nothing.
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use mujoco_rs::mujoco_c::mjtWarning;
@@ -220,7 +221,7 @@ impl LoopSpec {
     /// The Y axis's tick core: its sensor (with the effects' noise and velocity estimate),
     /// the dead-zone and the delay. (Settings that [`LoopSpec::validate`] passed never fail
     /// here; a spec made by hand that it would refuse fails with the sensor's own error.)
-    fn y_core(&self) -> Result<TickCore, SettingError> {
+    pub(crate) fn y_core(&self) -> Result<TickCore, SettingError> {
         let fx = &self.effects;
         // The sensor's own noise and the effect's are independent: their variances add.
         let noise = self.noise_std.hypot(fx.noise_std);
@@ -231,7 +232,7 @@ impl LoopSpec {
     }
 
     /// The X axis's tick core: Y's encoder settings, its own noise stream, no dead-zone.
-    fn x_core(&self) -> Result<TickCore, SettingError> {
+    pub(crate) fn x_core(&self) -> Result<TickCore, SettingError> {
         let sensor = Sensor::new(self.resolution, self.ts, self.noise_std, self.seed ^ X_SEED_SALT)
             .map_err(|e| SettingError::param("sensor", e))?;
         TickCore::new(sensor, None, 0).map_err(|e| SettingError::param("x_axis", e))
@@ -601,6 +602,183 @@ fn mat_to_quat(m: &[f64; 9]) -> [f64; 4] {
     }
 }
 
+/// MuJoCo's warnings and Y's travel after the physics of tick `step` (ending at `t`): a bad
+/// qpos/qvel/qacc/ctrl, a non-finite position or the end of travel is a divergence.
+#[inline]
+pub(crate) fn check(
+    data: &MjData<Arc<MjModel>>,
+    step: usize,
+    t: f64,
+    iq: usize,
+    range: [f64; 2],
+) -> Result<(), HarnessError> {
+    let warnings = data.warning();
+    for (w, what) in BAD_WARNINGS {
+        if warnings[w as usize].number > 0 {
+            return Err(HarnessError::Diverged {
+                step,
+                t,
+                what: what.into(),
+            });
+        }
+    }
+    check_travel(data, step, t, "y", iq, range)
+}
+
+/// The axis (`name`, qpos index `iq`) is finite and inside its travel.
+#[inline]
+pub(crate) fn check_travel(
+    data: &MjData<Arc<MjModel>>,
+    step: usize,
+    t: f64,
+    name: &str,
+    iq: usize,
+    range: [f64; 2],
+) -> Result<(), HarnessError> {
+    let x = data.qpos()[iq];
+    if !x.is_finite() {
+        return Err(HarnessError::Diverged {
+            step,
+            t,
+            what: format!("{name} position = {x}"),
+        });
+    }
+    if x < range[0] || x > range[1] {
+        return Err(HarnessError::Diverged {
+            step,
+            t,
+            what: format!(
+                "{name} position {x:.6} m reached the end of travel [{}, {}] m",
+                range[0], range[1]
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Y's plant over one control period besides the tick core: the converter, the motor
+/// command and its clipping count, f_u, a plant change, and the physics steps with the
+/// effects that act between them (the amplifier, the force constant, cogging, ripple and a
+/// friction shape). The closed loop ([`AxisLoop::run_axes`]) and the stepped plant
+/// ([`crate::plant::Plant`], the gantry as an FMU) both step through it, so the two give
+/// the same plant bit for bit. Made per run; it allocates nothing.
+#[derive(Debug)]
+pub(crate) struct Drive {
+    iq: usize,
+    idof: usize,
+    ia: usize,
+    /// Y's travel (m).
+    pub(crate) range: [f64; 2],
+    force_per_accel: f64,
+    gear: f64,
+    /// The physics step, which the amplifier and a friction shape integrate over.
+    h: f64,
+    has_fu: bool,
+    per_step_force: bool,
+    per_step_drive: bool,
+    friction: Option<FrictionForce>,
+    amplifier: Option<AmplifierState>,
+    next_change: usize,
+    y_limit: Option<[f64; 2]>,
+    pub(crate) saturation: Saturation,
+}
+
+impl Drive {
+    pub(crate) fn new(g: &Gantry, spec: &LoopSpec) -> Result<Self, SettingError> {
+        let fx = &spec.effects;
+        let h = spec.ts / g.substeps as f64;
+        // The Coulomb level a friction shape applies (taken out of MuJoCo: `Gantry::take_friction`).
+        let f_c = g.truth_y.a * g.truth_y.mass;
+        Ok(Self {
+            iq: g.y.qpos,
+            idof: g.y.dof,
+            ia: g.y.actuator,
+            range: g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
+            force_per_accel: g.truth_y.mass,
+            gear: g.truth_y.e * g.truth_y.mass,
+            h,
+            has_fu: !spec.disturbance.is_zero() || fx.f_u.is_some(),
+            per_step_force: fx.has_per_step_force(),
+            per_step_drive: fx.has_per_step_drive(),
+            friction: fx
+                .friction
+                .map(|fr| FrictionForce::new(fr, f_c, g.truth_y.mass, h))
+                .transpose()?,
+            amplifier: fx.amplifier.map(|a| AmplifierState::new(a, h)),
+            next_change: 0,
+            y_limit: g.y.ctrl_limit,
+            saturation: Saturation::default(),
+        })
+    }
+
+    /// The converter writes the tick core's voltage `w` (D(v), delayed, if so) at the
+    /// control instant `t`: Y's motor command, counted where the actuator clips it.
+    #[inline]
+    pub(crate) fn apply(&mut self, data: &mut MjData<Arc<MjModel>>, spec: &LoopSpec, t: f64, w: f64) -> f64 {
+        let w = match &spec.effects.dac {
+            Some(d) => d.convert(w),
+            None => w,
+        };
+        data.ctrl_mut()[self.ia] = w;
+        self.saturation.count(w, self.y_limit, t);
+        w
+    }
+
+    /// The period from `t`: f_u, a payload change due at `t`, and the physics steps with Y's
+    /// command `w` (from [`Drive::apply`]). Returns f_u (m/s²).
+    #[inline]
+    pub(crate) fn period(
+        &mut self,
+        g: &Gantry,
+        spec: &LoopSpec,
+        data: &mut MjData<Arc<MjModel>>,
+        t: f64,
+        w: f64,
+    ) -> f64 {
+        let fx = &spec.effects;
+        let (iq, idof, ia) = (self.iq, self.idof, self.ia);
+        let f_u = if self.has_fu {
+            spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t))
+        } else {
+            0.0
+        };
+        if self.has_fu {
+            data.qfrc_applied_mut()[idof] = self.force_per_accel * f_u;
+        }
+        if let Some(c) = g.changes.get(self.next_change)
+            && t >= c.at
+        {
+            // A payload picked up or put down at t_k: the plant of the next steps. The
+            // state carries on (an Arc's count, no allocation).
+            data.swap_model(c.model.clone());
+            self.next_change += 1;
+        }
+        for _ in 0..g.substeps {
+            let mut motor = w;
+            let (y, ydot) = (data.qpos()[iq], data.qvel()[idof]);
+            if self.per_step_drive {
+                // The amplifier's mean output over the step, scaled by the force
+                // constant where the carriage is.
+                if let Some(a) = self.amplifier.as_mut() {
+                    motor = a.step(motor);
+                }
+                if let Some(k) = &fx.force_constant {
+                    motor *= k.factor(y);
+                }
+                data.ctrl_mut()[ia] = motor;
+            }
+            if self.per_step_force {
+                // Cogging and ripple depend on the position, a friction shape on the
+                // velocity: computed before every physics step.
+                let fr = self.friction.as_mut().map_or(0.0, |f| f.step(ydot, self.h));
+                data.qfrc_applied_mut()[idof] = self.force_per_accel * f_u + fx.force(y, fr, self.gear * motor);
+            }
+            data.step();
+        }
+        f_u
+    }
+}
+
 /// A stop flag that is never set, for runs nobody interrupts.
 pub static NEVER_STOP: AtomicBool = AtomicBool::new(false);
 
@@ -608,7 +786,7 @@ pub static NEVER_STOP: AtomicBool = AtomicBool::new(false);
 #[derive(Debug)]
 pub struct AxisLoop<'g> {
     pub gantry: &'g Gantry,
-    data: MjData<std::sync::Arc<MjModel>>,
+    data: MjData<Arc<MjModel>>,
 }
 
 const BAD_WARNINGS: [(mjtWarning, &str); 4] = [
@@ -671,25 +849,10 @@ impl<'g> AxisLoop<'g> {
             // this data may have ended on another).
             self.data.swap_model(g.model.clone());
         }
-        let mut next_change = 0;
         self.data.reset();
         ctrl.reset();
-        let (iq, idof, ia) = (g.y.qpos, g.y.dof, g.y.actuator);
-        let range = g.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-        let force_per_accel = g.truth_y.mass;
-        let has_fu = !spec.disturbance.is_zero() || fx.f_u.is_some();
-        let per_step_force = fx.has_per_step_force();
-        let per_step_drive = fx.has_per_step_drive();
-        let gear = g.truth_y.e * g.truth_y.mass;
-        // The physics step, which the amplifier and a friction shape integrate over.
-        let h = spec.ts / g.substeps as f64;
-        // The Coulomb level a friction shape applies (taken out of MuJoCo: `Gantry::take_friction`).
-        let f_c = g.truth_y.a * g.truth_y.mass;
-        let mut friction = fx
-            .friction
-            .map(|fr| FrictionForce::new(fr, f_c, g.truth_y.mass, h))
-            .transpose()?;
-        let mut amplifier = fx.amplifier.map(|a| AmplifierState::new(a, h));
+        let (iq, idof) = (g.y.qpos, g.y.dof);
+        let mut drive = Drive::new(g, spec)?;
         // The X loop's state, allocated up front like the trace.
         let mut xs = match (&spec.x_axis, ctrl_x) {
             (Some(xl), Some(ctrl)) => {
@@ -713,8 +876,6 @@ impl<'g> AxisLoop<'g> {
         // The X axis's indices (a two-axis spec was checked against a model that has one).
         let gx = g.x.unwrap_or(g.y);
         let xrange = gx.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-        let mut saturation = Saturation::default();
-        let y_limit = g.y.ctrl_limit;
         if let Some(xl) = &xs {
             // A two-axis run starts each slide at rest where its reference starts (a path
             // such as a circle does not start at the model's qpos0). A Y-only run starts at
@@ -754,13 +915,7 @@ impl<'g> AxisLoop<'g> {
                     what: format!("controller {} output v = {}{}", ctrl.name(), y.out.v, reason(ctrl)),
                 });
             }
-            // The converter writes D(v) (delayed, if so) at the control instant.
-            let w = match &fx.dac {
-                Some(d) => d.convert(y.w),
-                None => y.w,
-            };
-            self.data.ctrl_mut()[ia] = w;
-            saturation.count(w, y_limit, t);
+            let w = drive.apply(&mut self.data, spec, t, y.w);
             let mut x_tick = XTick::default();
             if let Some(xl) = xs.as_mut() {
                 // Positions of every body and site at t_k (mj_step computes them too, but
@@ -809,47 +964,10 @@ impl<'g> AxisLoop<'g> {
                 });
                 sink.poses(k, &poses, tool)?;
             }
-            let f_u = if has_fu {
-                spec.disturbance.at(t) + fx.f_u.map_or(0.0, |d| d.at(t))
-            } else {
-                0.0
-            };
-            if has_fu {
-                self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u;
-            }
-            if let Some(c) = g.changes.get(next_change)
-                && t >= c.at
-            {
-                // A payload picked up or put down at t_k: the plant of the next steps. The
-                // state carries on (an Arc's count, no allocation).
-                self.data.swap_model(c.model.clone());
-                next_change += 1;
-            }
-            for _ in 0..g.substeps {
-                let mut motor = w;
-                let (y, ydot) = (self.data.qpos()[iq], self.data.qvel()[idof]);
-                if per_step_drive {
-                    // The amplifier's mean output over the step, scaled by the force
-                    // constant where the carriage is.
-                    if let Some(a) = amplifier.as_mut() {
-                        motor = a.step(motor);
-                    }
-                    if let Some(k) = &fx.force_constant {
-                        motor *= k.factor(y);
-                    }
-                    self.data.ctrl_mut()[ia] = motor;
-                }
-                if per_step_force {
-                    // Cogging and ripple depend on the position, a friction shape on the
-                    // velocity: computed before every physics step.
-                    let fr = friction.as_mut().map_or(0.0, |f| f.step(ydot, h));
-                    self.data.qfrc_applied_mut()[idof] = force_per_accel * f_u + fx.force(y, fr, gear * motor);
-                }
-                self.data.step();
-            }
-            self.check(k, t + spec.ts, iq, range)?;
+            let f_u = drive.period(g, spec, &mut self.data, t, w);
+            check(&self.data, k, t + spec.ts, iq, drive.range)?;
             if xs.is_some() {
-                self.check_travel(k, t + spec.ts, "x", gx.qpos, xrange)?;
+                check_travel(&self.data, k, t + spec.ts, "x", gx.qpos, xrange)?;
             }
             let tick = Tick {
                 t,
@@ -905,47 +1023,8 @@ impl<'g> AxisLoop<'g> {
             measured,
             n_metric,
             x_axis,
-            saturation,
+            saturation: drive.saturation,
         })
-    }
-
-    #[inline]
-    fn check(&self, step: usize, t: f64, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
-        let warnings = self.data.warning();
-        for (w, what) in BAD_WARNINGS {
-            if warnings[w as usize].number > 0 {
-                return Err(HarnessError::Diverged {
-                    step,
-                    t,
-                    what: what.into(),
-                });
-            }
-        }
-        self.check_travel(step, t, "y", iq, range)
-    }
-
-    /// The axis (`name`, qpos index `iq`) is finite and inside its travel.
-    #[inline]
-    fn check_travel(&self, step: usize, t: f64, name: &str, iq: usize, range: [f64; 2]) -> Result<(), HarnessError> {
-        let x = self.data.qpos()[iq];
-        if !x.is_finite() {
-            return Err(HarnessError::Diverged {
-                step,
-                t,
-                what: format!("{name} position = {x}"),
-            });
-        }
-        if x < range[0] || x > range[1] {
-            return Err(HarnessError::Diverged {
-                step,
-                t,
-                what: format!(
-                    "{name} position {x:.6} m reached the end of travel [{}, {}] m",
-                    range[0], range[1]
-                ),
-            });
-        }
-        Ok(())
     }
 
     /// Bare stepping of the same model, replaying a recorded voltage sequence `w` (one

@@ -61,24 +61,41 @@ impl TickCore {
         })
     }
 
-    /// One tick at time `t` with reference `r`, the plant's true position `x`.
+    /// One tick at time `t` with reference `r`, the plant's true position `x`: exactly
+    /// [`TickCore::measure`], the controller's step, then [`TickCore::command`].
     #[inline]
     pub fn tick(&mut self, t: f64, r: Reference, x: f64, ctrl: &mut dyn Controller) -> TickOut {
-        let (q, qv) = self.sensor.read(x);
+        let (q, qv) = self.measure(x);
         let out = ctrl.step(&Input {
             t,
             reference: r,
             measured: Measurement { x: q, v: qv },
         });
+        let w = self.command(out.v);
+        TickOut { q, qv, out, w }
+    }
+
+    /// The first half of a tick, for a loop whose controller is outside (the gantry as an
+    /// FMU: the host's controller comes between the two halves): the sensor reads the true
+    /// position `x` and gives `(q_k, v_k)`.
+    #[inline]
+    pub fn measure(&mut self, x: f64) -> (f64, f64) {
+        self.sensor.read(x)
+    }
+
+    /// The second half of a tick: the command `v` through the dead-zone and the delay line,
+    /// the motor voltage of this period. Call it once per [`TickCore::measure`].
+    #[inline]
+    pub fn command(&mut self, v: f64) -> f64 {
         let mut w = match &self.dead_zone {
-            Some(dz) => dz.apply(out.v),
-            None => out.v,
+            Some(dz) => dz.apply(v),
+            None => v,
         };
         if self.delay > 0 {
             w = std::mem::replace(&mut self.pending[self.k % self.delay], w);
         }
         self.k += 1;
-        TickOut { q, qv, out, w }
+        w
     }
 
     /// Ticks done since construction.
