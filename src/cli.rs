@@ -220,6 +220,17 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Writes the scenario's plant (MuJoCo's gantry with its dead-zone, payloads, mechanisms
+    /// and effects) as an FMI 2.0 co-simulation FMU, for a controller in Simulink,
+    /// OpenModelica or Python (fmpy): inputs the command of each driven axis, outputs the
+    /// encoder, the true state, the tool point and the dead-zone's output.
+    ExportFmu {
+        /// The scenario (TOML); its controllers are not part of the FMU.
+        scenario: PathBuf,
+        /// The .fmu to write (replaced if it exists).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {

@@ -17,6 +17,7 @@ mod ablation;
 mod check;
 mod compare;
 mod diff;
+mod export_fmu;
 mod init;
 mod merge;
 mod progress;
@@ -124,6 +125,7 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             name,
             out,
         } => init::run(&model, &axes, dead_zone.as_deref(), payload, name, &out),
+        Command::ExportFmu { scenario, out } => export_fmu::run(&scenario, &out, env),
     }
 }
 
