@@ -11,7 +11,7 @@ const LAYERS: &[&[&str]] = &[
     &["variant"],
     &["model"],
     &["scenario", "sim"],
-    &["crossaxis", "experiment"],
+    &["crossaxis", "experiment", "plant"],
     &["metrics", "scaffold"],
     &["mcaplog"],
     &["runner"],

@@ -1,7 +1,7 @@
 //! The gantry of a scenario as an FMI 2.0 co-simulation FMU, for a controller in Simulink,
 //! OpenModelica, Python (fmpy) or any FMI host.
 //!
-//! - [`export`] writes the `.fmu` (`gantry-suite export-fmu SCENARIO.toml --out gantry.fmu`):
+//! - [`export()`] writes the `.fmu` (`gantry-suite export-fmu SCENARIO.toml --out gantry.fmu`):
 //!   `modelDescription.xml`, `resources/` (the scenario, its model), and
 //!   `binaries/linux64/` (this crate's cdylib as `gantry.so`, beside the MuJoCo runtime it
 //!   links, found through an `$ORIGIN` rpath), so the FMU runs where nothing is installed.
