@@ -22,7 +22,8 @@ use support::{parse, repo, scenario};
 fn exp1_fmu() -> &'static Path {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("gantry-fmu-test-{}", std::process::id()));
+        // In cargo's scratch folder for tests (target/tmp/), replaced by the next run.
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu_export");
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join("exp1.fmu");
         let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))

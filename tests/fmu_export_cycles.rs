@@ -21,7 +21,7 @@ fn heap() -> usize {
 
 #[test]
 fn a_hundred_instantiate_free_cycles_leak_nothing() {
-    let dir = std::env::temp_dir().join(format!("gantry-fmu-cycles-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu_export_cycles");
     std::fs::create_dir_all(&dir).unwrap();
     let fmu: PathBuf = dir.join("exp1.fmu");
     let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
