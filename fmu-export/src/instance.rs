@@ -13,11 +13,14 @@
 //! parameter (the key), its value and the rule, and returns `fmi2Error`; the instance stays
 //! in its state, so the host may set a better value and try again.
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use harness::Experiment;
 use harness::experiment::{Context, Overrides};
+use harness::model::Gantry;
 use harness::plant::Plant;
 use harness::rust_ctrl::Registry;
+use harness::sim::LoopSpec;
 
 use crate::variables::{Layout, Role, Signal, Value};
 
@@ -57,6 +60,9 @@ pub struct Resources {
     pub text: String,
     pub table: toml::Table,
     pub layout: Layout,
+    /// The plant as the file has it (loaded to number the variables): an instance whose
+    /// parameters are all at their start values builds on it instead of loading again.
+    as_written: (Arc<Gantry>, LoopSpec),
 }
 
 /// The file in `resources/` the FMU's plant comes from.
@@ -77,6 +83,7 @@ impl Resources {
             text,
             table,
             layout,
+            as_written: (exp.gantry.clone(), exp.loop_spec.clone()),
         })
     }
 }
@@ -96,13 +103,13 @@ pub fn load(text: &str, path: &Path) -> Result<Experiment> {
 pub struct Instance {
     res: Resources,
     state: State,
-    /// Each variable's current value (outputs: unused; read from the plant).
+    /// Each parameter's current value (inputs and outputs: unused, see `inputs` and the plant).
     values: Vec<Value>,
+    /// The commands of Y and X, as last set (held over each doStep).
+    inputs: [f64; 2],
     plant: Option<Plant>,
     /// The communication step the plant was built with (s).
     step: f64,
-    /// Time of the plant (s): `k · step`.
-    time: f64,
 }
 
 impl Instance {
@@ -111,9 +118,9 @@ impl Instance {
         Self {
             state: State::Instantiated,
             values,
+            inputs: [0.0; 2],
             plant: None,
             step: res.layout.ts,
-            time: 0.0,
             res,
         }
     }
@@ -122,8 +129,9 @@ impl Instance {
         self.state
     }
 
+    /// The plant's time (s): the instant of its outputs, 0 before it is built.
     pub fn time(&self) -> f64 {
-        self.time
+        self.plant.as_ref().map_or(0.0, |p| p.outputs().t)
     }
 
     fn var(&self, vr: u32) -> Result<usize> {
@@ -176,9 +184,9 @@ impl Instance {
     /// (its MuJoCo data, the models) is dropped.
     pub fn reset(&mut self) {
         self.values = self.res.layout.vars.iter().map(|v| v.start).collect();
+        self.inputs = [0.0; 2];
         self.plant = None;
         self.state = State::Instantiated;
-        self.time = 0.0;
         self.step = self.res.layout.ts;
     }
 
@@ -198,10 +206,12 @@ impl Instance {
         let layout = &self.res.layout;
         let mut table = self.res.table.clone();
         let mut step = layout.ts;
+        let mut changed = false;
         for (v, value) in layout.vars.iter().zip(&self.values) {
             match (&v.role, value) {
                 (Role::CommunicationStep, Value::Real(c)) => step = *c,
                 (Role::Parameter(key), value) if *value != v.start => {
+                    changed = true;
                     let tv = match value {
                         Value::Real(r) => toml::Value::Float(*r),
                         Value::Integer(i) => toml::Value::Integer(i64::from(*i)),
@@ -221,6 +231,10 @@ impl Instance {
                 (layout.ts / layout.h).round()
             )));
         }
+        if !changed && step == layout.ts {
+            let (gantry, spec) = &self.res.as_written;
+            return self.start(Plant::new(gantry.clone(), spec.clone()), step);
+        }
         if step != layout.ts {
             let control = table
                 .entry("control")
@@ -235,30 +249,38 @@ impl Instance {
         let text = toml::to_string(&table).map_err(|e| Refusal::error(e.to_string()))?;
         let exp = load(&text, &self.res.scenario_path)
             .map_err(|e| Refusal::error(format!("{} (with this instance's parameters)", e.message)))?;
-        let plant = Plant::new(exp.gantry.clone(), exp.loop_spec.clone()).map_err(|e| Refusal::error(e.to_string()))?;
-        self.plant = Some(plant);
+        self.start(Plant::new(exp.gantry.clone(), exp.loop_spec.clone()), step)
+    }
+
+    /// The instance runs on `plant` from t = 0 with communication step `step`.
+    fn start(&mut self, plant: std::result::Result<Plant, harness::HarnessError>, step: f64) -> Result<()> {
+        self.plant = Some(plant.map_err(|e| Refusal::error(e.to_string()))?);
         self.step = step;
-        self.time = 0.0;
         Ok(())
     }
 
     pub fn get_real(&mut self, vr: u32) -> Result<f64> {
         let i = self.var(vr)?;
-        let v = self.res.layout.vars[i].clone();
-        match (&v.role, self.values[i]) {
-            (Role::Output(s), _) => {
+        let name = |me: &Self| me.res.layout.vars[i].name.clone();
+        let signal = match self.res.layout.vars[i].role {
+            Role::Output(s) => Some(s),
+            Role::Input(a) => return Ok(self.inputs[a]),
+            _ => None,
+        };
+        match (signal, self.values[i]) {
+            (Some(s), _) => {
                 if self.plant.is_none() {
                     if self.state == State::Instantiated {
                         return Err(Refusal::error(format!(
                             "output {} is known from initialisation mode on (fmi2EnterInitializationMode)",
-                            v.name
+                            name(self)
                         )));
                     }
                     self.build()?;
                 }
                 let o = self.plant.as_ref().map(|p| *p.outputs()).unwrap_or_default();
                 let axis = |i: usize| if i == 0 { Some(o.y) } else { o.x };
-                Ok(match *s {
+                Ok(match s {
                     Signal::Q(a) => axis(a).map_or(f64::NAN, |s| s.q),
                     Signal::Qv(a) => axis(a).map_or(f64::NAN, |s| s.qv),
                     Signal::X(a) => axis(a).map_or(f64::NAN, |s| s.x),
@@ -267,8 +289,8 @@ impl Instance {
                     Signal::Tool(c) => o.tool.map_or(f64::NAN, |p| p[c]),
                 })
             }
-            (_, Value::Real(r)) => Ok(r),
-            (_, Value::Integer(_)) => Err(Refusal::error(format!("{} is an Integer (fmi2GetInteger)", v.name))),
+            (None, Value::Real(r)) => Ok(r),
+            (None, Value::Integer(_)) => Err(Refusal::error(format!("{} is an Integer (fmi2GetInteger)", name(self)))),
         }
     }
 
@@ -285,20 +307,24 @@ impl Instance {
 
     pub fn set_real(&mut self, vr: u32, value: f64) -> Result<()> {
         let i = self.var(vr)?;
-        let v = self.res.layout.vars[i].clone();
-        match (&v.role, self.values[i]) {
-            (Role::Output(_), _) => Err(Refusal::error(format!("{} is an output: it cannot be set", v.name))),
-            (Role::Input(_), _) => {
-                self.values[i] = Value::Real(value);
+        let name = |me: &Self| me.res.layout.vars[i].name.clone();
+        let input = match self.res.layout.vars[i].role {
+            Role::Output(_) => return Err(Refusal::error(format!("{} is an output: it cannot be set", name(self)))),
+            Role::Input(a) => Some(a),
+            _ => None,
+        };
+        match (input, self.values[i]) {
+            (Some(a), _) => {
+                self.inputs[a] = value;
                 Ok(())
             }
-            (_, Value::Integer(_)) => Err(Refusal::error(format!("{} is an Integer (fmi2SetInteger)", v.name))),
-            (_, Value::Real(_)) => {
+            (None, Value::Integer(_)) => Err(Refusal::error(format!("{} is an Integer (fmi2SetInteger)", name(self)))),
+            (None, Value::Real(_)) => {
                 self.set_parameter(i)?;
                 if !value.is_finite() {
                     return Err(Refusal::error(format!(
                         "parameter {} = {value}: must be a finite number",
-                        v.name
+                        name(self)
                     )));
                 }
                 self.values[i] = Value::Real(value);
@@ -343,10 +369,11 @@ impl Instance {
         self.expect(&[State::Stepping], "fmi2DoStep")?;
         let step = self.step;
         let tol = 1e-9 * step;
-        if (t - self.time).abs() > tol {
+        let now = self.time();
+        if (t - now).abs() > tol {
             return Err(Refusal::error(format!(
                 "fmi2DoStep from t = {t} s, but the gantry is at t = {} s",
-                self.time
+                now
             )));
         }
         let n = (h / step).round();
@@ -355,17 +382,7 @@ impl Instance {
                 "communicationStepSize = {h} s: must be a whole multiple of communication_step = {step} s"
             )));
         }
-        let layout = &self.res.layout;
-        let (mut vy, mut vx) = (0.0, 0.0);
-        for (v, value) in layout.vars.iter().zip(&self.values) {
-            if let (Role::Input(a), Value::Real(r)) = (&v.role, value) {
-                if *a == 0 {
-                    vy = *r;
-                } else {
-                    vx = *r;
-                }
-            }
-        }
+        let [vy, vx] = self.inputs;
         let plant = self
             .plant
             .as_mut()
@@ -373,11 +390,9 @@ impl Instance {
         for _ in 0..n as usize {
             if let Err(e) = plant.step(vy, vx) {
                 self.state = State::Failed;
-                self.time = plant.steps() as f64 * step;
                 return Err(Refusal::error(e.to_string()));
             }
         }
-        self.time = plant.steps() as f64 * step;
         Ok(())
     }
 }

@@ -98,16 +98,6 @@ impl Plant {
         Ok(plant)
     }
 
-    /// The control period (s): each [`Plant::step`] advances this much.
-    pub fn ts(&self) -> f64 {
-        self.spec.ts
-    }
-
-    /// Physics steps per period.
-    pub fn substeps(&self) -> usize {
-        self.gantry.substeps
-    }
-
     /// Periods stepped so far.
     pub fn steps(&self) -> usize {
         self.k
@@ -167,11 +157,7 @@ impl Plant {
     fn measure(&mut self) {
         let g = &*self.gantry;
         let x = self.data.qpos()[g.y.qpos];
-        let mut read = x;
-        if let Some(i) = &self.spec.effects.interpolation {
-            i.add_to(&mut read, x);
-        }
-        let (q, qv) = self.y.measure(read);
+        let (q, qv) = self.y.measure(self.spec.effects.encoder_reading(x));
         self.out.t = self.k as f64 * self.spec.ts;
         self.out.y = AxisSignals {
             q,

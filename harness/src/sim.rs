@@ -898,16 +898,7 @@ impl<'g> AxisLoop<'g> {
             let r = spec.trajectory.at(t);
             let x = self.data.qpos()[iq];
             let xdot = self.data.qvel()[idof];
-            // What the encoder reads: the true position with its sub-division error, if any.
-            let read = match &fx.interpolation {
-                Some(i) => {
-                    let mut read = x;
-                    i.add_to(&mut read, x);
-                    read
-                }
-                None => x,
-            };
-            let y = core.tick(t, r, read, ctrl);
+            let y = core.tick(t, r, fx.encoder_reading(x), ctrl);
             if !y.out.v.is_finite() {
                 return Err(HarnessError::Diverged {
                     step: k,

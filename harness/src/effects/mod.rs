@@ -281,6 +281,17 @@ pub struct Effects {
 pub use rust_ctrl::tick::MAX_DELAY;
 
 impl Effects {
+    /// What the encoder reads at the true position `x`: `x` with its sub-division error,
+    /// if any (the closed loop and the stepped plant both read through this).
+    #[inline]
+    pub fn encoder_reading(&self, x: f64) -> f64 {
+        let mut read = x;
+        if let Some(i) = &self.interpolation {
+            i.add_to(&mut read, x);
+        }
+        read
+    }
+
     pub fn is_none(&self) -> bool {
         *self == Effects::default()
     }
