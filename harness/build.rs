@@ -62,6 +62,13 @@ fn main() {
 }
 
 /// `GANTRY_GIT_COMMIT`: `git rev-parse HEAD` of the workspace, rerun when HEAD moves.
+///
+/// Cargo takes a `rerun-if-changed` path that does not exist as changed, so a build that
+/// named a missing file would run this script, and rebuild the harness and everything
+/// above it, every time. Only files that exist are named: the git folder's `HEAD`, the
+/// branch's loose ref where there is one, else `packed-refs` where the ref is packed. The
+/// git folder is found as git finds it: `.git` itself, or the folder a `.git` file points
+/// to (a worktree, a submodule), whose refs live in its common folder (`commondir`).
 fn build_info() {
     let ws = PathBuf::from(env::var("CARGO_MANIFEST_DIR").unwrap())
         .parent()
@@ -77,16 +84,59 @@ fn build_info() {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown".into());
     println!("cargo::rustc-env=GANTRY_GIT_COMMIT={commit}");
-    let git = ws.join(".git");
-    if git.is_dir() {
-        println!("cargo::rerun-if-changed={}", git.join("HEAD").display());
-        if let Ok(head) = fs::read_to_string(git.join("HEAD"))
-            && let Some(r) = head.trim().strip_prefix("ref: ")
-        {
-            println!("cargo::rerun-if-changed={}", git.join(r).display());
-        }
-        println!("cargo::rerun-if-changed={}", git.join("packed-refs").display());
+    for watched in git_files(&ws) {
+        println!("cargo::rerun-if-changed={}", watched.display());
     }
+}
+
+/// The files (and a folder) whose change moves HEAD (see [`build_info`]); each exists.
+fn git_files(ws: &Path) -> Vec<PathBuf> {
+    let dot_git = ws.join(".git");
+    let git_dir = if dot_git.is_dir() {
+        dot_git
+    } else if let Some(dir) = fs::read_to_string(&dot_git)
+        .ok()
+        .and_then(|t| t.trim().strip_prefix("gitdir:").map(|d| d.trim().to_string()))
+    {
+        let d = PathBuf::from(dir);
+        if d.is_absolute() { d } else { ws.join(d) }
+    } else {
+        return vec![];
+    };
+    // A worktree's own HEAD is in its folder; the branches are in the common one.
+    let common = fs::read_to_string(git_dir.join("commondir"))
+        .ok()
+        .map(|c| {
+            let c = PathBuf::from(c.trim());
+            if c.is_absolute() { c } else { git_dir.join(c) }
+        })
+        .unwrap_or_else(|| git_dir.clone());
+    let mut out = vec![];
+    let head = git_dir.join("HEAD");
+    if head.is_file() {
+        out.push(head.clone());
+    }
+    if let Ok(text) = fs::read_to_string(&head)
+        && let Some(r) = text.trim().strip_prefix("ref: ")
+    {
+        let loose = [git_dir.join(r), common.join(r)].into_iter().find(|p| p.is_file());
+        match loose {
+            Some(p) => out.push(p),
+            None => {
+                // A packed ref (or a branch with no commit yet): packed-refs, if any, and
+                // the folder the loose ref will be written into by the next commit (cargo
+                // watches a folder's files).
+                let packed = common.join("packed-refs");
+                if packed.is_file() {
+                    out.push(packed);
+                }
+                if let Some(dir) = common.join(r).parent().filter(|d| d.is_dir()) {
+                    out.push(dir.to_path_buf());
+                }
+            }
+        }
+    }
+    out
 }
 
 fn fail(msg: &str) -> ! {
