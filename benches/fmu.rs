@@ -24,7 +24,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut registry = Registry::builtin();
-    harness::fmu::register(&mut registry);
+    fmu_controller::register(&mut registry);
     let ctx = Context::new(registry, root.join("models/gantry.xml"));
     let e = Arc::new(
         Experiment::load(&root.join("examples/fmu/pd.toml"), &ctx, &Overrides::default())

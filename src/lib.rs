@@ -22,6 +22,7 @@
 //! `sweep`, `merge`, `review`. Exit codes: 0 success, 1 a bar failed or a log is
 //! incomplete, 2 an error (bad input, a diverged run, an unwritable output), 130
 //! interrupted (Ctrl-C: every run stops at its next tick and finishes its log).
+#![warn(missing_docs)]
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -229,10 +230,10 @@ pub fn main_with(registry: Registry) -> ExitCode {
 }
 
 /// As [`main_with`], with other default files. The registry gets the `fmu` kind (an FMI 2.0
-/// co-simulation FMU as a controller, `harness::fmu`) unless it has one.
+/// co-simulation FMU as a controller, the `fmu-controller` crate) unless it has one.
 pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCode {
-    if !registry.contains(harness::fmu::KIND) {
-        harness::fmu::register(&mut registry);
+    if !registry.contains(fmu_controller::KIND) {
+        fmu_controller::register(&mut registry);
     }
     let cli = match cli::Cli::try_parse() {
         Ok(c) => c,
@@ -252,7 +253,7 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
     watch_signals();
     let mut env = cmd::Env::new(registry, defaults, &STOP);
     for p in &cli.params {
-        match harness::experiment::ParamOverlay::parse(p) {
+        match harness::setup::experiment::ParamOverlay::parse(p) {
             Ok(o) => env.ctx.params.push(o),
             Err(e) => {
                 say_err!("error: {e}");

@@ -15,7 +15,7 @@ mod support;
 
 fn context() -> Context {
     let mut r = Registry::builtin();
-    harness::fmu::register(&mut r);
+    fmu_controller::register(&mut r);
     Context::new(r, support::defaults().model)
 }
 

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use harness::HarnessError;
+use harness::error::Divergence;
 use harness::model::{Gantry, Substeps};
 use harness::sim::{AxisLoop, LoopSpec};
 use nalgebra::{Matrix3, Vector3};
@@ -216,7 +217,15 @@ fn literal_c5_diverges_and_the_loop_says_where() {
     };
     assert!((5.0..20.0).contains(t), "{e}");
     assert_eq!(*step, (t / TS).round() as usize - 1, "{e}");
-    assert!(what.contains("y position") || what.contains("MuJoCo"), "{e}");
+    assert!(
+        matches!(
+            what,
+            Divergence::EndOfTravel { axis: "y", .. }
+                | Divergence::NotFinite { axis: "y", .. }
+                | Divergence::Mujoco { .. }
+        ),
+        "{e}"
+    );
     // The safeguarded law (the default) runs the same scenario to the end.
     let mut safe = support::load(&path).controllers[0].build();
     assert!(AxisLoop::new(&s.gantry).run(&s.loop_spec, safe.as_mut()).is_ok());

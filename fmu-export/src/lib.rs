@@ -18,6 +18,7 @@
 //! 2.0 co-simulation FMUs most widely (Simulink's FMU Import block, OpenModelica, fmpy).
 //! So this crate implements the FMI 2.0 C API itself, with `fmi-sys`'s types (the same
 //! headers' bindings the suite's FMU importer uses). FMI 3.0 is not offered.
+#![warn(missing_docs)]
 mod api;
 pub mod export;
 mod instance;

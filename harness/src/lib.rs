@@ -46,79 +46,81 @@
 //! ## From a scenario file to `mj_step`, downward only
 //!
 //! ```text
-//! scenario.toml ─ scenario::from_toml ─► ScenarioFile
-//!               ─ experiment::Experiment::from_file ─► Experiment   (checked once: keys, loop
-//!                    model::compile (variant::edit) ─► Gantry          settings, model, travel,
-//!                    registry.plan ─► ControllerPlan per controller    plans, truth)
-//! runner::run(&[Experiment], &RunOptions) ─► per (experiment, controller), in parallel:
-//!                    plan.build() ─► sim::AxisLoop::run_axes ─► rust_ctrl::tick::TickCore, mj_step
-//!                    (mcaplog::McapSink as the tick sink) ─► RunOutcome
-//! metrics::Metric ─► check (bars), sweep (columns), summary, report, paper (findings)
+//! scenario.toml ─ setup::scenario::from_toml ─► ScenarioFile
+//!               ─ setup::experiment::Experiment::from_file ─► Experiment   (checked once: keys,
+//!                    plant::model::compile (plant::variant::edit) ─► Gantry   loop settings, model,
+//!                    registry.plan ─► ControllerPlan per controller           travel, plans, truth)
+//! run::runner::run(&[Experiment], &RunOptions) ─► per (experiment, controller), in parallel:
+//!                    plan.build() ─► plant::AxisLoop::run_axes ─► rust_ctrl::tick::TickCore, mj_step
+//!                    (run::mcaplog::McapSink as the tick sink) ─► RunOutcome
+//! measure::metrics::Metric ─► judge (bars, baselines, findings), studies (columns), present
 //! ```
 //!
-//! | module         | what it holds                                                        |
-//! |----------------|----------------------------------------------------------------------|
-//! | [`scenario`]   | scenario files as written (the schema)                               |
-//! | [`experiment`] | a scenario parsed once into everything a run needs; the truth by name |
-//! | [`model`]      | compiling the MJCF, resolving names once, the ground truth θ         |
-//! | [`variant`]    | model variants by MjSpec editing: payloads, squareness, yaw, tool     |
-//! | [`fmu`]        | FMI 2.0 and 3.0 co-simulation FMUs as controllers (`kind = "fmu"`)  |
-//! | [`mjcf`]       | the names the harness looks for in a model                           |
-//! | [`effects`]    | hardware effects: cogging, ripple, delay, noise, f_u(t), resonance, friction (atan, LuGre), DAC, amplifier, force constant, encoder interpolation |
-//! | [`sim`]        | the closed loop of one or both axes, its trace, divergence checks     |
-//! | [`crossaxis`]  | tool-point and contour errors, the mechanisms' analytic estimates     |
-//! | [`runner`]     | runs every (experiment, controller) pair in parallel                 |
-//! | [`metrics`]    | every figure of a run under one name ([`metrics::Metric`])            |
-//! | [`paper`]      | what the paper publishes: Table I, Fig. 5, its findings measured      |
-//! | [`check`]      | validation specs: bars, pass/fail, JUnit XML                          |
-//! | [`diff`]       | what changed between two result folders or two logs               |
-//! | [`baseline`]   | a run's figures against a previous result folder's (`check --baseline`, `diff`) |
-//! | [`sweep`]      | parameter sweeps: grid or seeded random, shards and merge             |
-//! | [`ablation`]   | Table I under each hardware effect and the hardware-like profile     |
-//! | [`summary`]    | summary.json                                                         |
-//! | [`report`]     | Table I and the estimates as text, the figures, report.html           |
-//! | [`plots`]      | PNG/SVG figures                                                      |
-//! | [`mcaplog`]    | MCAP logs: writing during a run, reading back for `review`          |
-//! | [`output`]     | atomic file writes, the output folder                                 |
-//! | [`error`]      | typed errors that name file, key and value                            |
+//! ## The floors
+//!
+//! The crate's folders are its layers, bottom first; a module uses only modules of its own
+//! folder or of lower ones (`tests/architecture.rs` checks it):
+//!
+//! | floor | folder | job |
+//! |-------|--------|-----|
+//! | 0 | [`error`] | typed errors that name file, key and value, the step and time of a run |
+//! | 1 | [`plant`] | MuJoCo's gantry: the MJCF's names, effects, variants, the model and its truth, the closed loop, the stepped plant |
+//! | 2 | [`measure`] | the truth by an estimate's name, Ω and Lemma 2; cross-axis errors; every figure of a run ([`measure::metrics::Metric`]) |
+//! | 3 | [`setup`] | scenario files, experiments parsed once, `init`'s scaffold |
+//! | 4 | [`run`] | runs in parallel, MCAP logs written and read |
+//! | 5 | [`render`] | atomic files, figures, HTML pages |
+//! | 6 | [`judge`] | baselines, specs and bars, the paper's numbers and findings, diffs |
+//! | 7 | [`present`] | summary.json, Table I as text, report.html |
+//! | 8 | [`studies`] | sweeps and the ablation |
 //!
 //! The library prints nothing and keeps no process-wide state: a run's logging, thread
 //! pool, stop flag and progress callback come in [`runner::RunOptions`]; warnings come back
 //! as values ([`experiment::Experiment::warnings`]).
 
-pub mod ablation;
-pub mod baseline;
-pub mod check;
-pub mod crossaxis;
-pub mod diff;
-pub mod effects;
+#![warn(missing_docs)]
+
 pub mod error;
-pub mod experiment;
-pub mod fmu;
-pub mod html;
-pub mod mcaplog;
-pub mod metrics;
-pub mod mjcf;
-pub mod model;
-pub mod output;
-pub mod paper;
+pub mod judge;
+pub mod measure;
 pub mod plant;
-pub mod plots;
-pub mod report;
-pub mod runner;
-pub mod scaffold;
-pub mod scenario;
-pub mod sim;
-pub mod summary;
-pub mod sweep;
-pub mod variant;
+pub mod present;
+pub mod render;
+pub mod run;
+pub mod setup;
+pub mod studies;
 
 pub use error::HarnessError;
-pub use experiment::{Context, Experiment, Overrides};
 /// The MuJoCo bindings the harness is built on (for tests and tools that inspect a model).
 pub use mujoco_rs;
 /// The controllers' crate, for a user's own controller.
 pub use rust_ctrl;
+pub use setup::experiment::{Context, Experiment, Overrides};
+
+// The former flat paths (`harness::model`, `harness::sim`, …), from before the folders:
+// kept for the 0.1.x releases only so that code written against them builds, and removed
+// in 0.2. New code names the folder (`harness::plant::model`).
+#[doc(hidden)]
+pub use judge::{baseline, check, diff, paper};
+#[doc(hidden)]
+pub use measure::{crossaxis, metrics};
+#[doc(hidden)]
+pub use plant::{effects, mjcf, model, variant};
+#[doc(hidden)]
+pub use present::{report, summary};
+#[doc(hidden)]
+pub use render::{html, output, plots};
+#[doc(hidden)]
+pub use run::{mcaplog, runner};
+#[doc(hidden)]
+pub use setup::{experiment, scaffold, scenario};
+#[doc(hidden)]
+pub use studies::{ablation, sweep};
+/// The former `harness::sim` (0.1.x only, removed in 0.2): the closed loop's items are in
+/// [`plant`].
+#[doc(hidden)]
+pub mod sim {
+    pub use crate::plant::*;
+}
 
 /// The suite's version.
 pub const SUITE_VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -231,7 +231,7 @@ fn registry(
     stop: &Arc<AtomicBool>,
 ) -> PyResult<Registry> {
     let mut r = Registry::builtin();
-    harness::fmu::register(&mut r);
+    fmu_controller::register(&mut r);
     for (key, obj) in controllers {
         let (obj, failure, stop) = (obj.clone_ref(py), failure.clone(), stop.clone());
         r.register_plan(key, key, move |a: &BuildArgs| {

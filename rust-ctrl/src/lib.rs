@@ -36,6 +36,7 @@
 //! once (errors name the field under `name`: `C3.k_s`); `step()` then allocates nothing and
 //! never panics on finite input.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod deadzone;
 pub mod diarc;
@@ -61,7 +62,7 @@ pub use interface::{Breakdown, Controller, Input, Measurement, Output, Reference
 pub use lumped::{InverseMode, LumpedDiarc, LumpedParams};
 pub use norms::Norms;
 pub use pd::{Pd, PdParams};
-pub use registry::{BuildArgs, BuildError, Plan, Registry};
+pub use registry::{BuildArgs, BuildError, KindFacts, Plan, Registry};
 pub use robust::{RobustAdaptive, RobustParams};
 
 /// The controller's Coulomb friction shape `S_f(ẋ) = (2/π)·atan(900·ẋ)`.

@@ -142,6 +142,8 @@ pub enum RegistryError {
     Duplicate(String),
     #[error("controller kind '{0}': a kind is a non-empty name of letters, digits, '_' and '-'")]
     BadName(String),
+    #[error("controller kind '{0}' is not registered")]
+    Unknown(String),
 }
 
 /// A validated recipe for one controller: every run builds its own from it.
@@ -167,6 +169,30 @@ struct Entry {
     construct: Constructor,
     /// The entry keys beyond `kind`, `name` and `params` that the kind takes.
     settings: Vec<String>,
+    facts: KindFacts,
+}
+
+/// What the suite knows of a kind besides how to build it ([`Registry::facts`]); a kind of
+/// one's own has the defaults (none of them) unless [`Registry::set_facts`] says otherwise.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KindFacts {
+    /// It compensates an input dead-zone (an inverse, fixed, true or adaptive), so it has
+    /// no place on an axis without one: a scenario refuses it on the X axis.
+    pub compensates_dead_zone: bool,
+    /// Its parameters' defaults on the X axis, laid under an X entry's own `params`.
+    pub x_axis_params: Option<toml::Table>,
+}
+
+/// C1's defaults on the suite's X axis (`models/gantry.xml`: B = 1.0 /s, A = 0.2 m/s²,
+/// E = 1.2 m/s²/V): θ(0) and Ω of the lumped [B, A, E, f_N] around X's own parameters, as
+/// the paper's C1 starts from Y's.
+fn c1_on_x() -> toml::Table {
+    let arr = |v: [f64; 4]| toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect());
+    let mut t = toml::Table::new();
+    t.insert("theta0".into(), arr([0.8, 0.25, 1.0, 0.0]));
+    t.insert("theta_min".into(), arr([0.5, 0.1, 0.8, -2.0]));
+    t.insert("theta_max".into(), arr([1.5, 0.4, 1.6, 2.0]));
+    t
 }
 
 /// Controller kinds by name (see the module comment).
@@ -257,7 +283,40 @@ impl Registry {
         .expect(ok);
         r.register("pd", "PD", |a| Ok(Pd::new(a.name, a.overlay(PdParams::default())?)?))
             .expect(ok);
+        for kind in ["c2", "c3", "c4", "c5"] {
+            r.set_facts(
+                kind,
+                KindFacts {
+                    compensates_dead_zone: true,
+                    x_axis_params: None,
+                },
+            )
+            .expect(ok);
+        }
+        r.set_facts(
+            "c1",
+            KindFacts {
+                compensates_dead_zone: false,
+                x_axis_params: Some(c1_on_x()),
+            },
+        )
+        .expect(ok);
         r
+    }
+
+    /// Sets what the suite knows of `kind` ([`KindFacts`]); an unknown kind is an error.
+    pub fn set_facts(&mut self, kind: &str, facts: KindFacts) -> Result<&mut Self, RegistryError> {
+        let e = self
+            .kinds
+            .get_mut(kind)
+            .ok_or_else(|| RegistryError::Unknown(kind.into()))?;
+        e.facts = facts;
+        Ok(self)
+    }
+
+    /// What the suite knows of `kind`, if it is registered.
+    pub fn facts(&self, kind: &str) -> Option<&KindFacts> {
+        self.kinds.get(kind).map(|e| &e.facts)
     }
 
     /// Registers `kind` (display name `default_name` where a scenario gives none), built by
@@ -321,10 +380,13 @@ impl Registry {
     }
 
     fn insert(&mut self, kind: &str, default_name: &str, construct: Constructor) {
+        // A replaced kind keeps what the suite knows of it.
+        let facts = self.kinds.get(kind).map(|e| e.facts.clone()).unwrap_or_default();
         let entry = Entry {
             default_name: default_name.into(),
             construct,
             settings: vec![],
+            facts,
         };
         self.kinds.insert(kind.into(), entry);
     }

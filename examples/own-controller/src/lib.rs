@@ -27,6 +27,7 @@
 //! noise at rest). It has no dead-zone compensation: the suite's simulated dead-zone (36)
 //! sits between `v` and the motor, as on the paper's gantry, and what that costs is exactly
 //! what the spec beside C3 and C2 shows.
+#![warn(missing_docs)]
 use rust_ctrl::ParamError;
 use rust_ctrl::interface::{Breakdown, Controller, Input, Output};
 use rust_ctrl::registry::{BuildArgs, Registry};
