@@ -63,12 +63,11 @@ fn main() {
 
 /// `GANTRY_GIT_COMMIT`: `git rev-parse HEAD` of the workspace, rerun when HEAD moves.
 ///
-/// Cargo takes a `rerun-if-changed` path that does not exist as changed, so a build that
-/// named a missing file would run this script, and rebuild the harness and everything
-/// above it, every time. Only files that exist are named: the git folder's `HEAD`, the
-/// branch's loose ref where there is one, else `packed-refs` where the ref is packed. The
-/// git folder is found as git finds it: `.git` itself, or the folder a `.git` file points
-/// to (a worktree, a submodule), whose refs live in its common folder (`commondir`).
+/// Only files that exist are watched (`git_files`, build/git_watch.rs): the git folder's
+/// `HEAD`, the branch's loose ref where there is one, else `packed-refs` and the folder the
+/// next loose ref goes into. The git folder is found as git finds it: `.git` itself, or the
+/// folder a `.git` file points to (a worktree, a submodule), whose refs live in its common
+/// folder (`commondir`).
 fn build_info() {
     let ws = PathBuf::from(env::var("CARGO_MANIFEST_DIR").unwrap())
         .parent()
@@ -89,55 +88,9 @@ fn build_info() {
     }
 }
 
-/// The files (and a folder) whose change moves HEAD (see [`build_info`]); each exists.
-fn git_files(ws: &Path) -> Vec<PathBuf> {
-    let dot_git = ws.join(".git");
-    let git_dir = if dot_git.is_dir() {
-        dot_git
-    } else if let Some(dir) = fs::read_to_string(&dot_git)
-        .ok()
-        .and_then(|t| t.trim().strip_prefix("gitdir:").map(|d| d.trim().to_string()))
-    {
-        let d = PathBuf::from(dir);
-        if d.is_absolute() { d } else { ws.join(d) }
-    } else {
-        return vec![];
-    };
-    // A worktree's own HEAD is in its folder; the branches are in the common one.
-    let common = fs::read_to_string(git_dir.join("commondir"))
-        .ok()
-        .map(|c| {
-            let c = PathBuf::from(c.trim());
-            if c.is_absolute() { c } else { git_dir.join(c) }
-        })
-        .unwrap_or_else(|| git_dir.clone());
-    let mut out = vec![];
-    let head = git_dir.join("HEAD");
-    if head.is_file() {
-        out.push(head.clone());
-    }
-    if let Ok(text) = fs::read_to_string(&head)
-        && let Some(r) = text.trim().strip_prefix("ref: ")
-    {
-        let loose = [git_dir.join(r), common.join(r)].into_iter().find(|p| p.is_file());
-        match loose {
-            Some(p) => out.push(p),
-            None => {
-                // A packed ref (or a branch with no commit yet): packed-refs, if any, and
-                // the folder the loose ref will be written into by the next commit (cargo
-                // watches a folder's files).
-                let packed = common.join("packed-refs");
-                if packed.is_file() {
-                    out.push(packed);
-                }
-                if let Some(dir) = common.join(r).parent().filter(|d| d.is_dir()) {
-                    out.push(dir.to_path_buf());
-                }
-            }
-        }
-    }
-    out
-}
+// The files to watch, in a file of its own so that `tests/architecture.rs` can check them
+// on a `git init` repository, a packed clone and a worktree.
+include!("build/git_watch.rs");
 
 fn fail(msg: &str) -> ! {
     eprintln!(

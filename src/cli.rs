@@ -4,9 +4,10 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use harness::model::Substeps;
-use harness::sweep::Shard;
+use harness::plant::model::Substeps;
+use harness::studies::sweep::Shard;
 
+/// The command line (clap's): the command and the flags every command takes.
 #[derive(Parser, Debug)]
 #[command(
     name = "gantry-suite",
@@ -14,6 +15,7 @@ use harness::sweep::Shard;
     about = "MuJoCo-backed validation suite for precision motion controllers"
 )]
 pub struct Cli {
+    /// The command.
     #[command(subcommand)]
     pub command: Command,
     /// A default of one controller parameter for every [[controllers]] entry of the given
@@ -54,6 +56,7 @@ pub struct PhysicsFlags {
 }
 
 impl PhysicsFlags {
+    /// The flags as the substeps every scenario runs with (none: the scenarios' own).
     pub fn substeps(&self) -> Option<Substeps> {
         match (self.substeps, self.timestep) {
             (Some(n), _) => Some(Substeps::Count(n)),
@@ -74,14 +77,18 @@ pub struct LogFlags {
     pub mcap_decimate: usize,
 }
 
+/// The commands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// The main job: the paper's comparative experiments I and II, beside the paper's figures.
     Compare {
+        /// The flags every command has.
         #[command(flatten)]
         common: Common,
+        /// The physics step.
         #[command(flatten)]
         physics: PhysicsFlags,
+        /// The MCAP logs.
         #[command(flatten)]
         logs: LogFlags,
         /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
@@ -95,10 +102,13 @@ pub enum Command {
     Run {
         /// The scenario (TOML).
         file: PathBuf,
+        /// The flags every command has.
         #[command(flatten)]
         common: Common,
+        /// The physics step.
         #[command(flatten)]
         physics: PhysicsFlags,
+        /// The MCAP logs.
         #[command(flatten)]
         logs: LogFlags,
     },
@@ -118,11 +128,12 @@ pub enum Command {
         /// How much worse a metric may get against the baseline (a spec's [baseline]
         /// tolerance table overrides it per metric).
         #[arg(long, default_value = "5%", value_parser = parse_percent)]
-        tolerance: harness::baseline::Percent,
+        tolerance: harness::judge::baseline::Percent,
         /// Also write this check's figures as a baseline file (every run's metrics, no paths:
         /// the file to commit, as specs/baselines/ holds).
         #[arg(long)]
         save_baseline: Option<PathBuf>,
+        /// The flags every command has.
         #[command(flatten)]
         common: Common,
     },
@@ -135,6 +146,7 @@ pub enum Command {
         /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
         #[arg(long)]
         scenarios: Option<PathBuf>,
+        /// The flags every command has.
         #[command(flatten)]
         common: Common,
     },
@@ -143,6 +155,7 @@ pub enum Command {
     Sweep {
         /// The sweep file (TOML).
         file: PathBuf,
+        /// The flags every command has.
         #[command(flatten)]
         common: Common,
         /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
@@ -264,8 +277,13 @@ pub enum Command {
 /// `--shard I/N`, or `auto/N` resolved from the scheduler's environment when the command runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShardArg {
+    /// `I/N`.
     Fixed(Shard),
-    Auto { count: usize },
+    /// `auto/N`.
+    Auto {
+        /// N.
+        count: usize,
+    },
 }
 
 impl ShardArg {
@@ -323,7 +341,7 @@ fn parse_shard(s: &str) -> Result<ShardArg, String> {
     s.parse().map(ShardArg::Fixed)
 }
 
-fn parse_percent(s: &str) -> Result<harness::baseline::Percent, String> {
+fn parse_percent(s: &str) -> Result<harness::judge::baseline::Percent, String> {
     s.parse()
 }
 

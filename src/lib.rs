@@ -141,7 +141,7 @@ impl Defaults {
                     path: path.clone(),
                     err: e,
                 })
-                .and_then(|()| harness::output::write_atomic(&path, bytes));
+                .and_then(|()| harness::render::output::write_atomic(&path, bytes));
             if let Err(e) = r {
                 say_err!("warning: the default files cannot be unpacked: {e}");
                 break;

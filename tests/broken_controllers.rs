@@ -2,9 +2,9 @@
 //! `faults` feature) fails the default spec (specs/paper.toml) or the mechanisms spec
 //! (specs/mechanisms.toml), and the failure names the bar. The specs are used as shipped;
 //! nothing here loosens or edits them.
-use harness::check::{self, BarResult, Spec};
-use harness::experiment::Context;
-use harness::runner::RunOptions;
+use harness::judge::check::{self, BarResult, Spec};
+use harness::run::runner::RunOptions;
+use harness::setup::experiment::Context;
 use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
 
 mod support;
@@ -136,8 +136,8 @@ fn wrong_regressor_sign_fails_convergence() {
     );
 }
 
-/// The worst gap issue 18 found: a controller with its projection off that reports no Ω
-/// passed, because the bar took Ω from the controller. Ω now comes from the scenario.
+/// A controller with its projection off that reports no Ω would pass a bar that took Ω from
+/// the controller; Ω comes from the scenario, so it fails.
 #[test]
 fn a_controller_hiding_its_bounds_is_held_to_the_scenarios_omega() {
     assert_fails(
@@ -224,7 +224,7 @@ fn the_disturbance_bars_follow_from_the_gains() {
     let (peak_um, rms_um) = (peak * 1e6, (rms * 1e6).hypot(own_rms_um));
     eprintln!("predicted: peak {peak_um:.3} µm, ‖e‖₂ {rms_um:.3} µm");
     assert!(delta < p.d_cm, "d̂_c can take up the step");
-    let spec = harness::check::SpecFile::load(&mechanisms_spec()).unwrap();
+    let spec = harness::judge::check::SpecFile::load(&mechanisms_spec()).unwrap();
     let bar = |metric: &str| {
         spec.bars
             .iter()

@@ -189,7 +189,7 @@ fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     assert_eq!(r.output.status.code(), Some(143), "{err}");
     assert!(err.contains("SIGTERM") && !err.contains("panicked"), "{err}");
     assert!(!r.out.join("summary.json").exists());
-    let l = harness::mcaplog::read_log(&r.log).unwrap();
+    let l = harness::run::mcaplog::read_log(&r.log).unwrap();
     assert_eq!(l.status(), Some("interrupted"));
 }
 

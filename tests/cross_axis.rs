@@ -3,9 +3,9 @@
 //! estimates (derived in harness/src/variant.rs), and the contour error of a circle.
 use std::path::{Path, PathBuf};
 
-use harness::crossaxis::CrossAxis;
-use harness::runner::RunOptions;
-use harness::runner::{self, RunOutcome};
+use harness::measure::crossaxis::CrossAxis;
+use harness::run::runner::RunOptions;
+use harness::run::runner::{self, RunOutcome};
 
 mod support;
 
@@ -196,7 +196,7 @@ fn the_contour_error_of_a_circle_is_its_radial_error() {
         let centre = [p0[0] + (0.21 - x0), p0[1] + (0.21 - y0)];
         let n = ty.len();
         let w0 = n - o.result.n_metric;
-        let radial = harness::metrics::Norms::of((w0..n).map(|k| {
+        let radial = harness::measure::metrics::Norms::of((w0..n).map(|k| {
             let p = tx[k].tool;
             ((p[0] - centre[0]).hypot(p[1] - centre[1]) - 0.1) * 1e6
         }));
@@ -234,7 +234,7 @@ fn a_two_axis_log_carries_the_x_axis_and_the_tool_point() {
         ..RunOptions::default()
     };
     let outs = runner::run(&[s], &opts).unwrap();
-    let log = harness::mcaplog::read_log(outs[0].log.as_ref().unwrap()).unwrap();
+    let log = harness::run::mcaplog::read_log(outs[0].log.as_ref().unwrap()).unwrap();
     assert!(log.header.two_axis);
     assert_eq!(log.counts.get("/x_axis"), Some(&2500), "{:?}", log.counts);
     assert_eq!(log.counts.get("/control"), Some(&2500));

@@ -6,10 +6,10 @@
 use std::process::Command;
 use std::sync::Arc;
 
-use harness::experiment::{Context, Experiment, Overrides};
-use harness::model::Substeps;
-use harness::runner::{self, RunOptions};
+use harness::plant::model::Substeps;
+use harness::run::runner::{self, RunOptions};
 use harness::rust_ctrl::Registry;
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 mod support;
 
@@ -115,7 +115,7 @@ fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
             "{file} {param}: {err}"
         );
         assert!(!err.contains("panicked"), "{err}");
-        let log = harness::mcaplog::read_log(&out.join("failing_F.mcap")).unwrap();
+        let log = harness::run::mcaplog::read_log(&out.join("failing_F.mcap")).unwrap();
         assert!(
             log.has_summary && log.read_error.is_none(),
             "{file} {param}: the log is finished"

@@ -14,8 +14,8 @@ use std::sync::OnceLock;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation as _, Common as _, InstanceCS};
 use fmi::traits::{FmiImport as _, FmiInstance};
+use harness::plant::AxisLoop;
 use harness::rust_ctrl::interface::{Controller, Input, Measurement};
-use harness::sim::AxisLoop;
 use support::{parse, repo, scenario};
 
 /// exp1's FMU, exported once per test binary by the command line.

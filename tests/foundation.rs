@@ -5,8 +5,8 @@ use std::process::Command;
 
 use harness::HarnessError;
 use harness::error::Divergence;
-use harness::model::{Gantry, Substeps};
-use harness::sim::{AxisLoop, LoopSpec};
+use harness::plant::model::{Gantry, Substeps};
+use harness::plant::{AxisLoop, LoopSpec};
 use nalgebra::{Matrix3, Vector3};
 use rust_ctrl::{DeadZone, Diarc, DiarcParams};
 

@@ -2,10 +2,10 @@
 //! (Table I under each effect of scenarios/hardware_like.toml and all together) runs.
 use std::sync::Arc;
 
-use harness::ablation::{self, Profile};
-use harness::check::SpecFile;
-use harness::experiment::Experiment;
-use harness::runner::{self, RunOptions};
+use harness::judge::check::SpecFile;
+use harness::run::runner::{self, RunOptions};
+use harness::setup::experiment::Experiment;
+use harness::studies::ablation::{self, Profile};
 
 mod support;
 
@@ -41,7 +41,7 @@ fn the_resonant_mount_keeps_the_truth_and_has_its_frequency() {
     let j = m
         .name_to_id(
             harness::mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT,
-            harness::mjcf::LOAD_MOUNT_JOINT,
+            harness::plant::mjcf::LOAD_MOUNT_JOINT,
         )
         .expect("the mount joint");
     let body = m.jnt_bodyid()[j] as usize;
@@ -127,7 +127,7 @@ fn the_ablation_runs_every_effect_alone_and_together() {
     // The page shows the profile's text (escaped) with the table and the chart.
     let html = std::fs::read_to_string(out.path().join("ablation.html")).unwrap();
     let first_line = profile_text.lines().next().unwrap();
-    assert!(html.contains(&harness::html::escape(first_line)) && html.contains("ablation_chart.svg"));
+    assert!(html.contains(&harness::render::html::escape(first_line)) && html.contains("ablation_chart.svg"));
     for (i, r) in rows.iter().enumerate().filter(|(_, r)| !r.ordering_holds()) {
         assert!(text.contains(&format!("under '{}' the paper's ordering breaks", r.name)));
         // The finding comes with its figures.
@@ -184,7 +184,7 @@ fn an_atan_friction_creeps_where_mujocos_holds() {
 /// the time alone, so runs that differ in one effect get the same commands and their
 /// motions can be compared. The reference starts accelerating at 0.79 m/s² (v = 2.55 V,
 /// w = D(v) = 1.21 V); the carriage starts at rest at y = 0.
-fn open_loop(duration: f64, substeps: usize, effects: &str) -> harness::runner::RunOutcome {
+fn open_loop(duration: f64, substeps: usize, effects: &str) -> harness::run::runner::RunOutcome {
     let text = format!(
         "name = \"o\"\nduration = {duration}\nmetric_period = {duration}\n[physics]\nsubsteps = {substeps}\n\
          [trajectory]\nkind = \"sinusoids\"\noffset = 0.1\n\

@@ -1,9 +1,9 @@
 //! Load variants are built from models/gantry.xml by MuJoCo's model editing (MjSpec), never
 //! by a copied file, and their ground truth comes from the compiled variant; a run whose
 //! truth lies outside its Ω warns and records it.
-use harness::model::{Gantry, Substeps};
-use harness::runner::{self, RunOptions};
-use harness::variant::{PayloadSpec, Variant};
+use harness::plant::model::{Gantry, Substeps};
+use harness::plant::variant::{PayloadSpec, Variant};
+use harness::run::runner::{self, RunOptions};
 
 mod support;
 

@@ -2,8 +2,8 @@
 //! per tick: a 2 s run makes exactly as many allocations as a 1 s run (the trace is
 //! reserved up front, MuJoCo steps in its own arena).
 #![allow(unsafe_code)]
-use harness::model::{Gantry, Substeps};
-use harness::sim::{AxisLoop, LoopSpec};
+use harness::plant::model::{Gantry, Substeps};
+use harness::plant::{AxisLoop, LoopSpec};
 use rust_ctrl::{Diarc, DiarcParams};
 
 mod support;
@@ -33,7 +33,7 @@ fn allocations_do_not_grow_with_run_length() {
 }
 
 /// Memory independent of duration: with the figure trace capped (here at 2000 ticks, the
-/// suite's cap being harness::sim::TRACE_CAP), a run 10× longer asks the allocator for no
+/// suite's cap being harness::plant::TRACE_CAP), a run 10× longer asks the allocator for no
 /// more bytes, and its metrics still come from every tick of the window.
 #[test]
 fn a_run_ten_times_longer_allocates_no_more_bytes() {
@@ -58,13 +58,13 @@ fn a_run_ten_times_longer_allocates_no_more_bytes() {
     assert!(rs.is_decimated() && rl.is_decimated() && rl.trace.len() <= 2000);
     assert_eq!((rl.steps, rl.window().len()), (100_000, 2500));
     // The decimated run's figures equal the full run's: same window, same extremes.
-    let (_, full) = run(20.0, harness::sim::TRACE_CAP);
+    let (_, full) = run(20.0, harness::plant::TRACE_CAP);
     assert!(!full.is_decimated() && full.trace.len() == 100_000);
     assert_eq!((rl.truth, rl.measured), (full.truth, full.measured));
     assert_eq!(rl.theta_extent, full.theta_extent);
     assert_eq!(rl.last(), full.last());
     assert_eq!(rl.trace.last().unwrap().t, full.trace.last().unwrap().t);
     // The peaks are kept: the decimated trace's largest |e| is the full trace's.
-    let peak = |tr: &[harness::sim::Tick]| tr.iter().map(|t| (t.x - t.reference.x).abs()).fold(0.0, f64::max);
+    let peak = |tr: &[harness::plant::Tick]| tr.iter().map(|t| (t.x - t.reference.x).abs()).fold(0.0, f64::max);
     assert_eq!(peak(&rl.trace), peak(&full.trace));
 }

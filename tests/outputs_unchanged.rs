@@ -1,5 +1,6 @@
-//! The refit's oracle: every scenario file, spec, sweep, the ablation, `review` and every
-//! bad-input case gives what it gave before the refit (commit 016a443), bit for bit.
+//! The outputs' oracle: every scenario file, spec, sweep, the ablation, `review` and every
+//! bad-input case gives what the recorded binary (commit 016a443) gave, bit for bit, so a
+//! change of the code's shape is shown to change no output.
 //!
 //! `tests/golden/outputs.json` holds the figures recorded with the binary of 016a443:
 //! - `run` of every file in `scenarios/` (the profile `hardware_like.toml` is the ablation's)
@@ -10,19 +11,19 @@
 //! - `check specs/paper.toml`: its exit code and every bar's line (bars added since are left
 //!   out: [`ADDED_BARS`]);
 //! - every sweep in `scenarios/sweeps/`: sweep.csv byte for byte, sweep.json without paths
-//!   and without the two keys added since for `merge`'s checks (`models_sha256`,
-//!   `suite_version`: issue 16);
+//!   and without the two keys the recorded binary did not write, `merge`'s checks
+//!   (`models_sha256`, `suite_version`);
 //! - `ablation`: ablation.csv and ablation.txt byte for byte;
 //! - `review --json` of a log;
 //! - every case of `tests/bad_inputs/cases.toml`: its exit code and stderr. A message that
 //!   was changed on purpose is listed, with the reason, in `tests/golden/changed_messages.toml`
 //!   (it must still name file, key and value: `tests/bad_input.rs` checks that).
 //!
-//! Changed on purpose since, each shown here to be the only change:
-//! - issue 19's default bound on the E of C1, C2 and C4: every case but the bad inputs runs
-//!   under the former bound ([`FORMER_E_BOUNDS`], the command line's `--params`);
-//! - issue 19's effects in the hardware-like profile: the ablation's rows are compared one
-//!   by one, all but the whole profile's ([`CHANGED_ABLATION_ROWS`]) as they were.
+//! What the recorded binary did otherwise, each shown here to be the only difference:
+//! - its default bound on the E of C1, C2 and C4 was [1.0, 2.0]: every case but the bad
+//!   inputs runs under that bound ([`FORMER_E_BOUNDS`], the command line's `--params`);
+//! - its hardware-like profile had fewer effects: the ablation's rows are compared one by
+//!   one, all but the whole profile's ([`CHANGED_ABLATION_ROWS`]) as they were.
 //!
 //! Re-recording (only ever from the old binary): `GOLDEN_RECORD=1 GOLDEN_BIN=<binary>
 //! cargo test --test outputs_unchanged`.
@@ -51,9 +52,10 @@ struct Ran {
     stderr: String,
 }
 
-/// Issue 19 moved the default bound on C1's, C2's and C4's E from [1.0, 2.0] to (38)'s
-/// [1.2, 1.9] (see `rust_ctrl::lumped::LumpedParams::theta_min`). Every case but the bad
-/// inputs runs under the former reading, so that everything else is shown unchanged.
+/// The default bound on C1's, C2's and C4's E is (38)'s [1.2, 1.9] (see
+/// `rust_ctrl::lumped::LumpedParams::theta_min`); the recorded binary's was [1.0, 2.0].
+/// Every case but the bad inputs runs under that reading, so that everything else is shown
+/// unchanged.
 const FORMER_E_BOUNDS: [&str; 4] = [
     "--params",
     "c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]",
@@ -65,8 +67,8 @@ const FORMER_E_BOUNDS: [&str; 4] = [
 /// `--params`): left out of the digest.
 const COMMAND_PARAMS_KEY: &str = "command_params";
 
-/// The ablation's rows that issue 19 changed on purpose: the whole profile gained its
-/// effects (every row that existed before must be as it was).
+/// The ablation's rows the recorded binary gave otherwise: the whole profile, which has
+/// effects it lacked (every row it had must be as it was).
 const CHANGED_ABLATION_ROWS: [&str; 1] = ["\"hardware-like (all)\""];
 
 /// The gantry-suite binary under the former reading of the E bound.
@@ -96,13 +98,13 @@ const VERSION_KEYS: [&str; 6] = [
     "model_path",
 ];
 
-/// Channels and a metadata key added since 016a443 for Foxglove (issue 17): the digest leaves
+/// Channels and a metadata key for Foxglove that 016a443 did not write: the digest leaves
 /// them out, and counts times from the log's origin (`log_time_origin_ns`, 0 before), so
 /// that every message of 016a443's channels must still be what it was.
 const FOXGLOVE_TOPICS: [&str; 3] = ["/tracking_error", "/truth", "/tf"];
 
-/// Bars added to specs/paper.toml since the refit, left out of its comparison (every other
-/// bar's line must be as before): C3 against C4 in ‖e‖∞ too (issue 18).
+/// Bars of specs/paper.toml that 016a443's spec did not have, left out of its comparison
+/// (every other bar's line must be as before): C3 against C4 in ‖e‖∞ too.
 const ADDED_BARS: [&str; 1] = ["Exp. I: C3 and C4 within 20 % of each other in ‖e‖∞"];
 const ORIGIN_KEY: &str = "log_time_origin_ns";
 

@@ -1,4 +1,4 @@
-//! A stage of one's own (issue 15): `init` on a model, then its scenario and spec run as
+//! A stage of one's own: `init` on a model, then its scenario and spec run as
 //! they are. On the single-axis `models/stage_1axis.xml` (names and masses of its own) C3's
 //! estimates end within 3 % of the truth read from that model and C3 < C2 < C1; on the
 //! vertical `models/stage_vertical.xml` gravity is in the truth and C3 converges to it; on
@@ -206,10 +206,11 @@ fn the_built_in_default_files_unpack_into_a_folder_that_runs_like_the_checkout()
         );
     }
     // A scenario of the unpacked folder loads with its relative model path, and the spec too.
-    let ctx = harness::experiment::Context::new(harness::rust_ctrl::Registry::builtin(), d.model.clone());
-    let e = harness::experiment::Experiment::load(&d.scenarios.join("exp1.toml"), &ctx, &Default::default()).unwrap();
+    let ctx = harness::setup::experiment::Context::new(harness::rust_ctrl::Registry::builtin(), d.model.clone());
+    let e = harness::setup::experiment::Experiment::load(&d.scenarios.join("exp1.toml"), &ctx, &Default::default())
+        .unwrap();
     assert!(e.model_path.starts_with(tmp.path()));
-    harness::check::Spec::load(&d.spec, &ctx).unwrap();
+    harness::judge::check::Spec::load(&d.spec, &ctx).unwrap();
     // Unpacking again leaves identical files alone.
     gantry_suite::Defaults::unpack_into(tmp.path());
 }

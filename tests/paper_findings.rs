@@ -2,8 +2,8 @@
 //! conclusions (the ideal profile: no f_u beyond MuJoCo's own friction), with 1 and with 4
 //! physics substeps per control period. The bars are the default spec's (`specs/paper.toml`,
 //! their one statement); this test runs the spec and requires every bar to pass.
-use harness::check::{self, Spec};
-use harness::runner::RunOptions;
+use harness::judge::check::{self, Spec};
+use harness::run::runner::RunOptions;
 
 mod support;
 

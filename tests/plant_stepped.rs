@@ -3,9 +3,9 @@
 //! for Y alone, with the hardware effects, and for two axes.
 mod support;
 
-use harness::plant::Plant;
+use harness::plant::AxisLoop;
+use harness::plant::SteppedPlant;
 use harness::rust_ctrl::interface::{Input, Measurement};
-use harness::sim::AxisLoop;
 use support::scenario;
 
 /// Runs `name`'s controller `ctrl` natively and through the stepped plant; every tick's
@@ -28,8 +28,8 @@ fn same_as_native_exp(exp: std::sync::Arc<harness::Experiment>, name: &str, ctrl
                 &spec,
                 native_c.as_mut(),
                 Some(xc.as_mut()),
-                &mut harness::sim::NoSink,
-                &harness::sim::NEVER_STOP,
+                &mut harness::plant::NoSink,
+                &harness::plant::NEVER_STOP,
             )
         }
         None => lp.run(&spec, native_c.as_mut()),
@@ -43,7 +43,7 @@ fn same_as_native_exp(exp: std::sync::Arc<harness::Experiment>, name: &str, ctrl
         c.reset();
         c
     });
-    let mut plant = Plant::new(exp.gantry.clone(), spec.clone()).unwrap();
+    let mut plant = SteppedPlant::new(exp.gantry.clone(), spec.clone()).unwrap();
     assert_eq!(plant.drives_x(), exp.x_axis.is_some());
     for (k, tick) in native.trace.iter().enumerate() {
         let o = *plant.outputs();
@@ -116,7 +116,7 @@ fn a_payload_change_stepped_from_outside_is_the_native_run() {
 #[test]
 fn a_non_finite_command_is_a_divergence_with_its_time() {
     let exp = scenario("exp1");
-    let mut plant = Plant::new(exp.gantry.clone(), exp.loop_spec.clone()).unwrap();
+    let mut plant = SteppedPlant::new(exp.gantry.clone(), exp.loop_spec.clone()).unwrap();
     plant.step(0.5, 0.0).unwrap();
     let e = plant.step(f64::NAN, 0.0).unwrap_err().to_string();
     assert!(e.contains("y.v = NaN") && e.contains("0.0002"), "{e}");

@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use harness::sim::AxisLoop;
+use harness::plant::AxisLoop;
 
 mod support;
 

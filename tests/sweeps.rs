@@ -61,7 +61,7 @@ fn rows_do_not_depend_on_threads_or_shards() {
     assert_eq!(read(&d.join("one"), "sweep.csv"), csv);
     assert_eq!(read(&d.join("one"), "sweep.json"), json);
     // Rows really differ between seeds (the noise is on), so equality is not vacuous.
-    let t: harness::sweep::Table = serde_json::from_str(&json).unwrap();
+    let t: harness::studies::sweep::Table = serde_json::from_str(&json).unwrap();
     let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
     assert!(rms.windows(2).any(|w| w[0] != w[1]));
     assert!(t.rows.iter().all(|r| r.status.is_ok()));
@@ -81,7 +81,7 @@ fn rows_do_not_depend_on_threads_or_shards() {
             ],
             d,
         );
-        let part: harness::sweep::Table =
+        let part: harness::studies::sweep::Table =
             serde_json::from_str(&read(&d.join(format!("part{i}")), "sweep.json")).unwrap();
         assert_eq!(part.rows.len(), 4);
         assert_eq!(part.shard.as_deref(), Some(format!("{i}/3").as_str()));
@@ -158,7 +158,7 @@ fn random_samples_repeat_with_their_seed() {
         )
         .unwrap();
         ok(&["sweep", &format!("{name}.toml"), "--out", name], d);
-        let t: harness::sweep::Table = serde_json::from_str(&read(&d.join(name), "sweep.json")).unwrap();
+        let t: harness::studies::sweep::Table = serde_json::from_str(&read(&d.join(name), "sweep.json")).unwrap();
         t.rows
             .iter()
             .map(|r| {
@@ -189,7 +189,7 @@ fn a_sweep_can_vary_a_controllers_parameters() {
     // base.toml's entry 1 is C3: sweep its robust gain.
     std::fs::write(d.join("gain.toml"), "name = \"k\"\nbase = \"base.toml\"\ncontrollers = [\"C3\"]\n[grid]\n\"controllers[1].params.k_s\" = [20.0, 200.0]\n").unwrap();
     ok(&["sweep", "gain.toml", "--out", "k"], d);
-    let t: harness::sweep::Table = serde_json::from_str(&read(&d.join("k"), "sweep.json")).unwrap();
+    let t: harness::studies::sweep::Table = serde_json::from_str(&read(&d.join("k"), "sweep.json")).unwrap();
     let rms: Vec<f64> = t.rows.iter().map(|r| r.metrics["rms_um"].unwrap()).collect();
     assert_eq!(rms.len(), 2);
     assert!(

@@ -28,11 +28,17 @@ use crate::variables::MODEL_IDENTIFIER;
 /// What an export wrote.
 #[derive(Clone, Debug)]
 pub struct Exported {
+    /// The .fmu written.
     pub path: PathBuf,
+    /// Its GUID.
     pub guid: String,
+    /// Its input variables.
     pub inputs: Vec<String>,
+    /// Its output variables.
     pub outputs: Vec<String>,
+    /// How many parameters it has.
     pub parameters: usize,
+    /// Its size (bytes).
     pub bytes: u64,
 }
 

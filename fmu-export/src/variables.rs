@@ -30,6 +30,7 @@ use harness::Experiment;
 pub enum Role {
     /// The command of the Y (0) or X (1) axis.
     Input(usize),
+    /// A signal the plant puts out.
     Output(Signal),
     /// The FMU's control period (s).
     CommunicationStep,
@@ -40,32 +41,46 @@ pub enum Role {
 /// The outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Signal {
+    /// An axis's encoder position (0: Y, 1: X).
     Q(usize),
+    /// Its velocity estimate.
     Qv(usize),
+    /// Its true position.
     X(usize),
+    /// Its true velocity.
     Xdot(usize),
+    /// Y's motor voltage, the dead-zone's output.
     W,
+    /// The tool point's coordinate (0: x, 1: y, 2: z).
     Tool(usize),
 }
 
 /// A Real or an Integer, with its start value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
+    /// A Real.
     Real(f64),
+    /// An Integer.
     Integer(i32),
 }
 
 /// One scalar variable.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
+    /// Its name (`y.q`, `dead_zone.m_r`).
     pub name: String,
+    /// What it is.
     pub role: Role,
+    /// Its start value (a parameter's: the scenario's).
     pub start: Value,
+    /// Its unit, where it has one.
     pub unit: Option<&'static str>,
+    /// Its description in modelDescription.xml.
     pub description: String,
 }
 
 impl Variable {
+    /// Whether the host may set it before initialisation.
     pub fn is_parameter(&self) -> bool {
         matches!(self.role, Role::Parameter(_) | Role::CommunicationStep)
     }
@@ -74,11 +89,15 @@ impl Variable {
 /// The FMU's variables (value reference = index) and what its scenario fixes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layout {
+    /// The variables, by value reference.
     pub vars: Vec<Variable>,
-    /// The scenario's control period and physics step (s).
+    /// The scenario's control period (s).
     pub ts: f64,
+    /// Its physics step (s).
     pub h: f64,
+    /// Its duration (s), the FMU's default stop time.
     pub duration: f64,
+    /// Whether X is driven too (a two-axis scenario).
     pub drives_x: bool,
 }
 
@@ -227,6 +246,7 @@ impl Layout {
         }
     }
 
+    /// The value reference of the variable named `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.vars.iter().position(|v| v.name == name)
     }

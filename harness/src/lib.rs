@@ -14,9 +14,9 @@
 //!
 //! ```no_run
 //! use std::path::Path;
-//! use harness::check::{self, Spec};
-//! use harness::experiment::Context;
-//! use harness::runner::RunOptions;
+//! use harness::judge::check::{self, Spec};
+//! use harness::run::runner::RunOptions;
+//! use harness::setup::experiment::Context;
 //! use rust_ctrl::{Pd, PdParams, Registry};
 //!
 //! let mut registry = Registry::builtin(); // c1 … c5 and pd

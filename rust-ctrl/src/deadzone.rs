@@ -136,8 +136,8 @@ mod tests {
 
     /// The tie rule of (5) at w_d = 0, with break points that only the right arithmetic
     /// gives (b̂_r = 1.08/0.9 = 1.2, b̂_l = −1.08/1.2 = −0.9), and the products with
-    /// b_l ≠ −1 (issue 18: with b_l = −1, m_l·b_l and m_l/b_l agree, and five mutants of
-    /// these lines survived the crate's tests).
+    /// b_l ≠ −1 (with b_l = −1, m_l·b_l and m_l/b_l agree, so a mutant swapping them would
+    /// survive).
     #[test]
     fn the_tie_rule_picks_the_nearer_break_point() {
         // v_prev = 0.12 is nearer b̂_l (1.02 away) than b̂_r (1.08): κ₋, v = b̂_l.

@@ -49,8 +49,9 @@ pub struct DiarcParams {
     pub h: f64,
     /// θ̂(0) (= θ_N in the paper).
     pub theta0: [f64; 6],
-    /// Ω (38).
+    /// Ω (38): the lower bounds.
     pub theta_min: [f64; 6],
+    /// Ω (38): the upper bounds.
     pub theta_max: [f64; 6],
     /// Diagonal of Γ(0).
     pub gamma0: [f64; 6],
@@ -229,10 +230,12 @@ impl Diarc {
         self
     }
 
+    /// Its parameters.
     pub fn params(&self) -> &DiarcParams {
         &self.p
     }
 
+    /// The current estimates θ̂.
     pub fn theta(&self) -> [f64; 6] {
         (*self.ls.theta()).into()
     }

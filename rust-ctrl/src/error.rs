@@ -1,29 +1,80 @@
 //! Parameter errors, each naming the field and the offending value.
 use thiserror::Error;
 
+/// A parameter out of range: `field` is its path under the controller's name
+/// (`C3.theta0[m_r]`, `C3.ls.tau_f`).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
+    /// NaN or infinite.
     #[error("{field} = {value} is not a finite number")]
-    NonFinite { field: String, value: f64 },
-    #[error("{field} = {value} must be > 0")]
-    NotPositive { field: String, value: f64 },
-    #[error("{field} = {value} must be < 0")]
-    NotNegative { field: String, value: f64 },
-    #[error("{field} = {value} must be >= 0")]
-    Negative { field: String, value: f64 },
-    #[error("bounds of {field}: min {min} > max {max}")]
-    BoundsOrder { field: String, min: f64, max: f64 },
-    #[error("{field} = {value} lies outside its bounds [{min}, {max}]")]
-    OutsideBounds {
+    NonFinite {
+        /// The field's path.
         field: String,
+        /// Its value.
         value: f64,
+    },
+    /// Must be positive.
+    #[error("{field} = {value} must be > 0")]
+    NotPositive {
+        /// The field's path.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// Must be negative.
+    #[error("{field} = {value} must be < 0")]
+    NotNegative {
+        /// The field's path.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// Must not be negative.
+    #[error("{field} = {value} must be >= 0")]
+    Negative {
+        /// The field's path.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A box's lower bound above its upper one.
+    #[error("bounds of {field}: min {min} > max {max}")]
+    BoundsOrder {
+        /// The bounded field's path.
+        field: String,
+        /// Its lower bound.
         min: f64,
+        /// Its upper bound.
         max: f64,
     },
+    /// A value outside its bounds.
+    #[error("{field} = {value} lies outside its bounds [{min}, {max}]")]
+    OutsideBounds {
+        /// The field's path.
+        field: String,
+        /// Its value.
+        value: f64,
+        /// The lower bound.
+        min: f64,
+        /// The upper bound.
+        max: f64,
+    },
+    /// A matrix that must be positive definite.
     #[error("{field} is not positive definite")]
-    NotPositiveDefinite { field: String },
+    NotPositiveDefinite {
+        /// The matrix's path.
+        field: String,
+    },
+    /// A list of the wrong length.
     #[error("{field} has length {len}, expected {expected}")]
-    WrongLength { field: String, len: usize, expected: usize },
+    WrongLength {
+        /// The list's path.
+        field: String,
+        /// Its length.
+        len: usize,
+        /// The length it must have.
+        expected: usize,
+    },
 }
 
 /// Small validation helpers shared by the parameter types.

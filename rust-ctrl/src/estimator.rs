@@ -107,6 +107,7 @@ impl Default for LsParams {
 }
 
 impl LsParams {
+    /// Every setting in range, naming `<prefix>.<field>`.
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
         check::non_negative(&format!("{prefix}.alpha"), self.alpha)?;
         check::positive(&format!("{prefix}.rho_m"), self.rho_m)?;
@@ -145,6 +146,7 @@ pub struct Differences {
 }
 
 impl Differences {
+    /// An empty history for period `ts` (s).
     pub fn new(ts: f64) -> Self {
         Self {
             inv_ts: 1.0 / ts,
@@ -152,6 +154,7 @@ impl Differences {
         }
     }
 
+    /// Forgets the history.
     pub fn reset(&mut self) {
         *self = Self::new(1.0 / self.inv_ts);
     }
@@ -245,11 +248,13 @@ impl<const N: usize> FilteredLs<N> {
         self.ls.rho_m = f64::INFINITY;
     }
 
+    /// The estimates θ̂.
     #[inline]
     pub fn theta(&self) -> &SVector<f64, N> {
         &self.theta
     }
 
+    /// The covariance Γ.
     #[inline]
     pub fn gamma(&self) -> &SMatrix<f64, N, N> {
         &self.gamma
@@ -261,14 +266,14 @@ impl<const N: usize> FilteredLs<N> {
         self.cov_bound
     }
 
-    /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
-    /// `sure` says whether this sample is surely in a linear region. Returns whether it updated.
     /// Whether a sample at speed `xdot` is usable by the friction model (`|ẋ| ≥ v_min`).
     #[inline]
     pub fn speed_ok(&self, xdot: f64) -> bool {
         xdot.abs() >= self.ls.v_min
     }
 
+    /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
+    /// `sure` says whether this sample is surely in a linear region. Returns whether it updated.
     #[inline]
     pub fn push(&mut self, phi: &SVector<f64, N>, y: f64, sure: bool) -> bool {
         let b = 1.0 - self.a;

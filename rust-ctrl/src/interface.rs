@@ -9,15 +9,20 @@
 /// Desired trajectory at the control instant: position (m), velocity (m/s), acceleration (m/s²).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Reference {
+    /// Position (m).
     pub x: f64,
+    /// Velocity (m/s).
     pub v: f64,
+    /// Acceleration (m/s²).
     pub a: f64,
 }
 
 /// What the sensors report: encoder position (m) and the velocity computed from it (m/s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Measurement {
+    /// Encoder position (m).
     pub x: f64,
+    /// Its velocity estimate (m/s).
     pub v: f64,
 }
 
@@ -26,7 +31,9 @@ pub struct Measurement {
 pub struct Input {
     /// Time of the control instant (s).
     pub t: f64,
+    /// The desired trajectory.
     pub reference: Reference,
+    /// The measurement.
     pub measured: Measurement,
 }
 
@@ -79,6 +86,7 @@ pub struct Breakdown {
     pub s: f64,
     /// Parameter estimates; the first `n_theta` entries are meaningful.
     pub theta: [f64; MAX_THETA],
+    /// How many of `theta` are meaningful.
     pub n_theta: u8,
     /// Fast-adaptation estimate `d̂_c` (18) (for C5: `D̂`).
     pub d_c: f64,
@@ -101,6 +109,7 @@ impl Breakdown {
 pub struct Output {
     /// Command `v` (V): the input of the (unknown) dead-zone.
     pub v: f64,
+    /// How it was computed, for logs and metrics.
     pub breakdown: Breakdown,
 }
 

@@ -26,7 +26,7 @@
 //! | [`tick`]      | one control tick: sensor → controller → dead-zone → delay, for every loop |
 //! | [`registry`]  | controller kinds by name → constructors, with the parameter overlay; open |
 //! | [`norms`]     | the paper's ‖e‖₂ and ‖e‖∞                                              |
-//! | [`plant`]     | a plain discrete plant of (1), for the crate's tests and benches         |
+//! | [`ode`]       | a plain discrete plant of (1) (no MuJoCo), for the crate's tests and examples |
 //!
 //! Dimensions: the dead-zone DIARC estimates `N = 6` parameters (`SVector<f64, 6>`,
 //! covariance `SMatrix<f64, 6, 6>`); C1/C2/C4 estimate `N = 4` (`[B, A, E, f_N]`); C5
@@ -46,8 +46,8 @@ pub mod interface;
 mod law;
 pub mod lumped;
 pub mod norms;
+pub mod ode;
 pub mod pd;
-pub mod plant;
 pub mod projection;
 pub mod reference;
 pub mod registry;
@@ -77,3 +77,8 @@ pub fn s_f(xdot: f64) -> f64 {
 
 /// Sample period of the paper's dSPACE loop, Ts = 0.2 ms.
 pub const TS_PAPER: f64 = 2e-4;
+
+/// The plain plant under its former name (`rust_ctrl::plant`), which the harness's `plant`
+/// folder now means: kept for the 0.1.x releases only, removed in 0.2; use [`ode`].
+#[doc(hidden)]
+pub use ode as plant;

@@ -44,17 +44,25 @@ pub enum InverseMode {
     /// C1: the dead-zone is ignored.
     None,
     /// C2 / C4: a fixed inverse of this dead-zone (in volts, without E).
-    Fixed { dead_zone: DeadZone },
+    Fixed {
+        /// The dead-zone inverted.
+        dead_zone: DeadZone,
+    },
 }
 
 /// Parameters of C1/C2/C4; defaults are C1's with Section IV's values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LumpedParams {
+    /// Control period Ts (s).
     pub ts: f64,
+    /// λ of the sliding variable s = ė + λ·e (1/s).
     pub lambda: f64,
+    /// k_s, the robust feedback gain on s.
     pub k_s: f64,
+    /// γ, d̂_c's fast adaptation rate (18).
     pub gamma: f64,
+    /// d_cM, d̂_c's bound (m/s²).
     pub d_cm: f64,
     /// θ̂(0) = [B, A, E, f_N], Section IV: [0.8, 0.23, 1.55, 0].
     pub theta0: [f64; 4],
@@ -62,22 +70,25 @@ pub struct LumpedParams {
     /// d_cM.
     ///
     /// E ∈ [1.2, 1.9] m/s²/V. The paper gives no bound on E for C1, C2 and C4. The reading
-    /// chosen (issue 19): (38)'s bounds on the E-folded slopes, m_r ∈ [1.2, 1.7] and
-    /// m_l ∈ [1.2, 1.9], bound the same quantity: the gain from the command (V) to the
-    /// acceleration (m/s²), which (37) writes as E·m and C1's model, having no dead-zone,
-    /// writes as E. Section IV-B says the bounds of Exp. II are "chosen as similar as that
-    /// of (38)", and an independent reproduction stops C1's Ê at 1.2 too. Until issue 19
-    /// the suite used E ∈ [1.0, 2.0] (the identified 1.55 ± 30 %, a span of its own); C1
-    /// ends on the lower bound under both, so its figure depends on the choice:
-    /// `--params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params
-    /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs the former reading (the closing note of
-    /// issue 19 gives Table I and the default spec under both). The upper bound is never
-    /// reached (C2's and C4's Ê stay near 1.55); 1.9 keeps every slope of (38) inside.
+    /// chosen: (38)'s bounds on the E-folded slopes, m_r ∈ [1.2, 1.7] and m_l ∈ [1.2, 1.9],
+    /// bound the same quantity: the gain from the command (V) to the acceleration (m/s²),
+    /// which (37) writes as E·m and C1's model, having no dead-zone, writes as E. Section
+    /// IV-B says the bounds of Exp. II are "chosen as similar as that of (38)", and an
+    /// independent reproduction stops C1's Ê at 1.2 too. The other reading, the identified
+    /// 1.55 ± 30 % (E ∈ [1.0, 2.0], a span of its own), is what the outputs test runs
+    /// (`tests/outputs_unchanged.rs`); C1 ends on the lower bound under both, so its figure
+    /// depends on the choice: `--params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params
+    /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs that reading (the README gives Table I
+    /// under both). The upper bound is never reached (C2's and C4's Ê stay near 1.55); 1.9
+    /// keeps every slope of (38) inside.
     pub theta_min: [f64; 4],
+    /// The upper bounds on [B, A, E, f_N] (see `theta_min`).
     pub theta_max: [f64; 4],
     /// Diagonal of Γ(0) = 1000·I₄.
     pub gamma0: [f64; 4],
+    /// The filtered least squares' settings (as C3's).
     pub ls: LsParams,
+    /// The dead-zone inverse: none (C1) or a fixed one (C2, C4).
     pub inverse: InverseMode,
 }
 
@@ -164,6 +175,8 @@ pub struct LumpedDiarc {
 }
 
 impl LumpedDiarc {
+    /// The controller named `name` (parameter errors name their fields under it), its
+    /// parameters checked.
     pub fn new(name: &str, params: LumpedParams) -> Result<Self, ParamError> {
         let omega = params.validate(name)?;
         let ls = FilteredLs::new(
@@ -184,6 +197,7 @@ impl LumpedDiarc {
         })
     }
 
+    /// Its parameters.
     pub fn params(&self) -> &LumpedParams {
         &self.p
     }

@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 /// RMS and largest magnitude (same unit as the input).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Norms {
+    /// The root mean square (‖·‖₂ of the paper's Table I).
     pub rms: f64,
+    /// The largest magnitude (‖·‖∞).
     pub max: f64,
 }
 

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ParamError, check};
 use crate::interface::{Breakdown, Controller, Input, Output};
 
+/// The PD's gains (a critically damped pair at 100 rad/s by default).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PdParams {
@@ -35,6 +36,7 @@ impl Default for PdParams {
     }
 }
 
+/// PD with feed-forward: `v = (k_ff·ẍ_d − k_p·x̃ − k_d·ẋ̃)/e_n`.
 #[derive(Clone, Debug)]
 pub struct Pd {
     name: String,
@@ -42,6 +44,7 @@ pub struct Pd {
 }
 
 impl Pd {
+    /// The PD named `name`, its gains checked.
     pub fn new(name: &str, p: PdParams) -> Result<Self, ParamError> {
         check::non_negative(&format!("{name}.k_p"), p.k_p)?;
         check::non_negative(&format!("{name}.k_d"), p.k_d)?;

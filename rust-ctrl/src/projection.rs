@@ -12,7 +12,9 @@ use nalgebra::SVector;
 /// A box `[min, max]` in `R^N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxSet<const N: usize> {
+    /// The lower corner.
     pub min: SVector<f64, N>,
+    /// The upper corner.
     pub max: SVector<f64, N>,
 }
 
@@ -44,6 +46,7 @@ impl<const N: usize> BoxSet<N> {
         }
     }
 
+    /// Whether `theta` lies in the box (its faces included).
     #[inline]
     pub fn contains(&self, theta: &SVector<f64, N>) -> bool {
         (0..N).all(|i| theta[i] >= self.min[i] && theta[i] <= self.max[i])
@@ -83,8 +86,8 @@ mod tests {
     const NAMES: [&str; 6] = ["B", "A", "m_r", "m_r*b_r", "m_l", "m_l*b_l"];
 
     /// The box is closed: its bounds are inside, a point beyond any one bound of any one
-    /// component is not (issue 18: `contains` returning true, `&&` for `||`, and `<` for
-    /// `<=` in `check_inside` survived the crate's tests).
+    /// component is not (so that `contains` returning true, `&&` for `||`, or `<` for `<=`
+    /// in `check_inside` fails).
     #[test]
     fn the_box_is_closed_and_every_side_counts() {
         let lo = [0.7, 0.1, 1.2, 1.4, 1.2, -1.8];

@@ -20,8 +20,11 @@ use crate::interface::Reference;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sine {
+    /// Amplitude (m).
     pub amplitude: f64,
+    /// Angular frequency (rad/s).
     pub omega: f64,
+    /// Phase (rad).
     pub phase: f64,
 }
 
@@ -29,6 +32,7 @@ pub struct Sine {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sinusoids {
+    /// The constant part (m).
     pub offset: f64,
     /// No terms: the axis holds at `offset`.
     #[serde(default)]
@@ -50,6 +54,7 @@ impl Sinusoids {
         }
     }
 
+    /// Every number finite, naming `<prefix>.<field>`.
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
         check::finite(&format!("{prefix}.offset"), self.offset)?;
         for (i, s) in self.terms.iter().enumerate() {
@@ -108,9 +113,13 @@ impl Sinusoids {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointToPoint {
+    /// Where it rests before the first move (m).
     pub start: f64,
+    /// The points it moves through (m), in order.
     pub points: Vec<f64>,
+    /// Each move's duration (s).
     pub move_time: f64,
+    /// The rest after each move (s).
     #[serde(default)]
     pub dwell: f64,
     /// Repeat the cycle start → points… → start forever.
@@ -119,6 +128,7 @@ pub struct PointToPoint {
 }
 
 impl PointToPoint {
+    /// Every number finite, the move time positive and the dwell not negative, naming `<prefix>.<field>`.
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
         check::finite(&format!("{prefix}.start"), self.start)?;
         for (i, &p) in self.points.iter().enumerate() {
@@ -135,6 +145,7 @@ impl PointToPoint {
         moves as f64 * (self.move_time + self.dwell)
     }
 
+    /// The reference (x, ẋ, ẍ) at time `t`: a minimum-jerk move, or rest.
     #[inline]
     pub fn at(&self, t: f64) -> Reference {
         let n = self.points.len();
@@ -187,7 +198,9 @@ impl PointToPoint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Trajectory {
+    /// A sum of sines about an offset (trajectory (35) is one).
     Sinusoids(Sinusoids),
+    /// Rest-to-rest moves.
     PointToPoint(PointToPoint),
 }
 
@@ -205,6 +218,7 @@ impl Trajectory {
         })
     }
 
+    /// The reference (x, ẋ, ẍ) at time `t`.
     #[inline]
     pub fn at(&self, t: f64) -> Reference {
         match self {
@@ -213,6 +227,7 @@ impl Trajectory {
         }
     }
 
+    /// Every number checked, naming `<prefix>.<field>`.
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
         match self {
             Self::Sinusoids(s) => s.validate(prefix),

@@ -109,19 +109,33 @@ pub fn merge(base: &mut toml::Table, over: &toml::Table) {
 /// Why a controller could not be planned.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BuildError {
+    /// No kind of that name is registered.
     #[error("'{kind}' is not a controller kind (known: {})", known.join(", "))]
-    UnknownKind { kind: String, known: Vec<String> },
-    /// The `params` table does not fit the kind's parameters (`key` is the path inside it).
+    UnknownKind {
+        /// The kind given.
+        kind: String,
+        /// The kinds registered.
+        known: Vec<String>,
+    },
+    /// The `params` table does not fit the kind's parameters.
     #[error("{message}")]
-    Params { key: String, message: String },
+    Params {
+        /// The path inside `params` (empty: the table itself).
+        key: String,
+        /// serde's message.
+        message: String,
+    },
     /// The parameters are out of range.
     #[error(transparent)]
     Param(#[from] ParamError),
     /// A key of the entry the kind does not take (`key` is its name).
     #[error("unknown field `{key}`: a `{kind}` entry takes {}", takes(accepted))]
     UnknownSetting {
+        /// The entry's kind.
         kind: String,
+        /// The key.
         key: String,
+        /// The keys the kind takes besides `kind`, `name` and `params`.
         accepted: Vec<String>,
     },
     /// Anything else a constructor of one's own reports.
@@ -138,10 +152,13 @@ fn takes(accepted: &[String]) -> String {
 /// Why a kind could not be registered.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RegistryError {
+    /// The kind is registered already.
     #[error("controller kind '{0}' is registered already (Registry::replace swaps one)")]
     Duplicate(String),
+    /// Not a kind's name.
     #[error("controller kind '{0}': a kind is a non-empty name of letters, digits, '_' and '-'")]
     BadName(String),
+    /// No kind of that name is registered.
     #[error("controller kind '{0}' is not registered")]
     Unknown(String),
 }
@@ -422,6 +439,7 @@ impl Registry {
         self.kinds.get(kind).map(|e| e.default_name.as_str())
     }
 
+    /// Whether `kind` is registered.
     pub fn contains(&self, kind: &str) -> bool {
         self.kinds.contains_key(kind)
     }

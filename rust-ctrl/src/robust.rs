@@ -25,24 +25,36 @@ use crate::error::{ParamError, check};
 use crate::interface::{Breakdown, Controller, Input, Output, Update};
 use crate::s_f;
 
+/// The names of C5's estimates: B and A (θ̂_p), the inverse slope ê, the bound D̂.
 pub const THETA_NAMES: [&str; 4] = ["B", "A", "e", "D"];
 
+/// C5's parameters (Section IV's values by default).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RobustParams {
+    /// Control period Ts (s).
     pub ts: f64,
+    /// c₁ of z₂ = ż₁ + c₁·z₁ (1/s).
     pub c1: f64,
+    /// c₂, the feedback gain on z₂ (1/s).
     pub c2: f64,
+    /// μ, D̂'s adaptation rate.
     pub mu: f64,
     /// Diagonal of Γ.
     pub gamma: [f64; 2],
+    /// β, ê's adaptation rate.
     pub beta: f64,
+    /// ê(0).
     pub e0: f64,
+    /// D̂(0).
     pub d0: f64,
+    /// θ̂_p(0) = [B, A].
     pub theta_p0: [f64; 2],
     /// Project ê onto `[e_min, e_max]` (the safeguard); `false` is the literal law (40).
     pub e_projection: bool,
+    /// ê's lower bound, where projected.
     pub e_min: f64,
+    /// ê's upper bound.
     pub e_max: f64,
 }
 
@@ -65,6 +77,7 @@ impl Default for RobustParams {
     }
 }
 
+/// C5: the robust adaptive law (40) (see the module comment).
 #[derive(Clone, Debug)]
 pub struct RobustAdaptive {
     name: String,

@@ -24,6 +24,8 @@ use rand_distr::{Distribution, Normal};
 
 use crate::error::{ParamError, check};
 
+/// The incremental encoder: positions rounded to its resolution, the velocity their
+/// backward difference over one period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Encoder {
     resolution: f64,
@@ -35,6 +37,7 @@ impl Encoder {
     /// Paper's encoder resolution (m).
     pub const RESOLUTION_PAPER: f64 = 0.5e-6;
 
+    /// An encoder of `resolution` (m; 0: no rounding) read every `ts` s.
     pub fn new(resolution: f64, ts: f64) -> Self {
         Self {
             resolution,
@@ -43,10 +46,12 @@ impl Encoder {
         }
     }
 
+    /// Its resolution (m).
     pub fn resolution(&self) -> f64 {
         self.resolution
     }
 
+    /// Forgets the previous reading (the next velocity is 0).
     pub fn reset(&mut self) {
         self.prev = None;
     }
@@ -71,6 +76,9 @@ impl Encoder {
     }
 }
 
+/// What a controller is measured through: the encoder, optional Gaussian noise before its
+/// rounding (a seeded ChaCha8 stream), and an optional velocity estimate over several
+/// periods with a low-pass.
 #[derive(Clone, Debug)]
 pub struct Sensor {
     encoder: Encoder,

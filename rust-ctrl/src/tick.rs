@@ -21,8 +21,9 @@ pub const MAX_DELAY: usize = 8;
 /// What one tick measured and commanded.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TickOut {
-    /// The measured position and velocity the controller saw.
+    /// The measured position the controller saw (m).
     pub q: f64,
+    /// The measured velocity it saw (m/s).
     pub qv: f64,
     /// The controller's output: the command `v` and its breakdown.
     pub out: Output,

@@ -1,6 +1,6 @@
 //! Each controller closes the loop on the plain plant of (1) (no MuJoCo) and tracks
 //! trajectory (35) with bounded error; C3 and C4 learn what they should.
-use rust_ctrl::plant::{PlantParams, run_closed_loop};
+use rust_ctrl::ode::{PlantParams, run_closed_loop};
 use rust_ctrl::reference::Sinusoids;
 use rust_ctrl::*;
 
@@ -58,8 +58,8 @@ fn reset_restores_the_initial_state() {
     assert_eq!(a, b);
 }
 
-/// The fast adaptation (18) on a plant with a constant disturbance (issue 18: the crate's
-/// tests missed every d̂_c defect, their plant having none). With f_u = 1 m/s², θ̂ runs into
+/// The fast adaptation (18) on a plant with a constant disturbance (a plant without one
+/// cannot show a d̂_c defect). With f_u = 1 m/s², θ̂ runs into
 /// Ω's bounds (m_r·b_r at its minimum 1.4) and cannot absorb it; d̂_c takes it up (0.93) and
 /// keeps ‖e‖₂ at 3.3 µm, where C3 without fast adaptation (γ = 0) reaches 18.9 µm. Beyond
 /// d_cM (f_u = 3 > 2), d̂_c stays on its bound.

@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use harness::ablation::{self, Profile};
-use harness::experiment::{Experiment, Overrides};
-use harness::output::prepare_out_dir;
-use harness::runner::RunOptions;
+use harness::render::output::prepare_out_dir;
+use harness::run::runner::RunOptions;
+use harness::setup::experiment::{Experiment, Overrides};
+use harness::studies::ablation::{self, Profile};
 
 use super::progress::Progress;
 use super::{Env, list, pool, threads};
@@ -29,7 +29,7 @@ pub(crate) fn run(
     let over = Overrides::default();
     let exp1 = Experiment::load(&dir.join("exp1.toml"), &env.ctx, &over)?;
     let exp2 = Experiment::load(&dir.join("exp2.toml"), &env.ctx, &over)?;
-    let ordering = harness::check::SpecFile::load(&env.defaults.spec)?.ordering;
+    let ordering = harness::judge::check::SpecFile::load(&env.defaults.spec)?.ordering;
     if ordering.is_empty() {
         anyhow::bail!(
             "{}: no [[ordering]] entries: the ablation checks the paper's ordering with them",
@@ -44,7 +44,7 @@ pub(crate) fn run(
         threads(&pool)
     );
     let progress = Progress::new("ablation", rows.len() * 6, "runs", true);
-    let on_done = |o: &harness::runner::RunOutcome| progress.done(&format!("{} {}", o.scenario(), o.controller()));
+    let on_done = |o: &harness::run::runner::RunOutcome| progress.done(&format!("{} {}", o.scenario(), o.controller()));
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),

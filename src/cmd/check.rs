@@ -6,10 +6,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use harness::baseline::{self, Percent, Recorded, Results, Tolerances};
-use harness::check::{self, Spec};
-use harness::output::{prepare_out_dir, write_atomic};
-use harness::runner::RunOptions;
+use harness::judge::baseline::{self, Percent, Recorded, Results, Tolerances};
+use harness::judge::check::{self, Spec};
+use harness::render::output::{prepare_out_dir, write_atomic};
+use harness::run::runner::RunOptions;
 
 use super::progress::Progress;
 use super::{Env, pool, progress_line, warn};
@@ -58,7 +58,7 @@ pub(crate) fn run(
     let experiments: Vec<_> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
     warn(&experiments);
     let progress = Progress::new("check", spec.runs.len(), "runs", false);
-    let on_done = |o: &harness::runner::RunOutcome| {
+    let on_done = |o: &harness::run::runner::RunOutcome| {
         progress_line(o);
         progress.done(&format!("{} {}", o.scenario(), o.controller()));
     };
@@ -96,8 +96,8 @@ pub(crate) fn run(
     let summary = out.join("summary.json");
     let compared = base.as_ref().map(|b| (b.path.as_path(), changes.as_slice()));
     // The figures and check.html first, summary.json last: a folder with a summary is complete.
-    let files = harness::report::write_check_outputs(&out, &spec, &checked, compared, &text)?;
-    harness::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
+    let files = harness::present::report::write_check_outputs(&out, &spec, &checked, compared, &text)?;
+    harness::present::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
     if let Some(file) = &save_baseline {
         let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
         write_atomic(file, baseline::baseline_json(&spec.file.name, &now).as_bytes())?;

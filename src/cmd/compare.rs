@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
-use harness::check::SpecFile;
-use harness::experiment::{Experiment, Overrides};
-use harness::output::prepare_out_dir;
+use harness::judge::check::SpecFile;
+use harness::render::output::prepare_out_dir;
+use harness::setup::experiment::{Experiment, Overrides};
 use harness::{paper, report};
 
 use super::{Env, logging, pool, run_with_progress, threads, wrote};

@@ -1,12 +1,12 @@
 //! `diff A B`: what changed between two result folders or two MCAP logs (see
-//! `harness::diff`). Exit 0 when nothing differs, 1 when something does.
+//! `harness::judge::diff`). Exit 0 when nothing differs, 1 when something does.
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use harness::baseline::{self, Results, Status};
-use harness::diff;
-use harness::mcaplog::read_log;
-use harness::output::prepare_out_dir;
+use harness::judge::baseline::{self, Results, Status};
+use harness::judge::diff;
+use harness::render::output::prepare_out_dir;
+use harness::run::mcaplog::read_log;
 
 fn is_log(p: &Path) -> bool {
     p.is_file() && p.extension().is_some_and(|e| e == "mcap")

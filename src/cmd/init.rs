@@ -1,13 +1,13 @@
 //! `init MODEL.xml --out DIR`: a scenario and a spec for a model of one's own, each value
-//! explained (see `harness::scaffold`). Writes nothing over an existing file.
+//! explained (see `harness::setup::scaffold`). Writes nothing over an existing file.
 use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context as _, bail};
-use harness::model::AxisNames;
-use harness::output::write_atomic;
+use harness::plant::model::AxisNames;
+use harness::render::output::write_atomic;
 use harness::rust_ctrl::DeadZone;
-use harness::scaffold::{self, Request};
+use harness::setup::scaffold::{self, Request};
 
 fn axis(s: &str) -> anyhow::Result<(char, AxisNames)> {
     let bad = || format!("--axis {s}: must be y=JOINT:ACTUATOR or x=JOINT:ACTUATOR");
@@ -73,7 +73,7 @@ pub(crate) fn run(
             })
             .unwrap_or_else(|| "stage".into())
     });
-    if !harness::scenario::is_file_name(&name) {
+    if !harness::setup::scenario::is_file_name(&name) {
         bail!("--name {name}: must be non-empty letters, digits, '_' or '-'");
     }
     let scenario_path = out.join(format!("{name}.toml"));

@@ -2,13 +2,13 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use harness::output::prepare_out_dir;
+use harness::render::output::prepare_out_dir;
 
 use super::list;
 
 pub(crate) fn run(parts: &[PathBuf], out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
     let out = out.unwrap_or_else(|| PathBuf::from("out/sweep"));
-    let table = harness::sweep::merge(parts)?;
+    let table = harness::studies::sweep::merge(parts)?;
     prepare_out_dir(&out)?;
     let files = table.write(&out)?;
     say!(

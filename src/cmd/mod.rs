@@ -5,10 +5,10 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use harness::experiment::{Context, Experiment};
-use harness::mcaplog::LogOptions;
-use harness::runner::{Logging, RunOutcome};
+use harness::run::mcaplog::LogOptions;
+use harness::run::runner::{Logging, RunOutcome};
 use harness::rust_ctrl::Registry;
+use harness::setup::experiment::{Context, Experiment};
 
 use crate::Defaults;
 use crate::cli::{Command, LogFlags};
@@ -196,14 +196,14 @@ pub(crate) fn run_with_progress(
         progress_line(o);
         progress.done(&format!("{} {}", o.scenario(), o.controller()));
     };
-    let opts = harness::runner::RunOptions {
+    let opts = harness::run::runner::RunOptions {
         logging,
         pool,
         in_place: false,
         stop: env.stop,
         on_done: &on_done,
     };
-    let outs = harness::runner::run(list, &opts);
+    let outs = harness::run::runner::run(list, &opts);
     progress.finish();
     Ok(outs?)
 }

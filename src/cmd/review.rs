@@ -7,14 +7,14 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use harness::crossaxis::ToolNorms;
 use harness::error::SettingError;
-use harness::mcaplog::read::{read_bytes, read_log_bytes};
-use harness::mcaplog::signals::{Signal, read_signals, signals_csv};
-use harness::metrics::Norms;
-use harness::output::{prepare_out_dir, write_atomic};
-use harness::plots::{self, PALETTE, Panel, Series};
-use harness::report;
+use harness::measure::crossaxis::ToolNorms;
+use harness::measure::metrics::Norms;
+use harness::present::report;
+use harness::render::output::{prepare_out_dir, write_atomic};
+use harness::render::plots::{self, PALETTE, Panel, Series};
+use harness::run::mcaplog::read::{read_bytes, read_log_bytes};
+use harness::run::mcaplog::signals::{Signal, read_signals, signals_csv};
 use serde::Serialize;
 
 /// `review --json`: the figures of summary.json, recomputed from the log.

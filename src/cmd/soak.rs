@@ -1,6 +1,6 @@
 //! `soak`: one long run without logs, its resident memory and throughput printed at
 //! intervals: what shows that a run's memory does not grow with its duration (see
-//! `harness::sim::RunResult`). The figures are this process's `VmRSS` and `VmHWM` (peak)
+//! `harness::plant::RunResult`). The figures are this process's `VmRSS` and `VmHWM` (peak)
 //! from `/proc/self/status`.
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -8,9 +8,9 @@ use std::time::Instant;
 
 use anyhow::bail;
 use harness::HarnessError;
-use harness::experiment::{Experiment, Overrides};
-use harness::scenario::{self, ScenarioFile};
-use harness::sim::{AxisLoop, Tick, TickSink};
+use harness::plant::{AxisLoop, Tick, TickSink};
+use harness::setup::experiment::{Experiment, Overrides};
+use harness::setup::scenario::{self, ScenarioFile};
 
 use super::Env;
 
@@ -70,7 +70,7 @@ pub(crate) fn run(
     if !(every.is_finite() && every > 0.0) {
         bail!("--every {every}: must be a positive number of seconds");
     }
-    let text = harness::output::read_text(&path)?;
+    let text = harness::render::output::read_text(&path)?;
     let mut file: ScenarioFile = scenario::from_toml(&text, &path)?;
     file.duration = duration;
     file.x_axis = None;

@@ -4,10 +4,10 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use harness::output::prepare_out_dir;
-use harness::runner::RunOptions;
-use harness::sweep::checkpoint::Checkpoint;
-use harness::sweep::{Plan, Shard};
+use harness::render::output::prepare_out_dir;
+use harness::run::runner::RunOptions;
+use harness::studies::sweep::checkpoint::Checkpoint;
+use harness::studies::sweep::{Plan, Shard};
 
 use super::progress::Progress;
 use super::{Env, list, pool, threads};

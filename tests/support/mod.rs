@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use gantry_suite::Defaults;
-use harness::experiment::{Context, Experiment, Overrides};
 use harness::rust_ctrl::Registry;
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 /// This checkout's model, scenarios, spec and profile.
 pub fn defaults() -> Defaults {

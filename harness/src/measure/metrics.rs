@@ -158,8 +158,9 @@ pub struct RunView<'a> {
 }
 
 impl Metric {
-    /// The columns of a sweep's table, in order: every figure of a single run but those of
-    /// [`Scope::Run`].
+    /// The columns of a sweep's table, in order: every figure of a single run but those that
+    /// need the whole run or check its settings (`estimates_outside_bounds`,
+    /// `lemma2_margin`, `saturated_ticks`), which a sweep reports otherwise.
     pub const SWEEP_COLUMNS: [Metric; count(&COLUMN_SCOPES)] = select(&COLUMN_SCOPES);
 
     /// Every figure of one run (all but the ratios), in table order: summary.json's `metrics`.

@@ -1,4 +1,4 @@
-//! One control period of the Y axis's plant besides the tick core ([`PlantPeriod`]: the
+//! One control period of the Y axis's plant besides the tick core (`PlantPeriod`: the
 //! converter, the motor command, f_u, a plant change, the physics steps with the effects
 //! between them), and the checks after it that turn a run gone wrong into
 //! [`HarnessError::Diverged`]. The closed loop and the stepped plant both step through it.

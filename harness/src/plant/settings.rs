@@ -38,7 +38,7 @@ pub struct LoopSpec {
     pub effects: Effects,
     /// The X axis's own closed loop (a two-axis run), or none: X is left alone.
     pub x_axis: Option<XLoopSpec>,
-    /// The most ticks kept for figures ([`TRACE_CAP`]; see [`RunResult`]); not a scenario
+    /// The most ticks kept for figures ([`TRACE_CAP`]; see [`RunResult`](crate::plant::RunResult)); not a scenario
     /// key: a test of the loop's memory sets it smaller.
     pub trace_cap: usize,
 }
@@ -224,5 +224,5 @@ impl LoopSpec {
 pub const MAX_STEPS: f64 = 2e9;
 
 /// The most ticks a metric window may hold (2^20: 210 s at Ts = 0.2 ms, about 200 MB): the
-/// window is kept in full (see [`RunResult`]), so its length bounds a run's memory.
+/// window is kept in full (see [`RunResult`](crate::plant::RunResult)), so its length bounds a run's memory.
 pub const MAX_WINDOW: usize = 1 << 20;

@@ -1,5 +1,5 @@
 //! What a run records: each tick ([`Tick`], and [`XTick`] for the X axis and the tool
-//! point), the ticks it keeps for figures and metrics ([`Keeper`], bounded by
+//! point), the ticks it keeps for figures and metrics (`Keeper`, bounded by
 //! [`TRACE_CAP`]), and what it returns ([`RunResult`]: the kept trace, the metric window's
 //! norms, every estimate's range, the actuator's clipping count).
 use rust_ctrl::interface::{Breakdown, Reference};

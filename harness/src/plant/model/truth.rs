@@ -40,7 +40,7 @@ impl AxisTruth {
     /// shifted by gravity: the truth of `m_r*b_r` is `E·m_r·b_r − g_a`, of `m_l*b_l`
     /// `E·m_l·b_l − g_a`, and of C1/C2/C4's `f_N` (the nominal f_u) `g_a`. This is the
     /// reading in which the paper's structure still holds (Assumption 2: the shifted
-    /// `m_r·b_r` stays positive and `m_l·b_l` negative, which [`Gantry::configure`]'s
+    /// `m_r·b_r` stays positive and `m_l·b_l` negative, which [`Gantry::configure`](crate::plant::model::Gantry::configure)'s
     /// callers check through Ω); the alternative, gravity left to d̂_c, cannot converge,
     /// since d̂_c and the intercepts are not separately identifiable on one branch.
     /// Horizontal axes have `g_a = 0` exactly and the truth of eq. (37).

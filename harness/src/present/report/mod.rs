@@ -6,7 +6,7 @@
 //! |--------|-----|
 //! | [`text`] | the console's tables |
 //! | [`figures`] | the figures as panels, drawn in parallel |
-//! | [`page`] | the HTML pages' sections |
+//! | `page` | the HTML pages' sections |
 //! | this module | [`TraceView`] and the writers: [`write_outputs`], [`write_check_outputs`], [`log_figures`] |
 //!
 //! Figures are drawn from a [`TraceView`] (a run's trace with its names), so a run read back

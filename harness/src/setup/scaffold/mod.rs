@@ -14,7 +14,7 @@
 //!   scenario tests learning, not a lucky start. C1 and C2 start from the identified
 //!   `[B, A, E, f_N]` of the unloaded axis, as the paper's do (Section IV), and C2's fixed
 //!   inverse is θ(0)'s dead-zone: what C3 starts from and never leaves.
-//! - **H** the bound of Lemma 2 for that Ω and dead-zone ([`Lemma2`]), plus 5 %.
+//! - **H** the bound of Lemma 2 for that Ω and dead-zone ([`Lemma2`](crate::measure::truth::Lemma2)), plus 5 %.
 //! - the paper's gains (λ = k_s = 200, γ = 1000, d_cM = 2) and Γ(0), left at the defaults.
 //!
 //! The spec asks for the paper's findings on that scenario: C3's estimates within 3 % of
@@ -79,7 +79,7 @@ pub struct Scaffold {
 
 /// The scaffold for `req` (errors name the model and element, or the option): the axes
 /// chosen, the truth over the payload range, the numbers of the module comment
-/// ([`Design`]), and the texts.
+/// (`Design`), and the texts.
 pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
     let path = &req.model;
     let plain = model::compile(path, &Variant::default())?;

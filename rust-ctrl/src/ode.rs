@@ -18,11 +18,15 @@ use crate::tick::TickCore;
 /// Parameters of (1), Section IV's identified values by default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
+    /// E: the motor's gain over the moving mass (m/s²/V).
     pub e: f64,
+    /// B: the viscous friction over the mass (1/s).
     pub b: f64,
+    /// A: the Coulomb friction over the mass (m/s²).
     pub a: f64,
     /// Constant lumped disturbance f_u (m/s²).
     pub f_u: f64,
+    /// The simulated dead-zone in front of the motor (volts, without E).
     pub dead_zone: DeadZone,
 }
 
@@ -49,8 +53,9 @@ impl PlantParams {
 /// The result of a closed-loop run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoopResult {
-    /// RMS and largest |x − x_d| over the last `period` seconds (true position), m.
+    /// RMS of x − x_d over the last `period` seconds (true position), m.
     pub rms: f64,
+    /// The largest |x − x_d| over them, m.
     pub max: f64,
     /// The controller's last output.
     pub last: Output,
