@@ -226,6 +226,10 @@ pub enum Command {
         /// The largest payload (kg) on the Y carriage that Ω must contain.
         #[arg(long, default_value_t = 0.0)]
         payload: f64,
+        /// A joint nobody drives to weld where qpos0 puts it (a pole on a cart, a floating
+        /// base): the scenario's plant.lock. Repeat for several.
+        #[arg(long = "lock", value_name = "JOINT")]
+        lock: Vec<String>,
         /// The scenario's name (default: the model file's stem).
         #[arg(long)]
         name: Option<String>,

@@ -212,20 +212,22 @@ fn literal_c5_diverges_and_the_loop_says_where() {
     let mut c5 = s.controllers[0].build();
     assert_eq!(c5.name(), "C5");
     let e = AxisLoop::new(&s.gantry).run(&s.loop_spec, c5.as_mut()).unwrap_err();
-    let HarnessError::Diverged { step, t, what } = &e else {
-        panic!("expected divergence, got {e}")
+    let (step, t) = match &e {
+        HarnessError::Diverged { step, t, what } => {
+            assert!(
+                matches!(what, Divergence::NotFinite { axis: "y", .. } | Divergence::Mujoco { .. }),
+                "{e}"
+            );
+            (step, t)
+        }
+        HarnessError::EndOfTravel { step, t, axis, .. } => {
+            assert_eq!(*axis, "y", "{e}");
+            (step, t)
+        }
+        _ => panic!("expected a divergence or the end of travel, got {e}"),
     };
     assert!((5.0..20.0).contains(t), "{e}");
     assert_eq!(*step, (t / TS).round() as usize - 1, "{e}");
-    assert!(
-        matches!(
-            what,
-            Divergence::EndOfTravel { axis: "y", .. }
-                | Divergence::NotFinite { axis: "y", .. }
-                | Divergence::Mujoco { .. }
-        ),
-        "{e}"
-    );
     // The safeguarded law (the default) runs the same scenario to the end.
     let mut safe = support::load(&path).controllers[0].build();
     assert!(AxisLoop::new(&s.gantry).run(&s.loop_spec, safe.as_mut()).is_ok());

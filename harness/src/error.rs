@@ -52,6 +52,30 @@ impl From<&str> for Value {
     }
 }
 
+/// `x` with the digits that matter, as messages print a measured or derived number: four
+/// significant digits, trailing zeros dropped (`-0.294`, `1550`), and an exponent below
+/// 1e-3 or from 1e6 on (`1e-5`, `2.5e6`); 0 as `0`.
+pub fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    let trim = |s: String| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if !(1e-3..1e6).contains(&a) {
+        let s = format!("{x:.3e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        return format!("{}e{e}", trim(m.to_string()));
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    trim(format!("{x:.decimals$}"))
+}
+
 /// Why a setting is refused.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum Why {
@@ -215,16 +239,6 @@ pub enum Divergence {
         axis: &'static str,
         /// Its position (NaN or infinite).
         x: f64,
-    },
-    /// An axis reached the end of its travel.
-    #[error("{axis} position {x:.6} m reached the end of travel [{}, {}] m", range[0], range[1])]
-    EndOfTravel {
-        /// The axis, `y` or `x`.
-        axis: &'static str,
-        /// Its position (m).
-        x: f64,
-        /// Its joint's range (m).
-        range: [f64; 2],
     },
     /// A host's command to the stepped plant (`axis`: "y" or "x") is not a number.
     #[error("the command {axis}.v = {v} is not a finite voltage")]
@@ -444,6 +458,21 @@ pub enum HarnessError {
         /// What happened.
         what: Divergence,
     },
+    /// An axis reached the end of its travel (its joint's range): the reference leaves it, or
+    /// the controller drove the carriage there.
+    #[error("the {axis} axis reached the end of its travel at step {step} (t = {t:.6} s): position {x:.6} m, travel [{}, {}] m", range[0], range[1])]
+    EndOfTravel {
+        /// The tick.
+        step: usize,
+        /// The time at its end (s).
+        t: f64,
+        /// The axis, `y` or `x`.
+        axis: &'static str,
+        /// Its position (m).
+        x: f64,
+        /// Its joint's range (m).
+        range: [f64; 2],
+    },
     /// The run was asked to stop (the stop flag) and stopped after `step`.
     #[error("interrupted at step {step} (t = {t:.6} s)")]
     Interrupted {
@@ -498,5 +527,22 @@ impl HarnessError {
         rule: impl Into<Box<dyn std::error::Error + Send + Sync>>,
     ) -> Self {
         Self::in_file(path, key, Problem::Rule(rule.into()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_the_digits_that_matter() {
+        assert_eq!(sig(1e-5), "1e-5");
+        assert_eq!(sig(-0.2940), "-0.294");
+        assert_eq!(sig(1550.0), "1550");
+        assert_eq!(sig(0.7), "0.7");
+        assert_eq!(sig(12.3456), "12.35");
+        assert_eq!(sig(2.5e6), "2.5e6");
+        assert_eq!(sig(0.0), "0");
+        assert_eq!(sig(0.001234), "0.001234");
     }
 }

@@ -377,6 +377,10 @@ impl Controller for Diarc {
     fn lemma2_h(&self) -> Option<f64> {
         Some(self.p.h)
     }
+
+    fn monitors_updates(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

@@ -139,6 +139,13 @@ pub trait Controller: Send {
     fn error(&self) -> Option<String> {
         None
     }
+    /// Whether each tick's `Breakdown::update` says if its estimator updated (a law with
+    /// Lemma 2's monitor: C3, and C1/C2/C4's least squares): the harness then reports how
+    /// often it did (`update_fraction`) and warns when it hardly learned. A law that adapts
+    /// every tick (C5's gradient law) or has no estimator says no.
+    fn monitors_updates(&self) -> bool {
+        false
+    }
 }
 
 /// A tick's input at t = 0 with the measured state `(x, v)`, for the crate's unit tests.
@@ -174,6 +181,7 @@ mod tests {
         assert_eq!(Plain.bounds(), None);
         assert_eq!(Plain.lemma2_h(), None);
         assert_eq!(Plain.error(), None);
+        assert!(!Plain.monitors_updates());
     }
 
     #[test]

@@ -267,6 +267,10 @@ impl Controller for LumpedDiarc {
     fn bounds(&self) -> Option<(&[f64], &[f64])> {
         Some((&self.p.theta_min, &self.p.theta_max))
     }
+
+    fn monitors_updates(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

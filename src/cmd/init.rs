@@ -7,7 +7,11 @@ use anyhow::{Context as _, bail};
 use harness::plant::model::AxisNames;
 use harness::render::output::write_atomic;
 use harness::rust_ctrl::DeadZone;
+use harness::judge::check::Spec;
+use harness::setup::experiment::Overrides;
 use harness::setup::scaffold::{self, Request};
+
+use super::Env;
 
 fn axis(s: &str) -> anyhow::Result<(char, AxisNames)> {
     let bad = || format!("--axis {s}: must be y=JOINT:ACTUATOR or x=JOINT:ACTUATOR");
@@ -44,16 +48,30 @@ fn dead_zone(s: &str) -> anyhow::Result<DeadZone> {
     Ok(dz)
 }
 
-pub(crate) fn run(
-    model: &Path,
-    axes: &[String],
-    dz: Option<&str>,
-    payload: f64,
-    name: Option<String>,
-    out: &Path,
-) -> anyhow::Result<ExitCode> {
+/// `init`'s flags.
+pub(crate) struct Args<'a> {
+    pub model: &'a Path,
+    pub axes: &'a [String],
+    pub dead_zone: Option<&'a str>,
+    pub payload: f64,
+    pub lock: &'a [String],
+    pub name: Option<String>,
+    pub out: &'a Path,
+}
+
+pub(crate) fn run(args: &Args, env: &Env) -> anyhow::Result<ExitCode> {
+    let Args {
+        model,
+        axes,
+        dead_zone: dz,
+        payload,
+        lock,
+        name,
+        out,
+    } = args;
+    let (model, payload, out) = (*model, *payload, *out);
     let (mut y, mut x) = (None, None);
-    for a in axes {
+    for a in axes.iter() {
         match axis(a)? {
             ('y', n) => y = Some(n),
             (_, n) => x = Some(n),
@@ -62,7 +80,7 @@ pub(crate) fn run(
     if !(payload.is_finite() && payload >= 0.0) {
         bail!("--payload {payload}: must be a mass >= 0 (kg)");
     }
-    let name = name.unwrap_or_else(|| {
+    let name = name.clone().unwrap_or_else(|| {
         model
             .file_stem()
             .map(|s| {
@@ -90,10 +108,8 @@ pub(crate) fn run(
         model: model.to_path_buf(),
         y,
         x,
-        dead_zone: match dz {
-            Some(s) => dead_zone(s)?,
-            None => DeadZone::EXP1,
-        },
+        dead_zone: dz.map(dead_zone).transpose()?,
+        lock: lock.to_vec(),
         payload_max: payload,
         name,
         out_dir: out.to_path_buf(),
@@ -102,7 +118,11 @@ pub(crate) fn run(
     // removed again if init fails.
     let existed = out.is_dir();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let s = match scaffold::scaffold(&req) {
+    let made = scaffold::scaffold(&req).and_then(|s| {
+        check_as_check_will(&s, &scenario_path, &spec_path, env)?;
+        Ok(s)
+    });
+    let s = match made {
         Ok(s) => s,
         Err(e) => {
             if !existed {
@@ -120,6 +140,12 @@ pub(crate) fn run(
             c.body
         );
     }
+    if !s.refusals.is_empty() {
+        say!("and what it cannot drive, and why:");
+        for r in &s.refusals {
+            say!("  {r}");
+        }
+    }
     say!("\nwhat the scenario holds, and why:");
     for line in &s.explanation {
         say!("  - {line}");
@@ -133,4 +159,25 @@ pub(crate) fn run(
         spec_path.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Loads the spec and scenario `s` would write, at their paths, as `check` will (every key,
+/// the model, the plans, the bars against the runs): `init` never writes one that `check`
+/// refuses.
+fn check_as_check_will(
+    s: &scaffold::Scaffold,
+    scenario_path: &Path,
+    spec_path: &Path,
+    env: &Env,
+) -> Result<(), harness::HarnessError> {
+    let read = |p: &Path| {
+        if p == scenario_path {
+            Ok(s.scenario.clone())
+        } else if p == spec_path {
+            Ok(s.spec.clone())
+        } else {
+            harness::render::output::read_text(p)
+        }
+    };
+    Spec::load_with(spec_path, &env.ctx, &Overrides::default(), &read).map(drop)
 }

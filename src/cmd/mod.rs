@@ -122,9 +122,21 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             axes,
             dead_zone,
             payload,
+            lock,
             name,
             out,
-        } => init::run(&model, &axes, dead_zone.as_deref(), payload, name, &out),
+        } => init::run(
+            &init::Args {
+                model: &model,
+                axes: &axes,
+                dead_zone: dead_zone.as_deref(),
+                payload,
+                lock: &lock,
+                name,
+                out: &out,
+            },
+            env,
+        ),
         Command::ExportFmu { scenario, out } => export_fmu::run(&scenario, &out, env),
     }
 }

@@ -310,7 +310,9 @@ pub fn compare(base: &Results, now: &[Recorded], tol: &Tolerances) -> Vec<Change
                 r.metrics.get(m.as_str()).copied().flatten(),
             );
             let t = tol.of(&r.experiment, m).0;
-            let status = match (before, after) {
+            // A figure where less is worse (learning, Lemma 2's margin) is compared negated.
+            let sign = if m.higher_is_better() { -1.0 } else { 1.0 };
+            let status = match (before.map(|v| sign * v), after.map(|v| sign * v)) {
                 (None, None) => continue,
                 (None, Some(_)) => Status::New,
                 (Some(_), None) => Status::Missing,

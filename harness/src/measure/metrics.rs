@@ -97,6 +97,9 @@ metrics! {
     Lemma2Margin = "lemma2_margin", Run;
     /// Ticks at which an actuator limit clipped Y's command (0 without limits).
     SaturatedTicks = "saturated_ticks", Run;
+    /// The share of ticks at which the controller's estimator updated (0 to 1), for a law
+    /// that says (`Controller::monitors_updates`); a spec requires learning with `min`.
+    UpdateFraction = "update_fraction", Run;
     /// A run's ‖e‖₂ over another's.
     RmsRatio = "rms_ratio", Ratio;
     /// A run's ‖e‖∞ over another's.
@@ -155,16 +158,25 @@ pub struct RunView<'a> {
     pub cross: Option<&'a CrossAxis>,
     /// The controller's Lemma 2, if it has an H.
     pub lemma2: Option<&'a crate::measure::truth::Lemma2>,
+    /// Whether the controller says at each tick if its estimator updated.
+    pub monitors_updates: bool,
 }
 
 impl Metric {
     /// The columns of a sweep's table, in order: every figure of a single run but those that
     /// need the whole run or check its settings (`estimates_outside_bounds`,
-    /// `lemma2_margin`, `saturated_ticks`), which a sweep reports otherwise.
+    /// `lemma2_margin`, `saturated_ticks`, `update_fraction`), which a sweep reports
+    /// otherwise.
     pub const SWEEP_COLUMNS: [Metric; count(&COLUMN_SCOPES)] = select(&COLUMN_SCOPES);
 
     /// Every figure of one run (all but the ratios), in table order: summary.json's `metrics`.
     pub const PER_RUN: [Metric; count(&PER_RUN_SCOPES)] = select(&PER_RUN_SCOPES);
+
+    /// Whether a larger figure is the better one (learning, Lemma 2's margin); for every
+    /// other metric a larger figure is worse, as a baseline compares them.
+    pub fn higher_is_better(self) -> bool {
+        matches!(self, Metric::UpdateFraction | Metric::Lemma2Margin)
+    }
 
     /// Whether the metric compares two runs (a bar's `over`).
     pub fn is_ratio(self) -> bool {
@@ -193,6 +205,9 @@ impl Metric {
             Metric::ContourRmsUm => c.map(|c| c.contour.rms),
             Metric::Lemma2Margin => r.lemma2.map(|l| l.h - l.bound),
             Metric::SaturatedTicks => Some(r.result.saturation.ticks as f64),
+            Metric::UpdateFraction => r
+                .monitors_updates
+                .then(|| r.result.updates as f64 / r.result.steps.max(1) as f64),
             Metric::RmsRatio | Metric::MaxRatio => None,
         }
     }
@@ -296,6 +311,7 @@ mod tests {
                     Metric::EstimatesOutsideBounds,
                     Metric::Lemma2Margin,
                     Metric::SaturatedTicks,
+                    Metric::UpdateFraction,
                 ]
                 .contains(m)
             })

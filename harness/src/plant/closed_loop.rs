@@ -10,8 +10,9 @@
 //!    [`crate::plant::model::PlantChange`]);
 //! 3. `mj_step` × substeps (cogging, ripple and a friction shape, which depend on the
 //!    position or the velocity, recomputed before each), then MuJoCo's warnings and the state are checked: a bad
-//!    qpos/qvel/qacc/ctrl warning, a non-finite state or the end of travel stops the run
-//!    with [`HarnessError::Diverged`] naming the step, the time and the quantity.
+//!    qpos/qvel/qacc/ctrl warning or a non-finite state stops the run with
+//!    [`HarnessError::Diverged`] naming the step, the time and the quantity, the end of
+//!    travel with [`HarnessError::EndOfTravel`].
 //!
 //! With an X loop ([`XLoopSpec`], a two-axis run) the same tick also computes the
 //! kinematics (MuJoCo `mj_kinematics`) to read the tool point at `t_k`, measures X with its
@@ -26,7 +27,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use mujoco_rs::prelude::*;
-use rust_ctrl::interface::{Breakdown, Controller};
+use rust_ctrl::interface::{Breakdown, Controller, Update};
 use rust_ctrl::tick::TickCore;
 
 use crate::error::{Divergence, HarnessError, SettingError};
@@ -35,7 +36,7 @@ use crate::plant::model::{AxisIndex, Gantry};
 use crate::plant::period::{PlantPeriod, check, check_travel};
 use crate::plant::settings::{LoopSpec, XLoopSpec};
 use crate::plant::sink::{NoSink, Pose, TickSink, mat_to_quat};
-use crate::plant::trace::{Keeper, RunResult, ThetaExtent, Tick, XTick};
+use crate::plant::trace::{Keeper, MassRange, RunResult, ThetaExtent, Tick, XTick};
 
 /// The X loop's state during a two-axis run.
 struct XLoop<'s, 'c> {
@@ -140,6 +141,84 @@ impl PoseTaker {
     }
 }
 
+/// The mass the Y axis sees, sampled after each tick's physics where a joint no axis drives
+/// rides on or carries it (see [`MassRange`]); its buffers are allocated before the loop.
+struct MassWatch {
+    dof: usize,
+    nv: usize,
+    /// The dense mass matrix, then its Cholesky factor (row-major, nv × nv).
+    m: Vec<f64>,
+    /// The solution of `M z = e_y`.
+    z: Vec<f64>,
+    range: Option<MassRange>,
+}
+
+impl MassWatch {
+    fn new(g: &Gantry) -> Option<Self> {
+        if !g.other_joints.iter().any(|o| o.couples()) {
+            return None;
+        }
+        let nv = g.model.ffi().nv as usize;
+        Some(Self {
+            dof: g.y.dof,
+            nv,
+            m: vec![0.0; nv * nv],
+            z: vec![0.0; nv],
+            range: None,
+        })
+    }
+
+    /// `M_yy` and `1/(M⁻¹)_yy` at the state MuJoCo last computed the mass matrix for.
+    #[inline]
+    fn sample(&mut self, data: &MjData<Arc<MjModel>>) {
+        let (n, a) = (self.nv, self.dof);
+        if data.full_m(&mut self.m).is_err() {
+            return;
+        }
+        let qm = self.m[a * n + a];
+        // Cholesky M = L·Lᵀ in place (lower triangle), then L·Lᵀ z = e_a.
+        for j in 0..n {
+            let mut d = self.m[j * n + j];
+            for k in 0..j {
+                d -= self.m[j * n + k] * self.m[j * n + k];
+            }
+            if d <= 0.0 {
+                return;
+            }
+            let d = d.sqrt();
+            self.m[j * n + j] = d;
+            for i in j + 1..n {
+                let mut s = self.m[i * n + j];
+                for k in 0..j {
+                    s -= self.m[i * n + k] * self.m[j * n + k];
+                }
+                self.m[i * n + j] = s / d;
+            }
+        }
+        for i in 0..n {
+            let mut s = if i == a { 1.0 } else { 0.0 };
+            for k in 0..i {
+                s -= self.m[i * n + k] * self.z[k];
+            }
+            self.z[i] = s / self.m[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = self.z[i];
+            for k in i + 1..n {
+                s -= self.m[k * n + i] * self.z[k];
+            }
+            self.z[i] = s / self.m[i * n + i];
+        }
+        let eff = 1.0 / self.z[a];
+        let r = self.range.get_or_insert(MassRange {
+            qm: [qm, qm],
+            effective: [eff, eff],
+        });
+        r.qm = [r.qm[0].min(qm), r.qm[1].max(qm)];
+        r.effective = [r.effective[0].min(eff), r.effective[1].max(eff)];
+    }
+}
+
 /// A stop flag that is never set, for runs nobody interrupts.
 pub static NEVER_STOP: AtomicBool = AtomicBool::new(false);
 
@@ -191,6 +270,8 @@ impl<'g> AxisLoop<'g> {
         let mut drive = PlantPeriod::new(g, spec)?;
         let mut xs = self.start(spec, ctrl, ctrl_x)?;
         let mut poses = PoseTaker::new(sink.pose_every(), g);
+        let mut updates = 0usize;
+        let mut mass = MassWatch::new(g);
         let (iq, idof) = (g.y.qpos, g.y.dof);
         for k in 0..n {
             let t = k as f64 * spec.ts;
@@ -209,6 +290,9 @@ impl<'g> AxisLoop<'g> {
             }
             poses.take(&mut self.data, g, k, xs.is_none(), sink)?;
             let f_u = drive.period(g, spec, &mut self.data, t, w);
+            if let Some(m) = mass.as_mut() {
+                m.sample(&self.data);
+            }
             check(&self.data, k, t + spec.ts, iq, drive.range)?;
             if let Some(xl) = &xs {
                 check_travel(&self.data, k, t + spec.ts, "x", xl.axis.qpos, xl.range)?;
@@ -227,6 +311,7 @@ impl<'g> AxisLoop<'g> {
             };
             sink.tick(k, &tick)?;
             extent.add(&tick.breakdown);
+            updates += usize::from(tick.breakdown.update != Update::None);
             keeper.push(k, tick, x_tick);
             if stop.load(Ordering::Relaxed) {
                 return Err(HarnessError::Interrupted {
@@ -239,14 +324,15 @@ impl<'g> AxisLoop<'g> {
             n_metric,
             extent,
             drive.saturation,
+            updates,
+            mass.and_then(|m| m.range),
             xs.map(|xl| (xl.ctrl.name().to_string(), xl.last)),
         ))
     }
 
     /// The state a run starts from: the plant at t = 0, MuJoCo's and the controllers' state
-    /// reset, and in a two-axis run the X loop, allocated up front like the trace, with
-    /// each slide at rest where its reference starts (a path such as a circle does not
-    /// start at the model's qpos0; a Y-only run starts at qpos0, the paper's X(0) = [0, 0]).
+    /// reset, each axis at rest where it starts ([`LoopSpec::place_at_start`]), and in a
+    /// two-axis run the X loop, allocated up front like the trace.
     fn start<'s, 'c>(
         &mut self,
         spec: &'s LoopSpec,
@@ -260,6 +346,7 @@ impl<'g> AxisLoop<'g> {
             self.data.swap_model(g.model.clone());
         }
         self.data.reset();
+        spec.place_at_start(g, &mut self.data);
         ctrl.reset();
         let (Some(xl), Some(ctrl)) = (&spec.x_axis, ctrl_x) else {
             return Ok(None);
@@ -274,8 +361,6 @@ impl<'g> AxisLoop<'g> {
                 format!("needs a site named '{}'", mjcf::TOOL_SITE),
             )
         })?;
-        self.data.qpos_mut()[gx.qpos] = xl.trajectory.at(0.0).x;
-        self.data.qpos_mut()[g.y.qpos] = spec.trajectory.at(0.0).x;
         Ok(Some(XLoop {
             spec: xl,
             ctrl,

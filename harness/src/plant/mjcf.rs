@@ -86,6 +86,10 @@ pub struct PlantMap {
     /// where `mechanisms.tool_offset` is measured from. Payloads (`carriage = "y"` or
     /// `"x"`) ride on the body that holds that axis's joint.
     pub payload_body: String,
+    /// Joints no axis drives that the scenario takes out of the model: each one's body is
+    /// welded to its parent where qpos0 puts it (see [`crate::plant::model::OtherJoint`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub lock: Vec<String>,
 }
 
 impl Default for PlantMap {
@@ -95,6 +99,7 @@ impl Default for PlantMap {
             x: None,
             tool_site: TOOL_SITE.into(),
             payload_body: LOAD.into(),
+            lock: vec![],
         }
     }
 }

@@ -31,7 +31,7 @@ pub use closed_loop::{AxisLoop, NEVER_STOP};
 pub use settings::{LoopSpec, MAX_STEPS, MAX_WINDOW, X_SEED_SALT, XLoopSpec};
 pub use sink::{NoSink, Pose, TickSink};
 pub use stepped::{AxisSignals, PlantOutputs, SteppedPlant};
-pub use trace::{RunResult, Saturation, TRACE_CAP, ThetaExtent, Tick, XResult, XTick};
+pub use trace::{MassRange, RunResult, Saturation, TRACE_CAP, ThetaExtent, Tick, XResult, XTick};
 
 /// The stepped plant under its former name (`harness::plant::Plant`); kept for 0.1.x
 /// only, removed in 0.2: use [`SteppedPlant`].

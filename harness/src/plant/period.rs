@@ -22,7 +22,8 @@ const BAD_WARNINGS: [(mjtWarning, &str); 4] = [
 ];
 
 /// MuJoCo's warnings and Y's travel after the physics of tick `step` (ending at `t`): a bad
-/// qpos/qvel/qacc/ctrl, a non-finite position or the end of travel is a divergence.
+/// qpos/qvel/qacc/ctrl or a non-finite position is a divergence; the end of travel is
+/// [`HarnessError::EndOfTravel`].
 #[inline]
 pub(crate) fn check(
     data: &MjData<Arc<MjModel>>,
@@ -63,10 +64,12 @@ pub(crate) fn check_travel(
         });
     }
     if x < range[0] || x > range[1] {
-        return Err(HarnessError::Diverged {
+        return Err(HarnessError::EndOfTravel {
             step,
             t,
-            what: Divergence::EndOfTravel { axis: name, x, range },
+            axis: name,
+            x,
+            range,
         });
     }
     Ok(())

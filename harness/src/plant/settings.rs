@@ -3,6 +3,9 @@
 //! the control period, the run's length and metric window, the encoder, the simulated
 //! dead-zone, the references, the disturbance and the hardware effects, and the X axis's
 //! own loop in a two-axis run. The loop itself only `debug_assert!`s them.
+use std::sync::Arc;
+
+use mujoco_rs::prelude::*;
 use rust_ctrl::DeadZone;
 use rust_ctrl::reference::Trajectory;
 use rust_ctrl::sensor::Sensor;
@@ -38,6 +41,8 @@ pub struct LoopSpec {
     pub effects: Effects,
     /// The X axis's own closed loop (a two-axis run), or none: X is left alone.
     pub x_axis: Option<XLoopSpec>,
+    /// Where the axes start (the scenario's `[initial]`).
+    pub initial: Initial,
     /// The most ticks kept for figures ([`TRACE_CAP`]; see [`RunResult`](crate::plant::RunResult)); not a scenario
     /// key: a test of the loop's memory sets it smaller.
     pub trace_cap: usize,
@@ -49,6 +54,31 @@ pub struct LoopSpec {
 pub struct XLoopSpec {
     /// X's reference.
     pub trajectory: Trajectory,
+}
+
+/// Where the axes start, at rest (m, in joint coordinates): the scenario's `[initial]`.
+///
+/// Without it a Y-only run starts at the model's qpos0 (the paper's X(0) = [0, 0], where
+/// trajectory (35) starts), and a two-axis run starts each axis where its reference starts
+/// (a path such as a circle does not start at qpos0). `init` writes `y` where a stage's
+/// reference does not start at qpos0, so that C3 does not begin with an error of
+/// centimetres, a command far beyond its range.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Initial {
+    /// Y's position at t = 0 (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y: Option<f64>,
+    /// X's position at t = 0 (m), in a two-axis run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x: Option<f64>,
+}
+
+impl Initial {
+    /// Whether it sets nothing (each axis starts as the loop's default says).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// Mixed into the scenario's seed for the X encoder's noise, so X's and Y's noise differ.
@@ -69,6 +99,7 @@ impl LoopSpec {
             disturbance: Disturbance::default(),
             effects: Effects::default(),
             x_axis: None,
+            initial: Initial::default(),
             trace_cap: TRACE_CAP,
         }
     }
@@ -155,7 +186,33 @@ impl LoopSpec {
                 .validate("x_axis.trajectory")
                 .map_err(|e| SettingError::param("x_axis.trajectory", e))?;
         }
+        for (key, v) in [("initial.y", self.initial.y), ("initial.x", self.initial.x)] {
+            if let Some(v) = v
+                && !v.is_finite()
+            {
+                return Err(SettingError::new(key, v, "must be a position (m)"));
+            }
+        }
+        if self.initial.x.is_some() && self.x_axis.is_none() {
+            return Err(SettingError::new(
+                "initial.x",
+                self.initial.x.unwrap_or_default(),
+                "needs a two-axis run (an [x_axis] table): X is left alone otherwise",
+            ));
+        }
         Ok(())
+    }
+
+    /// Puts the axes where a run starts (see [`Initial`]), at rest; `data` freshly reset.
+    pub(crate) fn place_at_start(&self, g: &Gantry, data: &mut MjData<Arc<MjModel>>) {
+        if let Some(xl) = &self.x_axis {
+            // A two-axis spec was checked against a model that has an X axis.
+            let gx = g.x.unwrap_or(g.y);
+            data.qpos_mut()[gx.qpos] = self.initial.x.unwrap_or_else(|| xl.trajectory.at(0.0).x);
+            data.qpos_mut()[g.y.qpos] = self.initial.y.unwrap_or_else(|| self.trajectory.at(0.0).x);
+        } else if let Some(y) = self.initial.y {
+            data.qpos_mut()[g.y.qpos] = y;
+        }
     }
 
     /// What the settings need of the model: every reference inside its axis's travel, a
@@ -184,6 +241,20 @@ impl LoopSpec {
             Ok(())
         };
         within("trajectory", "Y", &self.trajectory, g.y.range)?;
+        let inside = |key: &str, axis: &str, v: Option<f64>, range: Option<[f64; 2]>| {
+            if let (Some(v), Some([lo, hi])) = (v, range)
+                && !(lo..=hi).contains(&v)
+            {
+                return Err(SettingError::new(
+                    key,
+                    v,
+                    format!("lies outside the {axis} travel [{lo}, {hi}] m of {}", g.path.display()),
+                ));
+            }
+            Ok(())
+        };
+        inside("initial.y", "Y", self.initial.y, g.y.range)?;
+        inside("initial.x", "X", self.initial.x, g.x.and_then(|x| x.range))?;
         if let Some(xl) = &self.x_axis {
             let (x, _) = g.x_or("x_axis")?;
             within("x_axis.trajectory", "X", &xl.trajectory, x.range)?;

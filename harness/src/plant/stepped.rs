@@ -72,18 +72,17 @@ pub struct SteppedPlant {
 }
 
 impl SteppedPlant {
-    /// The plant at t = 0 as the closed loop starts it: at rest at qpos0, or (two axes) at
-    /// each reference's start. `spec` must be valid for `gantry` ([`LoopSpec::validate`],
+    /// The plant at t = 0 as the closed loop starts it: each axis at rest where it starts
+    /// ([`LoopSpec::place_at_start`]). `spec` must be valid for `gantry` ([`LoopSpec::validate`],
     /// [`LoopSpec::check_model`]), as an [`crate::Experiment`]'s is.
     pub fn new(gantry: Arc<Gantry>, spec: LoopSpec) -> Result<Self, HarnessError> {
         let mut data = MjData::new(gantry.model.clone());
         data.reset();
+        spec.place_at_start(&gantry, &mut data);
         let y = spec.y_core()?;
         let x = match &spec.x_axis {
-            Some(xl) => {
+            Some(_) => {
                 let (ix, _) = gantry.x_or("x_axis")?;
-                data.qpos_mut()[ix.qpos] = xl.trajectory.at(0.0).x;
-                data.qpos_mut()[gantry.y.qpos] = spec.trajectory.at(0.0).x;
                 Some((spec.x_core()?, ix))
             }
             None => None,

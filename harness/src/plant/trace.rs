@@ -90,6 +90,13 @@ pub struct RunResult {
     pub x_axis: Option<XResult>,
     /// The ticks whose command Y's actuator clipped (see [`crate::plant::model::AxisIndex::ctrl_limit`]).
     pub saturation: Saturation,
+    /// The range the Y axis's mass took over the run, where a joint no axis drives rides on
+    /// or carries it ([`crate::plant::model::OtherJoint`]); none otherwise (its mass is
+    /// `dof_M0` throughout).
+    pub mass_range: Option<MassRange>,
+    /// The ticks at which the controller's estimator updated (its breakdown's `update`; 0
+    /// for a law that does not say, see `Controller::monitors_updates`).
+    pub updates: usize,
 }
 
 /// How often an actuator's limits clipped a command in a run: MuJoCo applies the clipped
@@ -160,6 +167,17 @@ impl XResult {
             None => &self.trace[self.trace.len() - n_metric.min(self.trace.len())..],
         }
     }
+}
+
+/// The range of the mass the Y axis saw over a run (kg): its diagonal entry of MuJoCo's
+/// mass matrix, and its effective mass with every other dof free, `1/(M⁻¹)_yy` (what a force
+/// on the axis accelerates: less than the diagonal when a coupled joint gives way).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct MassRange {
+    /// The smallest and largest `M_yy`.
+    pub qm: [f64; 2],
+    /// The smallest and largest `1/(M⁻¹)_yy`.
+    pub effective: [f64; 2],
 }
 
 /// The most ticks a run keeps for its figures (see [`RunResult`]).
@@ -301,6 +319,8 @@ impl Keeper {
         n_metric: usize,
         theta_extent: ThetaExtent,
         saturation: Saturation,
+        updates: usize,
+        mass_range: Option<MassRange>,
         x: Option<(String, Breakdown)>,
     ) -> RunResult {
         let n = self.n;
@@ -337,6 +357,8 @@ impl Keeper {
             n_metric,
             x_axis,
             saturation,
+            updates,
+            mass_range,
         }
     }
 }

@@ -160,7 +160,7 @@ pub struct Variant {
 impl Variant {
     /// Whether it changes nothing: the plain file.
     pub fn is_none(&self) -> bool {
-        self.payloads.is_empty() && self.mechanisms.is_ideal() && self.resonance.is_none()
+        self.payloads.is_empty() && self.mechanisms.is_ideal() && self.resonance.is_none() && self.plant.lock.is_empty()
     }
 }
 
@@ -179,6 +179,15 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
         purpose,
     };
     let mut spec = MjSpec::from_xml(path).map_err(LoadError::Edit)?;
+    for (i, name) in v.plant.lock.iter().enumerate() {
+        let j = spec
+            .joint_mut(name)
+            .ok_or_else(|| missing(&format!("plant.lock[{i}]"), "joint", name, " to lock"))?;
+        // SAFETY: the joint is deleted once (a name is looked up afresh each time), and no
+        // handle of the spec outlives the call.
+        #[allow(unsafe_code)]
+        unsafe { j.delete() }.map_err(LoadError::Edit)?;
+    }
     for (i, p) in v.payloads.iter().enumerate() {
         let parent = spec
             .body_mut(&p.body)

@@ -118,6 +118,13 @@ impl RunSummary {
             },
             "tool_site": g.tool_site.map(|_| g.plant.tool_site.clone()),
         });
+        if !g.other_joints.is_empty() {
+            // The joints nobody drives, and what the ones that couple did to Y's mass.
+            plant["other_joints"] = serde_json::to_value(&g.other_joints).unwrap_or_default();
+        }
+        if let Some(r) = o.result.mass_range {
+            plant["y"]["mass_range"] = serde_json::to_value(r).unwrap_or_default();
+        }
         if !g.changes.is_empty() {
             // A payload picked up or put down: Y's plant from each change on.
             plant["changes"] = g

@@ -15,13 +15,16 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::error::HarnessError;
+use crate::error::{HarnessError, sig};
 use crate::measure::crossaxis::{self, CrossAxis};
 use crate::measure::metrics::{Metric, RunView};
 use crate::plant::{AxisLoop, NEVER_STOP, NoSink, RunResult};
 use crate::run::mcaplog::sink::RunEnd;
 use crate::run::mcaplog::{LogExtras, LogHeader, LogOptions, McapSink};
-use crate::setup::experiment::{ControllerPlan, Experiment};
+use crate::setup::experiment::{ControllerPlan, Experiment, Warning, WarningKind};
+
+/// The share of ticks below which an estimator is said to have hardly learned (a run warns).
+pub const LEARNING_FLOOR: f64 = 0.05;
 
 /// Where and how runs write their MCAP logs: `<dir>/<scenario>_<controller>.mcap`.
 #[derive(Clone, Debug)]
@@ -131,6 +134,7 @@ impl RunOutcome {
             bounds: p.bounds.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
             cross: self.cross.as_ref(),
             lemma2: p.lemma2.as_ref(),
+            monitors_updates: p.monitors_updates,
         }
     }
 
@@ -140,23 +144,62 @@ impl RunOutcome {
     }
 
     /// What happened in the run that a user should know and that did not stop it: an
-    /// actuator limit that clipped Y's command, with how often and from when.
-    pub fn warnings(&self) -> Vec<crate::setup::experiment::Warning> {
+    /// actuator limit that clipped Y's command, with how often and from when; an estimator
+    /// that hardly learned (it updated on fewer than [`LEARNING_FLOOR`] of the ticks).
+    pub fn warnings(&self) -> Vec<Warning> {
+        let mut out: Vec<Warning> = self.saturation_warning().into_iter().collect();
+        out.extend(self.learning_warning());
+        out
+    }
+
+    fn warning(&self, kind: WarningKind, message: String) -> Warning {
+        Warning {
+            scenario: self.scenario().to_string(),
+            controller: self.controller().to_string(),
+            kind,
+            message,
+        }
+    }
+
+    fn learning_warning(&self) -> Option<Warning> {
+        let share = self.metric(Metric::UpdateFraction)?;
+        if share >= LEARNING_FLOOR {
+            return None;
+        }
+        let p = self.plan();
+        let gate = match &p.lemma2 {
+            Some(l) => format!(
+                "its samples count only where |w_d| >= H = {} (m/s^2), which the reference rarely asks for",
+                sig(l.h)
+            ),
+            None => "its samples were rarely usable".to_string(),
+        };
+        Some(self.warning(
+            WarningKind::Learning,
+            format!(
+                "its estimator updated on {:.2} % of the ticks ({} of {}): {gate}, so its estimates stay near θ(0); give the reference more acceleration (a larger amplitude or a faster trajectory), or a narrower Ω (theta_min/theta_max), which lowers Lemma 2's bound on H",
+                100.0 * share,
+                self.result.updates,
+                self.result.steps
+            ),
+        ))
+    }
+
+    fn saturation_warning(&self) -> Option<Warning> {
         let s = self.result.saturation;
         let g = &self.experiment.gantry;
         match (s.first_t, g.y.ctrl_limit) {
-            (Some(t0), Some([lo, hi])) if s.ticks > 0 => vec![crate::setup::experiment::Warning {
-                scenario: self.scenario().to_string(),
-                controller: self.controller().to_string(),
-                message: format!(
+            (Some(t0), Some([lo, hi])) if s.ticks > 0 => Some(self.warning(
+                WarningKind::Saturation,
+                format!(
                     "actuator '{}' saturated: the command left [{lo:.6}, {hi:.6}] V at {} of {} ticks ({:.2} %), first at t = {t0:.4} s",
                     g.plant.y.actuator,
                     s.ticks,
                     self.result.steps,
                     100.0 * s.ticks as f64 / self.result.steps.max(1) as f64
                 ),
-            }],
-            _ => vec![],
+            )),
+            _ => None,
         }
     }
 

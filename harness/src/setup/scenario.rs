@@ -33,6 +33,7 @@ use crate::error::{HarnessError, Problem};
 use crate::plant::effects::{Disturbance, Effects};
 use crate::plant::mjcf;
 use crate::plant::model::{Carriages, PlantMap, Substeps};
+use crate::plant::settings::Initial;
 use crate::plant::variant::{Mechanisms, PayloadSpec, Variant};
 
 /// One `[[controllers]]` entry.
@@ -82,6 +83,12 @@ pub struct Physics {
     pub substeps: Option<usize>,
     /// Or the physics timestep (s), which must divide Ts.
     pub timestep: Option<f64>,
+    /// The time constant (s) of the driven axes' dry-friction constraint, over the model's
+    /// own (see [`crate::plant::model::Gantry::stiffen_friction`]); at least twice the
+    /// physics step, MuJoCo's floor. `init` sets it where the model leaves MuJoCo's soft
+    /// default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction_timeconst: Option<f64>,
 }
 
 /// The scenario's `[sensor]`: the encoder.
@@ -237,6 +244,9 @@ pub struct ScenarioFile {
     /// Hardware effects on the Y axis (see [`crate::plant::effects`]); none by default.
     #[serde(default)]
     pub effects: Effects,
+    /// Where the axes start (see [`Initial`]).
+    #[serde(default, skip_serializing_if = "Initial::is_default")]
+    pub initial: Initial,
     /// The controllers of the Y axis, each run on its own.
     pub controllers: Vec<ControllerEntry>,
 }
@@ -343,6 +353,12 @@ pub enum ScenarioRule {
         written: String,
         /// Where it was looked for.
         resolved: std::path::PathBuf,
+    },
+    /// `plant.lock` names a driven axis's joint.
+    #[error("'{joint}' is a driven axis; a locked joint is one no axis drives")]
+    LockDriven {
+        /// The joint named.
+        joint: String,
     },
     /// An entry's `omega` names an estimate the controller does not have.
     #[error("the controller has no estimate named {name:?} (its estimates: {})", known.join(", "))]

@@ -209,7 +209,7 @@ pub fn run(
                         o.result.shed_ticks();
                         outs.push(o);
                     }
-                    Err(err @ HarnessError::Diverged { .. }) => {
+                    Err(err @ (HarnessError::Diverged { .. } | HarnessError::EndOfTravel { .. })) => {
                         warning = Some(format!("ablation row '{name}': {err}"));
                         outs.clear();
                         break 'runs;

@@ -254,7 +254,20 @@ pub struct Spec {
 impl Spec {
     /// Reads the spec at `path` and loads and checks its scenarios (with `ctx`) and bars.
     pub fn load(path: &Path, ctx: &Context) -> Result<Self, HarnessError> {
-        let text = read_text(path)?;
+        Self::load_with(path, ctx, &Overrides::default(), &read_text)
+    }
+
+    /// As [`Spec::load`], under a command's overrides (`over.substeps` in place of the spec's
+    /// and the scenarios' substeps, `over.model` in place of each scenario's), with `read`
+    /// giving each file's text: `init` loads the spec and scenario it is about to write this
+    /// way, exactly as `check` will load them.
+    pub fn load_with(
+        path: &Path,
+        ctx: &Context,
+        over: &Overrides,
+        read: &dyn Fn(&Path) -> Result<String, HarnessError>,
+    ) -> Result<Self, HarnessError> {
+        let text = read(path)?;
         let file: SpecFile = from_toml(&text, path)?;
         let rule = |key: &str, r: SpecRule| HarnessError::rule(path, key, r);
         if file.scenarios.is_empty() {
@@ -273,18 +286,21 @@ impl Spec {
             if s.substeps.contains(&0) {
                 return Err(rule(&format!("scenarios[{i}].substeps"), SpecRule::ZeroSubsteps));
             }
-            let variants: Vec<Option<usize>> = if s.substeps.is_empty() {
-                vec![None]
-            } else {
-                s.substeps.iter().copied().map(Some).collect()
+            let variants: Vec<Option<usize>> = match over.substeps {
+                // The command's physics step replaces the spec's list.
+                Some(Substeps::Count(n)) => vec![Some(n)],
+                Some(_) => vec![None],
+                None if s.substeps.is_empty() => vec![None],
+                None => s.substeps.iter().copied().map(Some).collect(),
             };
+            let scenario_text = read(&sp)?;
             for n in variants {
                 let over = Overrides {
-                    substeps: n.map(Substeps::Count),
-                    ..Overrides::default()
+                    substeps: over.substeps.or(n.map(Substeps::Count)),
+                    model: over.model.clone(),
                 };
                 runs.push(SpecRun {
-                    experiment: Arc::new(Experiment::load(&sp, ctx, &over)?),
+                    experiment: Arc::new(Experiment::parse(scenario_text.clone(), &sp, ctx, &over)?),
                     substeps: n,
                 });
             }

@@ -58,11 +58,13 @@ fn install_mujoco_log_handler() {
     });
 }
 
+mod joints;
 mod resolve;
 mod truth;
 
 pub use crate::plant::mjcf::{AxisNames, PlantMap};
 use resolve::resolve;
+pub use joints::{OtherJoint, Relation, other_joints};
 pub use truth::AxisTruth;
 use truth::truth;
 
@@ -110,6 +112,8 @@ pub struct Gantry {
     /// The plant changing mid-run (a payload picked up or put down), in time order; empty:
     /// `model` throughout. See [`PlantChange`].
     pub changes: Vec<PlantChange>,
+    /// The joints no axis drives, and how each relates to Y (see [`OtherJoint`]).
+    pub other_joints: Vec<OtherJoint>,
 }
 
 /// The model a run switches to at time `at` (s): the same layout as the gantry's own (a
@@ -184,9 +188,38 @@ pub fn compile(path: &Path, v: &Variant) -> Result<MjModel, HarnessError> {
     if v.is_none() {
         // MuJoCo's loader reads the file itself; check readability first for a clear message.
         std::fs::File::open(path).map_err(|e| err(LoadError::Unreadable(e)))?;
-        MjModel::from_xml(path).map_err(|e| err(LoadError::Mujoco(e)))
+        MjModel::from_xml(path).map_err(|e| err(LoadError::Mujoco(whole_message(path, e))))
     } else {
         crate::plant::variant::edit(path, v).map_err(err)
+    }
+}
+
+/// MuJoCo's load error whole: mujoco-rs reads it into a buffer of 100 bytes, which cuts a
+/// long message (and its end is often the fix: "set integrator='discrete'"). The file is
+/// loaded once more, into a buffer of 4 kB, only when loading has already failed.
+fn whole_message(path: &Path, e: mujoco_rs::error::MjModelError) -> mujoco_rs::error::MjModelError {
+    use std::ffi::{CStr, CString};
+    let mujoco_rs::error::MjModelError::LoadFailed(short) = &e else {
+        return e;
+    };
+    let Some(c_path) = path.to_str().and_then(|p| CString::new(p).ok()) else {
+        return e;
+    };
+    let mut buf = vec![0 as std::ffi::c_char; 4096];
+    // SAFETY: the path is a NUL-terminated string, the buffer is writable for its length,
+    // which MuJoCo is told and NUL-terminates within; a model that loads after all is freed.
+    #[allow(unsafe_code)]
+    let whole = unsafe {
+        let m = mujoco_rs::mujoco_c::mj_loadXML(c_path.as_ptr(), std::ptr::null(), buf.as_mut_ptr(), buf.len() as i32);
+        if !m.is_null() {
+            mujoco_rs::mujoco_c::mj_deleteModel(m);
+        }
+        CStr::from_ptr(buf.as_ptr()).to_string_lossy().into_owned()
+    };
+    if whole.len() > short.len() {
+        mujoco_rs::error::MjModelError::LoadFailed(whole)
+    } else {
+        e
     }
 }
 
@@ -247,6 +280,33 @@ impl Gantry {
         for c in &mut self.changes {
             c.model = without(&c.model);
         }
+    }
+
+    /// The time constant (s) of the driven axes' dry-friction constraint (`dof_solref`, with
+    /// damping ratio 1), for every plant of the run: MuJoCo's frictionloss is a soft
+    /// constraint, and with its default (20 ms) a carriage creeps below breakaway and the
+    /// friction acts as a velocity-like force at low speed, not as the Coulomb level A that
+    /// the truth reads from `frictionloss`. `models/gantry.xml` sets 0.4 ms in the MJCF.
+    pub fn stiffen_friction(&mut self, timeconst: f64) {
+        let dofs: Vec<usize> = std::iter::once(self.y.dof).chain(self.x.map(|x| x.dof)).collect();
+        let stiff = |m: &Arc<MjModel>| {
+            let mut model = (**m).clone();
+            for &d in &dofs {
+                model.dof_solref_mut()[d] = [timeconst, 1.0];
+            }
+            Arc::new(model)
+        };
+        self.model = stiff(&self.model);
+        for c in &mut self.changes {
+            c.model = stiff(&c.model);
+        }
+    }
+
+    /// The time constant (s) of Y's dry-friction constraint, where the model has one
+    /// (`dof_solref[0]` of Y's dof; none for a direct stiffness, a negative value).
+    pub fn friction_timeconst(&self) -> Option<f64> {
+        let tc = self.model.dof_solref()[self.y.dof][0];
+        (tc > 0.0).then_some(tc)
     }
 
     /// The model's bodies by id (`body<i>` where unnamed; 0 is the world) and the tool site's
@@ -322,6 +382,10 @@ impl Gantry {
             None => (None, None),
         };
         let tool_site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &plant.tool_site);
+        let joint_of = |ix: &AxisIndex| model.dof_jntid()[ix.dof] as usize;
+        let driven: Vec<usize> = std::iter::once(joint_of(&y)).chain(x.as_ref().map(joint_of)).collect();
+        let others = other_joints(&model, &driven, y.dof);
+        warnings.extend(others.iter().map(|o| o.describe(path, &plant.y.joint)));
         let resolved = PlantMap { x: xn, ..plant.clone() };
         Ok(Self {
             path: path.to_path_buf(),
@@ -335,6 +399,7 @@ impl Gantry {
             tool_site,
             warnings,
             changes: vec![],
+            other_joints: others,
         })
     }
 

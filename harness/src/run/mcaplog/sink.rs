@@ -172,6 +172,8 @@ pub enum RunEnd {
     Interrupted,
     /// It stopped on an error (a divergence, a controller's failure).
     Error,
+    /// An axis reached the end of its travel.
+    EndOfTravel,
 }
 
 impl RunEnd {
@@ -181,6 +183,7 @@ impl RunEnd {
             RunEnd::Complete => "complete",
             RunEnd::Interrupted => "interrupted",
             RunEnd::Error => "error",
+            RunEnd::EndOfTravel => "end_of_travel",
         }
     }
 
@@ -189,6 +192,7 @@ impl RunEnd {
         match r {
             Ok(_) => RunEnd::Complete,
             Err(HarnessError::Interrupted { .. }) => RunEnd::Interrupted,
+            Err(HarnessError::EndOfTravel { .. }) => RunEnd::EndOfTravel,
             Err(_) => RunEnd::Error,
         }
     }

@@ -30,7 +30,8 @@ pub use context::{Context, OverlayError, Overrides, ParamOverlay};
 use plan::Planner;
 pub use plan::{ControllerPlan, scenario_omega};
 
-use crate::error::{HarnessError, Problem, Rule, SettingError};
+
+use crate::error::{HarnessError, Problem, Rule, SettingError, sig};
 use crate::measure::truth::Bounds;
 use crate::plant::mjcf::PlantMap;
 use crate::plant::model::{self, Gantry};
@@ -45,8 +46,45 @@ pub struct Warning {
     pub scenario: String,
     /// The controller it concerns, or `(model)`.
     pub controller: String,
+    /// What it is about (a Python user filters on it as a warning category).
+    pub kind: WarningKind,
     /// What the user should know.
     pub message: String,
+}
+
+/// What a [`Warning`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum WarningKind {
+    /// The model: an actuator limit, a joint nobody drives, friction softer than the truth
+    /// assumes.
+    Model,
+    /// The truth lies outside Ω (Assumption 2).
+    Assumption2,
+    /// The controller reports another Ω than the scenario's.
+    Omega,
+    /// Gravity acts along the axis.
+    Gravity,
+    /// H is below Lemma 2's bound.
+    Lemma2,
+    /// An actuator limit clipped the command during the run.
+    Saturation,
+    /// The estimator hardly updated during the run.
+    Learning,
+}
+
+impl WarningKind {
+    /// Its name (`saturation`), as a Python warning category is named after it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WarningKind::Model => "model",
+            WarningKind::Assumption2 => "assumption2",
+            WarningKind::Omega => "omega",
+            WarningKind::Gravity => "gravity",
+            WarningKind::Lemma2 => "lemma2",
+            WarningKind::Saturation => "saturation",
+            WarningKind::Learning => "learning",
+        }
+    }
 }
 
 impl std::fmt::Display for Warning {
@@ -114,6 +152,7 @@ impl Experiment {
         // 1. The file's keys and the loop's settings.
         let loop_spec = loop_settings(&file, path)?;
         check_payloads(&file, path)?;
+        check_lock(&file, path)?;
         file.mechanisms.validate().map_err(|e| e.in_file(path))?;
         let planner = Planner {
             ctx,
@@ -174,6 +213,7 @@ impl Experiment {
             .map(|m| Warning {
                 scenario: self.name.clone(),
                 controller: "(model)".into(),
+                kind: WarningKind::Model,
                 message: m.clone(),
             })
             .collect();
@@ -182,6 +222,7 @@ impl Experiment {
                 out.push(Warning {
                     scenario: self.name.clone(),
                     controller: c.name.clone(),
+                    kind: WarningKind::Assumption2,
                     message: format!(
                         "the true θ lies outside the Ω it runs with (Assumption 2): {}; widen theta_min/theta_max to contain it",
                         c.truth_outside_omega.join(", ")
@@ -201,6 +242,7 @@ impl Experiment {
                 out.push(Warning {
                     scenario: self.name.clone(),
                     controller: c.name.clone(),
+                    kind: WarningKind::Omega,
                     message: format!(
                         "it reports Ω {} where the scenario's is {}: its estimates are checked against the scenario's (set `omega` or params.theta_min/theta_max in its [[controllers]] entry to change it)",
                         fmt(&c.reported_bounds),
@@ -213,8 +255,10 @@ impl Experiment {
                 out.push(Warning {
                     scenario: self.name.clone(),
                     controller: c.name.clone(),
+                    kind: WarningKind::Gravity,
                     message: format!(
-                        "gravity acts along the axis (g_a = {g:.4} m/s^2): its estimates of m_r*b_r and m_l*b_l converge to the intercepts shifted by -g_a (the truth reported), and the inverse (4), which changes branch at w_d = 0, leaves commands w_d between g_a and 0 in the dead band; tracking degrades as |g_a| grows (a counterbalance keeps it small)"
+                        "gravity acts along the axis (g_a = {} m/s^2): its estimates of m_r*b_r and m_l*b_l converge to the intercepts shifted by -g_a (the truth reported), and the inverse (4), which changes branch at w_d = 0, leaves commands w_d between g_a and 0 in the dead band; tracking degrades as |g_a| grows (a counterbalance keeps it small)",
+                        sig(g)
                     ),
                 });
             }
@@ -222,6 +266,7 @@ impl Experiment {
                 out.push(Warning {
                     scenario: self.name.clone(),
                     controller: c.name.clone(),
+                    kind: WarningKind::Lemma2,
                     message: format!(
                         "H = {} is below Lemma 2's bound {:.4} for its Ω and the dead-zone (Ω's widths: {:.4}, the break points: {:.4}), so its estimator may regress on commands inside the dead-zone; set params.h >= {:.4}",
                         l.h, l.bound, l.h_paper, l.h_break_points, l.bound
@@ -263,6 +308,7 @@ fn loop_settings(file: &ScenarioFile, path: &Path) -> Result<LoopSpec, HarnessEr
         x_axis: file.x_axis.as_ref().map(|x| XLoopSpec {
             trajectory: x.trajectory.clone(),
         }),
+        initial: file.initial,
         trace_cap: TRACE_CAP,
     };
     loop_spec.validate().map_err(|e| e.in_file(path))?;
@@ -277,6 +323,23 @@ fn loop_settings(file: &ScenarioFile, path: &Path) -> Result<LoopSpec, HarnessEr
         ));
     }
     Ok(loop_spec)
+}
+
+/// Step 1: the joints `plant.lock` takes out are none of the driven axes'.
+fn check_lock(file: &ScenarioFile, path: &Path) -> Result<(), HarnessError> {
+    let driven: Vec<&str> = std::iter::once(file.plant.y.joint.as_str())
+        .chain(file.plant.x.as_ref().map(|x| x.joint.as_str()))
+        .collect();
+    for (i, j) in file.plant.lock.iter().enumerate() {
+        if driven.contains(&j.as_str()) {
+            return Err(HarnessError::rule(
+                path,
+                format!("plant.lock[{i}]"),
+                ScenarioRule::LockDriven { joint: j.clone() },
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Step 1: every payload's mass, offset and times.
@@ -378,6 +441,21 @@ fn compile_plant(
         let changed = Gantry::configure(m, model_path, loop_spec.ts, n, &file.plant)
             .map_err(|e| plant_key(e, &file.plant, path))?;
         gantry.push_change(at, changed)?;
+    }
+    if let Some(tc) = file.physics.friction_timeconst {
+        let h = gantry.timestep();
+        if !(tc.is_finite() && tc >= 2.0 * h * (1.0 - 1e-9)) {
+            return Err(SettingError::new(
+                "physics.friction_timeconst",
+                tc,
+                format!(
+                    "must be at least twice the physics step ({} s), below which MuJoCo stiffens no further",
+                    sig(2.0 * h)
+                ),
+            )
+            .in_file(path));
+        }
+        gantry.stiffen_friction(tc);
     }
     if loop_spec.effects.friction.is_some() {
         // The friction shape replaces MuJoCo's frictionloss (its truth already read).

@@ -36,6 +36,8 @@ pub struct ControllerPlan {
     pub truth_outside_omega: Vec<String>,
     /// Lemma 2 for a controller that estimates the dead-zone with a threshold H (C3).
     pub lemma2: Option<Lemma2>,
+    /// Whether it says at each tick if its estimator updated (`update_fraction`).
+    pub monitors_updates: bool,
 }
 
 impl ControllerPlan {
@@ -290,6 +292,7 @@ impl Planner<'_> {
             truth_outside_omega,
             lemma2,
             reported_bounds: reported,
+            monitors_updates: probe.monitors_updates(),
         })
     }
 }

@@ -28,6 +28,18 @@ pub(super) struct Design {
 }
 
 impl Design {
+    /// Opens Ω for the estimates the reference cannot identify (`which`: B, A) to
+    /// `[0, max(hi, room)]` (see [`super::reference::room`]), C1's and C2's alike.
+    pub(super) fn widen(&mut self, which: [bool; 2], room: [f64; 2]) {
+        for i in 0..2 {
+            if which[i] {
+                let hi = round(self.hi[i].max(room[i]));
+                (self.lo[i], self.hi[i]) = (0.0, hi);
+                (self.l_lo[i], self.l_hi[i]) = (0.0, hi);
+            }
+        }
+    }
+
     /// The design for the dead-zone `dz` on an axis whose truth is `t0` bare, `t1` with the
     /// largest payload and `mid` with half of it.
     pub(super) fn new(dz: &DeadZone, t0: &AxisTruth, t1: &AxisTruth, mid: &AxisTruth) -> Self {

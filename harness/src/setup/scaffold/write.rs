@@ -1,10 +1,38 @@
 //! The texts `init` writes: the scenario, the spec, and the explanation of every value.
+//!
+//! A key the paper's Experiment I does not need is written only where the stage needs it
+//! (a physics step, a friction constraint, a start, a reference), so that on a model made
+//! for the suite (`models/gantry.xml`, `models/stage_1axis.xml`) the texts are the paper's
+//! experiment as they always were. Where `init` adapted the experiment to the stage in any
+//! of these ways, the spec also asks that C3 learns (`update_fraction`).
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use rust_ctrl::DeadZone;
+
 use super::design::Design;
+use super::reference::{self, Fitted};
 use super::{MARGIN, Request};
+use crate::error::sig;
 use crate::plant::model::{AxisTruth, Gantry, PlantMap};
+use crate::run::runner::LEARNING_FLOOR;
+
+/// The scenario's duration (s): four periods of (35).
+pub(super) const DURATION: f64 = 40.0;
+
+/// What `init` set from the stage (see [`super::stage`]).
+pub(super) struct Stage {
+    /// The physics step, where the model's does not divide Ts.
+    pub step: Option<f64>,
+    /// The friction constraint's time constant, where the model's is soft.
+    pub friction_timeconst: Option<f64>,
+    /// The dead-zone scaled to the command range, where it was.
+    pub scaled_dead_zone: Option<DeadZone>,
+    /// Y's start, where it is not qpos0.
+    pub start: Option<f64>,
+    /// The model's own timestep (s).
+    pub model_dt: f64,
+}
 
 /// What the texts are made from.
 pub(super) struct Texts<'a> {
@@ -12,6 +40,10 @@ pub(super) struct Texts<'a> {
     pub plant: &'a PlantMap,
     pub gantry: &'a Gantry,
     pub design: &'a Design,
+    /// The dead-zone the scenario simulates.
+    pub dead_zone: DeadZone,
+    pub reference: &'a Fitted,
+    pub stage: &'a Stage,
     /// Y's truth bare and with the largest payload.
     pub t0: &'a AxisTruth,
     pub t1: &'a AxisTruth,
@@ -36,7 +68,7 @@ impl Texts<'_> {
             sc,
             "# gravity along the axis {:.6} m/s^2) with the dead-zone below: theta = {}.",
             self.t0.gravity,
-            fmt_arr(&self.t0.theta(&self.req.dead_zone))
+            fmt_arr(&self.t0.theta(&self.dead_zone))
         );
         let _ = writeln!(sc, "name = \"{}\"", self.req.name);
         let _ = writeln!(
@@ -53,8 +85,9 @@ impl Texts<'_> {
             "model = \"{}\"",
             relative(&self.req.out_dir, &self.req.model).replace('\\', "/")
         );
-        let _ = writeln!(sc, "duration = 40.0");
-        let _ = writeln!(sc, "metric_period = 10.0\n");
+        let _ = writeln!(sc, "duration = {DURATION:?}");
+        let _ = writeln!(sc, "metric_period = {:?}\n", self.period());
+        self.stage_sections(&mut sc);
         let _ = writeln!(sc, "[plant]");
         let _ = writeln!(
             sc,
@@ -64,12 +97,18 @@ impl Texts<'_> {
         if let Some(x) = self.gantry.plant.x.as_ref() {
             let _ = writeln!(sc, "x = {{ joint = \"{}\", actuator = \"{}\" }}", x.joint, x.actuator);
         }
-        let _ = writeln!(sc, "tool_site = \"{}\"", self.plant.tool_site);
+        if self.gantry.tool_site.is_some() {
+            let _ = writeln!(sc, "tool_site = \"{}\"", self.plant.tool_site);
+        }
+        if !self.plant.lock.is_empty() {
+            let quoted: Vec<String> = self.plant.lock.iter().map(|j| format!("\"{j}\"")).collect();
+            let _ = writeln!(sc, "lock = [{}]", quoted.join(", "));
+        }
         let _ = writeln!(sc, "payload_body = \"{}\"\n", self.plant.payload_body);
         let _ = writeln!(
             sc,
             "[dead_zone]\nm_r = {}\nb_r = {}\nm_l = {}\nb_l = {}\n",
-            self.req.dead_zone.m_r, self.req.dead_zone.b_r, self.req.dead_zone.m_l, self.req.dead_zone.b_l
+            self.dead_zone.m_r, self.dead_zone.b_r, self.dead_zone.m_l, self.dead_zone.b_l
         );
         let _ = writeln!(sc, "[[controllers]]\nkind = \"c3\"");
         let _ = writeln!(
@@ -103,6 +142,59 @@ impl Texts<'_> {
         sc
     }
 
+    /// The reference's period, the metric window (s).
+    fn period(&self) -> f64 {
+        10.0 / self.reference.speed
+    }
+
+    /// Whether `init` adapted the paper's experiment to the stage.
+    fn adapted(&self) -> bool {
+        let st = self.stage;
+        st.step.is_some()
+            || st.friction_timeconst.is_some()
+            || st.scaled_dead_zone.is_some()
+            || st.start.is_some()
+            || self.reference.written.is_some()
+    }
+
+    /// `[physics]`, `[initial]` and `[trajectory]`, where the stage needs them.
+    fn stage_sections(&self, sc: &mut String) {
+        let st = self.stage;
+        if st.step.is_some() || st.friction_timeconst.is_some() {
+            let _ = writeln!(sc, "[physics]");
+            if let Some(h) = st.step {
+                let _ = writeln!(sc, "timestep = {h:?}");
+            }
+            if let Some(tc) = st.friction_timeconst {
+                let _ = writeln!(sc, "friction_timeconst = {tc:?}");
+            }
+            let _ = writeln!(sc);
+        }
+        if let Some(y) = st.start {
+            let _ = writeln!(sc, "[initial]\ny = {:?}\n", round(y));
+        }
+        if let Some(s) = &self.reference.written {
+            let terms: Vec<String> = s
+                .terms
+                .iter()
+                .map(|t| {
+                    format!(
+                        "{{ amplitude = {:?}, omega = {:?}, phase = {:?} }}",
+                        round(t.amplitude),
+                        t.omega,
+                        t.phase
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                sc,
+                "[trajectory]\nkind = \"sinusoids\"\noffset = {:?}\nterms = [\n  {},\n]\n",
+                round(s.offset),
+                terms.join(",\n  ")
+            );
+        }
+    }
+
     /// The spec: the paper's findings on the scenario.
     pub(super) fn spec(&self) -> String {
         let file = format!("{}.toml", self.req.name);
@@ -124,10 +216,26 @@ impl Texts<'_> {
             self.req.name, self.req.name
         );
         let _ = writeln!(spec, "[[scenarios]]\nfile = \"{file}\"\n");
-        spec.push_str(&bar(
-            "C3's estimates within 3 % of the model's truth",
-            "controller = \"C3\"\nmetric = \"estimate_error_pct\"\nmax = 3.0",
-        ));
+        let [b, a] = reference::identifiable(&self.reference.trajectory, self.t0, self.period(), rust_ctrl::TS_PAPER);
+        if b && a {
+            spec.push_str(&bar(
+                "C3's estimates within 3 % of the model's truth",
+                "controller = \"C3\"\nmetric = \"estimate_error_pct\"\nmax = 3.0",
+            ));
+        } else {
+            let mut names: Vec<&str> = vec![];
+            names.extend(b.then_some("B"));
+            names.extend(a.then_some("A"));
+            names.extend(["m_r", "m_r*b_r", "m_l", "m_l*b_l"]);
+            let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+            spec.push_str(&bar(
+                "C3's identifiable estimates within 3 % of the model's truth",
+                &format!(
+                    "controller = \"C3\"\nmetric = \"estimate_error_pct\"\nestimates = [{}]\nmax = 3.0",
+                    quoted.join(", ")
+                ),
+            ));
+        }
         spec.push_str(&bar(
             "C3's estimates stay inside Ω",
             "controller = \"C3\"\nmetric = \"estimates_outside_bounds\"\nmax = 0.0",
@@ -144,6 +252,12 @@ impl Texts<'_> {
             "C1 above C2 in ‖e‖₂",
             "controller = \"C1\"\nmetric = \"rms_ratio\"\nover = \"C2\"\nmin = 1.0",
         ));
+        if self.adapted() {
+            spec.push_str(&bar(
+                "C3 learns: its estimator updates on enough of the ticks",
+                &format!("controller = \"C3\"\nmetric = \"update_fraction\"\nmin = {LEARNING_FLOOR:?}"),
+            ));
+        }
         spec
     }
 
@@ -169,18 +283,18 @@ impl Texts<'_> {
             ),
             format!(
                 "truth theta = {} for the dead-zone m_r = {}, b_r = {}, m_l = {}, b_l = {} V",
-                fmt_arr(&self.t0.theta(&self.req.dead_zone)),
-                self.req.dead_zone.m_r,
-                self.req.dead_zone.b_r,
-                self.req.dead_zone.m_l,
-                self.req.dead_zone.b_l
+                fmt_arr(&self.t0.theta(&self.dead_zone)),
+                self.dead_zone.m_r,
+                self.dead_zone.b_r,
+                self.dead_zone.m_l,
+                self.dead_zone.b_l
             ),
         ];
         if self.req.payload_max > 0.0 {
             ex.push(format!(
                 "with +{} kg on the carriage the truth is {}",
                 self.req.payload_max,
-                fmt_arr(&self.t1.theta(&self.req.dead_zone))
+                fmt_arr(&self.t1.theta(&self.dead_zone))
             ));
         }
         ex.push(format!(
@@ -201,26 +315,93 @@ impl Texts<'_> {
             "C1/C2 start at the identified [B, A, E, f_N] = {}; C2's fixed inverse is theta(0)'s dead-zone",
             fmt_arr(&d.l0)
         ));
-        ex.push(
-        "gains: the paper's (lambda = k_s = 200, gamma = 1000, d_cM = 2); duration 40 s, metrics over the last 10 s"
-            .into(),
-    );
-        ex.extend(self.notes());
+        ex.push(format!(
+            "gains: the paper's (lambda = k_s = 200, gamma = 1000, d_cM = 2); duration {DURATION} s, metrics over the last {} s",
+            self.period()
+        ));
+        ex.extend(self.stage_notes());
         ex.extend(self.gantry.warnings.iter().cloned());
         ex
     }
 
-    /// What the user must know before running it.
-    fn notes(&self) -> Vec<String> {
-        let traj = rust_ctrl::reference::Trajectory::paper();
-        let (tmin, tmax) = traj.range();
+    /// Why each key the stage needed is set as it is.
+    fn stage_notes(&self) -> Vec<String> {
+        let (st, f) = (self.stage, self.reference);
         let mut notes = vec![];
-        if let Some([a, b]) = self.gantry.y.range
-            && (tmin < a || tmax > b)
-        {
+        if let Some(h) = st.step {
             notes.push(format!(
-            "the travel [{a}, {b}] m is shorter than trajectory (35)'s [{tmin:.3}, {tmax:.3}] m: give the scenario a [trajectory] that fits before running it"
-        ));
+                "physics step {} s: the model's {} s does not divide the control period Ts = {} s; this is the step that does, closest to the model's ([physics] timestep)",
+                sig(h),
+                sig(st.model_dt),
+                sig(rust_ctrl::TS_PAPER)
+            ));
+        }
+        if let Some(tc) = st.friction_timeconst {
+            notes.push(format!(
+                "friction: the model leaves MuJoCo's dry-friction constraint soft (time constant {} s), under which frictionloss acts like a velocity-dependent force at low speed and the carriage creeps; the truth A = frictionloss/M holds for a stiff one: [physics] friction_timeconst = {} s, the stiffest MuJoCo allows at this step",
+                sig(self.gantry.friction_timeconst().unwrap_or(0.0)),
+                sig(tc)
+            ));
+        }
+        if let Some(dz) = st.scaled_dead_zone {
+            let [lo, hi] = self.gantry.y.ctrl_limit.unwrap_or([-10.0, 10.0]);
+            notes.push(format!(
+                "dead-zone: (36)'s break points scaled to the actuator's command range [{}, {}] V (the paper's 1.2 V and -1.0 V are 12 % and 10 % of its ±10 V): b_r = {}, b_l = {} V, the slopes as in (36)",
+                sig(lo),
+                sig(hi),
+                sig(dz.b_r),
+                sig(dz.b_l)
+            ));
+        }
+        if f.written.is_some() {
+            let travel = self
+                .gantry
+                .y
+                .range
+                .map_or("an unlimited travel".to_string(), |[a, b]| format!("the travel [{}, {}] m", sig(a), sig(b)));
+            let pace = format!("{}x its pace (period {} s)", sig(f.speed), sig(self.period()));
+            notes.push(if f.scale == 1.0 {
+                format!("trajectory: (35) at {pace}")
+            } else {
+                format!(
+                    "trajectory: (35)'s shape at {} of its amplitude and {pace}, inside {travel} with {} % free at each end",
+                    sig(f.scale),
+                    reference::MARGIN * 100.0
+                )
+            });
+        }
+        if self.adapted() || f.share < reference::TARGET_SHARE {
+            notes.push(format!(
+                "excitation: C3's estimator counts samples where |w_d| >= H = {} m/s^2, surely so where it exceeds H by the encoder's velocity quantum ({} m/s^2); the reference asks for that on {:.0} % of the ticks (a healthy share is {:.0} %, the paper's gantry has 22 %), with commands in [{}, {}] V",
+                sig(self.design.h),
+                sig(reference::quantum(rust_ctrl::TS_PAPER)),
+                100.0 * f.share,
+                100.0 * reference::TARGET_SHARE,
+                sig(f.command[0]),
+                sig(f.command[1])
+            ));
+        }
+        let [b, a] = reference::identifiable(&f.trajectory, self.t0, self.period(), rust_ctrl::TS_PAPER);
+        for (ok, name, i) in [(b, "B", 0), (a, "A", 1)] {
+            if !ok {
+                notes.push(format!(
+                    "{name}: its term carries less than {:.0} % of w_d along this reference, too little to be identified: the estimates bar leaves it out, and Omega gives it [0, {}] (up to where its term would carry 10 %), so that it floats instead of pinning the dead-zone's estimates",
+                    100.0 * reference::IDENTIFIABLE,
+                    sig(self.design.hi[i])
+                ));
+            }
+        }
+        if let Some(y) = st.start {
+            notes.push(format!(
+                "start: the carriage starts at rest at y = {} m, where the reference starts ([initial] y), not at the model's qpos0",
+                sig(y)
+            ));
+        }
+        if !self.plant.lock.is_empty() {
+            notes.push(format!(
+                "locked: {} welded where qpos0 puts them (plant.lock)",
+                self.plant.lock.join(", ")
+            ));
         }
         notes
     }
