@@ -44,7 +44,7 @@ impl Common {
     }
 }
 
-/// The physics override of `compare` and `run`.
+/// The physics override of `compare`, `run` and `check`.
 #[derive(Args, Debug, Clone)]
 pub struct PhysicsFlags {
     /// Physics substeps per control period (overrides the scenarios').
@@ -66,7 +66,7 @@ impl PhysicsFlags {
     }
 }
 
-/// The MCAP logs of `compare` and `run`.
+/// The MCAP logs of `compare`, `run` and `check`.
 #[derive(Args, Debug, Clone)]
 pub struct LogFlags {
     /// Do not write an MCAP log per run.
@@ -133,6 +133,12 @@ pub enum Command {
         /// the file to commit, as specs/baselines/ holds).
         #[arg(long)]
         save_baseline: Option<PathBuf>,
+        /// The physics step, as `run` takes it (it replaces a spec's substeps lists).
+        #[command(flatten)]
+        physics: PhysicsFlags,
+        /// The MCAP logs, one per run, as `run` writes them.
+        #[command(flatten)]
+        logs: LogFlags,
         /// The flags every command has.
         #[command(flatten)]
         common: Common,

@@ -210,7 +210,7 @@ fn off_a_terminal_long_commands_print_progress_lines() {
     )
     .unwrap();
     let o = suite()
-        .args(["check", spec.to_str().unwrap(), "--out"])
+        .args(["check", spec.to_str().unwrap(), "--no-mcap", "--out"])
         .arg(tmp.path().join("out"))
         .env("GANTRY_SUITE_PROGRESS_EVERY", "0.05")
         .output()

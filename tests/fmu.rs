@@ -68,6 +68,7 @@ fn a_specs_relative_bars_hold_for_an_fmu() {
     let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
         .arg("check")
         .arg(support::repo("examples/fmu/spec.toml"))
+        .arg("--no-mcap")
         .arg("--out")
         .arg(tempfile::tempdir().unwrap().path())
         .output()

@@ -215,7 +215,10 @@ fn literal_c5_diverges_and_the_loop_says_where() {
     let (step, t) = match &e {
         HarnessError::Diverged { step, t, what } => {
             assert!(
-                matches!(what, Divergence::NotFinite { axis: "y", .. } | Divergence::Mujoco { .. }),
+                matches!(
+                    what,
+                    Divergence::NotFinite { axis: "y", .. } | Divergence::Mujoco { .. }
+                ),
                 "{e}"
             );
             (step, t)

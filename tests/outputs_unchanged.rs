@@ -233,7 +233,7 @@ fn record_all(known: Option<&BTreeMap<String, Value>>) -> BTreeMap<String, Value
     }
 
     let out = t("check");
-    let ran = suite_former(&r, &["check", "specs/paper.toml", "--out", &out]);
+    let ran = suite_former(&r, &["check", "specs/paper.toml", "--no-mcap", "--out", &out]);
     let bars: Vec<&str> = ran
         .stdout
         .lines()

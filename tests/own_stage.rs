@@ -31,7 +31,7 @@ fn init_and_check(model: &str, dir: &Path) -> (Option<i32>, serde_json::Value) {
     let m = support::repo(model);
     let o = suite(&["init", m.to_str().unwrap(), "--out", "scaffold"], dir);
     assert!(o.status.success(), "init: {}", text(&o));
-    let o = suite(&["check", "scaffold/spec.toml", "--out", "res"], dir);
+    let o = suite(&["check", "scaffold/spec.toml", "--no-mcap", "--out", "res"], dir);
     let summary = std::fs::read_to_string(dir.join("res/summary.json")).unwrap_or_else(|_| panic!("{}", text(&o)));
     (o.status.code(), serde_json::from_str(&summary).unwrap())
 }
@@ -140,7 +140,7 @@ params = {{ theta_min = [0.55, 0.1, 1.0, 1.2, 1.1, -1.9], theta_max = [1.0, 0.4,
     std::fs::write(dir.join("plus3.toml"), scenario).unwrap();
     let spec = "name = \"lemma\"\n[[scenarios]]\nfile = \"plus3.toml\"\n[[bars]]\nname = \"Lemma 2\"\nscenario = \"plus3\"\ncontroller = \"C3\"\nmetric = \"lemma2_margin\"\nmin = 0.0\n";
     std::fs::write(dir.join("spec.toml"), spec).unwrap();
-    let o = suite(&["check", "spec.toml", "--out", "res"], dir);
+    let o = suite(&["check", "spec.toml", "--no-mcap", "--out", "res"], dir);
     let out = text(&o);
     assert_eq!(o.status.code(), Some(1), "{out}");
     assert!(out.contains("H = 0.7 is below Lemma 2's bound 0.9600"), "{out}");

@@ -7,7 +7,7 @@ use std::process::Command;
 /// `gantry-suite check specs/paper.toml ARGS` in `dir`.
 fn check(args: &[&str], dir: &Path) -> (Option<i32>, String) {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml");
-    let mut all = vec!["check", spec.to_str().unwrap()];
+    let mut all = vec!["check", spec.to_str().unwrap(), "--no-mcap"];
     all.extend(args);
     suite(&all, dir)
 }
@@ -172,6 +172,7 @@ fn the_committed_baselines_hold() {
             &[
                 "check",
                 root.join(format!("specs/{spec}.toml")).to_str().unwrap(),
+                "--no-mcap",
                 "--out",
                 spec,
                 "--baseline",

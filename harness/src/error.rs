@@ -76,6 +76,16 @@ pub fn sig(x: f64) -> String {
     trim(format!("{x:.decimals$}"))
 }
 
+/// `x` with six decimals, as `init` writes a model's truth, unless it is too small for them
+/// to show ([`sig`] then: `1e-5`, not `0.000010`).
+pub fn six(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        sig(x)
+    } else {
+        format!("{x:.6}")
+    }
+}
+
 /// Why a setting is refused.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum Why {
@@ -112,6 +122,16 @@ impl std::fmt::Display for SettingError {
 }
 
 impl std::error::Error for SettingError {}
+
+impl Why {
+    /// What the value must be (a range's rule, or rust-ctrl's message).
+    pub fn must(&self) -> String {
+        match self {
+            Why::Range { must, .. } => must.clone(),
+            Why::Param(e) => e.to_string(),
+        }
+    }
+}
 
 impl SettingError {
     /// `key = value` out of range: it `must` …

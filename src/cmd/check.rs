@@ -2,7 +2,9 @@
 //! findings); exit 0 when every bar passes and, against a baseline, no metric got worse
 //! beyond its tolerance; 1 otherwise. Writes summary.json (the runs, the bars, the
 //! comparison), check.html (the bars with their headroom, the runs, every figure) and a
-//! JUnit XML report for CI systems.
+//! JUnit XML report for CI systems, and an MCAP log per run (`--no-mcap`: none). The physics
+//! flags are `run`'s: `--substeps`/`--timestep` replace each scenario's step and a spec's
+//! substeps lists.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -10,32 +12,58 @@ use harness::judge::baseline::{self, Percent, Recorded, Results, Tolerances};
 use harness::judge::check::{self, Spec};
 use harness::render::output::{prepare_out_dir, write_atomic};
 use harness::run::runner::RunOptions;
+use harness::setup::experiment::Overrides;
 
 use super::progress::Progress;
-use super::{Env, pool, progress_line, warn};
-use crate::cli::Common;
+use super::{Env, logging, pool, progress_line, warn};
+use crate::cli::{Common, LogFlags, PhysicsFlags};
+
+/// What `check` is asked, beside the flags every command has.
+pub(crate) struct Args {
+    /// The spec (none: the paper's).
+    pub spec: Option<PathBuf>,
+    /// Where the JUnit report goes (none: into the output folder).
+    pub junit: Option<PathBuf>,
+    /// A previous result folder or summary to compare with.
+    pub baseline: Option<PathBuf>,
+    /// How much worse a metric may get against it.
+    pub tolerance: Percent,
+    /// Where to write this check's figures as a baseline file.
+    pub save_baseline: Option<PathBuf>,
+}
 
 pub(crate) fn run(
-    spec: Option<PathBuf>,
-    junit: Option<PathBuf>,
-    baseline: Option<PathBuf>,
-    tolerance: Percent,
-    save_baseline: Option<PathBuf>,
+    args: Args,
     common: &Common,
+    physics: &PhysicsFlags,
+    logs: &LogFlags,
     env: &Env,
 ) -> anyhow::Result<ExitCode> {
+    let Args {
+        spec,
+        junit,
+        baseline,
+        tolerance,
+        save_baseline,
+    } = args;
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.
     let path = spec.unwrap_or_else(|| env.defaults.spec.clone());
-    let spec = Spec::load(&path, &env.ctx)?;
+    let over = Overrides {
+        model: None,
+        substeps: physics.substeps(),
+    };
+    let spec = Spec::load_with(&path, &env.ctx, &over, &harness::render::output::read_text)?;
     // The baseline is read before anything runs: a bad folder stops the check at once.
     let base = baseline.as_deref().map(Results::load).transpose()?;
     // Then the output folder, whose stale summary goes (a baseline in the same folder was
     // read above).
     prepare_out_dir(&out)?;
+    let logging = logging(logs, &out)?;
     let junit = junit.unwrap_or_else(|| out.join("junit.xml"));
     let n_scenarios = spec.file.scenarios.len();
+    let n_runs: usize = spec.runs.iter().map(|r| r.experiment.controllers.len()).sum();
     let n_bars: usize = spec
         .runs
         .iter()
@@ -50,20 +78,20 @@ pub(crate) fn run(
     say!(
         "check {}: {n_scenarios} scenario(s), {} run(s), {n_bars} bar(s){}",
         path.display(),
-        spec.runs.len(),
+        n_runs,
         base.as_ref()
             .map(|b| format!(", against the baseline {}", b.path.display()))
             .unwrap_or_default()
     );
     let experiments: Vec<_> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
     warn(&experiments);
-    let progress = Progress::new("check", spec.runs.len(), "runs", false);
+    let progress = Progress::new("check", n_runs, "runs", false);
     let on_done = |o: &harness::run::runner::RunOutcome| {
         progress_line(o);
         progress.done(&format!("{} {}", o.scenario(), o.controller()));
     };
     let opts = RunOptions {
-        logging: None,
+        logging: logging.as_ref(),
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
@@ -110,6 +138,9 @@ pub(crate) fn run(
         junit.display(),
         summary.display()
     );
+    if logging.is_some() {
+        say!("MCAP logs: {} in {}", checked.runs.len(), out.display());
+    }
     env.wall_time();
     let pass = checked.pass() && changes.iter().all(|c| c.pass());
     Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })

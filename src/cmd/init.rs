@@ -4,10 +4,10 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context as _, bail};
+use harness::judge::check::Spec;
 use harness::plant::model::AxisNames;
 use harness::render::output::write_atomic;
 use harness::rust_ctrl::DeadZone;
-use harness::judge::check::Spec;
 use harness::setup::experiment::Overrides;
 use harness::setup::scaffold::{self, Request};
 

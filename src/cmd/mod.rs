@@ -71,8 +71,22 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             baseline,
             tolerance,
             save_baseline,
+            physics,
+            logs,
             common,
-        } => check::run(spec, junit, baseline, tolerance, save_baseline, &common, env),
+        } => check::run(
+            check::Args {
+                spec,
+                junit,
+                baseline,
+                tolerance,
+                save_baseline,
+            },
+            &common,
+            &physics,
+            &logs,
+            env,
+        ),
         Command::Ablation {
             profile,
             scenarios,

@@ -106,6 +106,10 @@ metrics! {
     MaxRatio = "max_ratio", Ratio;
 }
 
+/// The share of ticks below which an estimator is said to have hardly learned: a run warns,
+/// and the spec `init` writes requires C3's [`Metric::UpdateFraction`] at least this.
+pub const LEARNING_FLOOR: f64 = 0.05;
+
 /// The metrics of [`Metric::ALL`] whose scope is one of `scopes`, in order (`N` of them).
 const fn select<const N: usize>(scopes: &[Scope]) -> [Metric; N] {
     let mut out = [Metric::RmsUm; N];

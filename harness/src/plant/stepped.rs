@@ -73,7 +73,7 @@ pub struct SteppedPlant {
 
 impl SteppedPlant {
     /// The plant at t = 0 as the closed loop starts it: each axis at rest where it starts
-    /// ([`LoopSpec::place_at_start`]). `spec` must be valid for `gantry` ([`LoopSpec::validate`],
+    /// (`LoopSpec::place_at_start`). `spec` must be valid for `gantry` ([`LoopSpec::validate`],
     /// [`LoopSpec::check_model`]), as an [`crate::Experiment`]'s is.
     pub fn new(gantry: Arc<Gantry>, spec: LoopSpec) -> Result<Self, HarnessError> {
         let mut data = MjData::new(gantry.model.clone());

@@ -179,29 +179,7 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
         purpose,
     };
     let mut spec = MjSpec::from_xml(path).map_err(LoadError::Edit)?;
-    for (i, name) in v.plant.lock.iter().enumerate() {
-        let j = spec
-            .joint_mut(name)
-            .ok_or_else(|| missing(&format!("plant.lock[{i}]"), "joint", name, " to lock"))?;
-        // SAFETY: the joint is deleted once (a name is looked up afresh each time), and no
-        // handle of the spec outlives the call.
-        #[allow(unsafe_code)]
-        unsafe { j.delete() }.map_err(LoadError::Edit)?;
-    }
-    for (i, p) in v.payloads.iter().enumerate() {
-        let parent = spec
-            .body_mut(&p.body)
-            .ok_or_else(|| missing(&format!("payloads[{i}]"), "body", &p.body, " to carry the payload"))?;
-        let b = parent.add_body();
-        b.set_name(&format!("payload_{i}")).map_err(LoadError::Edit)?;
-        *b.pos_mut() = p.offset;
-        b.set_mass(p.mass);
-        // A 5 cm solid of that mass: its rotational inertia matters to no slide joint (and
-        // little to the yaw hinge, next to m·r² of the payload's offset from the pivot).
-        let j = 0.4 * p.mass * 0.05 * 0.05;
-        *b.inertia_mut() = [j, j, j];
-        b.set_explicitinertial(true);
-    }
+    lock_and_load(&mut spec, v, &missing)?;
     let m = &v.mechanisms;
     let names = &v.plant;
     // Y's direction after the squareness error: its axis turned about z by α (for the
@@ -288,4 +266,37 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
         *s.pos_mut() = [t[0] - load_pos[0], t[1] - load_pos[1], t[2] - load_pos[2]];
     }
     spec.compile().map_err(LoadError::Compile)
+}
+
+/// The variant's first edits: the joints `plant.lock` names deleted (their bodies welded to
+/// their parents), then each payload added as a body of its own on its carrier.
+fn lock_and_load(
+    spec: &mut MjSpec,
+    v: &Variant,
+    missing: &impl Fn(&str, &'static str, &str, &'static str) -> LoadError,
+) -> Result<(), LoadError> {
+    for (i, name) in v.plant.lock.iter().enumerate() {
+        let j = spec
+            .joint_mut(name)
+            .ok_or_else(|| missing(&format!("plant.lock[{i}]"), "joint", name, " to lock"))?;
+        // SAFETY: the joint is deleted once (a name is looked up afresh each time), and no
+        // handle of the spec outlives the call.
+        #[allow(unsafe_code)]
+        unsafe { j.delete() }.map_err(LoadError::Edit)?;
+    }
+    for (i, p) in v.payloads.iter().enumerate() {
+        let parent = spec
+            .body_mut(&p.body)
+            .ok_or_else(|| missing(&format!("payloads[{i}]"), "body", &p.body, " to carry the payload"))?;
+        let b = parent.add_body();
+        b.set_name(&format!("payload_{i}")).map_err(LoadError::Edit)?;
+        *b.pos_mut() = p.offset;
+        b.set_mass(p.mass);
+        // A 5 cm solid of that mass: its rotational inertia matters to no slide joint (and
+        // little to the yaw hinge, next to m·r² of the payload's offset from the pivot).
+        let j = 0.4 * p.mass * 0.05 * 0.05;
+        *b.inertia_mut() = [j, j, j];
+        b.set_explicitinertial(true);
+    }
+    Ok(())
 }

@@ -23,8 +23,7 @@ use crate::run::mcaplog::sink::RunEnd;
 use crate::run::mcaplog::{LogExtras, LogHeader, LogOptions, McapSink};
 use crate::setup::experiment::{ControllerPlan, Experiment, Warning, WarningKind};
 
-/// The share of ticks below which an estimator is said to have hardly learned (a run warns).
-pub const LEARNING_FLOOR: f64 = 0.05;
+pub use crate::measure::metrics::LEARNING_FLOOR;
 
 /// Where and how runs write their MCAP logs: `<dir>/<scenario>_<controller>.mcap`.
 #[derive(Clone, Debug)]
@@ -355,7 +354,7 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
     let (result, log) = match opts.logging {
         None => (lp.run_axes(spec, ctrl.as_mut(), cx, &mut NoSink, opts.stop)?, None),
         Some(l) => {
-            let path = l.dir.join(format!("{}_{}.mcap", e.name, plan.name));
+            let path = l.dir.join(format!("{}_{}.mcap", e.log_stem, plan.name));
             let header = LogHeader {
                 scenario_name: e.name.clone(),
                 scenario_path: e.path.display().to_string(),

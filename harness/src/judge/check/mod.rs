@@ -294,13 +294,18 @@ impl Spec {
                 None => s.substeps.iter().copied().map(Some).collect(),
             };
             let scenario_text = read(&sp)?;
+            let several = variants.len() > 1;
             for n in variants {
                 let over = Overrides {
                     substeps: over.substeps.or(n.map(Substeps::Count)),
                     model: over.model.clone(),
                 };
+                let mut e = Experiment::parse(scenario_text.clone(), &sp, ctx, &over)?;
+                if let (true, Some(n)) = (several, n) {
+                    e.log_stem = format!("{}_substeps{n}", e.name);
+                }
                 runs.push(SpecRun {
-                    experiment: Arc::new(Experiment::parse(scenario_text.clone(), &sp, ctx, &over)?),
+                    experiment: Arc::new(e),
                     substeps: n,
                 });
             }

@@ -63,8 +63,8 @@ mod resolve;
 mod truth;
 
 pub use crate::plant::mjcf::{AxisNames, PlantMap};
-use resolve::resolve;
 pub use joints::{OtherJoint, Relation, other_joints};
+use resolve::resolve;
 pub use truth::AxisTruth;
 use truth::truth;
 
@@ -169,7 +169,18 @@ impl Substeps {
             Substeps::Count(n) if n > 10_000 => Err(SettingError::new("physics.substeps", n, "at most 10000")),
             Substeps::Count(n) => Ok(n),
             Substeps::Timestep(dt) => from_dt(dt, "physics.timestep"),
-            Substeps::FromModel => from_dt(model_dt, "the model's <option timestep>"),
+            Substeps::FromModel => from_dt(model_dt, "the model's <option timestep>").map_err(|e| {
+                let fit = (ts / model_dt).round().max(1.0);
+                SettingError::new(
+                    "physics.timestep (not given, so the model's <option timestep>)",
+                    model_dt,
+                    format!(
+                        "{}; set [physics] timestep = {} (or substeps = {fit}) in the scenario, or pass --timestep / --substeps",
+                        e.why.must(),
+                        crate::error::sig(ts / fit)
+                    ),
+                )
+            }),
         }
     }
 }
@@ -216,11 +227,18 @@ fn whole_message(path: &Path, e: mujoco_rs::error::MjModelError) -> mujoco_rs::e
         }
         CStr::from_ptr(buf.as_ptr()).to_string_lossy().into_owned()
     };
-    if whole.len() > short.len() {
-        mujoco_rs::error::MjModelError::LoadFailed(whole)
+    let mut whole = if whole.len() > short.len() {
+        whole
     } else {
-        e
+        short.clone()
+    };
+    whole.truncate(whole.trim_end().len());
+    if whole.contains("plugin") && whole.contains("not found") {
+        whole.push_str(
+            "\n(the harness loads none of MuJoCo's engine plugins: drive the axis with a <motor> on its joint instead of the plugin's actuator)",
+        );
     }
+    mujoco_rs::error::MjModelError::LoadFailed(whole)
 }
 
 /// The carriages of a model: the bodies that hold Y's and X's joints, where payloads ride.

@@ -30,7 +30,6 @@ pub use context::{Context, OverlayError, Overrides, ParamOverlay};
 use plan::Planner;
 pub use plan::{ControllerPlan, scenario_omega};
 
-
 use crate::error::{HarnessError, Problem, Rule, SettingError, sig};
 use crate::measure::truth::Bounds;
 use crate::plant::mjcf::PlantMap;
@@ -120,6 +119,9 @@ pub struct Experiment {
     /// The command line's `--params` ([`Context::params`]) that applied to a controller of
     /// this scenario, as written (recorded in logs).
     pub command_params: Vec<String>,
+    /// The stem of its runs' MCAP logs (`{log_stem}_{controller}.mcap`): its name, with the
+    /// substep count where a spec runs it under several.
+    pub log_stem: String,
 }
 
 impl Experiment {
@@ -189,6 +191,7 @@ impl Experiment {
         let model_path = std::fs::canonicalize(&model_path).unwrap_or(model_path);
         Ok(Self {
             name: file.name.clone(),
+            log_stem: file.name.clone(),
             path: path.to_path_buf(),
             text,
             file,

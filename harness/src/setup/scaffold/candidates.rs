@@ -37,7 +37,9 @@ pub enum Refusal {
         joint: String,
     },
     /// A slide a motor drives through a tendon.
-    #[error("slide joint '{joint}' is driven by '{actuator}' through tendon '{tendon}' (a tendon drive): the harness drives a joint's motor directly; give the motor joint=\"{joint}\" in place of tendon=\"{tendon}\"")]
+    #[error(
+        "slide joint '{joint}' is driven by '{actuator}' through tendon '{tendon}' (a tendon drive): the harness drives a joint's motor directly; give the motor joint=\"{joint}\" in place of tendon=\"{tendon}\""
+    )]
     Tendon {
         /// The joint.
         joint: String,
@@ -55,7 +57,9 @@ pub enum Refusal {
         actuators: Vec<String>,
     },
     /// A slide whose actuator is not a plain motor.
-    #[error("slide joint '{joint}': actuator '{actuator}' is not a plain motor (fixed gain, no bias, no dynamics): a position or velocity actuator is a controller of its own; use <motor>")]
+    #[error(
+        "slide joint '{joint}': actuator '{actuator}' is not a plain motor (fixed gain, no bias, no dynamics): a position or velocity actuator is a controller of its own; use <motor>"
+    )]
     NotMotor {
         /// The joint.
         joint: String,
@@ -63,7 +67,9 @@ pub enum Refusal {
         actuator: String,
     },
     /// A slide with a spring.
-    #[error("slide joint '{joint}' has a spring (stiffness = {stiffness}): the plant (1) has none; set its stiffness to 0 to drive it")]
+    #[error(
+        "slide joint '{joint}' has a spring (stiffness = {stiffness}): the plant (1) has none; set its stiffness to 0 to drive it"
+    )]
     Spring {
         /// The joint.
         joint: String,
@@ -71,7 +77,9 @@ pub enum Refusal {
         stiffness: f64,
     },
     /// A slide whose motor pushes against the joint's axis (or not at all).
-    #[error("slide joint '{joint}': motor '{actuator}' has gear {gear} (its force per unit command along the joint's axis): the plant (1) needs E > 0; flip the signs of the gear and of the joint's axis")]
+    #[error(
+        "slide joint '{joint}': motor '{actuator}' has gear {gear} (its force per unit command along the joint's axis): the plant (1) needs E > 0; flip the signs of the gear and of the joint's axis"
+    )]
     Gear {
         /// The joint.
         joint: String,

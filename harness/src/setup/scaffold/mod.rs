@@ -22,14 +22,14 @@
 //!   as the paper's do, and C2's fixed inverse is θ(0)'s dead-zone); **H** the bound of
 //!   Lemma 2 for that Ω and dead-zone ([`Lemma2`](crate::measure::truth::Lemma2)), plus 5 %;
 //!   the paper's gains (λ = k_s = 200, γ = 1000, d_cM = 2) and Γ(0), left at the defaults;
-//! - **the reference and the start** ([`reference`]): (35) as it is where it fits and
+//! - **the reference and the start** ([`mod@reference`]): (35) as it is where it fits and
 //!   excites C3, else its shape scaled into the travel and sped up until C3 can update on a
 //!   quarter of the ticks within what the actuator delivers; the carriage starts at rest
 //!   where the reference starts.
 //!
 //! The spec asks for the paper's findings on that scenario: C3's estimates within 3 % of
 //! the truth (those the reference can identify), inside Ω, the ordering C3 < C2 < C1 in
-//! ‖e‖₂, Lemma 2, and C3 learning on at least [`crate::run::runner::LEARNING_FLOOR`] of the
+//! ‖e‖₂, Lemma 2, and C3 learning on at least [`crate::measure::metrics::LEARNING_FLOOR`] of the
 //! ticks.
 use std::path::{Path, PathBuf};
 
@@ -100,7 +100,7 @@ pub struct Scaffold {
 
 /// The scaffold for `req` (errors name the model and element, or the option): the axes
 /// chosen, the stage's facts, the truth over the payload range, the numbers of the module
-/// comment ([`Design`], [`reference::fit`]), and the texts.
+/// comment (`Design`, [`reference::fit`]), and the texts.
 pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
     let path = &req.model;
     let locked = PlantMap {
@@ -122,18 +122,16 @@ pub fn scaffold(req: &Request) -> Result<Scaffold, HarnessError> {
     let step = stage::physics_step(ts, model_dt);
     let n = match step {
         Some(h) => (ts / h).round() as usize,
-        None => model::Substeps::FromModel.resolve(ts, plain.opt().timestep).unwrap_or(1),
+        None => model::Substeps::FromModel
+            .resolve(ts, plain.opt().timestep)
+            .unwrap_or(1),
     };
     let qpos0 = plain.qpos0().to_vec();
     // The plain model read above is the one configured: compiled once.
     let g0 = Gantry::configure(plain, path, ts, n, &plant)?;
     refuse_coupled(&g0, path)?;
     let truth_at = |kg: f64| truth_with_payload(&g0, path, &plant, ts, n, kg);
-    let (t0, t1, mid) = (
-        g0.truth_y,
-        truth_at(req.payload_max)?,
-        truth_at(req.payload_max / 2.0)?,
-    );
+    let (t0, t1, mid) = (g0.truth_y, truth_at(req.payload_max)?, truth_at(req.payload_max / 2.0)?);
     let scaled = if req.dead_zone.is_none() {
         stage::scaled_dead_zone(g0.y.ctrl_limit)
     } else {

@@ -12,9 +12,18 @@
 //! the paper's gantry, so C3 would hardly ever update. The share of ticks with
 //! `|w_d| ≥ H` is computed from the truth; where it is below [`TARGET_SHARE`] the reference
 //! runs faster (time scaled by `k`, accelerations by k²), the smallest `k` of
-//! [`SPEEDS`] that reaches it. The paper's own reference on its gantry (H = 0.7) gives 41 %;
-//! the target is a quarter, which the suite's worked example (`models/stage_1axis.xml`,
-//! 27 %) and the default model under `init` (33 %) meet as they are.
+//! [`SPEEDS`] that reaches it. The paper's gantry under `init` has 22 %; the suite's worked
+//! example (`models/stage_1axis.xml`) meets the target as it is.
+//!
+//! **Reach.** C3 learns each side of the dead-zone, `w = E·m·(u − b)`, only from samples
+//! with `|w_d| ≥ H`. Where `w_d` reaches little past H, those samples fix the line's value
+//! over a short stretch but hardly its slope, so a steeper line through a later break point
+//! fits as well. On Gymnasium's double pendulum (its poles locked), a reference whose `w_d`
+//! reached 1.94 H on its nearer side left C3's slopes 10 % and its intercepts 20 % off the
+//! truth (a 120 s run did no better); at 5.0 H they ended within 0.5 %. The suite's worked
+//! example reaches 2.14 H under (35) and the paper's gantry 2.53 H, and C3 converges on
+//! both. So the reference also runs faster until `w_d` reaches [`REACH`] times H on each
+//! side: a bar set between the cases measured, which they do not pin down more finely.
 //!
 //! **Deliverable.** The command the reference needs, `w_d` through the dead-zone's inverse
 //! (`w_d/(E·m) + b`), must stay within [`COMMAND_SHARE`] of the actuator's range, so the
@@ -41,6 +50,9 @@ pub fn quantum(ts: f64) -> f64 {
 /// (the scenario's `metric_period`).
 pub const SPEEDS: [f64; 8] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0, 10.0];
 
+/// How far `w_d` should reach on each side, as a multiple of H (see the module comment).
+pub const REACH: f64 = 2.0;
+
 /// The share of the actuator's range the reference's command may take.
 pub const COMMAND_SHARE: f64 = 0.6;
 
@@ -59,15 +71,28 @@ pub struct Fitted {
     pub share: f64,
     /// The largest and smallest command it needs (V).
     pub command: [f64; 2],
+    /// How far `w_d` reaches past H on its nearer side, as a multiple of H.
+    pub reach: f64,
     /// Where it starts (m).
     pub start: f64,
 }
 
+/// What a candidate reference asks of the plant over one period.
+#[derive(Clone, Copy, Debug)]
+struct Asked {
+    /// The share of ticks with `|w_d| ≥ H` plus the quantum.
+    share: f64,
+    /// The smallest and largest command (V).
+    command: [f64; 2],
+    /// The least of `max w_d` and `−min w_d`, over H.
+    reach: f64,
+}
+
 /// What a candidate reference asks of the plant over one period (`ts` sampling).
-fn ask(s: &Sinusoids, truth: &AxisTruth, dz: &DeadZone, h: f64, period: f64, ts: f64) -> (f64, [f64; 2]) {
+fn ask(s: &Sinusoids, truth: &AxisTruth, dz: &DeadZone, h: f64, period: f64, ts: f64) -> Asked {
     let n = (period / ts).round().max(1.0) as usize;
     let (em_r, em_l) = (truth.e * dz.m_r, truth.e * dz.m_l);
-    let (mut sure, mut lo, mut hi) = (0usize, 0.0f64, 0.0f64);
+    let (mut sure, mut lo, mut hi, mut wlo, mut whi) = (0usize, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let traj = Trajectory::Sinusoids(s.clone());
     for i in 0..n {
         let r = traj.at(i as f64 * ts);
@@ -82,9 +107,13 @@ fn ask(s: &Sinusoids, truth: &AxisTruth, dz: &DeadZone, h: f64, period: f64, ts:
         } else {
             0.0
         };
-        (lo, hi) = (lo.min(v), hi.max(v));
+        (lo, hi, wlo, whi) = (lo.min(v), hi.max(v), wlo.min(w), whi.max(w));
     }
-    (sure as f64 / n as f64, [lo, hi])
+    Asked {
+        share: sure as f64 / n as f64,
+        command: [lo, hi],
+        reach: if h > 0.0 { whi.min(-wlo) / h } else { f64::INFINITY },
+    }
 }
 
 /// (35) scaled by `scale` about `center` and sped up by `speed`.
@@ -127,8 +156,7 @@ pub fn fit(
     let within = |c: [f64; 2]| limit.is_none_or(|[lo, hi]| c[1] <= COMMAND_SHARE * hi && c[0] >= COMMAND_SHARE * lo);
     // Where even (35)'s pace needs more than the actuator gives: a smaller amplitude.
     for _ in 0..20 {
-        let (_, c) = ask(&shaped(scale, center, 1.0), truth, dz, h, 10.0, ts);
-        if within(c) {
+        if within(ask(&shaped(scale, center, 1.0), truth, dz, h, 10.0, ts).command) {
             break;
         }
         scale *= 0.8;
@@ -136,16 +164,16 @@ pub fn fit(
     let mut best = None;
     for speed in SPEEDS {
         let s = shaped(scale, center, speed);
-        let (share, command) = ask(&s, truth, dz, h, 10.0 / speed, ts);
-        if speed > 1.0 && !within(command) {
+        let asked = ask(&s, truth, dz, h, 10.0 / speed, ts);
+        if speed > 1.0 && !within(asked.command) {
             break;
         }
-        best = Some((speed, s, share, command));
-        if share >= TARGET_SHARE {
+        best = Some((speed, s, asked));
+        if asked.share >= TARGET_SHARE && asked.reach >= REACH {
             break;
         }
     }
-    let (speed, s, share, command) = best.expect("speed 1 is always taken");
+    let (speed, s, asked) = best.expect("speed 1 is always taken");
     let unchanged = fits && speed == 1.0 && scale == 1.0;
     let trajectory = Trajectory::Sinusoids(s.clone());
     let start = trajectory.at(0.0).x;
@@ -154,8 +182,9 @@ pub fn fit(
         trajectory,
         scale,
         speed,
-        share,
-        command,
+        share: asked.share,
+        command: asked.command,
+        reach: asked.reach,
         start,
     }
 }
@@ -220,7 +249,15 @@ mod tests {
 
     #[test]
     fn the_papers_reference_stays_where_it_fits_and_excites() {
-        let f = fit(Some([-0.05, 0.47]), &truth(2.0), &DeadZone::EXP1, 1.14, None, 2e-4, 40.0);
+        let f = fit(
+            Some([-0.05, 0.47]),
+            &truth(2.0),
+            &DeadZone::EXP1,
+            1.14,
+            None,
+            2e-4,
+            40.0,
+        );
         assert_eq!(f.written, None);
         assert!(f.share >= TARGET_SHARE, "{f:?}");
         assert_eq!((f.scale, f.speed, f.start), (1.0, 1.0, 0.0));
@@ -228,7 +265,15 @@ mod tests {
 
     #[test]
     fn a_short_travel_and_a_large_e_get_a_scaled_faster_reference_inside_the_margins() {
-        let f = fit(Some([0.0, 0.3]), &truth(4.0), &DeadZone::EXP1, 2.27, Some([-10.0, 10.0]), 2e-4, 40.0);
+        let f = fit(
+            Some([0.0, 0.3]),
+            &truth(4.0),
+            &DeadZone::EXP1,
+            2.27,
+            Some([-10.0, 10.0]),
+            2e-4,
+            40.0,
+        );
         let s = f.written.clone().unwrap();
         assert!(f.speed > 1.0 && f.share >= TARGET_SHARE, "{f:?}");
         let (lo, hi) = f.trajectory.sampled_range(2e-4, 200_000);

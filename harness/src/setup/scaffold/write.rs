@@ -13,9 +13,9 @@ use rust_ctrl::DeadZone;
 use super::design::Design;
 use super::reference::{self, Fitted};
 use super::{MARGIN, Request};
-use crate::error::sig;
+use crate::error::{sig, six};
+use crate::measure::metrics::LEARNING_FLOOR;
 use crate::plant::model::{AxisTruth, Gantry, PlantMap};
-use crate::run::runner::LEARNING_FLOOR;
 
 /// The scenario's duration (s): four periods of (35).
 pub(super) const DURATION: f64 = 40.0;
@@ -61,13 +61,16 @@ impl Texts<'_> {
         );
         let _ = writeln!(
             sc,
-            "# Truth read from the model (M = {:.6} kg, B = {:.6} /s, A = {:.6} m/s^2, E = {:.6} m/s^2/V,",
-            self.t0.mass, self.t0.b, self.t0.a, self.t0.e
+            "# Truth read from the model (M = {} kg, B = {} /s, A = {} m/s^2, E = {} m/s^2/V,",
+            six(self.t0.mass),
+            six(self.t0.b),
+            six(self.t0.a),
+            six(self.t0.e)
         );
         let _ = writeln!(
             sc,
-            "# gravity along the axis {:.6} m/s^2) with the dead-zone below: theta = {}.",
-            self.t0.gravity,
+            "# gravity along the axis {} m/s^2) with the dead-zone below: theta = {}.",
+            six(self.t0.gravity),
             fmt_arr(&self.t0.theta(&self.dead_zone))
         );
         let _ = writeln!(sc, "name = \"{}\"", self.req.name);
@@ -270,16 +273,18 @@ impl Texts<'_> {
                 self.plant.y.joint, self.plant.y.actuator, self.plant.tool_site, self.plant.payload_body
             ),
             format!(
-                "M = {:.6} kg: MuJoCo's dof_M0, every body the joint moves plus armature",
-                self.t0.mass
+                "M = {} kg: MuJoCo's dof_M0, every body the joint moves plus armature",
+                six(self.t0.mass)
             ),
             format!(
-                "B = damping/M = {:.6} /s, A = frictionloss/M = {:.6} m/s^2, E = gear/M = {:.6} m/s^2/V",
-                self.t0.b, self.t0.a, self.t0.e
+                "B = damping/M = {} /s, A = frictionloss/M = {} m/s^2, E = gear/M = {} m/s^2/V",
+                six(self.t0.b),
+                six(self.t0.a),
+                six(self.t0.e)
             ),
             format!(
-                "gravity along the axis g_a = {:.6} m/s^2 (0 on a horizontal axis; it shifts the intercepts m_r*b_r and m_l*b_l)",
-                self.t0.gravity
+                "gravity along the axis g_a = {} m/s^2 (0 on a horizontal axis; it shifts the intercepts m_r*b_r and m_l*b_l)",
+                six(self.t0.gravity)
             ),
             format!(
                 "truth theta = {} for the dead-zone m_r = {}, b_r = {}, m_l = {}, b_l = {} V",
@@ -354,11 +359,9 @@ impl Texts<'_> {
             ));
         }
         if f.written.is_some() {
-            let travel = self
-                .gantry
-                .y
-                .range
-                .map_or("an unlimited travel".to_string(), |[a, b]| format!("the travel [{}, {}] m", sig(a), sig(b)));
+            let travel = self.gantry.y.range.map_or("an unlimited travel".to_string(), |[a, b]| {
+                format!("the travel [{}, {}] m", sig(a), sig(b))
+            });
             let pace = format!("{}x its pace (period {} s)", sig(f.speed), sig(self.period()));
             notes.push(if f.scale == 1.0 {
                 format!("trajectory: (35) at {pace}")
@@ -370,15 +373,17 @@ impl Texts<'_> {
                 )
             });
         }
-        if self.adapted() || f.share < reference::TARGET_SHARE {
+        if self.adapted() || f.share < reference::TARGET_SHARE || f.reach < reference::REACH {
             notes.push(format!(
-                "excitation: C3's estimator counts samples where |w_d| >= H = {} m/s^2, surely so where it exceeds H by the encoder's velocity quantum ({} m/s^2); the reference asks for that on {:.0} % of the ticks (a healthy share is {:.0} %, the paper's gantry has 22 %), with commands in [{}, {}] V",
+                "excitation: C3's estimator counts samples where |w_d| >= H = {} m/s^2, surely so where it exceeds H by the encoder's velocity quantum ({} m/s^2); the reference asks for that on {:.0} % of the ticks (a healthy share is {:.0} %, the paper's gantry has 22 %), with commands in [{}, {}] V, w_d reaching {} times H on its nearer side (C3 tells a side's slope from its break point where it reaches {} times)",
                 sig(self.design.h),
                 sig(reference::quantum(rust_ctrl::TS_PAPER)),
                 100.0 * f.share,
                 100.0 * reference::TARGET_SHARE,
                 sig(f.command[0]),
-                sig(f.command[1])
+                sig(f.command[1]),
+                sig(f.reach),
+                reference::REACH
             ));
         }
         let [b, a] = reference::identifiable(&f.trajectory, self.t0, self.period(), rust_ctrl::TS_PAPER);
