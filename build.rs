@@ -15,7 +15,9 @@
 //!    against the standard FMI 2.0 headers (vendor/fmi-sys/fmi-standard2/headers) into
 //!    `binaries/linux64/pd.so`, and its FMI 3.0 twin `examples/fmu/pd3.fmu` from
 //!    `examples/fmu/pd3/pd3.c` (vendor/fmi-sys/fmi-standard3/headers, `binaries/x86_64-linux`
-//!    as FMI 3.0 names the platform), both with the law of `examples/fmu/pd/pd_law.h`; each
+//!    as FMI 3.0 names the platform), both with the law of `examples/fmu/pd/pd_law.h`, and
+//!    `examples/fmu/misbehave.fmu`, the PD that crashes, hangs, allocates, opens a socket or
+//!    writes outside its folders on purpose (`examples/fmu/misbehave/misbehave.c`); each
 //!    zipped with its `modelDescription.xml`, written under a temporary name and renamed into
 //!    place.
 use std::io::Write;
@@ -46,6 +48,11 @@ fn main() {
     for fmu in [
         TestFmu {
             id: "pd",
+            standard: "fmi-standard2",
+            platform: "linux64",
+        },
+        TestFmu {
+            id: "misbehave",
             standard: "fmi-standard2",
             platform: "linux64",
         },

@@ -35,6 +35,23 @@ pub struct Common {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Run foreign controllers (FMUs) in this process, not each run in a worker process of
+    /// its own. Faster to start, but a crash, a hang or a runaway allocation in the FMU's
+    /// code then takes the whole command down, and nothing limits what it may write or send.
+    #[arg(long)]
+    pub in_process: bool,
+    /// Wall time (s) a foreign controller's run may take before its worker is killed
+    /// (status timed_out); overrides the scenarios' `run_timeout`. Default: no limit.
+    #[arg(long, value_name = "SECS")]
+    pub run_timeout: Option<f64>,
+    /// Address space (MB) of a foreign controller's worker; past it the run is
+    /// out_of_memory [default: 4096].
+    #[arg(long, value_name = "MB")]
+    pub run_memory: Option<u64>,
+    /// Seconds the runs may take to stop after SIGTERM or SIGINT before they are killed; the
+    /// command then writes what finished and exits 143 (130) [default: 3].
+    #[arg(long, value_name = "SECS")]
+    pub grace: Option<f64>,
 }
 
 impl Common {
@@ -254,6 +271,10 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The worker process of a foreign controller's run (the suite starts it itself; see
+    /// harness::run::isolate).
+    #[command(name = "__worker", hide = true)]
+    Worker,
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {

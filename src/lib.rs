@@ -162,10 +162,31 @@ static STOP: AtomicBool = AtomicBool::new(false);
 /// The signal that set [`STOP`] (0: none yet).
 static SIGNAL: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
 
+/// The grace period (ms) of `--grace`: how long the runs may take to stop after a signal.
+static GRACE_MS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(3000);
+
+/// Sets the grace period (s) of `--grace`.
+pub(crate) fn set_grace(seconds: f64) {
+    GRACE_MS.store((seconds * 1000.0).round() as u64, Ordering::Relaxed);
+}
+
+/// The exit code of a command a signal stopped: 128 + the signal, as a shell reports it
+/// (130 for SIGINT, 143 for SIGTERM).
+pub(crate) fn stopped_code() -> ExitCode {
+    let sig = SIGNAL.load(Ordering::Relaxed);
+    ExitCode::from(128 + if sig == 0 { 2 } else { sig as u8 })
+}
+
 /// SIGINT (Ctrl-C) and SIGTERM (`kill`, `scancel`, a time limit, a preemption) alike: a
 /// thread of signal-hook's waits for them, says so on stderr, records which and sets
-/// [`STOP`], so every running loop stops at its next tick and finishes its log. A second
-/// signal changes nothing: the runs are already stopping.
+/// [`STOP`], so every running loop stops at its next tick and finishes its log; a worker
+/// process is sent SIGTERM and killed after the grace period (`harness::run::isolate`). The
+/// command then writes what finished and exits 128 + the signal.
+///
+/// A run in this process that does not stop (stuck in foreign code under `--in-process`)
+/// cannot be killed on its own: one second after the grace period, if runs are still going
+/// on ([`cmd::RUNNING`]), the process exits 128 + the signal without writing the outputs,
+/// and says so. A second signal ends the process at once, the same way.
 fn watch_signals() {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
@@ -174,9 +195,24 @@ fn watch_signals() {
     std::thread::spawn(move || {
         for sig in signals.forever() {
             let name = if sig == SIGTERM { "SIGTERM" } else { "interrupt" };
+            if STOP.load(Ordering::Relaxed) {
+                say_err!("\n{name} again: exiting now, without the outputs of the runs still going on");
+                std::process::exit(128 + sig);
+            }
             say_err!("\n{name}: stopping the runs and finishing their logs ...");
             let _ = SIGNAL.compare_exchange(0, sig, Ordering::Relaxed, Ordering::Relaxed);
             STOP.store(true, Ordering::Relaxed);
+            std::thread::spawn(move || {
+                let wait = GRACE_MS.load(Ordering::Relaxed) + 1000;
+                std::thread::sleep(std::time::Duration::from_millis(wait));
+                if cmd::RUNNING.load(Ordering::SeqCst) > 0 {
+                    say_err!(
+                        "a run did not stop within the grace period of {:.1} s (a controller stuck in its own code, run --in-process?): exiting without the outputs",
+                        wait as f64 / 1000.0 - 1.0
+                    );
+                    std::process::exit(128 + sig);
+                }
+            });
         }
     });
 }
@@ -266,9 +302,7 @@ pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCod
         Err(e) => {
             if let Some(harness::HarnessError::Interrupted { .. }) = e.downcast_ref::<harness::HarnessError>() {
                 say_err!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
-                // 128 + the signal, as a shell reports it: 130 for SIGINT, 143 for SIGTERM.
-                let sig = SIGNAL.load(Ordering::Relaxed);
-                return ExitCode::from(128 + if sig == 0 { 2 } else { sig as u8 });
+                return stopped_code();
             }
             say_err!("error: {e:#}");
             ExitCode::from(2)

@@ -89,7 +89,7 @@ pub mod run;
 pub mod setup;
 pub mod studies;
 
-pub use error::HarnessError;
+pub use error::{Failure, HarnessError, RunStatus};
 /// The MuJoCo bindings the harness is built on (for tests and tools that inspect a model).
 pub use mujoco_rs;
 /// The controllers' crate, for a user's own controller.

@@ -427,7 +427,7 @@ pub fn run_scenario<'py>(
         pool: None,
         in_place: true,
         stop: &stop,
-        on_done: &|_| {},
+        ..RunOptions::default()
     };
     let outs = runner::run(std::slice::from_ref(&e), &opts).map_err(|err| raise(py, err, &failure))?;
     if let Some(dir) = &out {
@@ -471,7 +471,7 @@ pub fn check_spec<'py>(
         pool: None,
         in_place: true,
         stop: &stop,
-        on_done: &|_| {},
+        ..RunOptions::default()
     };
     let checked = harness::check::evaluate(&s, &opts).map_err(|err| raise(py, err, &failure))?;
     let text = harness::check::summary_text(&s, &checked.bars);

@@ -7,7 +7,7 @@
 //! which logs and metrics read directly.
 
 /// Desired trajectory at the control instant: position (m), velocity (m/s), acceleration (m/s²).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reference {
     /// Position (m).
     pub x: f64,
@@ -38,7 +38,7 @@ pub struct Input {
 }
 
 /// Which regression the parameter estimator used at this tick (Lemma 2's monitor).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum Update {
     /// No update: the monitor found the data unsure, or the law has no estimator.
@@ -72,7 +72,7 @@ impl TryFrom<u8> for Update {
 pub const MAX_THETA: usize = 6;
 
 /// What a controller did at one tick, term by term (zeros where a law has no such term).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Breakdown {
     /// Adjustable model compensation `w_da1` (14).
     pub w_da1: f64,

@@ -45,12 +45,16 @@ pub(crate) fn run(
     );
     let progress = Progress::new("ablation", rows.len() * 6, "runs", true);
     let on_done = |o: &harness::run::runner::RunOutcome| progress.done(&format!("{} {}", o.scenario(), o.controller()));
+    let iso = super::isolation(common)?;
+    let _running = super::Running::start();
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
         on_done: &on_done,
+        on_failed: &|_| {},
+        isolation: iso.as_ref(),
     };
     let table = ablation::run(&env.ctx, &exp1, &exp2, &prof, &ordering, &opts);
     progress.finish();

@@ -90,17 +90,32 @@ pub(crate) fn run(
         progress_line(o);
         progress.done(&format!("{} {}", o.scenario(), o.controller()));
     };
+    let on_failed = |f: &harness::run::runner::FailedRun| {
+        super::failed_line(f);
+        progress.done(&format!("{} {}", f.scenario(), f.controller()));
+    };
+    let iso = super::isolation(common)?;
     let opts = RunOptions {
         logging: logging.as_ref(),
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
         on_done: &on_done,
+        on_failed: &on_failed,
+        isolation: iso.as_ref(),
     };
+    let running = super::Running::start();
     let checked = check::evaluate(&spec, &opts);
+    drop(running);
     progress.finish();
     let checked = checked?;
-    let text = check::summary_text(&spec, &checked.bars);
+    let mut text = check::summary_text(&spec, &checked.bars);
+    if !checked.failed.is_empty() {
+        text.push_str(&format!("{} run(s) did not run to their end:\n", checked.failed.len()));
+        for f in &checked.failed {
+            text.push_str(&format!("  {}\n", f.line()));
+        }
+    }
     say_raw!("\n{text}");
     let changes = match &base {
         None => vec![],
@@ -143,5 +158,12 @@ pub(crate) fn run(
     }
     env.wall_time();
     let pass = checked.pass() && changes.iter().all(|c| c.pass());
+    if checked
+        .failed
+        .iter()
+        .any(|f| f.failure.status == harness::RunStatus::Stopped)
+    {
+        return Ok(crate::stopped_code());
+    }
     Ok(if pass { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -11,7 +11,7 @@ use harness::render::output::prepare_out_dir;
 use harness::setup::experiment::{Experiment, Overrides};
 use harness::{paper, report};
 
-use super::{Env, logging, pool, run_with_progress, threads, wrote};
+use super::{Env, exit_code, isolation, logging, pool, run_with_progress, threads, wrote};
 use crate::cli::{Common, LogFlags, PhysicsFlags};
 
 pub(crate) fn run(
@@ -45,7 +45,9 @@ pub(crate) fn run(
         list[0].loop_spec.duration,
         threads(&pool)
     );
-    let outs = run_with_progress("compare", &list, logging.as_ref(), pool.as_ref(), env)?;
+    let iso = isolation(common)?;
+    let runs = run_with_progress("compare", &list, logging.as_ref(), pool.as_ref(), iso.as_ref(), env)?;
+    let outs = &runs.done;
     let g = &list[0].gantry;
     let mut text = format!(
         "model {} ({} physics substep(s) per Ts, dt = {} s)\n\n",
@@ -53,9 +55,9 @@ pub(crate) fn run(
         g.substeps,
         g.timestep()
     );
-    text.push_str(&report::table_one(&outs));
+    text.push_str(&report::table_one(outs));
     text.push('\n');
-    let findings = paper::findings(&bars, &outs);
+    let findings = paper::findings(&bars, outs);
     text.push_str(&paper::findings_text(&findings));
     text.push('\n');
     for o in outs.iter().filter(|o| o.controller() == "C3" || o.controller() == "C4") {
@@ -64,14 +66,15 @@ pub(crate) fn run(
     }
     say_raw!("\n{text}");
     say!("writing {} ...", out.display());
-    let files = report::write_outputs(
+    let files = report::write_run_outputs(
         &out,
         "gantry-suite: the paper's comparative experiments",
-        &outs,
+        outs,
+        &runs.failed,
         true,
         &text,
         &findings,
     )?;
-    wrote(&files, &outs, &out, env);
-    Ok(ExitCode::SUCCESS)
+    wrote(&files, outs, &out, env);
+    Ok(exit_code(&runs))
 }

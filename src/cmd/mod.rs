@@ -5,13 +5,14 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use harness::run::isolate::Isolation;
 use harness::run::mcaplog::LogOptions;
-use harness::run::runner::{Logging, RunOutcome};
+use harness::run::runner::{FailedRun, Logging, RunOutcome, Runs};
 use harness::rust_ctrl::Registry;
 use harness::setup::experiment::{Context, Experiment};
 
 use crate::Defaults;
-use crate::cli::{Command, LogFlags};
+use crate::cli::{Command, Common, LogFlags};
 
 mod ablation;
 mod check;
@@ -152,7 +153,76 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             env,
         ),
         Command::ExportFmu { scenario, out } => export_fmu::run(&scenario, &out, env),
+        Command::Worker => Ok(ExitCode::from(harness::run::isolate::serve(&env.ctx, env.stop))),
     }
+}
+
+/// How many run calls are going on (the signal thread's grace timer waits for them, see
+/// `crate::watch_signals`).
+pub(crate) static RUNNING: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// Counts as running while it lives.
+pub(crate) struct Running;
+
+impl Running {
+    pub fn start() -> Self {
+        RUNNING.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        Running
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        RUNNING.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// Where the foreign controllers' runs go, from `--in-process`, `--run-timeout`,
+/// `--run-memory` and `--grace` (which also sets the grace period of in-process runs):
+/// a worker process per FMU run, unless `--in-process`.
+pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
+    let grace = match common.grace {
+        Some(g) if !(g.is_finite() && g >= 0.0) => {
+            anyhow::bail!("--grace = {g}: must be a number of seconds, 0 or more")
+        }
+        Some(g) => g,
+        None => harness::run::isolate::DEFAULT_GRACE.as_secs_f64(),
+    };
+    crate::set_grace(grace);
+    if let Some(t) = common.run_timeout.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        anyhow::bail!("--run-timeout = {t}: must be a positive number of seconds");
+    }
+    if common.run_memory == Some(0) {
+        anyhow::bail!("--run-memory = 0: must be a positive number of MB");
+    }
+    if common.in_process {
+        return Ok(None);
+    }
+    let program = std::env::current_exe()?;
+    let mut iso = Isolation::new(program, &[fmu_controller::KIND]);
+    iso.timeout = common.run_timeout;
+    if let Some(mb) = common.run_memory {
+        iso.memory = Some(mb << 20);
+    }
+    iso.grace = std::time::Duration::from_secs_f64(grace);
+    Ok(Some(iso))
+}
+
+/// The exit code of a command whose runs were `runs`: 128 + the signal if one stopped
+/// them, 1 if a run failed (its controller's bars fail), else 0.
+pub(crate) fn exit_code(runs: &Runs) -> ExitCode {
+    if runs.stopped() {
+        crate::stopped_code()
+    } else if runs.failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+/// One line per failed run, on stderr.
+pub(crate) fn failed_line(f: &FailedRun) {
+    say_err!("  {} (after {:.2} s)", f.line(), f.wall_s);
 }
 
 /// The pool of `--jobs` (none: rayon's default, one thread per core).
@@ -213,8 +283,9 @@ pub(crate) fn run_with_progress(
     list: &[Arc<Experiment>],
     logging: Option<&Logging>,
     pool: Option<&rayon::ThreadPool>,
+    isolation: Option<&Isolation>,
     env: &Env,
-) -> anyhow::Result<Vec<RunOutcome>> {
+) -> anyhow::Result<Runs> {
     warn(list);
     let runs = list.iter().map(|e| e.controllers.len()).sum();
     let progress = progress::Progress::new(what, runs, "runs", false);
@@ -222,14 +293,21 @@ pub(crate) fn run_with_progress(
         progress_line(o);
         progress.done(&format!("{} {}", o.scenario(), o.controller()));
     };
+    let on_failed = |f: &FailedRun| {
+        failed_line(f);
+        progress.done(&format!("{} {}", f.scenario(), f.controller()));
+    };
     let opts = harness::run::runner::RunOptions {
         logging,
         pool,
         in_place: false,
         stop: env.stop,
         on_done: &on_done,
+        on_failed: &on_failed,
+        isolation,
     };
-    let outs = harness::run::runner::run(list, &opts);
+    let _running = Running::start();
+    let outs = harness::run::runner::run_all(list, &opts);
     progress.finish();
     Ok(outs?)
 }

@@ -10,7 +10,7 @@ use harness::render::output::prepare_out_dir;
 use harness::setup::experiment::{Experiment, Overrides};
 use harness::{paper, report};
 
-use super::{Env, logging, pool, run_with_progress, wrote};
+use super::{Env, exit_code, isolation, logging, pool, run_with_progress, wrote};
 use crate::cli::{Common, LogFlags, PhysicsFlags};
 
 pub(crate) fn run(
@@ -37,9 +37,11 @@ pub(crate) fn run(
         e.loop_spec.duration
     );
     let list = vec![e];
-    let outs = run_with_progress("run", &list, logging.as_ref(), pool.as_ref(), env)?;
+    let iso = isolation(common)?;
+    let runs = run_with_progress("run", &list, logging.as_ref(), pool.as_ref(), iso.as_ref(), env)?;
+    let outs = &runs.done;
     let mut text = String::new();
-    for o in &outs {
+    for o in outs {
         let (t, m) = (o.result.truth.scaled(1e6), o.result.measured.scaled(1e6));
         text.push_str(&format!(
             "{:<6} ‖e‖₂ = {:8.3} µm  ‖e‖∞ = {:8.3} µm  (measured {:.3} / {:.3})\n",
@@ -50,8 +52,11 @@ pub(crate) fn run(
             m.max
         ));
     }
+    for f in &runs.failed {
+        text.push_str(&format!("{:<6} FAILED: {}\n", f.controller(), f.failure));
+    }
     text.push('\n');
-    let cross = report::cross_axis_table(&outs);
+    let cross = report::cross_axis_table(outs);
     if !cross.is_empty() {
         text.push_str(&cross);
         text.push('\n');
@@ -63,9 +68,9 @@ pub(crate) fn run(
     say_raw!("\n{text}");
     // The paper's findings where this is one of the paper's scenarios (exp1, exp2).
     let bars = SpecFile::load(&env.defaults.spec).map(|s| s.bars).unwrap_or_default();
-    let findings = paper::findings(&bars, &outs);
+    let findings = paper::findings(&bars, outs);
     let title = format!("gantry-suite: {}", list[0].name);
-    let files = report::write_outputs(&out, &title, &outs, false, &text, &findings)?;
-    wrote(&files, &outs, &out, env);
-    Ok(ExitCode::SUCCESS)
+    let files = report::write_run_outputs(&out, &title, outs, &runs.failed, false, &text, &findings)?;
+    wrote(&files, outs, &out, env);
+    Ok(exit_code(&runs))
 }

@@ -43,12 +43,16 @@ pub(crate) fn run(
         say!("resuming: {} of these rows were done, {todo} to run", mine.len() - todo);
     }
     let progress = Progress::new("sweep", todo, "rows", true);
+    let iso = super::isolation(common)?;
+    let _running = super::Running::start();
     let opts = RunOptions {
         logging: None,
         pool: pool.as_ref(),
         in_place: false,
         stop: env.stop,
         on_done: &|_| {},
+        on_failed: &|_| {},
+        isolation: iso.as_ref(),
     };
     let save_error = std::sync::Mutex::new(None);
     let table = plan.run_from(

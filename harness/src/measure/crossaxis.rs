@@ -29,7 +29,7 @@ use crate::plant::{LoopSpec, RunResult, Tick, XTick};
 use rust_ctrl::norms::Norms;
 
 /// The cross-axis figures of one two-axis run (µm).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct CrossAxis {
     /// The X loop's controller.
     pub x_controller: String,
@@ -58,7 +58,7 @@ pub struct CrossAxis {
 }
 
 /// First-order estimates of the induced error (µm).
-#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Estimate {
     /// Along x: the error Y's motion induces at the tool (µm).
     pub induced_x: Norms,

@@ -6,7 +6,7 @@ use rust_ctrl::interface::{Breakdown, Reference};
 use rust_ctrl::norms::Norms;
 
 /// One tick's record.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tick {
     /// Its time (s): k·Ts.
     pub t: f64,
@@ -31,7 +31,7 @@ pub struct Tick {
 }
 
 /// One tick of the X axis and the tool point in a two-axis run (same index as [`Tick`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct XTick {
     /// X's reference at t.
     pub reference: Reference,
@@ -46,7 +46,7 @@ pub struct XTick {
 }
 
 /// The X axis's part of a two-axis run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct XResult {
     /// X's controller.
     pub controller: String,
@@ -70,7 +70,7 @@ pub struct XResult {
 /// peaks a plot must show), and the run's last tick. Metrics never read a decimated trace:
 /// ‖e‖ comes from the window, `estimates_outside_bounds` from every tick's estimates
 /// ([`RunResult::theta_extent`]), the MCAP log gets every tick as it happens.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunResult {
     /// The ticks the figures are drawn from: every tick, or the decimated trace (see above).
     pub trace: Vec<Tick>,
@@ -101,7 +101,7 @@ pub struct RunResult {
 
 /// How often an actuator's limits clipped a command in a run: MuJoCo applies the clipped
 /// value, so the plant got less than the controller asked for.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Saturation {
     /// Ticks whose dead-zone output w lay outside the limits.
     pub ticks: usize,
@@ -172,7 +172,7 @@ impl XResult {
 /// The range of the mass the Y axis saw over a run (kg): its diagonal entry of MuJoCo's
 /// mass matrix, and its effective mass with every other dof free, `1/(M⁻¹)_yy` (what a force
 /// on the axis accelerates: less than the diagonal when a coupled joint gives way).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MassRange {
     /// The smallest and largest `M_yy`.
     pub qm: [f64; 2],
@@ -184,7 +184,7 @@ pub struct MassRange {
 pub const TRACE_CAP: usize = 1 << 18;
 
 /// Every estimate's range over a run, for `estimates_outside_bounds`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThetaExtent {
     /// Each estimate's smallest value (NaN left out).
     pub min: [f64; rust_ctrl::interface::MAX_THETA],

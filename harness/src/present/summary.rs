@@ -11,7 +11,7 @@ use crate::judge::check::{self, Checked, Spec};
 use crate::judge::paper::{Finding, PaperFigures, table_one};
 use crate::measure::crossaxis::CrossAxis;
 use crate::render::output::write_atomic;
-use crate::run::runner::RunOutcome;
+use crate::run::runner::{FailedRun, RunOutcome};
 
 /// The suite's version, MuJoCo's and mujoco-rs's, as every output records them.
 pub fn versions() -> serde_json::Value {
@@ -33,6 +33,8 @@ pub struct RunSummary {
     pub controller: String,
     /// Its registry kind.
     pub kind: String,
+    /// How it ended: `ok` (a run that did not has a record of its own, with its message).
+    pub status: crate::error::RunStatus,
     /// ‖e‖₂ over the last period from MuJoCo's true position (µm).
     pub rms_um: f64,
     /// ‖e‖∞ from the true position (µm).
@@ -145,6 +147,7 @@ impl RunSummary {
             scenario_file: e.path.display().to_string(),
             controller: p.name.clone(),
             kind: p.kind.clone(),
+            status: crate::error::RunStatus::Ok,
             rms_um: t.rms,
             max_um: t.max,
             rms_measured_um: m.rms,
@@ -167,6 +170,27 @@ impl RunSummary {
     }
 }
 
+/// The record of a run that did not run to its end: who ran, its status, message, step and
+/// time (and signal), its log; no figures.
+fn failed_summary(f: &FailedRun) -> serde_json::Value {
+    let e = &f.experiment;
+    let p = f.plan();
+    serde_json::json!({
+        "experiment": e.name,
+        "scenario_file": e.path.display().to_string(),
+        "controller": p.name,
+        "kind": p.kind,
+        "status": f.failure.status,
+        "message": f.failure.message,
+        "step": f.failure.step,
+        "t": f.failure.t,
+        "signal": f.failure.signal,
+        "wall_s": f.wall_s,
+        "mcap": f.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
+        "settings": { "controller": p.entry },
+    })
+}
+
 /// A check's results as `check` writes them, each file atomically: the JUnit XML at `junit`
 /// and summary.json at `summary`, with every run, the bars, and the comparison with the
 /// baseline folder `baseline.0` (its `changes`) when there is one.
@@ -187,7 +211,10 @@ pub fn write_check(
             serde_json::json!({ "path": path.display().to_string(), "changes": changes }),
         );
     }
-    write_atomic(summary, summary_json(summary, &checked.runs, &[], extra)?.as_bytes())
+    write_atomic(
+        summary,
+        summary_json(summary, &checked.runs, &checked.failed, &[], extra)?.as_bytes(),
+    )
 }
 
 /// The whole summary.json text: the versions, every run, the findings, and `extra` keys
@@ -195,10 +222,15 @@ pub fn write_check(
 pub fn summary_json(
     path: &std::path::Path,
     outs: &[RunOutcome],
+    failed: &[FailedRun],
     findings: &[Finding],
     extra: serde_json::Map<String, serde_json::Value>,
 ) -> Result<String, HarnessError> {
-    let runs: Vec<RunSummary> = outs.iter().map(RunSummary::new).collect();
+    let mut runs: Vec<serde_json::Value> = outs
+        .iter()
+        .map(|o| serde_json::to_value(RunSummary::new(o)).unwrap_or_default())
+        .collect();
+    runs.extend(failed.iter().map(failed_summary));
     let mut summary = serde_json::json!({ "schema": "gantry-suite/summary/1" });
     if let (Some(obj), serde_json::Value::Object(v)) = (summary.as_object_mut(), versions()) {
         obj.extend(v);

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::error::{HarnessError, sig};
+use crate::error::{Failure, HarnessError, sig};
 use crate::measure::crossaxis::{self, CrossAxis};
 use crate::measure::metrics::{Metric, RunView};
 use crate::plant::{AxisLoop, NEVER_STOP, NoSink, RunResult};
@@ -49,6 +49,11 @@ pub struct RunOptions<'a> {
     pub stop: &'a AtomicBool,
     /// Called once per finished run, from the thread that ran it.
     pub on_done: &'a (dyn Fn(&RunOutcome) + Sync),
+    /// Called once per failed run ([`run`] records them), from the thread that ran it.
+    pub on_failed: &'a (dyn Fn(&FailedRun) + Sync),
+    /// Where foreign controllers (an FMU's native code) run: in a worker process, with its
+    /// limits ([`crate::run::isolate`]), or, `None`, in this process.
+    pub isolation: Option<&'a crate::run::isolate::Isolation>,
 }
 
 impl Default for RunOptions<'_> {
@@ -59,6 +64,8 @@ impl Default for RunOptions<'_> {
             in_place: false,
             stop: &NEVER_STOP,
             on_done: &|_| {},
+            on_failed: &|_| {},
+            isolation: None,
         }
     }
 }
@@ -74,6 +81,8 @@ impl<'a> RunOptions<'a> {
             in_place: self.in_place,
             stop: self.stop,
             on_done: &|_| {},
+            on_failed: &|_| {},
+            isolation: self.isolation,
         }
     }
 }
@@ -210,15 +219,92 @@ impl RunOutcome {
     }
 }
 
+/// A run that did not run to its end: a result like a finished one, with its status and
+/// message in place of figures.
+#[derive(Debug)]
+pub struct FailedRun {
+    /// The experiment it ran in.
+    pub experiment: Arc<Experiment>,
+    /// Which of the experiment's controllers ran.
+    pub index: usize,
+    /// How and where it ended.
+    pub failure: Failure,
+    /// Its wall time (s).
+    pub wall_s: f64,
+    /// Its MCAP log (finished with how it ended), if it wrote one.
+    pub log: Option<PathBuf>,
+    /// The run's error as it was returned.
+    pub error: HarnessError,
+}
+
+impl FailedRun {
+    /// The controller's plan.
+    pub fn plan(&self) -> &ControllerPlan {
+        &self.experiment.controllers[self.index]
+    }
+
+    /// The scenario's name.
+    pub fn scenario(&self) -> &str {
+        &self.experiment.name
+    }
+
+    /// The controller's display name.
+    pub fn controller(&self) -> &str {
+        &self.plan().name
+    }
+
+    /// The run as one line: `[scenario] controller status: message`.
+    pub fn line(&self) -> String {
+        format!(
+            "[{}] {} {}: {}",
+            self.scenario(),
+            self.controller(),
+            self.failure.status.as_str().to_uppercase(),
+            self.failure.message
+        )
+    }
+}
+
+/// Every run of a command: the finished ones (in the order of the experiments and their
+/// controllers) and the failed ones (in the same order).
+#[derive(Debug, Default)]
+pub struct Runs {
+    /// The runs that ran to their end.
+    pub done: Vec<RunOutcome>,
+    /// The runs that did not.
+    pub failed: Vec<FailedRun>,
+}
+
+impl Runs {
+    /// Whether a signal stopped a run (the command then exits 128 + the signal).
+    pub fn stopped(&self) -> bool {
+        self.failed
+            .iter()
+            .any(|f| f.failure.status == crate::error::RunStatus::Stopped)
+    }
+}
+
 /// The run of controller `controller` in scenario `scenario`.
 pub fn find<'a>(outs: &'a [RunOutcome], scenario: &str, controller: &str) -> Option<&'a RunOutcome> {
     outs.iter()
         .find(|o| o.scenario() == scenario && o.controller() == controller)
 }
 
-/// Runs every controller of every experiment. A run that fails (diverges, is interrupted)
-/// still finishes its log, marked with how it ended; the first failure is returned.
+/// Runs every controller of every experiment, as [`run_all`], and returns the first failed
+/// run's error if one failed: for a caller to whom any failure is the end.
 pub fn run(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Vec<RunOutcome>, HarnessError> {
+    let runs = run_all(experiments, opts)?;
+    match runs.failed.into_iter().next() {
+        Some(f) => Err(f.error),
+        None => Ok(runs.done),
+    }
+}
+
+/// Runs every controller of every experiment. A run that fails (its controller fails, it
+/// diverges, reaches the end of travel, crashes its worker, is stopped) is a result
+/// ([`FailedRun`]) and finishes its log marked with how it ended; the other runs go on. Only
+/// an error of set-up (a log that cannot be written) ends the whole: the first is returned.
+pub fn run_all(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Runs, HarnessError> {
     if let Some(l) = opts.logging {
         check_log_space(experiments, l, free_bytes(&l.dir))?;
     }
@@ -227,9 +313,45 @@ pub fn run(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Vec<Run
         .enumerate()
         .flat_map(|(ei, e)| (0..e.controllers.len()).map(move |ci| (ei, ci)))
         .collect();
-    map(opts, &jobs, |&(ei, ci)| run_one(&experiments[ei], ci, opts))
-        .into_iter()
-        .collect()
+    let ran = map(opts, &jobs, |&(ei, ci)| {
+        let start = Instant::now();
+        let e = &experiments[ei];
+        match run_one(e, ci, opts) {
+            Ok(o) => Ok(Ok(o)),
+            Err(err) => match Failure::of(&err) {
+                Some(failure) => {
+                    let f = FailedRun {
+                        experiment: e.clone(),
+                        index: ci,
+                        failure,
+                        wall_s: start.elapsed().as_secs_f64(),
+                        log: opts.logging.and_then(|l| {
+                            let p = log_path(l, e, ci);
+                            let partial = crate::run::isolate::partial_log(&p);
+                            [p, partial].into_iter().find(|p| p.exists())
+                        }),
+                        error: err,
+                    };
+                    (opts.on_failed)(&f);
+                    Ok(Err(f))
+                }
+                None => Err(err),
+            },
+        }
+    });
+    let mut runs = Runs::default();
+    for r in ran {
+        match r? {
+            Ok(o) => runs.done.push(o),
+            Err(f) => runs.failed.push(f),
+        }
+    }
+    Ok(runs)
+}
+
+/// Where the log of controller `index` of `e` goes.
+pub fn log_path(l: &Logging, e: &Experiment, index: usize) -> PathBuf {
+    l.dir.join(format!("{}_{}.mcap", e.log_stem, e.controllers[index].name))
 }
 
 /// The free space (bytes) of the file system holding `dir` (or its nearest existing parent);
@@ -341,9 +463,31 @@ fn log_extras(e: &Experiment) -> Result<LogExtras, HarnessError> {
     })
 }
 
-/// One run: controller `index` of `e`.
+/// One run: controller `index` of `e`, in a worker process where `opts` isolates its kind
+/// ([`crate::run::isolate`]), else here.
 pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<RunOutcome, HarnessError> {
     let start = Instant::now();
+    let (result, cross, log) = match opts.isolation.filter(|i| i.isolates(&e.controllers[index].kind)) {
+        Some(iso) => crate::run::isolate::run_in_worker(iso, e, index, opts)?,
+        None => run_here(e, index, opts)?,
+    };
+    let out = RunOutcome {
+        experiment: e.clone(),
+        index,
+        result,
+        cross,
+        wall_s: start.elapsed().as_secs_f64(),
+        log,
+    };
+    (opts.on_done)(&out);
+    Ok(out)
+}
+
+/// What a run gives: its result, its cross-axis figures, its log.
+pub type Ran = (RunResult, Option<CrossAxis>, Option<PathBuf>);
+
+/// One run in this process: controller `index` of `e`.
+pub fn run_here(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<Ran, HarnessError> {
     let plan = &e.controllers[index];
     let mut ctrl = plan.build();
     let mut ctrl_x = e.x_axis.as_ref().map(|p| p.build());
@@ -354,7 +498,7 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
     let (result, log) = match opts.logging {
         None => (lp.run_axes(spec, ctrl.as_mut(), cx, &mut NoSink, opts.stop)?, None),
         Some(l) => {
-            let path = l.dir.join(format!("{}_{}.mcap", e.log_stem, plan.name));
+            let path = log_path(l, e, index);
             let header = LogHeader {
                 scenario_name: e.name.clone(),
                 scenario_path: e.path.display().to_string(),
@@ -384,14 +528,5 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
     };
     let x_names: Vec<&str> = ctrl_x.as_ref().map(|c| c.theta_names().to_vec()).unwrap_or_default();
     let cross = crossaxis::measure(g, &e.file.mechanisms, spec, &result, &x_names);
-    let out = RunOutcome {
-        experiment: e.clone(),
-        index,
-        result,
-        cross,
-        wall_s: start.elapsed().as_secs_f64(),
-        log,
-    };
-    (opts.on_done)(&out);
-    Ok(out)
+    Ok((result, cross, log))
 }

@@ -214,6 +214,10 @@ pub struct ScenarioFile {
     /// The metrics are taken over the last `metric_period` s.
     #[serde(default = "default_period")]
     pub metric_period: f64,
+    /// Wall time (s) a run in a worker process may take before it is killed as `timed_out`
+    /// (`--run-timeout` overrides it; see [`crate::run::isolate`]). None: no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run_timeout: Option<f64>,
     /// `[control]`.
     #[serde(default)]
     pub control: Control,

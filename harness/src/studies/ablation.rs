@@ -209,7 +209,19 @@ pub fn run(
                         o.result.shed_ticks();
                         outs.push(o);
                     }
-                    Err(err @ (HarnessError::Diverged { .. } | HarnessError::EndOfTravel { .. })) => {
+                    Err(
+                        err @ (HarnessError::Diverged { .. }
+                        | HarnessError::EndOfTravel { .. }
+                        | HarnessError::RunFailed(crate::error::Failure {
+                            status:
+                                crate::error::RunStatus::Error
+                                | crate::error::RunStatus::Crashed
+                                | crate::error::RunStatus::TimedOut
+                                | crate::error::RunStatus::OutOfMemory
+                                | crate::error::RunStatus::EndOfTravel,
+                            ..
+                        })),
+                    ) => {
                         warning = Some(format!("ablation row '{name}': {err}"));
                         outs.clear();
                         break 'runs;

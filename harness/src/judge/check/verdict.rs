@@ -10,7 +10,7 @@ use super::{Bar, Spec, bar_text};
 use crate::error::HarnessError;
 use crate::judge::baseline::Change;
 use crate::render::html::escape;
-use crate::run::runner::{self, RunOptions, RunOutcome};
+use crate::run::runner::{self, FailedRun, RunOptions, RunOutcome};
 use crate::setup::experiment::Experiment;
 
 /// One bar, measured.
@@ -81,16 +81,18 @@ impl BarResult {
 /// A spec's runs and its bars measured on them.
 #[derive(Debug)]
 pub struct Checked {
-    /// Every run of the spec's experiments.
+    /// Every run of the spec's experiments that ran to its end.
     pub runs: Vec<RunOutcome>,
+    /// The runs that did not (their controllers' bars fail).
+    pub failed: Vec<FailedRun>,
     /// Every bar, measured.
     pub bars: Vec<BarResult>,
 }
 
 impl Checked {
-    /// Whether every bar passes.
+    /// Whether every bar passes and every run ran to its end.
     pub fn pass(&self) -> bool {
-        self.bars.iter().all(|b| b.pass)
+        self.bars.iter().all(|b| b.pass) && self.failed.is_empty()
     }
 }
 
@@ -98,12 +100,17 @@ impl Checked {
 /// every bar: per `[[scenarios]]` entry and substep count, its bars in file order.
 pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Checked, HarnessError> {
     let experiments: Vec<Arc<Experiment>> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
-    let outs = runner::run(&experiments, opts)?;
-    // The runner returns the runs in the order of the experiments and their controllers.
+    let runner::Runs { done: outs, failed } = runner::run_all(&experiments, opts)?;
+    // The runner returns the runs in the order of the experiments and their controllers
+    // (a failed run left out: its controller's bars measure NaN and fail).
     let mut results = vec![];
     let mut first = 0;
     for run in &spec.runs {
-        let mine = &outs[first..first + run.experiment.controllers.len()];
+        let n = outs[first..]
+            .iter()
+            .take_while(|o| Arc::ptr_eq(&o.experiment, &run.experiment))
+            .count();
+        let mine = &outs[first..first + n];
         first += mine.len();
         for bar in spec.file.bars.iter().filter(|b| b.scenario == run.experiment.name) {
             results.push(BarResult::of(bar, mine, run.substeps));
@@ -111,6 +118,7 @@ pub fn evaluate(spec: &Spec, opts: &RunOptions) -> Result<Checked, HarnessError>
     }
     Ok(Checked {
         runs: outs,
+        failed,
         bars: results,
     })
 }

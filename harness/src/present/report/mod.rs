@@ -31,7 +31,7 @@ use crate::plant::{Tick, XTick};
 use crate::render::html::Page;
 use crate::render::output::write_atomic;
 use crate::render::plots;
-use crate::run::runner::RunOutcome;
+use crate::run::runner::{FailedRun, RunOutcome};
 use figures::{compare_figures, draw, headroom_figure, scenario_figures, written_files};
 use page::{
     bars_table, baseline_table, estimate_tables, figures as figure_section, report_page, scenario_files, tracking_table,
@@ -114,10 +114,11 @@ pub fn write_check_outputs(
         "<p>Spec <code>{}</code>: {} scenario(s), {} run(s), {} bar(s). Result: {}</p>\n",
         crate::render::html::escape(&spec.path.display().to_string()),
         spec.file.scenarios.len(),
-        checked.runs.len(),
+        checked.runs.len() + checked.failed.len(),
         checked.bars.len(),
         crate::render::html::badge(pass)
     ));
+    page::failed_runs(&mut page, &checked.failed);
     bars_table(&mut page, checked);
     if let Some((path, changes)) = baseline {
         baseline_table(&mut page, path, changes);
@@ -156,6 +157,20 @@ pub fn write_outputs(
     text_summary: &str,
     findings: &[Finding],
 ) -> Result<Vec<PathBuf>, HarnessError> {
+    write_run_outputs(dir, title, outs, &[], paper_figures, text_summary, findings)
+}
+
+/// As [`write_outputs`], with the runs that did not run to their end (`failed`): in red at
+/// the top of report.html, and in summary.json with their status and message.
+pub fn write_run_outputs(
+    dir: &Path,
+    title: &str,
+    outs: &[RunOutcome],
+    failed: &[FailedRun],
+    paper_figures: bool,
+    text_summary: &str,
+    findings: &[Finding],
+) -> Result<Vec<PathBuf>, HarnessError> {
     let figs = if paper_figures {
         compare_figures(outs)
     } else {
@@ -164,13 +179,13 @@ pub fn write_outputs(
     };
     let written = draw(dir, &figs)?;
 
-    let html = report_page(dir, title, outs, text_summary, findings, &figs, &written)?;
+    let html = report_page(dir, title, outs, failed, text_summary, findings, &figs, &written)?;
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
 
     let summary = dir.join("summary.json");
     write_atomic(
         &summary,
-        crate::present::summary::summary_json(&summary, outs, findings, serde_json::Map::new())?.as_bytes(),
+        crate::present::summary::summary_json(&summary, outs, failed, findings, serde_json::Map::new())?.as_bytes(),
     )?;
 
     let mut files = written_files(dir, &written);

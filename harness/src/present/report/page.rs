@@ -10,7 +10,7 @@ use crate::judge::paper::{Finding, table_one as paper_table};
 use crate::measure::metrics::estimate_errors;
 use crate::present::report::figures::Fig;
 use crate::render::html::{Cell, Page};
-use crate::run::runner::RunOutcome;
+use crate::run::runner::{FailedRun, RunOutcome};
 
 /// Whether run `o`'s Y axis held still (its reference never moved): nothing excited its
 /// estimates, so their distance from the truth is not a finding.
@@ -170,16 +170,44 @@ pub(super) fn scenario_files(page: &mut Page, outs: &[RunOutcome]) {
 /// report.html: the findings with PASS/FAIL, every run beside the paper's Table I where it
 /// has the run, the estimates against the truth, every figure (embedded), the scenario files,
 /// and the console's text; the versions, commit and date on top. One self-contained file.
+/// The runs that did not run to their end, in red with their messages, first on the page.
+pub(super) fn failed_runs(page: &mut Page, failed: &[FailedRun]) {
+    if failed.is_empty() {
+        return;
+    }
+    page.h2(&format!("Failed runs: {}", failed.len()));
+    let rows: Vec<Vec<Cell>> = failed
+        .iter()
+        .map(|f| {
+            vec![
+                Cell::Text(f.scenario().to_string()),
+                Cell::Text(f.controller().to_string()),
+                Cell::Failed(f.failure.status.as_str().to_string()),
+                Cell::Text(f.failure.t.map_or_else(String::new, |t| format!("{t:.4}"))),
+                Cell::Text(f.failure.message.clone()),
+            ]
+        })
+        .collect();
+    page.table(
+        "failed",
+        "Runs that did not run to their end: their controllers' bars fail",
+        &["scenario", "controller", "status", "t (s)", "what happened"],
+        &rows,
+    );
+}
+
 pub(super) fn report_page(
     dir: &Path,
     title: &str,
     outs: &[RunOutcome],
+    failed: &[FailedRun],
     text_summary: &str,
     findings: &[Finding],
     figs: &[Fig],
     written: &[[String; 2]],
 ) -> Result<String, HarnessError> {
     let mut page = Page::new();
+    failed_runs(&mut page, failed);
     if !findings.is_empty() {
         let passed = findings.iter().filter(|f| f.pass).count();
         page.h2(&format!("Findings: {passed} of {} pass", findings.len()));

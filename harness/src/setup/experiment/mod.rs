@@ -315,6 +315,13 @@ fn loop_settings(file: &ScenarioFile, path: &Path) -> Result<LoopSpec, HarnessEr
         trace_cap: TRACE_CAP,
     };
     loop_spec.validate().map_err(|e| e.in_file(path))?;
+    if let Some(t) = file.run_timeout.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(HarnessError::rule(
+            path,
+            "run_timeout",
+            SettingError::new("run_timeout", t, "must be a positive number of seconds"),
+        ));
+    }
     if file.physics.substeps.is_some() && file.physics.timestep.is_some() {
         return Err(HarnessError::rule(
             path,

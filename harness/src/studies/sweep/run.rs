@@ -115,6 +115,13 @@ impl Plan {
                 row.truth_outside_omega = o.plan().truth_outside_omega.clone();
             }
             Err(e @ HarnessError::Interrupted { .. }) => return Err(e),
+            // A worker stopped by the signal: the row is not done (`--resume` reruns it).
+            Err(HarnessError::RunFailed(f)) if f.status == crate::error::RunStatus::Stopped => {
+                return Err(HarnessError::Interrupted {
+                    step: f.step.unwrap_or(0),
+                    t: f.t.unwrap_or(0.0),
+                });
+            }
             Err(e) => {
                 row.status = Status::Failed(e.to_string());
                 row.metrics = Metric::SWEEP_COLUMNS.iter().map(|m| (m.to_string(), None)).collect();

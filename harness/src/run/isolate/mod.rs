@@ -1,0 +1,566 @@
+//! # Foreign controllers in a worker process
+//!
+//! A controller the suite did not write (an FMU's native code) may crash, hang or take the
+//! machine's memory. Its run goes to a worker: the suite's own program, started again as
+//! `PROGRAM __worker` ([`WORKER_ARG`]), which rebuilds the experiment from the scenario as
+//! loaded, runs the whole closed loop (so a tick costs what it costs in process), and
+//! replies with the run's result. The parent watches it:
+//! - a worker that dies by a signal is a `crashed` run (the signal and the last lines it
+//!   wrote on stderr), and the other runs go on;
+//! - one past its wall time (`--run-timeout`, the scenario's `run_timeout`) is killed:
+//!   `timed_out`;
+//! - one that ends (or crashes) with its peak address space at its limit (`--run-memory`,
+//!   4 GiB by default) ran `out_of_memory`;
+//! - on a signal to the suite (the stop flag), the worker is sent SIGTERM and stops at its
+//!   next tick, finishing its log (`stopped`); one that has not ended after the grace period
+//!   (`--grace`) is killed.
+//!
+//! The worker limits itself before it loads the controller ([`sandbox`]): address space,
+//! writes only to the run's log folder and its own temporary folder (Landlock), no network
+//! socket (seccomp), killed with its parent.
+//!
+//! The job goes to the worker's stdin and the reply comes from its stdout, both in postcard
+//! (f64s as their 8 bytes: the parent gets the worker's ticks bit for bit). The worker
+//! rebuilds the experiment from the scenario file's settings as loaded (`Experiment::file`,
+//! through TOML, which round-trips every f64), the command line's `--params`, the model and
+//! the substeps, and checks it got the same controller and model.
+pub mod sandbox;
+
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use crate::error::{Failure, HarnessError, RunStatus};
+use crate::measure::crossaxis::CrossAxis;
+use crate::plant::RunResult;
+use crate::plant::model::Substeps;
+use crate::run::mcaplog::LogOptions;
+use crate::run::runner::{Logging, Ran, RunOptions, run_here};
+use crate::setup::experiment::{Context, Experiment, Overrides, ParamOverlay};
+use crate::setup::scenario::{self, ScenarioFile};
+
+/// The hidden first argument that makes the suite's program a worker.
+pub const WORKER_ARG: &str = "__worker";
+
+/// The address-space limit of a worker by default (bytes): 4 GiB.
+pub const DEFAULT_MEMORY: u64 = 4 << 30;
+
+/// The grace period by default: how long a worker may take to stop after a signal.
+pub const DEFAULT_GRACE: Duration = Duration::from_secs(3);
+
+/// Which kinds run in a worker, and the worker's limits.
+#[derive(Clone, Debug)]
+pub struct Isolation {
+    /// The program to start as the worker (the suite's own: `std::env::current_exe()`).
+    pub program: PathBuf,
+    /// The kinds whose runs go to a worker (`fmu`).
+    pub kinds: Vec<String>,
+    /// Wall time per run (s); none: the scenario's `run_timeout`, else no limit.
+    pub timeout: Option<f64>,
+    /// Address space per worker (bytes); none: no limit.
+    pub memory: Option<u64>,
+    /// How long a worker may take to stop after a signal before it is killed.
+    pub grace: Duration,
+    /// Whether the worker restricts its writes and network (Landlock, seccomp).
+    pub sandbox: bool,
+}
+
+impl Isolation {
+    /// Runs of `kinds` in workers of `program`, with the default limits.
+    pub fn new(program: PathBuf, kinds: &[&str]) -> Self {
+        Self {
+            program,
+            kinds: kinds.iter().map(|k| k.to_string()).collect(),
+            timeout: None,
+            memory: Some(DEFAULT_MEMORY),
+            grace: DEFAULT_GRACE,
+            sandbox: true,
+        }
+    }
+
+    /// Whether a controller of `kind` runs in a worker.
+    pub fn isolates(&self, kind: &str) -> bool {
+        self.kinds.iter().any(|k| k == kind)
+    }
+}
+
+/// What the parent sends: everything the worker needs to rebuild the experiment and run one
+/// of its controllers.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Job {
+    scenario: PathBuf,
+    text: String,
+    file: String,
+    params: Vec<String>,
+    model: PathBuf,
+    model_sha256: String,
+    substeps: usize,
+    index: usize,
+    controller: String,
+    log_stem: String,
+    log: Option<(PathBuf, usize)>,
+    memory: Option<u64>,
+    sandbox: bool,
+    write_dirs: Vec<PathBuf>,
+}
+
+/// What the worker sends back.
+#[derive(serde::Serialize, serde::Deserialize)]
+enum Reply {
+    Done {
+        result: Box<RunResult>,
+        cross: Option<CrossAxis>,
+        log: Option<PathBuf>,
+        enforced: sandbox::Enforced,
+    },
+    Failed {
+        failure: Failure,
+        peak: Option<u64>,
+    },
+    SetUp(String),
+}
+
+/// A failure with no step.
+fn failed(status: RunStatus, message: String) -> HarnessError {
+    HarnessError::RunFailed(Failure {
+        status,
+        message,
+        step: None,
+        t: None,
+        signal: None,
+    })
+}
+
+/// A private temporary folder for one worker (an FMU is unpacked there).
+fn temp_dir() -> Result<PathBuf, HarnessError> {
+    static N: AtomicU64 = AtomicU64::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "gantry-worker-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::create_dir_all(&d).map_err(|err| HarnessError::Write { path: d.clone(), err })?;
+    Ok(d)
+}
+
+/// Runs controller `index` of `e` in a worker (see the module comment).
+pub fn run_in_worker(
+    iso: &Isolation,
+    e: &Arc<Experiment>,
+    index: usize,
+    opts: &RunOptions,
+) -> Result<Ran, HarnessError> {
+    let file = toml::to_string(&e.file).map_err(|err| {
+        failed(
+            RunStatus::Error,
+            format!("the scenario cannot be passed to a worker: {err}"),
+        )
+    })?;
+    let tmp = temp_dir()?;
+    let mut write_dirs = vec![tmp.clone()];
+    write_dirs.extend(opts.logging.map(|l| l.dir.clone()));
+    let job = Job {
+        scenario: e.path.clone(),
+        text: e.text.clone(),
+        file,
+        params: e.command_params.clone(),
+        model: e.model_path.clone(),
+        model_sha256: e.model_sha256.clone(),
+        substeps: e.gantry.substeps,
+        index,
+        controller: e.controllers[index].name.clone(),
+        log_stem: e.log_stem.clone(),
+        log: opts.logging.map(|l| (l.dir.clone(), l.options.decimate())),
+        memory: iso.memory,
+        sandbox: iso.sandbox,
+        write_dirs,
+    };
+    let timeout = iso.timeout.or(e.file.run_timeout);
+    let (r, unfinished) = watch(iso, &job, &tmp, timeout, opts.stop);
+    let _ = std::fs::remove_dir_all(&tmp);
+    match (r, opts.logging) {
+        (Err(HarnessError::RunFailed(mut f)), Some(l)) if unfinished => {
+            // The worker did not finish its log: it is set apart under another name, so that
+            // no file that looks complete is cut short.
+            let log = crate::run::runner::log_path(l, e, index);
+            let partial = partial_log(&log);
+            if std::fs::rename(&log, &partial).is_ok() {
+                f.message.push_str(&format!(
+                    "; its log, cut short, is {} (`mcap recover` reads it)",
+                    partial.display()
+                ));
+            }
+            Err(HarnessError::RunFailed(f))
+        }
+        (r, _) => r,
+    }
+}
+
+/// Where the log a worker could not finish is set apart: `NAME.mcap.partial`.
+pub fn partial_log(log: &std::path::Path) -> PathBuf {
+    let mut s = log.as_os_str().to_owned();
+    s.push(".partial");
+    PathBuf::from(s)
+}
+
+/// The worker's end as the parent saw it.
+struct Ended {
+    status: std::process::ExitStatus,
+    reply: Vec<u8>,
+    stderr: String,
+    peak: Option<u64>,
+    killed: Option<RunStatus>,
+}
+
+/// Starts the worker of `job`, watches it to its end, and reads its reply; whether the
+/// worker ended without finishing (killed, crashed: its log is cut short).
+fn watch(
+    iso: &Isolation,
+    job: &Job,
+    tmp: &std::path::Path,
+    timeout: Option<f64>,
+    stop: &AtomicBool,
+) -> (Result<Ran, HarnessError>, bool) {
+    let bytes = match postcard::to_allocvec(job) {
+        Ok(b) => b,
+        Err(err) => return (Err(failed(RunStatus::Error, format!("worker job: {err}"))), false),
+    };
+    let spawned = Command::new(&iso.program)
+        .arg(WORKER_ARG)
+        .env("TMPDIR", tmp)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn();
+    let mut child = match spawned {
+        Ok(c) => c,
+        Err(err) => {
+            let e = HarnessError::Read {
+                path: iso.program.clone(),
+                err,
+            };
+            return (Err(e), false);
+        }
+    };
+    if let Some(mut stdin) = child.stdin.take() {
+        // A worker that died at once shows in its status, not here.
+        let _ = stdin.write_all(&bytes);
+    }
+    let (tx, rx) = mpsc::channel();
+    let mut stdout = child.stdout.take();
+    std::thread::spawn(move || {
+        let mut buf = vec![];
+        if let Some(s) = stdout.as_mut() {
+            let _ = s.read_to_end(&mut buf);
+        }
+        let _ = tx.send(buf);
+    });
+    let mut stderr = child.stderr.take();
+    let err_reader = std::thread::spawn(move || {
+        let mut buf = vec![];
+        if let Some(s) = stderr.as_mut() {
+            let _ = s.read_to_end(&mut buf);
+        }
+        String::from_utf8_lossy(&buf[buf.len().saturating_sub(4000)..]).into_owned()
+    });
+    let ended = supervise(&mut child, &rx, iso, timeout, stop);
+    let (status, reply, peak, killed) = ended;
+    let stderr = err_reader.join().unwrap_or_default();
+    use std::os::unix::process::ExitStatusExt as _;
+    let unfinished = killed.is_some() || status.signal().is_some() || status.code() != Some(0);
+    let r = verdict(
+        Ended {
+            status,
+            reply,
+            stderr,
+            peak,
+            killed,
+        },
+        iso,
+        timeout,
+    );
+    (r, unfinished)
+}
+
+/// Waits for the worker's end, killing it at its time limit or after the grace period of a
+/// signal. Its peak address space is read before it is reaped.
+fn supervise(
+    child: &mut std::process::Child,
+    rx: &mpsc::Receiver<Vec<u8>>,
+    iso: &Isolation,
+    timeout: Option<f64>,
+    stop: &AtomicBool,
+) -> (std::process::ExitStatus, Vec<u8>, Option<u64>, Option<RunStatus>) {
+    let start = Instant::now();
+    let pid = child.id() as i32;
+    let mut asked: Option<Instant> = None;
+    let mut killed = None;
+    let mut reply = None;
+    let mut peak = None;
+    loop {
+        if reply.is_none() {
+            match rx.recv_timeout(Duration::from_millis(20)) {
+                Ok(buf) => reply = Some(buf),
+                Err(mpsc::RecvTimeoutError::Disconnected) => reply = Some(vec![]),
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            }
+        } else {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        if exited(pid) {
+            break;
+        }
+        // A zombie has no memory left to show: the peak is read while the worker runs.
+        if let Some(p) = std::fs::read_to_string(format!("/proc/{pid}/status"))
+            .ok()
+            .and_then(|s| vm_peak(&s))
+        {
+            peak = Some(p);
+        }
+        if killed.is_some() {
+            continue;
+        }
+        if timeout.is_some_and(|t| start.elapsed().as_secs_f64() > t) {
+            let _ = child.kill();
+            killed = Some(RunStatus::TimedOut);
+        } else if stop.load(Ordering::Relaxed) {
+            match asked {
+                None => {
+                    // SAFETY: kill sends a signal to our own child, whose pid is not yet reaped.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        libc::kill(pid, libc::SIGTERM)
+                    };
+                    asked = Some(Instant::now());
+                }
+                Some(a) if a.elapsed() > iso.grace => {
+                    let _ = child.kill();
+                    killed = Some(RunStatus::Stopped);
+                }
+                Some(_) => {}
+            }
+        }
+    }
+    let status = child
+        .wait()
+        .unwrap_or_else(|_| std::os::unix::process::ExitStatusExt::from_raw(0));
+    let reply = reply.unwrap_or_else(|| rx.recv().unwrap_or_default());
+    (status, reply, peak, killed)
+}
+
+/// Whether the worker `pid` has exited (it is left to be reaped by `Child::wait`).
+fn exited(pid: i32) -> bool {
+    // SAFETY: waitid writes into the zeroed siginfo it is given; WNOWAIT leaves the child to
+    // be reaped by `Child::wait`.
+    #[allow(unsafe_code)]
+    unsafe {
+        let mut info: libc::siginfo_t = std::mem::zeroed();
+        let r = libc::waitid(
+            libc::P_PID,
+            pid as libc::id_t,
+            &mut info,
+            libc::WEXITED | libc::WNOHANG | libc::WNOWAIT,
+        );
+        r == 0 && info.si_pid() != 0
+    }
+}
+
+/// The signal's name.
+fn signal_name(sig: i32) -> String {
+    let name = match sig {
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        libc::SIGILL => "SIGILL",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGTERM => "SIGTERM",
+        _ => return format!("signal {sig}"),
+    };
+    format!("signal {sig} ({name})")
+}
+
+/// The run's result, or its failure, from how the worker ended.
+fn verdict(end: Ended, iso: &Isolation, timeout: Option<f64>) -> Result<Ran, HarnessError> {
+    use std::os::unix::process::ExitStatusExt;
+    let last_words = || {
+        let lines: Vec<&str> = end.stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+        match lines.last() {
+            Some(l) => format!("; its last words: {}", l.trim()),
+            None => String::new(),
+        }
+    };
+    let reply = postcard::from_bytes::<Reply>(&end.reply);
+    let peak = match &reply {
+        Ok(Reply::Failed { peak: Some(p), .. }) => Some(end.peak.unwrap_or(0).max(*p)),
+        _ => end.peak,
+    };
+    // Rust's allocator says so when it aborts; a C library's malloc returns NULL, and the
+    // worker's peak address space shows the limit was reached.
+    let near_limit = end.stderr.contains("memory allocation of")
+        || matches!((iso.memory, peak), (Some(limit), Some(p)) if p as f64 >= 0.9 * limit as f64);
+    let oom = |how: &str| {
+        failed(
+            RunStatus::OutOfMemory,
+            format!(
+                "the controller used more memory than the worker's limit of {} MB (peak address space {} MB) and {how}; raise the limit with --run-memory MB",
+                iso.memory.unwrap_or(0) >> 20,
+                peak.unwrap_or(0) >> 20
+            ),
+        )
+    };
+    match end.killed {
+        Some(RunStatus::TimedOut) => {
+            return Err(failed(
+                RunStatus::TimedOut,
+                format!(
+                    "the run took longer than its wall-time limit of {} s (--run-timeout, the scenario's run_timeout): the worker was killed",
+                    crate::error::sig(timeout.unwrap_or(0.0))
+                ),
+            ));
+        }
+        Some(_) => {
+            return Err(failed(
+                RunStatus::Stopped,
+                format!(
+                    "the run did not stop within the grace period of {} s after the signal (stuck in the controller's code?): the worker was killed",
+                    iso.grace.as_secs_f64()
+                ),
+            ));
+        }
+        None => {}
+    }
+    if let Some(sig) = end.status.signal() {
+        if near_limit {
+            return Err(oom(&format!("its worker died by {}", signal_name(sig))));
+        }
+        return Err(HarnessError::RunFailed(Failure {
+            status: RunStatus::Crashed,
+            message: format!(
+                "the worker running the controller died by {}{}",
+                signal_name(sig),
+                last_words()
+            ),
+            step: None,
+            t: None,
+            signal: Some(sig),
+        }));
+    }
+    match reply {
+        Ok(Reply::Done { result, cross, log, .. }) => Ok((*result, cross, log)),
+        Ok(Reply::Failed { failure, .. }) if near_limit => Err(oom(&format!("failed: {}", failure.message))),
+        Ok(Reply::Failed { mut failure, .. }) => {
+            failure.message.push_str(&last_words());
+            Err(HarnessError::RunFailed(failure))
+        }
+        Ok(Reply::SetUp(msg)) => Err(failed(RunStatus::Error, msg)),
+        Err(_) if near_limit => Err(oom("its worker ended without a reply")),
+        Err(_) => Err(failed(
+            RunStatus::Crashed,
+            format!(
+                "the worker running the controller ended ({}) without a reply{}",
+                end.status,
+                last_words()
+            ),
+        )),
+    }
+}
+
+/// The worker: reads a job on stdin, runs it, writes the reply on stdout; the exit code
+/// (0, or 2 for a job it cannot read). `ctx` is the program's context (its registry);
+/// `stop` is set by a signal.
+pub fn serve(ctx: &Context, stop: &AtomicBool) -> u8 {
+    let mut bytes = vec![];
+    let job: Job = match std::io::stdin()
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())
+        .and_then(|_| postcard::from_bytes(&bytes).map_err(|e| e.to_string()))
+    {
+        Ok(j) => j,
+        Err(e) => {
+            eprintln!(
+                "error: {WORKER_ARG}: cannot read the job on stdin ({e}); this is the suite's worker, not a command"
+            );
+            return 2;
+        }
+    };
+    let reply = work(ctx, stop, job);
+    let out = postcard::to_allocvec(&reply).unwrap_or_default();
+    let mut stdout = std::io::stdout().lock();
+    if stdout.write_all(&out).and_then(|_| stdout.flush()).is_err() {
+        return 2;
+    }
+    0
+}
+
+/// One job's run, in this (the worker's) process.
+fn work(ctx: &Context, stop: &AtomicBool, job: Job) -> Reply {
+    let enforced = sandbox::apply(job.memory, &job.write_dirs, job.sandbox);
+    let built = (|| -> Result<Arc<Experiment>, HarnessError> {
+        let file: ScenarioFile = scenario::from_toml(&job.file, &job.scenario)?;
+        let mut ctx = ctx.clone();
+        ctx.params = job.params.iter().filter_map(|p| ParamOverlay::parse(p).ok()).collect();
+        let over = Overrides {
+            model: Some(job.model.clone()),
+            substeps: Some(Substeps::Count(job.substeps)),
+        };
+        let mut e = Experiment::from_file(file, job.text.clone(), &job.scenario, &ctx, &over)?;
+        e.log_stem = job.log_stem.clone();
+        Ok(Arc::new(e))
+    })();
+    let e = match built {
+        Ok(e) => e,
+        Err(err) => return Reply::SetUp(format!("the worker cannot rebuild the experiment: {err}")),
+    };
+    let same =
+        e.controllers.get(job.index).is_some_and(|c| c.name == job.controller) && e.model_sha256 == job.model_sha256;
+    if !same {
+        return Reply::SetUp(format!(
+            "the worker rebuilt another experiment than the suite's (controller {} of '{}')",
+            job.index, job.controller
+        ));
+    }
+    let logging = match job.log {
+        Some((dir, decimate)) => match LogOptions::new(decimate) {
+            Ok(options) => Some(Logging { dir, options }),
+            Err(err) => return Reply::SetUp(err.to_string()),
+        },
+        None => None,
+    };
+    let opts = RunOptions {
+        logging: logging.as_ref(),
+        in_place: true,
+        stop,
+        ..RunOptions::default()
+    };
+    match run_here(&e, job.index, &opts) {
+        Ok((result, cross, log)) => Reply::Done {
+            result: Box::new(result),
+            cross,
+            log,
+            enforced,
+        },
+        Err(err) => match Failure::of(&err) {
+            Some(failure) => Reply::Failed {
+                failure,
+                peak: std::fs::read_to_string("/proc/self/status")
+                    .ok()
+                    .and_then(|s| vm_peak(&s)),
+            },
+            None => Reply::SetUp(err.to_string()),
+        },
+    }
+}
+
+/// The peak address space (bytes) of a /proc/PID/status text.
+fn vm_peak(status: &str) -> Option<u64> {
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmPeak:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .map(|kb| kb * 1024)
+}
