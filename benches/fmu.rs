@@ -7,6 +7,10 @@
 //! - a whole closed-loop run of Experiment I (examples/fmu/pd.toml, 100 000 ticks), each FMU
 //!   against the PD, run one after the other on this thread.
 //!
+//! - the same closed-loop run of pd.fmu in a worker process (the suite's isolation of foreign
+//!   code, `harness::run::isolate`: the worker started, the experiment rebuilt there, the
+//!   reply read back) against in process, per tick over the whole 20 s run.
+//!
 //! Medians of 7 rounds; the difference is the FMU call's cost.
 use std::sync::Arc;
 use std::time::Instant;
@@ -79,6 +83,22 @@ fn main() {
             run[i].push(t0.elapsed().as_secs_f64() / ticks);
         }
     }
+    // In a worker process, as the command line runs an FMU, against in process.
+    let iso = harness::run::isolate::Isolation::new(env!("CARGO_BIN_EXE_gantry-suite").into(), &["fmu"]);
+    let isolated = RunOptions {
+        in_place: true,
+        isolation: Some(&iso),
+        ..RunOptions::default()
+    };
+    let (mut here, mut worker) = (vec![], vec![]);
+    for _ in 0..7 {
+        for (opts, into) in [(&opts, &mut here), (&isolated, &mut worker)] {
+            let t0 = Instant::now();
+            let out = runner::run_one(&e, index[0], opts).unwrap();
+            std::hint::black_box(out.result.truth);
+            into.push(t0.elapsed().as_secs_f64() / ticks);
+        }
+    }
     let us = |v: &Vec<f64>| median(v.clone()) * 1e6;
     println!("FMU controllers against rust-ctrl's PD, medians of 7 rounds:");
     for (i, label) in [(0, "FMI 2.0 (pd.fmu) "), (1, "FMI 3.0 (pd3.fmu)")] {
@@ -95,4 +115,10 @@ fn main() {
             us(&run[i]) - us(&run[2])
         );
     }
+    println!(
+        "  FMI 2.0 (pd.fmu)  isolated run:    worker {:.3} µs/tick, in process {:.3} µs/tick: {:.3}x (the whole 20 s run, start-up and reply included)",
+        us(&worker),
+        us(&here),
+        median(worker.clone()) / median(here.clone())
+    );
 }

@@ -24,7 +24,6 @@
 //! interrupted (Ctrl-C: every run stops at its next tick and finishes its log).
 #![warn(missing_docs)]
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Parser;
@@ -63,6 +62,9 @@ fn write_out(to: &mut impl std::io::Write, args: std::fmt::Arguments<'_>) {
 
 pub mod cli;
 mod cmd;
+mod exit;
+
+pub use exit::ExitCode;
 
 /// The files a command uses when none is given: this checkout's model, scenarios, spec and
 /// hardware profile.
@@ -237,7 +239,7 @@ impl log::Log for Stderr {
 static LOGGER: Stderr = Stderr;
 
 /// The command line with the built-in controllers.
-pub fn main() -> ExitCode {
+pub fn main() -> std::process::ExitCode {
     main_with(Registry::builtin())
 }
 
@@ -261,17 +263,49 @@ fn fixed_mmap_threshold() {
 fn fixed_mmap_threshold() {}
 
 /// The command line with the controllers of `registry`, and this checkout's defaults.
-pub fn main_with(registry: Registry) -> ExitCode {
+pub fn main_with(registry: Registry) -> std::process::ExitCode {
     main_with_defaults(registry, Defaults::of_this_checkout())
 }
 
 /// As [`main_with`], with other default files. The registry gets the `fmu` kind (an FMI 2.0
 /// co-simulation FMU as a controller, the `fmu-controller` crate) unless it has one.
-pub fn main_with_defaults(mut registry: Registry, defaults: Defaults) -> ExitCode {
+pub fn main_with_defaults(registry: Registry, defaults: Defaults) -> std::process::ExitCode {
+    run_args(registry, defaults, std::env::args_os().collect(), None).into()
+}
+
+/// How this program starts a worker process of its own (`harness::run::isolate`): the
+/// program and the arguments before the worker's; none: this executable itself.
+static WORKER: std::sync::OnceLock<(PathBuf, Vec<String>)> = std::sync::OnceLock::new();
+
+/// The program and leading arguments of a worker process.
+pub(crate) fn worker_program() -> std::io::Result<(PathBuf, Vec<String>)> {
+    match WORKER.get() {
+        Some(w) => Ok(w.clone()),
+        None => Ok((std::env::current_exe()?, vec![])),
+    }
+}
+
+/// The command line run with `args` (the program's name first), the built-in controllers and
+/// this checkout's defaults, its exit code returned: what the wheel's `gantry-suite` console
+/// command runs inside Python. `worker` is how to start this program again as a worker
+/// (Python and `-m gantry_ctrl.cli`), where it is not the executable itself.
+pub fn main_from(args: Vec<std::ffi::OsString>, worker: Option<(PathBuf, Vec<String>)>) -> ExitCode {
+    run_args(Registry::builtin(), Defaults::of_this_checkout(), args, worker)
+}
+
+fn run_args(
+    mut registry: Registry,
+    defaults: Defaults,
+    args: Vec<std::ffi::OsString>,
+    worker: Option<(PathBuf, Vec<String>)>,
+) -> ExitCode {
+    if let Some(w) = worker {
+        let _ = WORKER.set(w);
+    }
     if !registry.contains(fmu_controller::KIND) {
         fmu_controller::register(&mut registry);
     }
-    let cli = match cli::Cli::try_parse() {
+    let cli = match cli::Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();

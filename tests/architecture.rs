@@ -396,7 +396,7 @@ fn the_harness_rules_are_typed_errors_not_messages() {
                 wrong.push(format!("harness/src/{rel}: HarnessError::rule(…, {arg})"));
             }
         }
-        if rel != "error.rs" && text.contains("Problem::Rule(") {
+        if !rel.starts_with("error") && text.contains("Problem::Rule(") {
             wrong.push(format!("harness/src/{rel}: builds Problem::Rule by hand"));
         }
     }

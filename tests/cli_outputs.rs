@@ -180,7 +180,8 @@ fn a_reader_that_stops_early_does_not_stop_the_command() {
 
 /// SIGTERM (what `scancel`, a time limit or a preemption sends) stops a run like Ctrl-C: the
 /// runs stop at their next tick, their logs are finished ("interrupted"), the exit code is
-/// 128 + 15, and the folder holds no summary.json, not even the previous command's.
+/// 128 + 15, and the folder's summary.json is this command's (the previous one's was gone
+/// before the run logged), with the stopped run's status.
 #[test]
 fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     let tmp = tempfile::tempdir().unwrap();
@@ -188,7 +189,9 @@ fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     let err = String::from_utf8_lossy(&r.output.stderr);
     assert_eq!(r.output.status.code(), Some(143), "{err}");
     assert!(err.contains("SIGTERM") && !err.contains("panicked"), "{err}");
-    assert!(!r.out.join("summary.json").exists());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(r.out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["runs"][0]["status"], "stopped", "{s}");
     let l = harness::run::mcaplog::read_log(&r.log).unwrap();
     assert_eq!(l.status(), Some("interrupted"));
 }

@@ -81,8 +81,9 @@ fn a_specs_relative_bars_hold_for_an_fmu() {
 #[test]
 fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
     // fmi2DoStep / fmi3DoStep fail from t = 0.5 s (the test FMUs' parameter fail_at); then a
-    // NaN output from t = 0.5 s (nan_at). The run stops at tick 2500, exit code 2, and the log
-    // written so far is finished: its summary section is there and run_end says it failed.
+    // NaN output from t = 0.5 s (nan_at). The run stops at tick 2500 as a failed run (status
+    // `error`, exit code 1: the controller under test failed), and the log written so far is
+    // finished: its summary section is there and run_end says it failed.
     let dir = tempfile::tempdir().unwrap();
     for (file, param, call) in [
         ("pd.fmu", "fail_at", "fmi2DoStep at t = 0.500000 s returned Error"),
@@ -110,9 +111,9 @@ fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{file} {param}: {err}");
+        assert_eq!(o.status.code(), Some(1), "{file} {param}: {err}");
         assert!(
-            err.contains("diverged at step 2500") && err.contains(call),
+            err.contains("controller F failed at step 2500") && err.contains(call),
             "{file} {param}: {err}"
         );
         assert!(!err.contains("panicked"), "{err}");
@@ -128,6 +129,6 @@ fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
             2500,
             "{file} {param}: the ticks before the failure are logged"
         );
-        println!("{file} {param}: exit 2, log finished with run_end {:?}", log.end);
+        println!("{file} {param}: exit 1, log finished with run_end {:?}", log.end);
     }
 }

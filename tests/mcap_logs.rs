@@ -116,10 +116,11 @@ fn ctrl_c_finishes_the_logs_and_says_so() {
         text.contains("run_end status: interrupted") && text.contains("finished"),
         "{text}"
     );
-    assert!(
-        !r.out.join("summary.json").exists(),
-        "an interrupted run must not leave a summary"
-    );
+    // The summary says the run was stopped: no figures of it.
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(r.out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["runs"][0]["status"], "stopped", "{s}");
+    assert!(s["runs"][0].get("rms_um").is_none(), "{s}");
 }
 
 /// The official reader. `cargo test` skips this (saying so) when Python or the package is
@@ -226,12 +227,15 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let out = dir.path().join("o");
     let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    // A failed run, not a bad input: exit 1, its status and message in summary.json.
+    assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
         err.contains("diverged at step") && err.contains("t = ") && err.contains("y position"),
         "{err}"
     );
-    assert!(!out.join("summary.json").exists());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["runs"][0]["status"], "error", "{s}");
     let r = suite()
         .arg("review")
         .arg(out.join("unstable_C3.mcap"))

@@ -1,8 +1,8 @@
 //! `ablation`: Table I with each hardware effect of a profile alone, its extra rows, and the
 //! whole profile, beside the paper's hardware figures; the paper's ordering (the default
 //! spec's `[[ordering]]`) checked in every row.
+use crate::ExitCode;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use harness::render::output::prepare_out_dir;
 use harness::run::runner::RunOptions;

@@ -5,8 +5,8 @@
 //! JUnit XML report for CI systems, and an MCAP log per run (`--no-mcap`: none). The physics
 //! flags are `run`'s: `--substeps`/`--timestep` replace each scenario's step and a spec's
 //! substeps lists.
+use crate::ExitCode;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use harness::judge::baseline::{self, Percent, Recorded, Results, Tolerances};
 use harness::judge::check::{self, Spec};

@@ -2,8 +2,8 @@
 //! beside the paper's, the paper's findings (the default spec's bars of these scenarios)
 //! measured, C3's and C4's estimates beside the ground truth and Fig. 5, Figs. 4-9,
 //! summary.json, report.html and one MCAP log per run.
+use crate::ExitCode;
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::sync::Arc;
 
 use harness::judge::check::SpecFile;

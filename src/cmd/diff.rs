@@ -1,7 +1,7 @@
 //! `diff A B`: what changed between two result folders or two MCAP logs (see
 //! `harness::judge::diff`). Exit 0 when nothing differs, 1 when something does.
+use crate::ExitCode;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use harness::judge::baseline::{self, Results, Status};
 use harness::judge::diff;

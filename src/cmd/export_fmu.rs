@@ -1,7 +1,7 @@
 //! `export-fmu SCENARIO.toml --out gantry.fmu`: the scenario's plant as an FMI 2.0
 //! co-simulation FMU (see the `gantry-fmu` crate, `fmu-export/`).
+use crate::ExitCode;
 use std::path::Path;
-use std::process::ExitCode;
 
 use super::Env;
 

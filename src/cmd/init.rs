@@ -1,7 +1,7 @@
 //! `init MODEL.xml --out DIR`: a scenario and a spec for a model of one's own, each value
 //! explained (see `harness::setup::scaffold`). Writes nothing over an existing file.
+use crate::ExitCode;
 use std::path::Path;
-use std::process::ExitCode;
 
 use anyhow::{Context as _, bail};
 use harness::judge::check::Spec;

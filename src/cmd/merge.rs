@@ -1,6 +1,6 @@
 //! `merge PART...`: the parts of a sharded sweep joined into the unsplit sweep's table and plot.
+use crate::ExitCode;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use harness::render::output::prepare_out_dir;
 

@@ -1,6 +1,6 @@
 //! One module per command; what they share is here: the environment every command runs in
 //! ([`Env`]), the thread pool of `--jobs`, the MCAP flags, and the lines they print.
-use std::process::ExitCode;
+use crate::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -198,8 +198,9 @@ pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
     if common.in_process {
         return Ok(None);
     }
-    let program = std::env::current_exe()?;
+    let (program, args) = crate::worker_program()?;
     let mut iso = Isolation::new(program, &[fmu_controller::KIND]);
+    iso.args = args;
     iso.timeout = common.run_timeout;
     if let Some(mb) = common.run_memory {
         iso.memory = Some(mb << 20);

@@ -3,9 +3,9 @@
 //! decimated), a two-axis log's tool-point figures, and optionally its figures again; with
 //! `--plot TOPIC.FIELD,…` any logged signals drawn (`--from`/`--to` a time window), with
 //! `--csv FILE` exported.
+use crate::ExitCode;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use harness::error::SettingError;
 use harness::measure::crossaxis::ToolNorms;

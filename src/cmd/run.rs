@@ -1,8 +1,8 @@
 //! `run FILE.toml`: any scenario, with the same outputs for its controllers: a line per
 //! controller, the cross-axis table of a two-axis run, the estimates beside the truth,
 //! figures, report.html, summary.json and the MCAP logs.
+use crate::ExitCode;
 use std::path::Path;
-use std::process::ExitCode;
 use std::sync::Arc;
 
 use harness::judge::check::SpecFile;

@@ -2,8 +2,8 @@
 //! intervals: what shows that a run's memory does not grow with its duration (see
 //! `harness::plant::RunResult`). The figures are this process's `VmRSS` and `VmHWM` (peak)
 //! from `/proc/self/status`.
+use crate::ExitCode;
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::bail;

@@ -1,8 +1,8 @@
 //! `sweep FILE.toml [--shard I/N] [--resume]`: a parameter sweep, its rows in parallel, with its
 //! progress on stderr (`progress`); each row kept in `rows/` as it finishes (`--resume` picks them
 //! up after an interruption); sweep.csv, sweep.json and the plot of its metric.
+use crate::ExitCode;
 use std::path::Path;
-use std::process::ExitCode;
 
 use harness::render::output::prepare_out_dir;
 use harness::run::runner::RunOptions;

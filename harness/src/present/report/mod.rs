@@ -179,7 +179,7 @@ pub fn write_run_outputs(
     };
     let written = draw(dir, &figs)?;
 
-    let html = report_page(dir, title, outs, failed, text_summary, findings, &figs, &written)?;
+    let html = report_page(dir, title, (outs, failed), text_summary, findings, &figs, &written)?;
     write_atomic(&dir.join("report.html"), html.as_bytes())?;
 
     let summary = dir.join("summary.json");

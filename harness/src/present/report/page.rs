@@ -199,8 +199,7 @@ pub(super) fn failed_runs(page: &mut Page, failed: &[FailedRun]) {
 pub(super) fn report_page(
     dir: &Path,
     title: &str,
-    outs: &[RunOutcome],
-    failed: &[FailedRun],
+    (outs, failed): (&[RunOutcome], &[FailedRun]),
     text_summary: &str,
     findings: &[Finding],
     figs: &[Fig],

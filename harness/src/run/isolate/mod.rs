@@ -39,54 +39,14 @@ use crate::measure::crossaxis::CrossAxis;
 use crate::plant::RunResult;
 use crate::plant::model::Substeps;
 use crate::run::mcaplog::LogOptions;
-use crate::run::runner::{Logging, Ran, RunOptions, run_here};
+use crate::run::single::{Logging, Ran, RunOptions, log_path, run_here};
 use crate::setup::experiment::{Context, Experiment, Overrides, ParamOverlay};
 use crate::setup::scenario::{self, ScenarioFile};
 
 /// The hidden first argument that makes the suite's program a worker.
 pub const WORKER_ARG: &str = "__worker";
 
-/// The address-space limit of a worker by default (bytes): 4 GiB.
-pub const DEFAULT_MEMORY: u64 = 4 << 30;
-
-/// The grace period by default: how long a worker may take to stop after a signal.
-pub const DEFAULT_GRACE: Duration = Duration::from_secs(3);
-
-/// Which kinds run in a worker, and the worker's limits.
-#[derive(Clone, Debug)]
-pub struct Isolation {
-    /// The program to start as the worker (the suite's own: `std::env::current_exe()`).
-    pub program: PathBuf,
-    /// The kinds whose runs go to a worker (`fmu`).
-    pub kinds: Vec<String>,
-    /// Wall time per run (s); none: the scenario's `run_timeout`, else no limit.
-    pub timeout: Option<f64>,
-    /// Address space per worker (bytes); none: no limit.
-    pub memory: Option<u64>,
-    /// How long a worker may take to stop after a signal before it is killed.
-    pub grace: Duration,
-    /// Whether the worker restricts its writes and network (Landlock, seccomp).
-    pub sandbox: bool,
-}
-
-impl Isolation {
-    /// Runs of `kinds` in workers of `program`, with the default limits.
-    pub fn new(program: PathBuf, kinds: &[&str]) -> Self {
-        Self {
-            program,
-            kinds: kinds.iter().map(|k| k.to_string()).collect(),
-            timeout: None,
-            memory: Some(DEFAULT_MEMORY),
-            grace: DEFAULT_GRACE,
-            sandbox: true,
-        }
-    }
-
-    /// Whether a controller of `kind` runs in a worker.
-    pub fn isolates(&self, kind: &str) -> bool {
-        self.kinds.iter().any(|k| k == kind)
-    }
-}
+pub use crate::run::single::{DEFAULT_GRACE, DEFAULT_MEMORY, Isolation};
 
 /// What the parent sends: everything the worker needs to rebuild the experiment and run one
 /// of its controllers.
@@ -186,7 +146,7 @@ pub fn run_in_worker(
         (Err(HarnessError::RunFailed(mut f)), Some(l)) if unfinished => {
             // The worker did not finish its log: it is set apart under another name, so that
             // no file that looks complete is cut short.
-            let log = crate::run::runner::log_path(l, e, index);
+            let log = log_path(l, e, index);
             let partial = partial_log(&log);
             if std::fs::rename(&log, &partial).is_ok() {
                 f.message.push_str(&format!(
@@ -230,6 +190,7 @@ fn watch(
         Err(err) => return (Err(failed(RunStatus::Error, format!("worker job: {err}"))), false),
     };
     let spawned = Command::new(&iso.program)
+        .args(&iso.args)
         .arg(WORKER_ARG)
         .env("TMPDIR", tmp)
         .stdin(Stdio::piped())
