@@ -3,12 +3,16 @@ gives exactly the figures of rust-ctrl's PD through the same harness, on Experim
 two-axis scenario and a scenario with hardware effects; traces come back as numpy arrays;
 estimates are checked against the model's truth by their names; a Python exception, a
 non-float and a NaN from `step` stop the run with an error naming the step and the time,
-and the run's log is finished; a spec checks Python controllers by their keys."""
+and the run's log is finished, recording the exception's type; a spec checks Python
+controllers by their keys, with their `name` as display name; check gates against a baseline
+and writes check.html; warnings arrive as Python warnings of their kind; a missing file is a
+FileNotFoundError."""
 import json
 import math
 import os
 import sys
 import tempfile
+import warnings
 
 import numpy as np
 
@@ -124,6 +128,9 @@ def stopped(ctrl, needle):
             with open(log, "rb") as f:
                 ends = [m for m in make_reader(f).iter_metadata() if m.name == "gantry-suite/run_end"]
             assert ends and ends[0].metadata["status"] == "error", ends
+            if isinstance(ctrl, Raising):
+                msg = str(ends[0].metadata)
+                assert "ZeroDivisionError: the law divided by zero" in msg, msg
         except ImportError:
             pass
         return text
@@ -174,4 +181,55 @@ res = g.check(spec, controllers={"mine": PD()}, out=os.path.join(tmp, "check"))
 assert [b["pass"] for b in res["bars"]] == [True, False], res["text"]
 assert res["pass"] is False and "Mine under 1 µm" in res["text"]
 assert os.path.isfile(os.path.join(tmp, "check", "junit.xml"))
+assert os.path.isfile(os.path.join(tmp, "check", "check.html"))
+
+# A baseline gates a Python controller: the same PD passes against its own results, a halved
+# gain fails, naming the metric.
+base = os.path.join(tmp, "base")
+g.check(spec, controllers={"mine": PD()}, out=base)
+same = g.check(spec, controllers={"mine": PD()}, baseline=base, out=os.path.join(tmp, "same"))
+assert all(c["pass"] for c in same["changes"]) and same["changes"], same["text"]
+assert os.path.isfile(os.path.join(tmp, "same", "baseline.txt"))
+halved = g.check(spec, controllers={"mine": PD(k_p=5e3)}, baseline=base)
+assert halved["pass"] is False and not all(c["pass"] for c in halved["changes"]), halved["text"]
+assert "rms_um" in halved["text"] and "Mine" in halved["text"], halved["text"]
+
+# The object's `name` is its display name: a spec's bar names "PID", the kind is "pid-ff".
+scenario(
+    "named_scenario",
+    f'name = "py_named"\nmodel = {json.dumps(model)}\nduration = 2.0\nmetric_period = 1.0\n'
+    '[[controllers]]\nkind = "pid-ff"\n',
+)
+named = scenario(
+    "named_spec",
+    'name = "named"\n[[scenarios]]\nfile = "named_scenario.toml"\n'
+    '[[bars]]\nname = "PID tracks"\nscenario = "py_named"\ncontroller = "PID"\nmetric = "rms_um"\nmax = 1000.0\n',
+)
+
+
+class Pid(PD):
+    name = "PID"
+
+
+res = g.check(named, controllers={"pid-ff": Pid()})
+assert res["pass"] is True and res["runs"][0]["controller"] == "PID", res["text"]
+
+# Warnings as Python warnings, a category per kind; the result says how often a limit clipped.
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    r = g.run_scenario(os.path.join(root, "scenarios", "outside_omega.toml"), controller="C3")
+kinds = {type(w.message).__name__ for w in caught}
+assert "Assumption2Warning" in kinds, kinds
+assert all(issubclass(w.category, g.GantryWarning) for w in caught if "gantry" in w.category.__module__)
+assert "saturation" in r and r["saturation"] is None, r.get("saturation")
+
+# A missing file is a FileNotFoundError, naming it.
+for call in (lambda: g.run_scenario(os.path.join(tmp, "nowhere.toml")), lambda: g.check(os.path.join(tmp, "nowhere.toml"))):
+    try:
+        call()
+    except FileNotFoundError as e:
+        assert "nowhere.toml" in str(e), e
+    else:
+        raise SystemExit("a missing file did not raise FileNotFoundError")
+
 print(json.dumps({"ok": True, "compared": compared}))

@@ -132,3 +132,47 @@ fn a_failing_fmu_stops_the_run_with_a_clear_error_and_its_log_finished() {
         println!("{file} {param}: exit 1, log finished with run_end {:?}", log.end);
     }
 }
+
+/// An input the FMU does not need may be left unmapped (`""`): the PD without feed-forward
+/// (k_ff = 0) and without a_d gives every command of the PD given an a_d it ignores. Two
+/// inputs mapped onto one variable are refused, naming both.
+#[test]
+fn an_input_may_be_left_unmapped_and_two_on_one_variable_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = support::repo("examples/fmu/pd.fmu").display().to_string();
+    let entry = |name: &str, inputs: &str| {
+        format!(
+            "[[controllers]]\nkind = \"fmu\"\nname = \"{name}\"\npath = {fmu:?}\ninputs = {{ {inputs} }}\nparameters = {{ k_ff = 0.0 }}\n"
+        )
+    };
+    let head = format!(
+        "name = \"unmapped\"\nmodel = {:?}\nduration = 0.5\nmetric_period = 0.25\n",
+        support::defaults().model.display().to_string()
+    );
+    let text = format!(
+        "{head}{}{}",
+        entry("ALL", "a_d = \"a_d\""),
+        entry("NO_AD", "a_d = \"\"")
+    );
+    let path = dir.path().join("s.toml");
+    let e = Arc::new(Experiment::parse(text, &path, &context(), &Overrides::default()).unwrap());
+    let outs = runner::run(&[e], &RunOptions::default()).unwrap();
+    let (all, no_ad) = (&outs[0], &outs[1]);
+    assert!(
+        all.result
+            .trace
+            .iter()
+            .zip(&no_ad.result.trace)
+            .all(|(a, b)| a.v == b.v)
+    );
+    assert_eq!(all.result.truth, no_ad.result.truth);
+    let text = format!("{head}{}", entry("TWICE", "x = \"v\""));
+    let err = Experiment::parse(text, &path, &context(), &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("inputs x and v are both mapped to variable 'v'") && err.contains("controllers[0]"),
+        "{err}"
+    );
+    println!("refused: {err}");
+}

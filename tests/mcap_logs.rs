@@ -217,8 +217,10 @@ fn official_python_mcap_reads_every_message() {
     }
 }
 
-/// Destabilizing gains: the run stops with an error naming step, time and quantity, and its
-/// log is finished up to that point and marked as ended by that error.
+/// Destabilizing gains: the carriage flies to the end of its travel within a few ticks (the
+/// default model's joint range, checked before a NaN could appear); the run stops as a failed
+/// run naming step, time and position, and its log is finished up to that point and marked as
+/// ended there.
 #[test]
 fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let dir = tempfile::tempdir().unwrap();
@@ -230,12 +232,12 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     // A failed run, not a bad input: exit 1, its status and message in summary.json.
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("diverged at step") && err.contains("t = ") && err.contains("y position"),
+        err.contains("end of its travel at step") && err.contains("t = ") && err.contains("position"),
         "{err}"
     );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["runs"][0]["status"], "error", "{s}");
+    assert_eq!(s["runs"][0]["status"], "end_of_travel", "{s}");
     let r = suite()
         .arg("review")
         .arg(out.join("unstable_C3.mcap"))
@@ -244,7 +246,7 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let text = String::from_utf8_lossy(&r.stdout);
     assert_eq!(r.status.code(), Some(1), "{text}");
     assert!(
-        text.contains("run_end status: error: simulation diverged at step"),
+        text.contains("run_end status: end_of_travel") && text.contains("end of its travel at step"),
         "{text}"
     );
     assert!(text.contains("INCOMPLETE: finished"), "{text}");

@@ -143,7 +143,7 @@ fn diff_shows_what_changed_and_where_the_traces_part() {
     }
     let (code, text) = suite(&["diff", "a", "b"], d);
     assert_eq!(code, Some(0), "{text}");
-    assert!(text.contains("no metric worse than before (15 compared"), "{text}");
+    assert!(text.contains("no metric worse than before (17 compared"), "{text}");
     let (code, text) = suite(&["diff", "a/short_C3.mcap", "b/short_C3.mcap", "--out", "same"], d);
     assert_eq!(code, Some(0), "{text}");
     assert!(text.contains("never differ by more than 0.01 µm"), "{text}");

@@ -10,13 +10,16 @@
 //! kind = "fmu"
 //! name = "PD-FMU"
 //! path = "pd.fmu"                          # relative to the scenario file
-//! inputs = { x = "x_meas", v = "v_meas" }  # the FMU's input variables (default: the names below)
+//! inputs = { x = "x_meas", v = "v_meas" }  # the FMU's input variables (default: the names below;
+//!                                          # "" for one the FMU does not take)
 //! output = "u"                             # its output variable (default "u")
 //! parameters = { k_p = 1.0e4 }             # set before initialisation
 //! ```
 //!
 //! Each control tick sets the five inputs `x_d`, `v_d`, `a_d` (the reference), `x`, `v` (the
-//! measurement), calls `doStep(t, Ts)` and reads the output: the command `v` (V). The FMU is
+//! measurement), calls `doStep(t, Ts)` and reads the output: the command `v` (V). An input
+//! mapped to `""` is not given to the FMU (a law with no feed-forward needs no `a_d`); two
+//! inputs mapped to one variable are refused. The FMU is
 //! checked when the scenario is loaded: the file is an FMU (a zip with a
 //! modelDescription.xml), of FMI 2.0 or 3.0 with co-simulation, with every mapped variable a
 //! scalar Real (FMI 2.0) or Float64 (FMI 3.0) of the right causality (`input`, `output`,
@@ -188,6 +191,20 @@ pub enum FmuError {
         /// The FMU's variables of that causality.
         candidates: Vec<String>,
     },
+    /// Two inputs mapped to one variable.
+    #[error(
+        "{shown}: inputs {first} and {second} are both mapped to variable '{var}'; map each to a variable of its own, or leave one out with {second} = \"\""
+    )]
+    SameVariable {
+        /// The FMU's path, as messages show it.
+        shown: String,
+        /// The variable's name.
+        var: String,
+        /// The first input mapped to it.
+        first: &'static str,
+        /// The second.
+        second: &'static str,
+    },
     /// A mapped variable of another causality.
     #[error("{shown}: variable '{var}' ({role}) has causality {causality}, not {want}")]
     Causality {
@@ -288,12 +305,21 @@ pub enum CallError {
     NoInstance,
 }
 
+/// The inputs given to the FMU: value references, which of the tick's five signals (x_d,
+/// v_d, a_d, x, v) each takes, and how many there are (an input mapped to `""` is left out).
+#[derive(Clone, Copy, Debug, Default)]
+struct Inputs5 {
+    vrs: [u32; 5],
+    signal: [usize; 5],
+    n: usize,
+}
+
 /// An FMU checked and unpacked: every run instantiates it afresh.
 #[derive(Debug)]
 pub struct FmuPlan {
     fmu: Arc<Fmu>,
-    /// Value references: the five inputs (x_d, v_d, a_d, x, v) and the output.
-    inputs: [u32; 5],
+    /// The inputs given to the FMU, and the output's value reference.
+    inputs: Inputs5,
     output: u32,
     ts: f64,
 }
@@ -329,7 +355,7 @@ impl FmuPlan {
                     want,
                     candidates: variables
                         .iter()
-                        .filter(|v| v.causality == want)
+                        .filter(|v| v.causality == want && v.scalar_real)
                         .map(|v| v.name.clone())
                         .collect(),
                 })?;
@@ -353,13 +379,32 @@ impl FmuPlan {
             Ok(v.vr)
         };
         let i = &s.inputs;
-        let inputs = [
-            find(&i.x_d, "input", "input x_d")?,
-            find(&i.v_d, "input", "input v_d")?,
-            find(&i.a_d, "input", "input a_d")?,
-            find(&i.x, "input", "input x")?,
-            find(&i.v, "input", "input v")?,
+        let mapped = [
+            ("x_d", &i.x_d),
+            ("v_d", &i.v_d),
+            ("a_d", &i.a_d),
+            ("x", &i.x),
+            ("v", &i.v),
         ];
+        let mut inputs = Inputs5::default();
+        for (k, (signal, var)) in mapped.iter().enumerate() {
+            if var.is_empty() {
+                continue;
+            }
+            if let Some((first, _)) = mapped[..k].iter().find(|(_, other)| other == var) {
+                return Err(FmuError::SameVariable {
+                    shown: shown.clone(),
+                    var: var.to_string(),
+                    first,
+                    second: signal,
+                }
+                .into());
+            }
+            let vr = find(var, "input", &format!("input {signal}"))?;
+            inputs.vrs[inputs.n] = vr;
+            inputs.signal[inputs.n] = k;
+            inputs.n += 1;
+        }
         let output = find(&s.output, "output", "output")?;
         let mut parameters = vec![];
         for (k, v) in &s.parameters {
@@ -682,7 +727,7 @@ fn returned(call: &'static str, status: &dyn std::fmt::Debug) -> CallError {
 #[derive(Debug)]
 pub struct FmuController {
     fmu: Arc<Fmu>,
-    inputs: [u32; 5],
+    inputs: Inputs5,
     output: u32,
     ts: f64,
     instance: Option<Instance>,
@@ -706,7 +751,15 @@ impl FmuController {
     fn call(&mut self, input: &Input) -> Result<f64, CallError> {
         let inst = self.instance.as_mut().ok_or(CallError::NoInstance)?;
         let (r, m) = (&input.reference, &input.measured);
-        inst.set(&self.inputs, &[r.x, r.v, r.a, m.x, m.v])?;
+        let all = [r.x, r.v, r.a, m.x, m.v];
+        let i = &self.inputs;
+        let mut values = [0.0; 5];
+        for (v, &k) in values.iter_mut().zip(&i.signal[..i.n]) {
+            *v = all[k];
+        }
+        if i.n > 0 {
+            inst.set(&i.vrs[..i.n], &values[..i.n])?;
+        }
         inst.do_step(input.t, self.ts)?;
         inst.get(self.output)
     }

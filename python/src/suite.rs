@@ -13,7 +13,14 @@
 //! A Python exception in `step`, or a return value that is not a finite float, stops the
 //! run at that tick (the loop sees a non-finite command and reports the step and time, the
 //! log is finished), and the caller gets a Python exception naming the step, the time and
-//! the controller, with the original as its cause. Ctrl-C is looked at every 1000 ticks.
+//! the controller, with the original as its cause; the run's log records the exception's
+//! type and message (`Controller::error`). Ctrl-C is looked at every 1000 ticks.
+//!
+//! As on the command line: a missing file raises `FileNotFoundError`; the warnings the
+//! command line prints (saturation, Ω, Lemma 2, learning, ...) arrive as Python warnings, a
+//! category per kind (`gantry_ctrl.SaturationWarning`, ... all `GantryWarning`s); a Python
+//! object's `name` attribute is its display name (what a spec's bars name); `check` writes
+//! check.html and, against a `baseline` folder, baseline.txt.
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -23,7 +30,7 @@ use harness::experiment::{Context, Experiment, Overrides};
 use harness::runner::{self, Logging, RunOptions, RunOutcome};
 use harness::scenario::{ControllerEntry, ScenarioFile, from_toml};
 use harness::{HarnessError, output};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
@@ -141,6 +148,20 @@ impl Controller for PyController {
         &self.name
     }
 
+    fn error(&self) -> Option<String> {
+        let slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
+        let f = slot.as_ref()?;
+        Some(Python::with_gil(|py| {
+            let ty = f
+                .err
+                .get_type(py)
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "Exception".into());
+            format!("(the Python controller raised {ty}: {})", f.err.value(py))
+        }))
+    }
+
     fn theta_names(&self) -> &'static [&'static str] {
         self.theta_names
     }
@@ -233,8 +254,14 @@ fn registry(
     let mut r = Registry::builtin();
     fmu_controller::register(&mut r);
     for (key, obj) in controllers {
+        // The object's `name`, where it has one, is its display name.
+        let display: String = obj
+            .bind(py)
+            .getattr("name")
+            .and_then(|n| n.extract())
+            .unwrap_or_else(|_| key.clone());
         let (obj, failure, stop) = (obj.clone_ref(py), failure.clone(), stop.clone());
-        r.register_plan(key, key, move |a: &BuildArgs| {
+        r.register_plan(key, &display, move |a: &BuildArgs| {
             if a.params.is_some_and(|p| !p.is_empty()) {
                 return Err(BuildError::Other(format!(
                     "'{}' is a Python controller: configure the object in Python, not with `params`",
@@ -311,6 +338,17 @@ fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>>
     }
     d.set_item("metrics", metrics)?;
     d.set_item("mcap", o.log.as_ref().map(|l| l.display().to_string()))?;
+    // How often Y's actuator limit clipped the command, where the model has one (None else).
+    match o.experiment.gantry.y.ctrl_limit {
+        Some(limit) => {
+            let sat = PyDict::new(py);
+            sat.set_item("ticks", o.result.saturation.ticks)?;
+            sat.set_item("first_t", o.result.saturation.first_t)?;
+            sat.set_item("limit", limit.to_vec())?;
+            d.set_item("saturation", sat)?;
+        }
+        None => d.set_item("saturation", py.None())?,
+    }
     if let Some(c) = &o.cross {
         let json = serde_json::to_string(c).unwrap_or_default();
         d.set_item("cross_axis_json", json)?;
@@ -338,6 +376,41 @@ fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>>
     Ok(d)
 }
 
+/// `FileNotFoundError` for a file that is not there (its path in the message).
+fn must_exist(path: &Path) -> PyResult<()> {
+    if path.is_file() {
+        Ok(())
+    } else {
+        Err(PyFileNotFoundError::new_err((
+            2,
+            format!("{}: no such file", path.display()),
+            path.display().to_string(),
+        )))
+    }
+}
+
+/// The Python category of a warning kind: `gantry_ctrl.<Kind>Warning`.
+fn category_name(kind: harness::experiment::WarningKind) -> String {
+    let s = kind.as_str();
+    let mut c = s[..1].to_uppercase();
+    c.push_str(&s[1..]);
+    format!("{c}Warning")
+}
+
+/// Each warning as a Python warning of its kind's category.
+fn warn_all(py: Python<'_>, warnings: &[harness::experiment::Warning]) -> PyResult<()> {
+    if warnings.is_empty() {
+        return Ok(());
+    }
+    let module = py.import("gantry_ctrl")?;
+    for w in warnings {
+        let category = module.getattr(category_name(w.kind))?;
+        let msg = std::ffi::CString::new(w.to_string().replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(py, &category, &msg, 2)?;
+    }
+    Ok(())
+}
+
 /// Loads a scenario for Python: the file, with its controllers replaced by `replace` (a
 /// Python object, run under `name`) or kept.
 fn experiment(
@@ -348,6 +421,7 @@ fn experiment(
     replace: Option<&str>,
 ) -> PyResult<Experiment> {
     let err = |e: HarnessError| PyValueError::new_err(e.to_string());
+    must_exist(path)?;
     let text = output::read_text(path).map_err(err)?;
     let mut file: ScenarioFile = from_toml(&text, path).map_err(err)?;
     if let Some(name) = replace {
@@ -429,7 +503,11 @@ pub fn run_scenario<'py>(
         stop: &stop,
         ..RunOptions::default()
     };
+    warn_all(py, &e.warnings())?;
     let outs = runner::run(std::slice::from_ref(&e), &opts).map_err(|err| raise(py, err, &failure))?;
+    for o in &outs {
+        warn_all(py, &o.warnings())?;
+    }
     if let Some(dir) = &out {
         let text: String = outs
             .iter()
@@ -454,13 +532,21 @@ pub fn run_scenario<'py>(
 
 /// Runs a validation spec; see the Python wrapper `gantry_ctrl.check`.
 #[pyfunction]
-#[pyo3(name = "check", signature = (spec, controllers = None, out = None))]
+#[pyo3(name = "check", signature = (spec, controllers = None, out = None, baseline = None, tolerance = 0.05))]
 pub fn check_spec<'py>(
     py: Python<'py>,
     spec: PathBuf,
     controllers: Option<Bound<'py, PyDict>>,
     out: Option<PathBuf>,
+    baseline: Option<PathBuf>,
+    tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    must_exist(&spec)?;
+    if !(tolerance.is_finite() && tolerance >= 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "tolerance = {tolerance}: must be a fraction >= 0 (0.05 for 5 %)"
+        )));
+    }
     let failure: FailureSlot = Arc::new(Mutex::new(None));
     let stop = Arc::new(AtomicBool::new(false));
     let pys = python_controllers(controllers.as_ref())?;
@@ -473,17 +559,81 @@ pub fn check_spec<'py>(
         stop: &stop,
         ..RunOptions::default()
     };
+    let w = |e: HarnessError| PyValueError::new_err(e.to_string());
+    // The baseline is read before anything runs, as the command line does.
+    let base = match &baseline {
+        Some(b) if !b.exists() => {
+            return Err(PyFileNotFoundError::new_err((
+                2,
+                format!("{}: no such results folder", b.display()),
+                b.display().to_string(),
+            )));
+        }
+        Some(b) => Some(harness::baseline::Results::load(b).map_err(|e| PyValueError::new_err(e.to_string()))?),
+        None => None,
+    };
     let checked = harness::check::evaluate(&s, &opts).map_err(|err| raise(py, err, &failure))?;
-    let text = harness::check::summary_text(&s, &checked.bars);
+    for o in &checked.runs {
+        warn_all(py, &o.warnings())?;
+    }
+    let mut text = harness::check::summary_text(&s, &checked.bars);
+    for f in &checked.failed {
+        text.push_str(&format!("  {}\n", f.line()));
+    }
+    let changes = match &base {
+        None => vec![],
+        Some(b) => {
+            let tol = harness::baseline::Tolerances {
+                default: harness::baseline::Percent(tolerance),
+                per_metric: s.tolerances.clone(),
+                per_scenario: s.scenario_tolerances.clone(),
+            };
+            let now: Vec<harness::baseline::Recorded> =
+                checked.runs.iter().map(harness::baseline::Recorded::of).collect();
+            harness::baseline::compare(b, &now, &tol)
+        }
+    };
+    let pass = checked.pass() && changes.iter().all(|c| c.pass());
     if let Some(dir) = &out {
-        let w = |e: HarnessError| PyValueError::new_err(e.to_string());
         output::prepare_out_dir(dir).map_err(w)?;
-        harness::summary::write_check(&s, &checked, None, &dir.join("junit.xml"), &dir.join("summary.json"))
+        let compared = base.as_ref().map(|b| (b.path.as_path(), changes.as_slice()));
+        if let Some(b) = &base {
+            let title = format!("against the baseline {}:", b.path.display());
+            output::write_atomic(
+                &dir.join("baseline.txt"),
+                harness::baseline::table(&title, &changes, true).as_bytes(),
+            )
             .map_err(w)?;
+        }
+        harness::report::write_check_outputs(dir, &s, &checked, compared, &text).map_err(w)?;
+        harness::summary::write_check(
+            &s,
+            &checked,
+            compared,
+            &dir.join("junit.xml"),
+            &dir.join("summary.json"),
+        )
+        .map_err(w)?;
+    }
+    if let Some(b) = &base {
+        text.push_str(&harness::baseline::table(
+            &format!("\nagainst the baseline {}:", b.path.display()),
+            &changes,
+            false,
+        ));
     }
     let d = PyDict::new(py);
-    d.set_item("pass", checked.pass())?;
+    d.set_item("pass", pass)?;
     d.set_item("text", text)?;
+    let list = PyList::empty(py);
+    for c in &changes {
+        let x = PyDict::new(py);
+        let json = serde_json::to_value(c).unwrap_or_default();
+        x.set_item("json", json.to_string())?;
+        x.set_item("pass", c.pass())?;
+        list.append(x)?;
+    }
+    d.set_item("changes", list)?;
     let bars = PyList::empty(py);
     for b in &checked.bars {
         let x = PyDict::new(py);

@@ -47,7 +47,49 @@ __all__ = [
     "install_callback",
     "run_scenario",
     "check",
+    "GantryWarning",
+    "ModelWarning",
+    "Assumption2Warning",
+    "OmegaWarning",
+    "GravityWarning",
+    "Lemma2Warning",
+    "SaturationWarning",
+    "LearningWarning",
 ]
+
+
+class GantryWarning(UserWarning):
+    """A warning of the suite: what the command line prints on stderr as ``warning: ...``.
+    ``run_scenario`` issues each under the category of its kind; catch them with
+    ``warnings.catch_warnings()`` or filter them by category."""
+
+
+class ModelWarning(GantryWarning):
+    """The model: an actuator without a ctrlrange, a joint that couples, ..."""
+
+
+class Assumption2Warning(GantryWarning):
+    """A truth lies outside the set Ω its estimate is projected into (Assumption 2)."""
+
+
+class OmegaWarning(GantryWarning):
+    """The controller reports another Ω than the scenario's, or none."""
+
+
+class GravityWarning(GantryWarning):
+    """Gravity acts along the driven axis."""
+
+
+class Lemma2Warning(GantryWarning):
+    """Lemma 2's condition on the dead-zone threshold H does not hold."""
+
+
+class SaturationWarning(GantryWarning):
+    """An actuator limit clipped the command (the result's ``saturation`` says how often)."""
+
+
+class LearningWarning(GantryWarning):
+    """An estimator updated on too few ticks to learn."""
 
 
 def controller(kind: str, name: Optional[str] = None, ts: float = 2e-4, dead_zone: Optional[DeadZone] = None, **params: Any) -> Controller:
@@ -201,12 +243,28 @@ def run_scenario(
     return results[0] if len(results) == 1 else {r["controller"]: r for r in results}
 
 
-def check(spec: str, controllers: Optional[Dict[str, Any]] = None, out: Optional[str] = None) -> Dict[str, Any]:
+def check(
+    spec: str,
+    controllers: Optional[Dict[str, Any]] = None,
+    out: Optional[str] = None,
+    baseline: Optional[str] = None,
+    tolerance: float = 0.05,
+) -> Dict[str, Any]:
     """Runs a validation spec; its scenarios name each Python controller of ``controllers``
     by its key (``kind = "mine"``). Returns ``{"pass": bool, "bars": [...], "text": str,
-    "runs": [...]}``; each bar has ``name``, ``scenario``, ``controller``, ``measured``,
-    ``min``, ``max`` and ``pass``. ``out`` writes summary.json and junit.xml there."""
-    r = _native.check(str(spec), controllers, None if out is None else str(out))
+    "runs": [...], "changes": [...]}``; each bar has ``name``, ``scenario``, ``controller``,
+    ``measured``, ``min``, ``max`` and ``pass``. ``out`` writes check.html, summary.json and
+    junit.xml there, as ``gantry-suite check --out`` does. ``baseline`` (a previous results
+    folder) compares every run's metrics with it, at ``tolerance`` (relative) where the spec
+    sets none, as ``--baseline`` and ``--tolerance`` do: ``changes`` lists each comparison,
+    a regression fails ``pass``, and ``out`` gets baseline.txt."""
+    r = _native.check(
+        str(spec),
+        controllers,
+        None if out is None else str(out),
+        None if baseline is None else str(baseline),
+        tolerance,
+    )
     r["runs"] = [_result(x) for x in r["runs"]]
     return r
 

@@ -96,8 +96,9 @@ mod tests {
         assert_eq!(physics_step(ts, 1e-4), None);
         assert_eq!(physics_step(ts, 1e-3), Some(2e-4));
         assert_eq!(physics_step(ts, 0.02), Some(2e-4));
-        // 0.15 ms lies between 0.2 and 0.1: the nearer.
-        assert!((physics_step(ts, 1.5e-4).unwrap() - 2e-4).abs() < 1e-15);
+        // 0.15 ms lies halfway between 0.2 and 0.1: the finer.
+        assert!((physics_step(ts, 1.5e-4).unwrap() - 1e-4).abs() < 1e-15);
+        assert!((physics_step(ts, 1.6e-4).unwrap() - 2e-4).abs() < 1e-15);
         assert!((physics_step(ts, 0.7e-4).unwrap() - 0.6667e-4).abs() < 1e-8);
     }
 
