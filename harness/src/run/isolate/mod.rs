@@ -19,12 +19,14 @@
 //! writes only to the run's log folder and its own temporary folder (Landlock), no network
 //! socket (seccomp), killed with its parent.
 //!
-//! The job goes to the worker's stdin and the reply comes from its stdout, both in postcard
-//! (f64s as their 8 bytes: the parent gets the worker's ticks bit for bit). The worker
+//! The job goes to the worker's stdin and the reply comes from its stdout, both in postcard,
+//! the reply's ticks as their bytes ([`wire`]): the parent gets the worker's ticks bit for bit. The worker
 //! rebuilds the experiment from the scenario file's settings as loaded (`Experiment::file`,
 //! through TOML, which round-trips every f64), the command line's `--params`, the model and
-//! the substeps, and checks it got the same controller and model.
+//! the substeps, with only the controller to run, and checks it got the same controller and
+//! model.
 pub mod sandbox;
+pub mod wire;
 
 use std::io::{Read, Write};
 use std::path::PathBuf;
@@ -170,7 +172,7 @@ pub fn partial_log(log: &std::path::Path) -> PathBuf {
 /// The worker's end as the parent saw it.
 struct Ended {
     status: std::process::ExitStatus,
-    reply: Vec<u8>,
+    reply: Option<Reply>,
     stderr: String,
     peak: Option<u64>,
     killed: Option<RunStatus>,
@@ -213,12 +215,19 @@ fn watch(
     }
     let (tx, rx) = mpsc::channel();
     let mut stdout = child.stdout.take();
+    if let Some(s) = &stdout {
+        use std::os::fd::AsRawFd as _;
+        // A 1 MB pipe (Linux's default limit) in place of 64 kB: the reply's 19 MB pass in
+        // fewer rounds. Where it is refused, the pipe stays as it was.
+        // SAFETY: fcntl on a descriptor this process owns, with an integer argument.
+        #[allow(unsafe_code)]
+        unsafe {
+            libc::fcntl(s.as_raw_fd(), libc::F_SETPIPE_SZ, 1 << 20)
+        };
+    }
     std::thread::spawn(move || {
-        let mut buf = vec![];
-        if let Some(s) = stdout.as_mut() {
-            let _ = s.read_to_end(&mut buf);
-        }
-        let _ = tx.send(buf);
+        let reply = stdout.as_mut().and_then(read_reply);
+        let _ = tx.send(reply);
     });
     let mut stderr = child.stderr.take();
     let err_reader = std::thread::spawn(move || {
@@ -251,11 +260,11 @@ fn watch(
 /// signal. Its peak address space is read before it is reaped.
 fn supervise(
     child: &mut std::process::Child,
-    rx: &mpsc::Receiver<Vec<u8>>,
+    rx: &mpsc::Receiver<Option<Reply>>,
     iso: &Isolation,
     timeout: Option<f64>,
     stop: &AtomicBool,
-) -> (std::process::ExitStatus, Vec<u8>, Option<u64>, Option<RunStatus>) {
+) -> (std::process::ExitStatus, Option<Reply>, Option<u64>, Option<RunStatus>) {
     let start = Instant::now();
     let pid = child.id() as i32;
     let mut asked: Option<Instant> = None;
@@ -266,11 +275,11 @@ fn supervise(
         if reply.is_none() {
             match rx.recv_timeout(Duration::from_millis(20)) {
                 Ok(buf) => reply = Some(buf),
-                Err(mpsc::RecvTimeoutError::Disconnected) => reply = Some(vec![]),
+                Err(mpsc::RecvTimeoutError::Disconnected) => reply = Some(None),
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
             }
         } else {
-            std::thread::sleep(Duration::from_millis(1));
+            std::thread::sleep(Duration::from_micros(200));
         }
         if exited(pid) {
             break;
@@ -309,7 +318,7 @@ fn supervise(
     let status = child
         .wait()
         .unwrap_or_else(|_| std::os::unix::process::ExitStatusExt::from_raw(0));
-    let reply = reply.unwrap_or_else(|| rx.recv().unwrap_or_default());
+    let reply = reply.unwrap_or_else(|| rx.recv().ok().flatten());
     (status, reply, peak, killed)
 }
 
@@ -355,7 +364,7 @@ fn verdict(end: Ended, iso: &Isolation, timeout: Option<f64>) -> Result<Ran, Har
             None => String::new(),
         }
     };
-    let reply = postcard::from_bytes::<Reply>(&end.reply);
+    let reply = end.reply.ok_or(());
     let peak = match &reply {
         Ok(Reply::Failed { peak: Some(p), .. }) => Some(end.peak.unwrap_or(0).max(*p)),
         _ => end.peak,
@@ -431,6 +440,34 @@ fn verdict(end: Ended, iso: &Isolation, timeout: Option<f64>) -> Result<Ran, Har
     }
 }
 
+/// Writes the reply: the postcard message's length (u64) and the message, then, for a
+/// finished run, its ticks ([`wire::write_ticks`]).
+fn write_reply(w: &mut impl Write, mut reply: Reply) -> std::io::Result<()> {
+    let ticks = match &mut reply {
+        Reply::Done { result, .. } => std::mem::take(&mut result.trace),
+        _ => vec![],
+    };
+    let msg = postcard::to_allocvec(&reply).map_err(std::io::Error::other)?;
+    w.write_all(&(msg.len() as u64).to_le_bytes())?;
+    w.write_all(&msg)?;
+    wire::write_ticks(w, &ticks)?;
+    w.flush()
+}
+
+/// The reply [`write_reply`] wrote; `None` for a worker that ended without one.
+fn read_reply(r: &mut impl Read) -> Option<Reply> {
+    let mut n = [0u8; 8];
+    r.read_exact(&mut n).ok()?;
+    let mut msg = vec![0u8; u64::from_le_bytes(n).min(1 << 30) as usize];
+    r.read_exact(&mut msg).ok()?;
+    let mut reply: Reply = postcard::from_bytes(&msg).ok()?;
+    let ticks = wire::read_ticks(r)?;
+    if let Reply::Done { result, .. } = &mut reply {
+        result.trace = ticks;
+    }
+    Some(reply)
+}
+
 /// The worker: reads a job on stdin, runs it, writes the reply on stdout; the exit code
 /// (0, or 2 for a job it cannot read). `ctx` is the program's context (its registry);
 /// `stop` is set by a signal.
@@ -450,9 +487,8 @@ pub fn serve(ctx: &Context, stop: &AtomicBool) -> u8 {
         }
     };
     let reply = work(ctx, stop, job);
-    let out = postcard::to_allocvec(&reply).unwrap_or_default();
     let mut stdout = std::io::stdout().lock();
-    if stdout.write_all(&out).and_then(|_| stdout.flush()).is_err() {
+    if write_reply(&mut stdout, reply).is_err() {
         return 2;
     }
     0
@@ -462,7 +498,13 @@ pub fn serve(ctx: &Context, stop: &AtomicBool) -> u8 {
 fn work(ctx: &Context, stop: &AtomicBool, job: Job) -> Reply {
     let enforced = sandbox::apply(job.memory, &job.write_dirs, job.sandbox);
     let built = (|| -> Result<Arc<Experiment>, HarnessError> {
-        let file: ScenarioFile = scenario::from_toml(&job.file, &job.scenario)?;
+        let mut file: ScenarioFile = scenario::from_toml(&job.file, &job.scenario)?;
+        // Only the controller to run is built (another FMU of the file is not loaded), under
+        // the name the suite gave it.
+        if let Some(mut entry) = file.controllers.get(job.index).cloned() {
+            entry.name = Some(job.controller.clone());
+            file.controllers = vec![entry];
+        }
         let mut ctx = ctx.clone();
         ctx.params = job.params.iter().filter_map(|p| ParamOverlay::parse(p).ok()).collect();
         let over = Overrides {
@@ -477,8 +519,7 @@ fn work(ctx: &Context, stop: &AtomicBool, job: Job) -> Reply {
         Ok(e) => e,
         Err(err) => return Reply::SetUp(format!("the worker cannot rebuild the experiment: {err}")),
     };
-    let same =
-        e.controllers.get(job.index).is_some_and(|c| c.name == job.controller) && e.model_sha256 == job.model_sha256;
+    let same = e.controllers.first().is_some_and(|c| c.name == job.controller) && e.model_sha256 == job.model_sha256;
     if !same {
         return Reply::SetUp(format!(
             "the worker rebuilt another experiment than the suite's (controller {} of '{}')",
@@ -498,7 +539,7 @@ fn work(ctx: &Context, stop: &AtomicBool, job: Job) -> Reply {
         stop,
         ..RunOptions::default()
     };
-    match run_here(&e, job.index, &opts) {
+    match run_here(&e, 0, &opts) {
         Ok((result, cross, log)) => Reply::Done {
             result: Box::new(result),
             cross,
