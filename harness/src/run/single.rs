@@ -45,7 +45,7 @@ pub struct RunOptions<'a> {
     pub stop: &'a AtomicBool,
     /// Called once per finished run, from the thread that ran it.
     pub on_done: &'a (dyn Fn(&RunOutcome) + Sync),
-    /// Called once per failed run ([`run`] records them), from the thread that ran it.
+    /// Called once per failed run ([`crate::run::runner::run_all`] records them), from the thread that ran it.
     pub on_failed: &'a (dyn Fn(&FailedRun) + Sync),
     /// Where foreign controllers (an FMU's native code) run: in a worker process, with its
     /// limits ([`crate::run::isolate`]), or, `None`, in this process.
@@ -67,7 +67,7 @@ impl Default for RunOptions<'_> {
 }
 
 impl<'a> RunOptions<'a> {
-    /// The options of the runs nested in a [`map`] under these (an ablation's pairs, a
+    /// The options of the runs nested in a [`crate::run::runner::map`] under these (an ablation's pairs, a
     /// sweep's rows): the same stop flag and in-place choice; no logs, no pool of their own
     /// (the outer map holds the threads), nothing reported per run.
     pub fn nested(&self) -> RunOptions<'a> {
@@ -96,7 +96,7 @@ impl std::fmt::Debug for RunOptions<'_> {
 pub struct Isolation {
     /// The program to start as the worker (the suite's own: `std::env::current_exe()`).
     pub program: PathBuf,
-    /// Its arguments before [`WORKER_ARG`] (none for the suite's executable; `-m
+    /// Its arguments before [`crate::run::isolate::WORKER_ARG`] (none for the suite's executable; `-m
     /// gantry_ctrl.cli` for Python running the wheel's command line).
     pub args: Vec<String>,
     /// The kinds whose runs go to a worker (`fmu`).
