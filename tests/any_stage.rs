@@ -237,8 +237,21 @@ fn init_on_the_suites_own_models_writes_what_it_wrote_before() {
         let o = init(&format!("models/{model}.xml"), &[], tmp.path());
         assert!(o.status.success(), "{}", text(&o));
         let out = tmp.path().join("s");
+        // init writes the model's path relative to the scenario where they share a folder
+        // below the root (a checkout under /tmp, as a fresh clone is): resolved here, so the
+        // golden file holds one form wherever the checkout is.
+        let model_line = |line: &str| -> String {
+            let Some(p) = line.strip_prefix("model = \"").and_then(|r| r.strip_suffix('"')) else {
+                return line.to_string();
+            };
+            let resolved = std::fs::canonicalize(out.join(p)).unwrap_or_else(|_| std::path::PathBuf::from(p));
+            format!("model = \"{}\"", resolved.display())
+        };
         let norm = |t: &str| {
-            t.replace(&format!("{repo}/"), "{REPO}/")
+            let lines: Vec<String> = t.split('\n').map(model_line).collect();
+            lines
+                .join("\n")
+                .replace(&format!("{repo}/"), "{REPO}/")
                 .replace("wrote s/", "wrote {OUT}/")
                 .replace(" and s/", " and {OUT}/")
                 .replace("check s/", "check {OUT}/")
