@@ -582,16 +582,7 @@ pub fn check_spec<'py>(
     }
     let changes = match &base {
         None => vec![],
-        Some(b) => {
-            let tol = harness::baseline::Tolerances {
-                default: harness::baseline::Percent(tolerance),
-                per_metric: s.tolerances.clone(),
-                per_scenario: s.scenario_tolerances.clone(),
-            };
-            let now: Vec<harness::baseline::Recorded> =
-                checked.runs.iter().map(harness::baseline::Recorded::of).collect();
-            harness::baseline::compare(b, &now, &tol)
-        }
+        Some(b) => s.against_baseline(b, &checked.runs, harness::baseline::Percent(tolerance)),
     };
     let pass = checked.pass() && changes.iter().all(|c| c.pass());
     if let Some(dir) = &out {

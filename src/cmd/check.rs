@@ -8,7 +8,7 @@
 use crate::ExitCode;
 use std::path::PathBuf;
 
-use harness::judge::baseline::{self, Percent, Recorded, Results, Tolerances};
+use harness::judge::baseline::{self, Percent, Recorded, Results};
 use harness::judge::check::{self, Spec};
 use harness::render::output::{prepare_out_dir, write_atomic};
 use harness::run::runner::RunOptions;
@@ -120,13 +120,7 @@ pub(crate) fn run(
     let changes = match &base {
         None => vec![],
         Some(b) => {
-            let tol = Tolerances {
-                default: tolerance,
-                per_metric: spec.tolerances.clone(),
-                per_scenario: spec.scenario_tolerances.clone(),
-            };
-            let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
-            let changes = baseline::compare(b, &now, &tol);
+            let changes = spec.against_baseline(b, &checked.runs, tolerance);
             let title = format!("against the baseline {}:", b.path.display());
             say_raw!("\n{}", baseline::table(&title, &changes, false));
             write_atomic(

@@ -252,6 +252,25 @@ pub struct Spec {
 }
 
 impl Spec {
+    /// Every run of `runs` against the baseline `base`, each metric at the spec's tolerance
+    /// for it (its `[baseline]` tables), else at `default`: what `check --baseline` and the
+    /// Python `check(baseline=)` compare.
+    pub fn against_baseline(
+        &self,
+        base: &crate::judge::baseline::Results,
+        runs: &[RunOutcome],
+        default: Percent,
+    ) -> Vec<crate::judge::baseline::Change> {
+        use crate::judge::baseline::{Recorded, Tolerances, compare};
+        let tol = Tolerances {
+            default,
+            per_metric: self.tolerances.clone(),
+            per_scenario: self.scenario_tolerances.clone(),
+        };
+        let now: Vec<Recorded> = runs.iter().map(Recorded::of).collect();
+        compare(base, &now, &tol)
+    }
+
     /// Reads the spec at `path` and loads and checks its scenarios (with `ctx`) and bars.
     pub fn load(path: &Path, ctx: &Context) -> Result<Self, HarnessError> {
         Self::load_with(path, ctx, &Overrides::default(), &read_text)
