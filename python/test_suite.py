@@ -6,7 +6,8 @@ non-float and a NaN from `step` stop the run with an error naming the step and t
 and the run's log is finished, recording the exception's type; a spec checks Python
 controllers by their keys, with their `name` as display name; check gates against a baseline
 and writes check.html; warnings arrive as Python warnings of their kind; a missing file is a
-FileNotFoundError."""
+FileNotFoundError; `kind = "python"` scenario entries run in process; `sweep` gives the
+command line's table."""
 import json
 import math
 import os
@@ -231,5 +232,37 @@ for call in (lambda: g.run_scenario(os.path.join(tmp, "nowhere.toml")), lambda: 
         assert "nowhere.toml" in str(e), e
     else:
         raise SystemExit("a missing file did not raise FileNotFoundError")
+
+# `kind = "python"` in a scenario file runs here, in process: examples/python's PD is
+# rust-ctrl's PD written out, tick for tick.
+ex = os.path.join(root, "examples", "python")
+r = g.run_scenario(os.path.join(ex, "scenario.toml"))
+assert r["PD-Py"]["rms_um"] == r["PD"]["rms_um"] and r["PD-Py"]["kind"] == "python", r["PD-Py"]["rms_um"]
+assert np.array_equal(r["PD-Py"]["trace"]["v"], r["PD"]["trace"]["v"])
+
+# A sweep from Python: the command line's table, the same rows and figures; a controller
+# object of the dict under its key, as check has it.
+sw_out = os.path.join(tmp, "sweep")
+table = g.sweep(os.path.join(ex, "sweep.toml"), out=sw_out)
+assert [row["status"] for row in table["rows"]] == ["ok"] * 3, table["text"]
+assert table["rows"][0]["metrics"]["rms_um"] == r["PD-Py"]["rms_um"]
+assert os.path.exists(os.path.join(sw_out, "sweep.json")) and os.path.exists(os.path.join(sw_out, "sweep.html"))
+own = scenario(
+    "own_sweep_base",
+    f'name = "own"\nmodel = {json.dumps(model)}\nduration = 2.0\nmetric_period = 1.0\n[[controllers]]\nkind = "mine"\n',
+)
+own_sweep = scenario(
+    "own_sweep",
+    'name = "own_sweep"\nbase = "own_sweep_base.toml"\nmetric = "rms_um"\n[grid]\n"duration" = [1.5, 2.0]\n',
+)
+t2 = g.sweep(own_sweep, controllers={"mine": PD()})
+assert [row["controller"] for row in t2["rows"]] == ["PyPD", "PyPD"], t2["text"]
+assert all(row["status"] == "ok" for row in t2["rows"]), t2["text"]
+try:
+    g.sweep(os.path.join(tmp, "nowhere.toml"))
+except FileNotFoundError:
+    pass
+else:
+    raise SystemExit("sweep of a missing file did not raise FileNotFoundError")
 
 print(json.dumps({"ok": True, "compared": compared}))

@@ -35,9 +35,10 @@ pub struct Common {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Run foreign controllers (FMUs) in this process, not each run in a worker process of
-    /// its own. Faster to start, but a crash, a hang or a runaway allocation in the FMU's
-    /// code then takes the whole command down, and nothing limits what it may write or send.
+    /// Run foreign controllers (FMUs, Python classes) in this process, not each run in a
+    /// worker process of its own. Faster to start, but a crash, a hang or a runaway
+    /// allocation in their code then takes the whole command down, and nothing limits what
+    /// it may write or send. (A Python class needs the wheel's `gantry-suite` for this.)
     #[arg(long)]
     pub in_process: bool,
     /// Wall time (s) a foreign controller's run may take before its worker is killed
@@ -275,6 +276,10 @@ pub enum Command {
     /// harness::run::isolate).
     #[command(name = "__worker", hide = true)]
     Worker,
+    /// Describes a `kind = "python"` entry from inside Python (the suite starts it itself;
+    /// see src/python_kind.rs).
+    #[command(name = "__describe", hide = true)]
+    Describe,
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
     Review {

@@ -63,6 +63,7 @@ fn write_out(to: &mut impl std::io::Write, args: std::fmt::Arguments<'_>) {
 pub mod cli;
 mod cmd;
 mod exit;
+pub mod python_kind;
 
 pub use exit::ExitCode;
 
@@ -293,6 +294,21 @@ pub fn main_from(args: Vec<std::ffi::OsString>, worker: Option<(PathBuf, Vec<Str
     run_args(Registry::builtin(), Defaults::of_this_checkout(), args, worker)
 }
 
+/// As [`main_from`], with `registry`'s kinds: the wheel's command line brings its own
+/// `python` kind (the one that imports the class) where the class runs in this process.
+pub fn main_from_registry(
+    registry: Registry,
+    args: Vec<std::ffi::OsString>,
+    worker: Option<(PathBuf, Vec<String>)>,
+) -> ExitCode {
+    run_args(registry, Defaults::of_this_checkout(), args, worker)
+}
+
+/// Whether this command line runs inside Python (the wheel's: its workers are Python).
+pub(crate) fn runs_in_python() -> bool {
+    WORKER.get().is_some()
+}
+
 fn run_args(
     mut registry: Registry,
     defaults: Defaults,
@@ -304,6 +320,9 @@ fn run_args(
     }
     if !registry.contains(fmu_controller::KIND) {
         fmu_controller::register(&mut registry);
+    }
+    if !registry.contains(python_kind::KIND) {
+        python_kind::register_described(&mut registry, WORKER.get().cloned());
     }
     let cli = match cli::Cli::try_parse_from(args) {
         Ok(c) => c,

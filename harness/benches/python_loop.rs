@@ -59,6 +59,13 @@ fn main() {
                 "  pure-Python loop, official mujoco, the same work:               {pure:.3} µs   ({:.1}× the harness with the Python step)",
                 pure / python
             );
+            let (here, worker) = (us("kind_in_process"), us("kind_worker"));
+            println!("  the same class as kind = \"python\" in a scenario file:");
+            println!("    run by the Python API, in process:                           {here:.3} µs");
+            println!(
+                "    run by the command line, in its worker process:              {worker:.3} µs   ({:.2}× in process)",
+                worker / here
+            );
         }
         Ok(o) => println!("python step: failed: {}", String::from_utf8_lossy(&o.stderr)),
         Err(e) => println!("python step: skipped ({py}: {e})"),

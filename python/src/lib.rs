@@ -19,6 +19,7 @@ use rust_ctrl::tick::TickCore;
 use rust_ctrl::{Controller as RController, DeadZone as RDeadZone, Norms};
 
 mod cli;
+mod kind;
 mod suite;
 
 fn err(e: impl std::fmt::Display) -> PyErr {
@@ -313,6 +314,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(s_f, m)?)?;
     m.add_function(wrap_pyfunction!(suite::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(suite::check_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::sweep_file, m)?)?;
     m.add_function(wrap_pyfunction!(suite::scenario_info, m)?)?;
     m.add_function(wrap_pyfunction!(cli::cli_main, m)?)?;
     Ok(())

@@ -43,12 +43,12 @@ fn default_model() -> PathBuf {
 }
 
 /// What stopped a Python controller's run: the tick's time and the Python error.
-struct Failure {
-    t: f64,
-    err: PyErr,
+pub(crate) struct Failure {
+    pub(crate) t: f64,
+    pub(crate) err: PyErr,
 }
 
-type FailureSlot = Arc<Mutex<Option<Failure>>>;
+pub(crate) type FailureSlot = Arc<Mutex<Option<Failure>>>;
 
 /// A Python object as a registry entry (see the module comment).
 pub struct PyPlan {
@@ -67,43 +67,49 @@ impl PyPlan {
         failure: FailureSlot,
         stop: Arc<AtomicBool>,
     ) -> Result<Self, BuildError> {
-        let b = obj.bind(py);
-        if !b.getattr("step").is_ok_and(|s| s.is_callable()) {
-            return Err(BuildError::Other(format!(
-                "the Python controller '{name}' has no method step(t, x_d, v_d, a_d, x, v)"
-            )));
-        }
-        let mut names: Vec<&'static str> = vec![];
-        if let Ok(est) = b.getattr("estimates") {
-            let d = est
-                .call0()
-                .map_err(|e| BuildError::Other(format!("{name}.estimates(): {e}")))?;
-            let d = d
-                .downcast::<PyDict>()
-                .map_err(|_| BuildError::Other(format!("{name}.estimates() must return a dict of name → float")))?;
-            for k in d.keys() {
-                let k: String = k
-                    .extract()
-                    .map_err(|_| BuildError::Other(format!("{name}.estimates(): its keys must be names (str)")))?;
-                // The Controller trait names its estimates for the whole run ('static): the
-                // names of a controller plan live as long as the process, a few bytes each.
-                names.push(Box::leak(k.into_boxed_str()));
-            }
-            if names.len() > MAX_THETA {
-                return Err(BuildError::Other(format!(
-                    "{name}.estimates(): {} estimates, at most {MAX_THETA}",
-                    names.len()
-                )));
-            }
-        }
+        let theta_names = estimate_names(obj.bind(py), name)?;
         Ok(Self {
             obj,
             name: name.into(),
-            theta_names: Box::leak(names.into_boxed_slice()),
+            theta_names,
             failure,
             stop,
         })
     }
+}
+
+/// Checks that `b` has `step`, and reads its estimates' names from `estimates()` (none
+/// without one): what the suite needs of a Python controller before its runs.
+pub(crate) fn estimate_names(b: &Bound<'_, PyAny>, name: &str) -> Result<&'static [&'static str], BuildError> {
+    if !b.getattr("step").is_ok_and(|s| s.is_callable()) {
+        return Err(BuildError::Other(format!(
+            "the Python controller '{name}' has no method step(t, x_d, v_d, a_d, x, v)"
+        )));
+    }
+    let mut names: Vec<&'static str> = vec![];
+    if let Ok(est) = b.getattr("estimates") {
+        let d = est
+            .call0()
+            .map_err(|e| BuildError::Other(format!("{name}.estimates(): {e}")))?;
+        let d = d
+            .downcast::<PyDict>()
+            .map_err(|_| BuildError::Other(format!("{name}.estimates() must return a dict of name → float")))?;
+        for k in d.keys() {
+            let k: String = k
+                .extract()
+                .map_err(|_| BuildError::Other(format!("{name}.estimates(): its keys must be names (str)")))?;
+            // The Controller trait names its estimates for the whole run ('static): the
+            // names of a controller plan live as long as the process, a few bytes each.
+            names.push(Box::leak(k.into_boxed_str()));
+        }
+        if names.len() > MAX_THETA {
+            return Err(BuildError::Other(format!(
+                "{name}.estimates(): {} estimates, at most {MAX_THETA}",
+                names.len()
+            )));
+        }
+    }
+    Ok(Box::leak(names.into_boxed_slice()))
 }
 
 impl Plan for PyPlan {
@@ -131,7 +137,26 @@ pub struct PyController {
 }
 
 impl PyController {
-    fn fail(&self, t: f64, err: PyErr) -> Output {
+    /// `obj` under `name`, its estimates named `theta_names` (as [`estimate_names`] read
+    /// them); what stops its run goes into `failure`.
+    pub(crate) fn new(
+        obj: Py<PyAny>,
+        name: String,
+        theta_names: &'static [&'static str],
+        failure: FailureSlot,
+        stop: Arc<AtomicBool>,
+    ) -> Self {
+        Self {
+            obj,
+            name,
+            theta_names,
+            failure,
+            stop,
+            ticks: 0,
+        }
+    }
+
+    pub(crate) fn fail(&self, t: f64, err: PyErr) -> Output {
         let mut slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
         if slot.is_none() {
             *slot = Some(Failure { t, err });
@@ -275,6 +300,8 @@ fn registry(
         })
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     }
+    // `kind = "python"` entries, unless an object took that key (`controller=obj` does).
+    crate::kind::register(&mut r);
     Ok(r)
 }
 
@@ -551,7 +578,11 @@ pub fn check_spec<'py>(
     let stop = Arc::new(AtomicBool::new(false));
     let pys = python_controllers(controllers.as_ref())?;
     let ctx = Context::new(registry(py, &pys, &failure, &stop)?, default_model());
-    let s = Spec::load(&spec, &ctx).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    // Loaded with the GIL released: scenarios may be built on other threads, and a Python
+    // kind's take the GIL.
+    let s = py
+        .allow_threads(|| Spec::load(&spec, &ctx))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let opts = RunOptions {
         logging: None,
         pool: None,
@@ -702,5 +733,55 @@ pub fn scenario_info<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py,
         cs.append(x)?;
     }
     d.set_item("controllers", cs)?;
+    Ok(d)
+}
+
+/// Runs a parameter sweep; see the Python wrapper `gantry_ctrl.sweep`.
+#[pyfunction]
+#[pyo3(name = "sweep", signature = (file, controllers = None, out = None))]
+pub fn sweep_file<'py>(
+    py: Python<'py>,
+    file: PathBuf,
+    controllers: Option<Bound<'py, PyDict>>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    must_exist(&file)?;
+    let failure: FailureSlot = Arc::new(Mutex::new(None));
+    let stop = Arc::new(AtomicBool::new(false));
+    let pys = python_controllers(controllers.as_ref())?;
+    let ctx = Context::new(registry(py, &pys, &failure, &stop)?, default_model());
+    let w = |e: HarnessError| PyValueError::new_err(e.to_string());
+    if let Some(dir) = &out {
+        // As the command line: an unwritable folder stops it before anything is read.
+        output::prepare_out_dir(dir).map_err(w)?;
+    }
+    // The rows are built on rayon's threads, and a Python kind's rows take the GIL.
+    let plan = py
+        .allow_threads(|| harness::sweep::Plan::load(&file, &ctx))
+        .map_err(w)?;
+    let opts = RunOptions {
+        logging: None,
+        pool: None,
+        in_place: true,
+        stop: &stop,
+        ..RunOptions::default()
+    };
+    let table = plan.run(None, &opts, &|_| {}).map_err(|err| raise(py, err, &failure))?;
+    if let Some(k) = failure.lock().unwrap_or_else(|p| p.into_inner()).take()
+        && k.err.is_instance_of::<PyKeyboardInterrupt>(py)
+    {
+        return Err(k.err);
+    }
+    let d = PyDict::new(py);
+    let files = PyList::empty(py);
+    if let Some(dir) = &out {
+        for f in table.write(dir).map_err(w)? {
+            files.append(f.display().to_string())?;
+        }
+    }
+    let json = serde_json::to_string(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    d.set_item("json", json)?;
+    d.set_item("text", table.summary())?;
+    d.set_item("files", files)?;
     Ok(d)
 }

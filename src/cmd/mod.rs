@@ -154,6 +154,7 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
         ),
         Command::ExportFmu { scenario, out } => export_fmu::run(&scenario, &out, env),
         Command::Worker => Ok(ExitCode::from(harness::run::isolate::serve(&env.ctx, env.stop))),
+        Command::Describe => Ok(ExitCode::from(crate::python_kind::serve_describe(&env.ctx.registry))),
     }
 }
 
@@ -179,7 +180,7 @@ impl Drop for Running {
 
 /// Where the foreign controllers' runs go, from `--in-process`, `--run-timeout`,
 /// `--run-memory` and `--grace` (which also sets the grace period of in-process runs):
-/// a worker process per FMU run, unless `--in-process`.
+/// a worker process per FMU or Python run, unless `--in-process`.
 pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
     let grace = match common.grace {
         Some(g) if !(g.is_finite() && g >= 0.0) => {
@@ -199,8 +200,16 @@ pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
         return Ok(None);
     }
     let (program, args) = crate::worker_program()?;
-    let mut iso = Isolation::new(program, &[fmu_controller::KIND]);
+    let mut iso = Isolation::new(program, &[fmu_controller::KIND, crate::python_kind::KIND]);
     iso.args = args;
+    if !crate::runs_in_python() {
+        // The cargo-built binary: a Python class's workers are a Python with the wheel.
+        iso.program_of = Some(|kind| {
+            (kind == crate::python_kind::KIND)
+                .then(|| crate::python_kind::program(None).ok())
+                .flatten()
+        });
+    }
     iso.timeout = common.run_timeout;
     if let Some(mb) = common.run_memory {
         iso.memory = Some(mb << 20);

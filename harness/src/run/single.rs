@@ -91,6 +91,12 @@ impl std::fmt::Debug for RunOptions<'_> {
     }
 }
 
+/// A program and its first arguments.
+pub type Program = (PathBuf, Vec<String>);
+
+/// The worker program of a kind, where another program than the suite's serves it.
+pub type ProgramOf = fn(&str) -> Option<Program>;
+
 /// Which kinds run in a worker, and the worker's limits.
 #[derive(Clone, Debug)]
 pub struct Isolation {
@@ -109,6 +115,10 @@ pub struct Isolation {
     pub grace: Duration,
     /// Whether the worker restricts its writes and network (Landlock, seccomp).
     pub sandbox: bool,
+    /// The worker program of a kind whose runs another program serves (`python`: a Python
+    /// with the suite's wheel, `PYTHON -m gantry_ctrl.cli`); none, or `None` for the kind:
+    /// [`Isolation::program`].
+    pub program_of: Option<ProgramOf>,
 }
 
 impl Isolation {
@@ -122,7 +132,15 @@ impl Isolation {
             memory: Some(DEFAULT_MEMORY),
             grace: DEFAULT_GRACE,
             sandbox: true,
+            program_of: None,
         }
+    }
+
+    /// The program and its first arguments that serve `kind`'s workers.
+    pub fn worker_of(&self, kind: &str) -> Program {
+        self.program_of
+            .and_then(|f| f(kind))
+            .unwrap_or_else(|| (self.program.clone(), self.args.clone()))
     }
 
     /// Whether a controller of `kind` runs in a worker.

@@ -22,6 +22,8 @@ official ``mujoco`` package with them exactly as the native harness does.
 """
 from __future__ import annotations
 
+import json
+
 from typing import Any, Dict, Optional
 
 try:  # The official package ships the MuJoCo library the harness links: load it first.
@@ -47,6 +49,7 @@ __all__ = [
     "install_callback",
     "run_scenario",
     "check",
+    "sweep",
     "GantryWarning",
     "ModelWarning",
     "Assumption2Warning",
@@ -267,6 +270,25 @@ def check(
     )
     r["runs"] = [_result(x) for x in r["runs"]]
     return r
+
+
+def sweep(
+    file: str,
+    controllers: Optional[Dict[str, Any]] = None,
+    out: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Runs a parameter sweep file, as ``gantry-suite sweep FILE`` does, its rows one after
+    another in this process; its base scenario names each Python controller of
+    ``controllers`` by its key (``kind = "mine"``), and ``kind = "python"`` entries work as
+    on the command line (here, in this process). Returns ``{"metric": str, "params": [...],
+    "rows": [...], "text": str, "files": [...]}``: each row has ``row``, ``controller``,
+    ``params`` (the swept values by key), ``status`` (``"ok"`` or what stopped the run) and
+    ``metrics``. ``out`` writes sweep.csv, sweep.json, sweep.html and the metric's plot there."""
+    r = _native.sweep(str(file), controllers, None if out is None else str(out))
+    table = json.loads(r["json"])
+    table["text"] = r["text"]
+    table["files"] = r["files"]
+    return table
 
 
 def _run_official(path: str, controller_name: str, mode: str, substeps: Optional[int]) -> Dict[str, Any]:

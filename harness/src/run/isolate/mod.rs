@@ -48,12 +48,19 @@ use crate::setup::scenario::{self, ScenarioFile};
 /// The hidden first argument that makes the suite's program a worker.
 pub const WORKER_ARG: &str = "__worker";
 
+/// The job's and the reply's format: the harness's version and the format's own number. A
+/// worker is another program where the controller is Python's (the wheel's command line),
+/// which may come from another build than the suite that starts it.
+const PROTOCOL: &str = concat!(env!("CARGO_PKG_VERSION"), "/2");
+
 pub use crate::run::single::{DEFAULT_GRACE, DEFAULT_MEMORY, Isolation};
 
 /// What the parent sends: everything the worker needs to rebuild the experiment and run one
 /// of its controllers.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Job {
+    /// [`PROTOCOL`], first, so that a worker of another build says so rather than misreads.
+    protocol: String,
     scenario: PathBuf,
     text: String,
     file: String,
@@ -126,6 +133,7 @@ pub fn run_in_worker(
     let mut write_dirs = vec![tmp.clone()];
     write_dirs.extend(opts.logging.map(|l| l.dir.clone()));
     let job = Job {
+        protocol: PROTOCOL.into(),
         scenario: e.path.clone(),
         text: e.text.clone(),
         file,
@@ -142,7 +150,8 @@ pub fn run_in_worker(
         write_dirs,
     };
     let timeout = iso.timeout.or(e.file.run_timeout);
-    let (r, unfinished) = watch(iso, &job, &tmp, timeout, opts.stop);
+    let program = iso.worker_of(&e.controllers[index].kind);
+    let (r, unfinished) = watch(iso, &program, &job, &tmp, timeout, opts.stop);
     let _ = std::fs::remove_dir_all(&tmp);
     match (r, opts.logging) {
         (Err(HarnessError::RunFailed(mut f)), Some(l)) if unfinished => {
@@ -182,6 +191,7 @@ struct Ended {
 /// worker ended without finishing (killed, crashed: its log is cut short).
 fn watch(
     iso: &Isolation,
+    program: &(PathBuf, Vec<String>),
     job: &Job,
     tmp: &std::path::Path,
     timeout: Option<f64>,
@@ -191,8 +201,8 @@ fn watch(
         Ok(b) => b,
         Err(err) => return (Err(failed(RunStatus::Error, format!("worker job: {err}"))), false),
     };
-    let spawned = Command::new(&iso.program)
-        .args(&iso.args)
+    let spawned = Command::new(&program.0)
+        .args(&program.1)
         .arg(WORKER_ARG)
         .env("TMPDIR", tmp)
         .stdin(Stdio::piped())
@@ -203,7 +213,7 @@ fn watch(
         Ok(c) => c,
         Err(err) => {
             let e = HarnessError::Read {
-                path: iso.program.clone(),
+                path: program.0.clone(),
                 err,
             };
             return (Err(e), false);
@@ -473,11 +483,20 @@ fn read_reply(r: &mut impl Read) -> Option<Reply> {
 /// `stop` is set by a signal.
 pub fn serve(ctx: &Context, stop: &AtomicBool) -> u8 {
     let mut bytes = vec![];
-    let job: Job = match std::io::stdin()
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())
-        .and_then(|_| postcard::from_bytes(&bytes).map_err(|e| e.to_string()))
+    let read = std::io::stdin().read_to_end(&mut bytes).map_err(|e| e.to_string());
+    if read.is_ok()
+        && let Ok((theirs, _)) = postcard::take_from_bytes::<String>(&bytes)
+        && theirs != PROTOCOL
     {
+        let reply = Reply::SetUp(format!(
+            "the worker ({}) is of another build than the suite that started it (its job format {theirs}, the worker's {PROTOCOL}): install the wheel built from the same checkout",
+            std::env::current_exe()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ));
+        return u8::from(write_reply(&mut std::io::stdout().lock(), reply).is_err()) * 2;
+    }
+    let job: Job = match read.and_then(|_| postcard::from_bytes(&bytes).map_err(|e| e.to_string())) {
         Ok(j) => j,
         Err(e) => {
             eprintln!(
