@@ -116,9 +116,46 @@ fn main() {
         );
     }
     println!(
-        "  FMI 2.0 (pd.fmu)  isolated run:    worker {:.3} µs/tick, in process {:.3} µs/tick: {:.3}x (the whole 20 s run, start-up and reply included)",
+        "  FMI 2.0 (pd.fmu)  isolated run:    worker {:.3} µs/tick, in process {:.3} µs/tick: {:.3}x (the whole 20 s run, start-up and reply included; in process here is a warm process, its 8th run)",
         us(&worker),
         us(&here),
         median(worker.clone()) / median(here.clone())
+    );
+    // As a user runs it: the command line on a scenario of pd.fmu alone, a fresh process
+    // each time, with and without `--in-process`.
+    let dir = std::env::temp_dir().join(format!("gantry-bench-fmu-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("pd_fmu.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "name = \"pd_fmu\"\nmodel = {:?}\n[[controllers]]\nkind = \"fmu\"\nname = \"PD-FMU\"\npath = {:?}\nparameters = {{ k_p = 1.0e4, k_d = 200.0, k_ff = 1.0, e_n = 1.55 }}\n",
+            root.join("models/gantry.xml").display().to_string(),
+            root.join("examples/fmu/pd.fmu").display().to_string()
+        ),
+    )
+    .unwrap();
+    let command = |extra: &[&str]| {
+        let t0 = Instant::now();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+            .args(["run", scenario.to_str().unwrap(), "--no-mcap", "--out"])
+            .arg(dir.join("out"))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        t0.elapsed().as_secs_f64() / ticks
+    };
+    let (mut cmd_here, mut cmd_worker) = (vec![], vec![]);
+    for _ in 0..7 {
+        cmd_worker.push(command(&[]));
+        cmd_here.push(command(&["--in-process"]));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    println!(
+        "  FMI 2.0 (pd.fmu)  the command:     `run` {:.3} µs/tick, `run --in-process` {:.3} µs/tick: {:.3}x (a fresh process each, everything included)",
+        us(&cmd_worker),
+        us(&cmd_here),
+        median(cmd_worker.clone()) / median(cmd_here.clone())
     );
 }

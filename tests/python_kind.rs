@@ -1,7 +1,8 @@
 //! `kind = "python"` in scenario files (src/python_kind.rs): the command line's `run`,
 //! `check --baseline` and `sweep` run a Python class like any kind, in a worker process of
 //! a Python with the suite's wheel, contained like an FMU (a raising, a crashing and a
-//! hanging class fail only their runs; the sandbox holds for Python code too). Entries that
+//! hanging class fail only their runs; the sandbox holds for Python code too; what a class
+//! prints cannot mix with the worker's reply). Entries that
 //! cannot work are refused before anything runs, exit 2, naming the key.
 //!
 //! The runs need `$GANTRY_PYTHON` (or python3) with the wheel: skipped, saying so, without
@@ -169,6 +170,30 @@ fn a_python_class_runs_through_run_check_baseline_and_sweep() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(t.contains("PD-Py") && t.contains("baseline"), "{t}");
+    // A halved gain (`--params` reaches the class's keyword arguments) fails the gate,
+    // naming the metric that got worse.
+    let halved = d.join("halved");
+    let o = run_with(
+        Some(&py),
+        &[
+            "check",
+            spec.to_str().unwrap(),
+            "--no-mcap",
+            "--out",
+            halved.to_str().unwrap(),
+            "--baseline",
+            first.to_str().unwrap(),
+            "--params",
+            "python.k_p=5e3",
+        ],
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    let worse = t
+        .lines()
+        .find(|l| l.contains("PD-Py") && l.contains("rms_um") && l.contains("FAIL"))
+        .unwrap_or_else(|| panic!("no failing rms_um line for PD-Py in {t}"));
+    println!("{worse}");
     // And a sweep over its keyword arguments.
     let sw = d.join("sweep");
     let o = run_with(
@@ -228,6 +253,11 @@ class Connects(PD):
         socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         return 0.0
 
+class Chatty(PD):
+    def step(self, t, x_d, v_d, a_d, x, v):
+        print(f"t = {t}")  # goes to the worker's stderr, never into its reply
+        return super().step(t, x_d, v_d, a_d, x, v)
+
 class Writes(PD):
     def __init__(self, where=""):
         super().__init__()
@@ -253,6 +283,7 @@ fn a_raising_crashing_or_hanging_class_fails_only_its_run_and_is_sandboxed() {
             ("CRASH", "Crashes", ""),
             ("HANG", "Hangs", ""),
             ("NET", "Connects", ""),
+            ("CHATTY", "Chatty", ""),
             ("WRITE", "Writes", &writes),
         ],
     );
@@ -274,6 +305,10 @@ fn a_raising_crashing_or_hanging_class_fails_only_its_run_and_is_sandboxed() {
     assert!(start.elapsed() < Duration::from_secs(60), "{:?}", start.elapsed());
     let r = runs(&out);
     assert_eq!(record(&r, "PD")["status"], "ok");
+    // A class that prints on every tick runs as the PD it is.
+    let chatty = record(&r, "CHATTY");
+    assert_eq!(chatty["status"], "ok", "{chatty}");
+    assert_eq!(chatty["rms_um"], record(&r, "PD")["rms_um"]);
     let raise = record(&r, "RAISE");
     assert_eq!(raise["status"], "error", "{raise}");
     assert_eq!(raise["step"], 2500, "{raise}");

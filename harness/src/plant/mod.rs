@@ -29,7 +29,7 @@ pub mod variant;
 
 pub use closed_loop::{AxisLoop, NEVER_STOP};
 pub use settings::{LoopSpec, MAX_STEPS, MAX_WINDOW, X_SEED_SALT, XLoopSpec};
-pub use sink::{NoSink, Pose, TickSink};
+pub use sink::{NoSink, Pose, Tee, TickSink};
 pub use stepped::{AxisSignals, PlantOutputs, SteppedPlant};
 pub use trace::{MassRange, RunResult, Saturation, TRACE_CAP, ThetaExtent, Tick, XResult, XTick};
 

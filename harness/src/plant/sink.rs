@@ -43,6 +43,29 @@ impl TickSink for NoSink {
     }
 }
 
+/// Two sinks, each tick to both: the first also takes the poses (an MCAP log), the second
+/// only the ticks (a worker streaming its ticks to the suite, `run::isolate`).
+#[derive(Debug)]
+pub struct Tee<'a, A, B>(pub &'a mut A, pub &'a mut B);
+
+impl<A: TickSink, B: TickSink> TickSink for Tee<'_, A, B> {
+    #[inline]
+    fn tick(&mut self, k: usize, tick: &Tick) -> Result<(), HarnessError> {
+        self.0.tick(k, tick)?;
+        self.1.tick(k, tick)
+    }
+    fn pose_every(&self) -> usize {
+        self.0.pose_every()
+    }
+    fn poses(&mut self, k: usize, bodies: &[Pose], tool: Option<Pose>) -> Result<(), HarnessError> {
+        self.0.poses(k, bodies, tool)
+    }
+    #[inline]
+    fn x_tick(&mut self, k: usize, x: &XTick) -> Result<(), HarnessError> {
+        self.0.x_tick(k, x)
+    }
+}
+
 /// The unit quaternion `[w, x, y, z]` of a row-major rotation matrix (as MuJoCo's
 /// `mju_mat2Quat`: the largest of the four candidates' divisors, for accuracy).
 pub(crate) fn mat_to_quat(m: &[f64; 9]) -> [f64; 4] {

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use crate::error::HarnessError;
 use crate::measure::crossaxis::{self, CrossAxis};
-use crate::plant::{AxisLoop, NEVER_STOP, NoSink, RunResult};
+use crate::plant::{AxisLoop, NEVER_STOP, NoSink, RunResult, Tee, TickSink};
 use crate::run::mcaplog::sink::RunEnd;
 use crate::run::mcaplog::{LogExtras, LogHeader, LogOptions, McapSink};
 use crate::run::outcome::{FailedRun, RunOutcome};
@@ -188,6 +188,16 @@ pub type Ran = (RunResult, Option<CrossAxis>, Option<PathBuf>);
 
 /// One run in this process: controller `index` of `e`.
 pub fn run_here(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<Ran, HarnessError> {
+    run_here_with(e, index, opts, &mut NoSink)
+}
+
+/// As [`run_here`], every tick also to `extra` as it happens (a worker's stream of ticks).
+pub fn run_here_with<X: TickSink>(
+    e: &Arc<Experiment>,
+    index: usize,
+    opts: &RunOptions,
+    extra: &mut X,
+) -> Result<Ran, HarnessError> {
     let plan = &e.controllers[index];
     let mut ctrl = plan.build();
     let mut ctrl_x = e.x_axis.as_ref().map(|p| p.build());
@@ -196,7 +206,10 @@ pub fn run_here(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<
     let spec = &e.loop_spec;
     let mut lp = AxisLoop::new(g);
     let (result, log) = match opts.logging {
-        None => (lp.run_axes(spec, ctrl.as_mut(), cx, &mut NoSink, opts.stop)?, None),
+        None => (
+            lp.run_axes(spec, ctrl.as_mut(), cx, &mut Tee(&mut NoSink, extra), opts.stop)?,
+            None,
+        ),
         Some(l) => {
             let path = log_path(l, e, index);
             let header = LogHeader {
@@ -220,7 +233,7 @@ pub fn run_here(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<
                 command_params: e.command_params.clone(),
             };
             let mut sink = McapSink::create_with(&path, &header, l.options, &log_extras(e)?)?;
-            let r = lp.run_axes(spec, ctrl.as_mut(), cx, &mut sink, opts.stop);
+            let r = lp.run_axes(spec, ctrl.as_mut(), cx, &mut Tee(&mut sink, extra), opts.stop);
             let msg = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
             sink.finish(RunEnd::of(&r), &msg)?;
             (r?, Some(path))

@@ -19,14 +19,17 @@
 //! writes only to the run's log folder and its own temporary folder (Landlock), no network
 //! socket (seccomp), killed with its parent.
 //!
-//! The job goes to the worker's stdin and the reply comes from its stdout, both in postcard,
-//! the reply's ticks as their bytes ([`wire`]): the parent gets the worker's ticks bit for bit. The worker
+//! The job goes to the worker's stdin and the reply comes from its stdout (the worker's fd 1
+//! itself goes to its stderr, so that what the controller prints cannot mix with it), both in
+//! postcard, the ticks as their bytes, streamed while the run makes them ([`wire`]): the parent
+//! gets the worker's ticks bit for bit. The worker's side is [`worker`]. The worker
 //! rebuilds the experiment from the scenario file's settings as loaded (`Experiment::file`,
 //! through TOML, which round-trips every f64), the command line's `--params`, the model and
 //! the substeps, with only the controller to run, and checks it got the same controller and
 //! model.
 pub mod sandbox;
 pub mod wire;
+pub mod worker;
 
 use std::io::{Read, Write};
 use std::path::PathBuf;
@@ -37,61 +40,14 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use crate::error::{Failure, HarnessError, RunStatus};
-use crate::measure::crossaxis::CrossAxis;
-use crate::plant::RunResult;
-use crate::plant::model::Substeps;
-use crate::run::mcaplog::LogOptions;
-use crate::run::single::{Logging, Ran, RunOptions, log_path, run_here};
-use crate::setup::experiment::{Context, Experiment, Overrides, ParamOverlay};
-use crate::setup::scenario::{self, ScenarioFile};
+use crate::run::single::{Ran, RunOptions, log_path};
+use crate::setup::experiment::Experiment;
 
-/// The hidden first argument that makes the suite's program a worker.
-pub const WORKER_ARG: &str = "__worker";
-
-/// The job's and the reply's format: the harness's version and the format's own number. A
-/// worker is another program where the controller is Python's (the wheel's command line),
-/// which may come from another build than the suite that starts it.
-const PROTOCOL: &str = concat!(env!("CARGO_PKG_VERSION"), "/2");
+use sandbox::vm_peak;
+use wire::{Job, PROTOCOL, Reply, read_reply};
+pub use worker::{WORKER_ARG, serve};
 
 pub use crate::run::single::{DEFAULT_GRACE, DEFAULT_MEMORY, Isolation};
-
-/// What the parent sends: everything the worker needs to rebuild the experiment and run one
-/// of its controllers.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct Job {
-    /// [`PROTOCOL`], first, so that a worker of another build says so rather than misreads.
-    protocol: String,
-    scenario: PathBuf,
-    text: String,
-    file: String,
-    params: Vec<String>,
-    model: PathBuf,
-    model_sha256: String,
-    substeps: usize,
-    index: usize,
-    controller: String,
-    log_stem: String,
-    log: Option<(PathBuf, usize)>,
-    memory: Option<u64>,
-    sandbox: bool,
-    write_dirs: Vec<PathBuf>,
-}
-
-/// What the worker sends back.
-#[derive(serde::Serialize, serde::Deserialize)]
-enum Reply {
-    Done {
-        result: Box<RunResult>,
-        cross: Option<CrossAxis>,
-        log: Option<PathBuf>,
-        enforced: sandbox::Enforced,
-    },
-    Failed {
-        failure: Failure,
-        peak: Option<u64>,
-    },
-    SetUp(String),
-}
 
 /// A failure with no step.
 fn failed(status: RunStatus, message: String) -> HarnessError {
@@ -448,140 +404,4 @@ fn verdict(end: Ended, iso: &Isolation, timeout: Option<f64>) -> Result<Ran, Har
             ),
         )),
     }
-}
-
-/// Writes the reply: the postcard message's length (u64) and the message, then, for a
-/// finished run, its ticks ([`wire::write_ticks`]).
-fn write_reply(w: &mut impl Write, mut reply: Reply) -> std::io::Result<()> {
-    let ticks = match &mut reply {
-        Reply::Done { result, .. } => std::mem::take(&mut result.trace),
-        _ => vec![],
-    };
-    let msg = postcard::to_allocvec(&reply).map_err(std::io::Error::other)?;
-    w.write_all(&(msg.len() as u64).to_le_bytes())?;
-    w.write_all(&msg)?;
-    wire::write_ticks(w, &ticks)?;
-    w.flush()
-}
-
-/// The reply [`write_reply`] wrote; `None` for a worker that ended without one.
-fn read_reply(r: &mut impl Read) -> Option<Reply> {
-    let mut n = [0u8; 8];
-    r.read_exact(&mut n).ok()?;
-    let mut msg = vec![0u8; u64::from_le_bytes(n).min(1 << 30) as usize];
-    r.read_exact(&mut msg).ok()?;
-    let mut reply: Reply = postcard::from_bytes(&msg).ok()?;
-    let ticks = wire::read_ticks(r)?;
-    if let Reply::Done { result, .. } = &mut reply {
-        result.trace = ticks;
-    }
-    Some(reply)
-}
-
-/// The worker: reads a job on stdin, runs it, writes the reply on stdout; the exit code
-/// (0, or 2 for a job it cannot read). `ctx` is the program's context (its registry);
-/// `stop` is set by a signal.
-pub fn serve(ctx: &Context, stop: &AtomicBool) -> u8 {
-    let mut bytes = vec![];
-    let read = std::io::stdin().read_to_end(&mut bytes).map_err(|e| e.to_string());
-    if read.is_ok()
-        && let Ok((theirs, _)) = postcard::take_from_bytes::<String>(&bytes)
-        && theirs != PROTOCOL
-    {
-        let reply = Reply::SetUp(format!(
-            "the worker ({}) is of another build than the suite that started it (its job format {theirs}, the worker's {PROTOCOL}): install the wheel built from the same checkout",
-            std::env::current_exe()
-                .map(|p| p.display().to_string())
-                .unwrap_or_default()
-        ));
-        return u8::from(write_reply(&mut std::io::stdout().lock(), reply).is_err()) * 2;
-    }
-    let job: Job = match read.and_then(|_| postcard::from_bytes(&bytes).map_err(|e| e.to_string())) {
-        Ok(j) => j,
-        Err(e) => {
-            eprintln!(
-                "error: {WORKER_ARG}: cannot read the job on stdin ({e}); this is the suite's worker, not a command"
-            );
-            return 2;
-        }
-    };
-    let reply = work(ctx, stop, job);
-    let mut stdout = std::io::stdout().lock();
-    if write_reply(&mut stdout, reply).is_err() {
-        return 2;
-    }
-    0
-}
-
-/// One job's run, in this (the worker's) process.
-fn work(ctx: &Context, stop: &AtomicBool, job: Job) -> Reply {
-    let enforced = sandbox::apply(job.memory, &job.write_dirs, job.sandbox);
-    let built = (|| -> Result<Arc<Experiment>, HarnessError> {
-        let mut file: ScenarioFile = scenario::from_toml(&job.file, &job.scenario)?;
-        // Only the controller to run is built (another FMU of the file is not loaded), under
-        // the name the suite gave it.
-        if let Some(mut entry) = file.controllers.get(job.index).cloned() {
-            entry.name = Some(job.controller.clone());
-            file.controllers = vec![entry];
-        }
-        let mut ctx = ctx.clone();
-        ctx.params = job.params.iter().filter_map(|p| ParamOverlay::parse(p).ok()).collect();
-        let over = Overrides {
-            model: Some(job.model.clone()),
-            substeps: Some(Substeps::Count(job.substeps)),
-        };
-        let mut e = Experiment::from_file(file, job.text.clone(), &job.scenario, &ctx, &over)?;
-        e.log_stem = job.log_stem.clone();
-        Ok(Arc::new(e))
-    })();
-    let e = match built {
-        Ok(e) => e,
-        Err(err) => return Reply::SetUp(format!("the worker cannot rebuild the experiment: {err}")),
-    };
-    let same = e.controllers.first().is_some_and(|c| c.name == job.controller) && e.model_sha256 == job.model_sha256;
-    if !same {
-        return Reply::SetUp(format!(
-            "the worker rebuilt another experiment than the suite's (controller {} of '{}')",
-            job.index, job.controller
-        ));
-    }
-    let logging = match job.log {
-        Some((dir, decimate)) => match LogOptions::new(decimate) {
-            Ok(options) => Some(Logging { dir, options }),
-            Err(err) => return Reply::SetUp(err.to_string()),
-        },
-        None => None,
-    };
-    let opts = RunOptions {
-        logging: logging.as_ref(),
-        in_place: true,
-        stop,
-        ..RunOptions::default()
-    };
-    match run_here(&e, 0, &opts) {
-        Ok((result, cross, log)) => Reply::Done {
-            result: Box::new(result),
-            cross,
-            log,
-            enforced,
-        },
-        Err(err) => match Failure::of(&err) {
-            Some(failure) => Reply::Failed {
-                failure,
-                peak: std::fs::read_to_string("/proc/self/status")
-                    .ok()
-                    .and_then(|s| vm_peak(&s)),
-            },
-            None => Reply::SetUp(err.to_string()),
-        },
-    }
-}
-
-/// The peak address space (bytes) of a /proc/PID/status text.
-fn vm_peak(status: &str) -> Option<u64> {
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmPeak:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        .map(|kb| kb * 1024)
 }

@@ -206,3 +206,11 @@ fn no_network() -> bool {
             } == 0
     }
 }
+/// The peak address space (bytes) of a /proc/PID/status text.
+pub fn vm_peak(status: &str) -> Option<u64> {
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmPeak:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .map(|kb| kb * 1024)
+}

@@ -3,7 +3,12 @@
 //! through serde they cost about 20 ms each way; here each tick's zero fields are left out
 //! (a mask says which), and the ticks go in chunks through one buffer. f64s go as their 8
 //! bytes (little-endian): the parent's ticks are the worker's, bit for bit.
-use crate::plant::Tick;
+use std::io::{Read, Write};
+use std::path::PathBuf;
+
+use crate::error::Failure;
+use crate::measure::crossaxis::CrossAxis;
+use crate::plant::{RunResult, Tick};
 use rust_ctrl::interface::{Breakdown, MAX_THETA, Reference, Update};
 
 /// The f64s of a tick, in their order on the wire.
@@ -133,6 +138,94 @@ pub fn write_ticks(w: &mut impl std::io::Write, ticks: &[Tick]) -> std::io::Resu
     Ok(())
 }
 
+/// A run's ticks to the suite as they happen (the worker's extra sink,
+/// [`crate::run::single::run_here_with`]): chunks of [`CHUNK`] ticks, each its length (u64)
+/// and [`put_ticks`]'s bytes, ended by a zero length ([`StreamSink::end`]). The suite reads
+/// and decodes them while the run goes on, so passing them back costs the run little beyond
+/// their encoding. A write that fails (the suite gone) is dropped: the worker ends with it.
+pub struct StreamSink<W: std::io::Write> {
+    w: W,
+    buf: Vec<u8>,
+    in_buf: usize,
+    sent: usize,
+    on: bool,
+}
+
+impl<W: std::io::Write> std::fmt::Debug for StreamSink<W> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StreamSink")
+            .field("sent", &self.sent)
+            .field("on", &self.on)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<W: std::io::Write> StreamSink<W> {
+    /// Streams to `w` if `on`; otherwise only [`StreamSink::end`]'s zero length is written.
+    pub fn new(w: W, on: bool) -> Self {
+        let mut buf = Vec::with_capacity(if on { 8 + CHUNK * TICK_BYTES } else { 8 });
+        buf.extend_from_slice(&[0; 8]);
+        Self {
+            w,
+            buf,
+            in_buf: 0,
+            sent: 0,
+            on,
+        }
+    }
+
+    fn flush_chunk(&mut self) {
+        let len = (self.buf.len() - 8) as u64;
+        self.buf[..8].copy_from_slice(&len.to_le_bytes());
+        let _ = self.w.write_all(&self.buf);
+        self.sent += self.in_buf;
+        self.in_buf = 0;
+        self.buf.truncate(8);
+    }
+
+    /// Sends what is left and the end mark; the ticks streamed, and the writer back.
+    pub fn end(mut self) -> (usize, W) {
+        if self.in_buf > 0 {
+            self.flush_chunk();
+        }
+        let _ = self.w.write_all(&0u64.to_le_bytes());
+        let _ = self.w.flush();
+        (self.sent, self.w)
+    }
+}
+
+impl<W: std::io::Write> crate::plant::TickSink for StreamSink<W> {
+    #[inline]
+    fn tick(&mut self, _k: usize, tick: &Tick) -> Result<(), crate::error::HarnessError> {
+        if self.on {
+            put_ticks(&mut self.buf, std::slice::from_ref(tick));
+            self.in_buf += 1;
+            if self.in_buf == CHUNK {
+                self.flush_chunk();
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reads what a [`StreamSink`] wrote, to its end mark; `None` where `r` ends early or holds
+/// something else.
+pub fn read_stream(r: &mut impl std::io::Read) -> Option<Vec<Tick>> {
+    let mut ticks = vec![];
+    let mut buf = vec![0u8; CHUNK * TICK_BYTES];
+    loop {
+        let mut len = [0u8; 8];
+        r.read_exact(&mut len).ok()?;
+        let len = u64::from_le_bytes(len) as usize;
+        if len == 0 {
+            return Some(ticks);
+        }
+        let chunk = buf.get_mut(..len)?;
+        r.read_exact(chunk).ok()?;
+        take_ticks(chunk, &mut ticks)?;
+    }
+}
+
 /// Reads what [`write_ticks`] wrote; `None` where `r` ends early or holds something else.
 pub fn read_ticks(r: &mut impl std::io::Read) -> Option<Vec<Tick>> {
     let mut n = [0u8; 8];
@@ -149,6 +242,96 @@ pub fn read_ticks(r: &mut impl std::io::Read) -> Option<Vec<Tick>> {
         take_ticks(chunk, &mut ticks)?;
     }
     (ticks.len() == n).then_some(ticks)
+}
+
+/// The job's and the reply's format: the harness's version and the format's own number. A
+/// worker is another program where the controller is Python's (the wheel's command line),
+/// which may come from another build than the suite that starts it.
+pub const PROTOCOL: &str = concat!(env!("CARGO_PKG_VERSION"), "/2");
+
+/// What the parent sends: everything the worker needs to rebuild the experiment and run one
+/// of its controllers.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub(crate) struct Job {
+    /// [`PROTOCOL`], first, so that a worker of another build says so rather than misreads.
+    pub(crate) protocol: String,
+    pub(crate) scenario: PathBuf,
+    pub(crate) text: String,
+    pub(crate) file: String,
+    pub(crate) params: Vec<String>,
+    pub(crate) model: PathBuf,
+    pub(crate) model_sha256: String,
+    pub(crate) substeps: usize,
+    pub(crate) index: usize,
+    pub(crate) controller: String,
+    pub(crate) log_stem: String,
+    pub(crate) log: Option<(PathBuf, usize)>,
+    pub(crate) memory: Option<u64>,
+    pub(crate) sandbox: bool,
+    pub(crate) write_dirs: Vec<PathBuf>,
+}
+
+/// What the worker sends back.
+// One reply per run, moved once: its variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(serde::Serialize, serde::Deserialize)]
+pub(crate) enum Reply {
+    Done {
+        result: Box<RunResult>,
+        cross: Option<CrossAxis>,
+        log: Option<PathBuf>,
+        enforced: super::sandbox::Enforced,
+        /// The trace went ahead of the reply, tick by tick as the run made them
+        /// ([`wire::StreamSink`]); otherwise (a decimated trace) it follows the message.
+        streamed: bool,
+    },
+    Failed {
+        failure: Failure,
+        peak: Option<u64>,
+    },
+    SetUp(String),
+}
+
+/// Writes the reply, after the stream of ticks has ended: the postcard message's length
+/// (u64) and the message, then, for a finished run whose ticks were not streamed, its ticks
+/// ([`write_ticks`]).
+pub(crate) fn write_reply(w: &mut impl Write, mut reply: Reply) -> std::io::Result<()> {
+    let ticks = match &mut reply {
+        Reply::Done { result, .. } => std::mem::take(&mut result.trace),
+        _ => vec![],
+    };
+    let msg = postcard::to_allocvec(&reply).map_err(std::io::Error::other)?;
+    w.write_all(&(msg.len() as u64).to_le_bytes())?;
+    w.write_all(&msg)?;
+    write_ticks(w, &ticks)?;
+    w.flush()
+}
+
+/// The reply [`write_reply`] wrote, after the ticks the worker streamed during its run;
+/// `None` for a worker that ended without one.
+pub(crate) fn read_reply(r: &mut impl Read) -> Option<Reply> {
+    let streamed = read_stream(r)?;
+    let mut n = [0u8; 8];
+    r.read_exact(&mut n).ok()?;
+    let mut msg = vec![0u8; u64::from_le_bytes(n).min(1 << 30) as usize];
+    r.read_exact(&mut msg).ok()?;
+    let mut reply: Reply = postcard::from_bytes(&msg).ok()?;
+    let ticks = read_ticks(r)?;
+    if let Reply::Done {
+        result, streamed: s, ..
+    } = &mut reply
+    {
+        if *s {
+            // Every tick of the run, as the trace of an undecimated run holds them.
+            if streamed.len() != result.steps {
+                return None;
+            }
+            result.trace = streamed;
+        } else {
+            result.trace = ticks;
+        }
+    }
+    Some(reply)
 }
 
 #[cfg(test)]
