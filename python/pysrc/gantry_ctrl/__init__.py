@@ -22,8 +22,7 @@ official ``mujoco`` package with them exactly as the native harness does.
 """
 from __future__ import annotations
 
-import json
-
+import json as _json
 from typing import Any, Dict, Optional
 
 try:  # The official package ships the MuJoCo library the harness links: load it first.
@@ -285,7 +284,7 @@ def sweep(
     ``params`` (the swept values by key), ``status`` (``"ok"`` or what stopped the run) and
     ``metrics``. ``out`` writes sweep.csv, sweep.json, sweep.html and the metric's plot there."""
     r = _native.sweep(str(file), controllers, None if out is None else str(out))
-    table = json.loads(r["json"])
+    table = _json.loads(r["json"])
     table["text"] = r["text"]
     table["files"] = r["files"]
     return table
