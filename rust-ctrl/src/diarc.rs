@@ -163,13 +163,33 @@ pub struct Faults {
     pub no_covariance_limit: bool,
     /// The condition monitor checks only the newer of the two inputs a sample spans.
     pub monitor_newer_only: bool,
+    // Defects of the kind a single-token mutant is not, each moving C3's figures by less
+    // than the specs' margins (issue 33); `rust-ctrl/tests/differential.rs` catches them.
+    /// The regression's velocity columns taken at t_k (the backward difference) where the
+    /// sample is at t_{k−1} (the central difference).
+    pub velocity_at_t_k: bool,
+    /// Only the friction column S_f(ẋ) taken at t_k: one column at the wrong sample time.
+    pub friction_column_at_t_k: bool,
+    /// The filter (26)-(29) advanced twice per sample.
+    pub filter_twice: bool,
+    /// The newer input counted for both halves of a sample (the older one dropped).
+    pub newer_input_twice: bool,
+    /// (18) integrated before the law uses d̂_c (the order within a tick): w_da2 takes
+    /// this tick's `γ·s` at once instead of from the next tick on.
+    pub adapt_before_law: bool,
 }
 
 impl Faults {
     /// Whether a defect acts on the regressor.
     #[inline]
     fn in_regression(self) -> bool {
-        self.regressor_sign || self.sign_friction
+        self.regressor_sign || self.sign_friction || self.friction_column_at_t_k
+    }
+
+    /// Whether a defect acts on the sample itself.
+    #[inline]
+    fn in_sample(self) -> bool {
+        self.velocity_at_t_k || self.newer_input_twice
     }
 
     /// Whether a defect acts on the inverse (4).
@@ -240,14 +260,29 @@ impl Diarc {
         (*self.ls.theta()).into()
     }
 
-    /// The regressor's defects: the sign of −ẋ, or sign(ẋ) in place of S_f(ẋ).
+    /// The regressor's defects: the sign of −ẋ, sign(ẋ) in place of S_f(ẋ), or S_f at t_k.
     #[cold]
-    fn faulty_regression(phi: &mut SVector<f64, 6>, sample: &Sample, f: Faults) {
+    fn faulty_regression(phi: &mut SVector<f64, 6>, sample: &Sample, f: Faults, ts: f64) {
         if f.regressor_sign {
             phi[0] = -phi[0];
         }
         if f.sign_friction {
             phi[1] = -sign(sample.xdot);
+        }
+        if f.friction_column_at_t_k {
+            // The backward difference (q_k − q_{k−1})/Ts = central + Ts·ẍ/2.
+            phi[1] = -s_f(sample.xdot + 0.5 * ts * sample.xddot);
+        }
+    }
+
+    /// The sample's defects: its velocity at t_k, or the newer input twice.
+    #[cold]
+    fn faulty_sample(sample: &mut Sample, f: Faults, ts: f64) {
+        if f.velocity_at_t_k {
+            sample.xdot += 0.5 * ts * sample.xddot;
+        }
+        if f.newer_input_twice {
+            sample.u[1] = sample.u[0];
         }
     }
 
@@ -310,13 +345,20 @@ impl Controller for Diarc {
         // (1) Estimation with the sample completed by this position.
         let mut update = Update::None;
         let faults = self.faults;
-        if let Some(sample) = self.diff.push_position(input.measured.x) {
+        if let Some(mut sample) = self.diff.push_position(input.measured.x) {
+            if faults.in_sample() {
+                Self::faulty_sample(&mut sample, faults, self.p.ts);
+            }
             let (mut phi, side) = Self::regression(&sample);
             if faults.in_regression() {
-                Self::faulty_regression(&mut phi, &sample, faults);
+                Self::faulty_regression(&mut phi, &sample, faults, self.p.ts);
             }
             let older_sure = sample.sure[1] || faults.monitor_newer_only;
             let sure = faults.monitor_ignored || (sample.sure[0] && older_sure && self.ls.speed_ok(sample.xdot));
+            #[cfg(any(test, feature = "faults"))]
+            if faults.filter_twice {
+                self.ls.filter_only(&phi, sample.xddot, sure);
+            }
             if !faults.frozen && self.ls.push(&phi, sample.xddot, sure) {
                 update = side;
             }
@@ -325,6 +367,14 @@ impl Controller for Diarc {
 
         // (2) The control law (12), (14) and the inverse (4)-(6).
         let mut terms = self.law.terms(input, th[0], th[1], 0.0);
+        #[cfg_attr(not(any(test, feature = "faults")), allow(unused_mut))]
+        let mut adapt = !faults.frozen;
+        #[cfg(any(test, feature = "faults"))]
+        if faults.adapt_before_law {
+            self.law.adapt(terms.s);
+            terms = self.law.terms(input, th[0], th[1], 0.0);
+            adapt = false;
+        }
         if faults.sign_friction {
             Self::faulty_compensation(&mut terms, th[1], input.reference.v);
         }
@@ -337,7 +387,7 @@ impl Controller for Diarc {
 
         // (3) Fast adaptation (18), and the history the next tick needs.
         let d_c_used = self.law.d_c;
-        if !faults.frozen {
+        if adapt {
             self.law.adapt(terms.s);
         }
         self.diff.push_input(v, w_d.abs() >= self.p.h);

@@ -272,6 +272,16 @@ impl<const N: usize> FilteredLs<N> {
         xdot.abs() >= self.ls.v_min
     }
 
+    /// Advances the filter by one sample without an update (the `filter_twice` defect; see
+    /// `Diarc::with_faults`).
+    #[cfg(any(test, feature = "faults"))]
+    pub(crate) fn filter_only(&mut self, phi: &SVector<f64, N>, y: f64, sure: bool) {
+        let b = 1.0 - self.a;
+        self.phi_f = self.phi_f * self.a + phi * b;
+        self.y_f = self.y_f * self.a + y * b;
+        self.unsure_f = self.unsure_f * self.a + if sure { 0.0 } else { b };
+    }
+
     /// Filters one raw regression sample `y = φᵀθ` and updates if the monitor allows.
     /// `sure` says whether this sample is surely in a linear region. Returns whether it updated.
     #[inline]

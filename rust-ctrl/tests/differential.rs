@@ -6,7 +6,9 @@
 //! 1/Ts into a product, the forgetting factor into the rank-one update, and the Gershgorin
 //! bound into the same loop), so single operations differ by a few ulps. Fed the same
 //! inputs, neither feeds back into the other, and the LS step contracts, so the differences
-//! stay at that level: a quantity agrees when `|a − b| ≤ 1e-9·max(|a|, |b|) + 1e-12` (the
+//! stay small: 3e-14 relative over a 20 s run here, 2.7e-10 at most over the recorded runs
+//! (the 183 s held-load run of the mechanisms spec, whose Γ sits at its limit for minutes;
+//! `tests/differential_logs.rs` at the workspace's root). A quantity agrees when `|a − b| ≤ 1e-9·max(|a|, |b|) + 1e-12` (the
 //! absolute floor for values that pass through zero: d̂_c, v near the dead-band; 1e-12 V and
 //! 1e-12 in θ̂ are eight orders below what any figure of the suite resolves). The largest
 //! deviation over the inputs is printed. The monitor's decision must be the same.
@@ -51,10 +53,13 @@ fn differ(p: &DiarcParams, fast: &mut dyn Controller, inputs: &[Input]) -> Resul
         let f: Output = fast.step(input);
         let l = lit.step(input);
         let b = &f.breakdown;
-        let mut pairs = vec![("v".to_string(), f.v, l.v), ("d_c".into(), b.d_c, l.d_c)];
+        // The estimates first: a defect in the estimation parts them, and the command after.
+        let mut pairs = vec![];
         for (i, name) in rust_ctrl::diarc::THETA_NAMES.iter().enumerate() {
             pairs.push((format!("θ̂[{name}]"), b.theta[i], l.theta[i]));
         }
+        pairs.push(("d̂_c".into(), b.d_c, l.d_c));
+        pairs.push(("v".into(), f.v, l.v));
         for (what, a, c) in pairs {
             if !close(a, c) {
                 return Err(Parted {
@@ -235,6 +240,65 @@ proptest! {
         let mut fast = Diarc::new("C3", p.clone()).unwrap();
         if let Err(d) = differ(&p, &mut fast, &input) {
             prop_assert!(false, "parted at tick {}: {} (fast {}, literal {})", d.tick, d.what, d.fast, d.literal);
+        }
+    }
+}
+
+/// Defects of the kind a single-token mutant is not (rust-ctrl's `faults` feature), each
+/// injected into the fast C3: fed the clean closed loop's inputs, each parts from the literal
+/// one, and the test names the first tick and the quantity. (What each does to the specs'
+/// figures: `tests/subtle_defects.rs` at the workspace's root.)
+#[cfg(feature = "faults")]
+#[test]
+fn each_subtle_defect_of_the_fast_c3_parts_it_from_the_literal_one() {
+    use rust_ctrl::Faults;
+    let p = DiarcParams::default();
+    let inputs = closed_loop_inputs(&p, PlantParams::default(), 20.0);
+    let defects: [(&str, Faults); 5] = [
+        (
+            "the regression's velocity at t_k",
+            Faults {
+                velocity_at_t_k: true,
+                ..Faults::default()
+            },
+        ),
+        (
+            "the friction column at t_k",
+            Faults {
+                friction_column_at_t_k: true,
+                ..Faults::default()
+            },
+        ),
+        (
+            "the filter advanced twice",
+            Faults {
+                filter_twice: true,
+                ..Faults::default()
+            },
+        ),
+        (
+            "the newer input twice",
+            Faults {
+                newer_input_twice: true,
+                ..Faults::default()
+            },
+        ),
+        (
+            "(18) integrated before the law",
+            Faults {
+                adapt_before_law: true,
+                ..Faults::default()
+            },
+        ),
+    ];
+    for (label, faults) in defects {
+        let mut fast = Diarc::new("C3", p.clone()).unwrap().with_faults(faults);
+        match differ(&p, &mut fast, &inputs) {
+            Ok(worst) => panic!("{label}: the fast C3 with it still agrees (largest deviation {worst:.2e})"),
+            Err(d) => println!(
+                "{label}: parted at tick {}: {} (fast {}, literal {})",
+                d.tick, d.what, d.fast, d.literal
+            ),
         }
     }
 }
