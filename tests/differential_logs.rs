@@ -1,5 +1,5 @@
 //! The literal C3 (`rust-ctrl/tests/literal/`) against the fast one on recorded closed-loop
-//! runs (issue 33): Experiment I, Experiment II and each scenario of the mechanisms spec is
+//! runs: Experiment I, Experiment II and each scenario of the mechanisms spec is
 //! run with C3 through MuJoCo, its MCAP log read back, and each logged tick's input (time,
 //! reference, encoder position and velocity) fed to a fresh fast C3 and to the literal one.
 //! The fast one must give the log's own command and estimates bit for bit (the log is the

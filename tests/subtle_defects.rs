@@ -1,4 +1,4 @@
-//! What the specs alone cannot see (issue 33): four defects of C3 of the kind a single-token
+//! What the specs alone cannot see: four defects of C3 of the kind a single-token
 //! mutant is not (rust-ctrl's `faults` feature: the regression's velocity at t_k, the
 //! friction column at t_k, the newer input counted twice, (18) integrated before the law
 //! uses d̂_c) each pass every bar of the default spec (specs/paper.toml) and of the mechanisms spec, as

@@ -164,7 +164,7 @@ pub struct Faults {
     /// The condition monitor checks only the newer of the two inputs a sample spans.
     pub monitor_newer_only: bool,
     // Defects of the kind a single-token mutant is not, each moving C3's figures by less
-    // than the specs' margins (issue 33); `rust-ctrl/tests/differential.rs` catches them.
+    // than the specs' margins; `rust-ctrl/tests/differential.rs` catches them.
     /// The regression's velocity columns taken at t_k (the backward difference) where the
     /// sample is at t_{k−1} (the central difference).
     pub velocity_at_t_k: bool,
