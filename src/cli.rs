@@ -192,6 +192,33 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Identifies the plant of a base scenario from recorded runs (CSV or the suite's MCAP
+    /// logs) by replaying them segment by segment, and checks it on recordings held out:
+    /// fit.json (values, standard errors, 95 % intervals, correlations), fitted.toml (and
+    /// fitted.xml) that every command takes, replay/*.csv and fit.html.
+    Fit {
+        /// The fit file (TOML).
+        file: PathBuf,
+        /// Output folder [default: out/fit].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: one per core). The fit is the same on any number.
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Writes an excitation reference for a stage, to run on the hardware with its own
+    /// controller and record for `fit`: slow reversals across the travel (friction, the
+    /// dead-zone), then a multisine (inertia, damping), inside the travel and the command range.
+    Excite {
+        /// The scenario of the stage (its model's travel, its dead-zone, its Ts).
+        scenario: PathBuf,
+        /// The CSV to write (t, x_d).
+        #[arg(long)]
+        out: PathBuf,
+        /// Its length (s).
+        #[arg(long, default_value_t = 30.0)]
+        duration: f64,
+    },
     /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
     /// of the unsplit sweep, with its plot.
     Merge {

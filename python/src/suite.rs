@@ -500,6 +500,7 @@ pub fn run_scenario<'py>(
     let over = Overrides {
         model: None,
         substeps: substeps.map(harness::model::Substeps::Count),
+        edits: vec![],
     };
     let mut e = experiment(py, &path, &ctx, &over, replace.as_deref())?;
     if let Some(n) = &only {

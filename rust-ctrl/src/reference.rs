@@ -11,6 +11,12 @@
 //! A [`PointToPoint`] moves through a list of positions with minimum-jerk (quintic) moves
 //! `x = x₀ + Δ·(10τ³ − 15τ⁴ + 6τ⁵)`, `τ = (t − t₀)/T_move`, each followed by a dwell: it
 //! starts and ends each move at rest with zero acceleration, and never overshoots.
+//! A [`Table`] replays a recorded reference (a run on the hardware, an excitation): its
+//! samples, evenly spaced, interpolated linearly, with the velocity and acceleration from
+//! central differences of the samples; before the first sample it holds the first, after
+//! the last the last.
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ParamError, check};
@@ -194,6 +200,131 @@ impl PointToPoint {
     }
 }
 
+/// The columns of a table reference's file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableColumns {
+    /// The time column (s).
+    #[serde(default = "col_t")]
+    pub t: String,
+    /// The position column (m).
+    #[serde(default = "col_x")]
+    pub position: String,
+}
+
+fn col_t() -> String {
+    "t".into()
+}
+fn col_x() -> String {
+    "x_d".into()
+}
+
+impl Default for TableColumns {
+    fn default() -> Self {
+        Self {
+            t: col_t(),
+            position: col_x(),
+        }
+    }
+}
+
+/// A recorded reference (see the module comment): the file as the scenario names it, and
+/// its samples once the scenario's loader has read them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table {
+    /// The CSV (relative to the scenario file).
+    pub file: String,
+    /// Its columns.
+    #[serde(default)]
+    pub columns: TableColumns,
+    /// The samples, read by the loader (none until then: the reference holds at 0).
+    #[serde(skip)]
+    pub samples: Option<Arc<TableSamples>>,
+}
+
+/// A table's samples with their derivatives, evenly spaced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableSamples {
+    t0: f64,
+    dt: f64,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+impl TableSamples {
+    /// From times `t` (evenly spaced, increasing, at least 3) and positions `x`; the
+    /// error names the row (0-based) that breaks the spacing.
+    pub fn new(t: &[f64], x: &[f64]) -> Result<Self, ParamError> {
+        let n = t.len().min(x.len());
+        if n < 3 {
+            return Err(ParamError::OutsideBounds {
+                field: "trajectory.file: rows".into(),
+                value: n as f64,
+                min: 3.0,
+                max: f64::INFINITY,
+            });
+        }
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        for (i, w) in t.windows(2).enumerate().take(n - 1) {
+            let d = w[1] - w[0];
+            if !(dt > 0.0 && (d - dt).abs() <= 1e-3 * dt) {
+                return Err(ParamError::OutsideBounds {
+                    field: format!("trajectory.file: the time step before row {}", i + 1),
+                    value: d,
+                    min: dt * (1.0 - 1e-3),
+                    max: dt * (1.0 + 1e-3),
+                });
+            }
+        }
+        let x = x[..n].to_vec();
+        let mut v = vec![0.0; n];
+        let mut a = vec![0.0; n];
+        for i in 1..n - 1 {
+            v[i] = (x[i + 1] - x[i - 1]) / (2.0 * dt);
+            a[i] = (x[i + 1] - 2.0 * x[i] + x[i - 1]) / (dt * dt);
+        }
+        Ok(Self { t0: t[0], dt, x, v, a })
+    }
+
+    /// The reference at `t`, interpolated.
+    #[inline]
+    pub fn at(&self, t: f64) -> Reference {
+        let n = self.x.len();
+        let u = (t - self.t0) / self.dt;
+        if u <= 0.0 {
+            return Reference {
+                x: self.x[0],
+                v: 0.0,
+                a: 0.0,
+            };
+        }
+        if u >= (n - 1) as f64 {
+            return Reference {
+                x: self.x[n - 1],
+                v: 0.0,
+                a: 0.0,
+            };
+        }
+        let i = u as usize;
+        let f = u - i as f64;
+        let lerp = |s: &[f64]| s[i] + f * (s[i + 1] - s[i]);
+        Reference {
+            x: lerp(&self.x),
+            v: lerp(&self.v),
+            a: lerp(&self.a),
+        }
+    }
+
+    /// `(min, max)` of the positions.
+    pub fn range(&self) -> (f64, f64) {
+        self.x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        })
+    }
+}
+
 /// Any reference the suite can follow.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -202,6 +333,8 @@ pub enum Trajectory {
     Sinusoids(Sinusoids),
     /// Rest-to-rest moves.
     PointToPoint(PointToPoint),
+    /// A recorded reference, interpolated.
+    Table(Table),
 }
 
 impl Trajectory {
@@ -224,6 +357,7 @@ impl Trajectory {
         match self {
             Self::Sinusoids(s) => s.at(t),
             Self::PointToPoint(p) => p.at(t),
+            Self::Table(tb) => tb.samples.as_ref().map_or(Reference::default(), |s| s.at(t)),
         }
     }
 
@@ -232,6 +366,19 @@ impl Trajectory {
         match self {
             Self::Sinusoids(s) => s.validate(prefix),
             Self::PointToPoint(p) => p.validate(prefix),
+            Self::Table(t) => match &t.samples {
+                Some(s) => {
+                    s.x.iter()
+                        .enumerate()
+                        .try_for_each(|(i, &x)| check::finite(&format!("{prefix}.file row {i}"), x).map(|_| ()))
+                }
+                None => Err(ParamError::OutsideBounds {
+                    field: format!("{prefix}.file"),
+                    value: 0.0,
+                    min: 3.0,
+                    max: f64::INFINITY,
+                }),
+            },
         }
     }
 
@@ -240,6 +387,7 @@ impl Trajectory {
         match self {
             Self::Sinusoids(s) => (s.offset - s.amplitude_bound(), s.offset + s.amplitude_bound()),
             Self::PointToPoint(p) => p.range(),
+            Self::Table(t) => t.samples.as_ref().map_or((0.0, 0.0), |s| s.range()),
         }
     }
 
@@ -266,7 +414,7 @@ impl Trajectory {
                 Some(n) if n <= Self::SAMPLED_TICKS as f64 => sample(s, n as usize),
                 _ => self.range(),
             },
-            Self::PointToPoint(p) => p.range(),
+            Self::PointToPoint(_) | Self::Table(_) => self.range(),
         }
     }
 

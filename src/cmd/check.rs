@@ -53,6 +53,7 @@ pub(crate) fn run(
     let over = Overrides {
         model: None,
         substeps: physics.substeps(),
+        edits: vec![],
     };
     let spec = Spec::load_with(&path, &env.ctx, &over, &harness::render::output::read_text)?;
     // The baseline is read before anything runs: a bad folder stops the check at once.

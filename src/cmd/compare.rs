@@ -30,6 +30,7 @@ pub(crate) fn run(
     let over = Overrides {
         model,
         substeps: physics.substeps(),
+        edits: vec![],
     };
     let list = vec![
         Arc::new(Experiment::load(&dir.join("exp1.toml"), &env.ctx, &over)?),

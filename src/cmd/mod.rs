@@ -18,7 +18,9 @@ mod ablation;
 mod check;
 mod compare;
 mod diff;
+mod excite;
 mod export_fmu;
+mod fit;
 mod init;
 mod merge;
 mod progress;
@@ -106,6 +108,12 @@ pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
             sweep::run(&file, &common, shard, resume, env)
         }
         Command::Merge { parts, out } => merge::run(&parts, out),
+        Command::Fit { file, out, jobs } => fit::run(&file, out, jobs, env),
+        Command::Excite {
+            scenario,
+            out,
+            duration,
+        } => excite::run(&scenario, &out, duration, env),
         Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
         Command::Review {
             file,

@@ -27,6 +27,7 @@ pub(crate) fn run(
     let over = Overrides {
         model: None,
         substeps: physics.substeps(),
+        edits: vec![],
     };
     let e = Arc::new(Experiment::load(file, &env.ctx, &over)?);
     let logging = logging(logs, &out)?;

@@ -316,6 +316,14 @@ pub enum LoadError {
         /// What it is needed for, as the end of the message.
         purpose: &'static str,
     },
+    /// An attribute edit (`model.<element>.<name>.<attribute>`) the element cannot take.
+    #[error("{key}: {why}")]
+    Attribute {
+        /// The edit's key.
+        key: String,
+        /// Why, and what to do instead.
+        why: &'static str,
+    },
 }
 
 /// Why a message does not decode.

@@ -8,6 +8,7 @@
 //! |--------|-----|
 //! | [`mjcf`] | the names looked for in a model, the scenario's axis map ([`mjcf::PlantMap`]) |
 //! | [`effects`] | the hardware effects' settings and forces (cogging, friction shapes, DAC, amplifier, …) |
+//! | [`attribute`] | one numeric attribute of a named element, set by MjSpec (what `fit` identifies) |
 //! | [`variant`] | model variants by MjSpec editing: payloads, squareness, yaw, tool offset, mount |
 //! | [`model`] | compiling the MJCF, resolving the axes once, the ground truth of each axis |
 //! | [`settings`] | one run's loop settings ([`LoopSpec`]), checked once |
@@ -16,11 +17,14 @@
 //! | [`period`] | one control period of Y's plant and the divergence checks after it |
 //! | [`closed_loop`] | the closed loop of one or both axes ([`AxisLoop`]) |
 //! | [`stepped`] | the plant stepped from outside, the controller taken out (the gantry as an FMU) |
+//! | [`replay`] | recorded commands replayed open loop from a given state, segment by segment (`fit`) |
+pub mod attribute;
 pub mod closed_loop;
 pub mod effects;
 pub mod mjcf;
 pub mod model;
 pub mod period;
+pub mod replay;
 pub mod settings;
 pub mod sink;
 pub mod stepped;

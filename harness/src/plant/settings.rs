@@ -212,6 +212,9 @@ impl LoopSpec {
             data.qpos_mut()[g.y.qpos] = self.initial.y.unwrap_or_else(|| self.trajectory.at(0.0).x);
         } else if let Some(y) = self.initial.y {
             data.qpos_mut()[g.y.qpos] = y;
+        } else if let Trajectory::Table(_) = &self.trajectory {
+            // A recorded reference starts where the recording did, not at the model's 0.
+            data.qpos_mut()[g.y.qpos] = self.trajectory.at(0.0).x;
         }
     }
 

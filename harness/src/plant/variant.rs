@@ -155,12 +155,19 @@ pub struct Variant {
     /// The X carriage's body (the body of X's joint), which `mechanisms.yaw` hinges; none:
     /// `x_carriage`.
     pub x_carriage: Option<String>,
+    /// Numeric attributes of named elements set first, before the rest of the variant
+    /// (a fit's `model.<element>.<name>.<attribute>` keys).
+    pub edits: Vec<crate::plant::attribute::AttributeEdit>,
 }
 
 impl Variant {
     /// Whether it changes nothing: the plain file.
     pub fn is_none(&self) -> bool {
-        self.payloads.is_empty() && self.mechanisms.is_ideal() && self.resonance.is_none() && self.plant.lock.is_empty()
+        self.payloads.is_empty()
+            && self.mechanisms.is_ideal()
+            && self.resonance.is_none()
+            && self.plant.lock.is_empty()
+            && self.edits.is_empty()
     }
 }
 
@@ -179,6 +186,7 @@ pub(crate) fn edit(path: &Path, v: &Variant) -> Result<MjModel, LoadError> {
         purpose,
     };
     let mut spec = MjSpec::from_xml(path).map_err(LoadError::Edit)?;
+    crate::plant::attribute::apply_all(&mut spec, &v.edits)?;
     lock_and_load(&mut spec, v, &missing)?;
     let m = &v.mechanisms;
     let names = &v.plant;

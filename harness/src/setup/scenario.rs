@@ -335,6 +335,7 @@ impl ScenarioFile {
             mechanisms: self.mechanisms,
             resonance: self.effects.resonance,
             x_carriage: carriages.x.clone(),
+            edits: vec![],
         }
     }
 }

@@ -318,6 +318,7 @@ impl Spec {
                 let over = Overrides {
                     substeps: over.substeps.or(n.map(Substeps::Count)),
                     model: over.model.clone(),
+                    edits: over.edits.clone(),
                 };
                 let mut e = Experiment::parse(scenario_text.clone(), &sp, ctx, &over)?;
                 if let (true, Some(n)) = (several, n) {

@@ -94,6 +94,7 @@ fn work(ctx: &Context, stop: &AtomicBool, job: Job, out: &mut std::fs::File, end
         let over = Overrides {
             model: Some(job.model.clone()),
             substeps: Some(Substeps::Count(job.substeps)),
+            edits: vec![],
         };
         let mut e = Experiment::from_file(file, job.text.clone(), &job.scenario, &ctx, &over)?;
         e.log_stem = job.log_stem.clone();

@@ -127,6 +127,9 @@ pub struct Overrides {
     pub model: Option<PathBuf>,
     /// The substeps instead of the scenario's `[physics]`.
     pub substeps: Option<Substeps>,
+    /// Attributes of the model's elements set before anything else edits it (a fit's
+    /// `model.<element>.<name>.<attribute>` keys).
+    pub edits: Vec<crate::plant::attribute::AttributeEdit>,
 }
 
 /// The command line's `--params` laid under the entries' own `params` (step 0 of loading).

@@ -149,8 +149,13 @@ impl Experiment {
         ctx: &Context,
         over: &Overrides,
     ) -> Result<Self, HarnessError> {
-        // 0. The command line's `--params`, under the entries' own.
+        // 0. The command line's `--params`, under the entries' own; a recorded reference's
+        //    samples read.
         let command = CommandParams::lay(&mut file, &ctx.params);
+        crate::setup::table::load(&mut file.trajectory, path, "trajectory")?;
+        if let Some(x) = file.x_axis.as_mut() {
+            crate::setup::table::load(&mut x.trajectory, path, "x_axis.trajectory")?;
+        }
         // 1. The file's keys and the loop's settings.
         let loop_spec = loop_settings(&file, path)?;
         check_payloads(&file, path)?;
@@ -433,7 +438,12 @@ fn compile_plant(
     } else {
         model::Carriages::default()
     };
-    let model = model::compile(model_path, &file.variant_at(&carriages, 0.0))?;
+    let variant_at = |t: f64| {
+        let mut v = file.variant_at(&carriages, t);
+        v.edits.clone_from(&over.edits);
+        v
+    };
+    let model = model::compile(model_path, &variant_at(0.0))?;
     let substeps = over.substeps.unwrap_or(file.substeps());
     let n = substeps.resolve(loop_spec.ts, model.opt().timestep).map_err(|e| {
         // A command's override is not a key of the file.
@@ -447,7 +457,7 @@ fn compile_plant(
         .map_err(|e| plant_key(e, &file.plant, path))?;
     // A payload picked up or put down: the plant at each change, swapped in mid-run.
     for at in file.payload_changes() {
-        let m = model::compile(model_path, &file.variant_at(&carriages, at))?;
+        let m = model::compile(model_path, &variant_at(at))?;
         let changed = Gantry::configure(m, model_path, loop_spec.ts, n, &file.plant)
             .map_err(|e| plant_key(e, &file.plant, path))?;
         gantry.push_change(at, changed)?;

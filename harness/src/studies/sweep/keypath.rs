@@ -69,6 +69,22 @@ pub enum KeyPathError {
     },
 }
 
+/// The value at `key` (a path) in `table`, if there is one.
+pub fn get_path<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let segs = parse_key(key)?;
+    let mut cur: Option<&toml::Value> = None;
+    for s in &segs {
+        cur = match (s, cur) {
+            (Seg::Key(k), None) => table.get(k),
+            (Seg::Key(k), Some(v)) => v.as_table()?.get(k),
+            (Seg::Index(i), Some(v)) => v.as_array()?.get(*i),
+            (Seg::Index(_), None) => None,
+        };
+        cur?;
+    }
+    cur
+}
+
 /// Sets `key` (a path) in `table` to `value`, creating missing tables and array entries.
 pub fn set_path(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), KeyPathError> {
     let segs = parse_key(key).ok_or_else(|| KeyPathError::NotAPath { key: key.into() })?;
@@ -144,6 +160,9 @@ mod tests {
         assert_eq!(t["payloads"][0]["carriage"].as_str(), Some("y"));
         assert_eq!(t["payloads"][1]["mass"].as_float(), Some(1.0));
         assert_eq!(t["mechanisms"]["yaw"]["stiffness"].as_float(), Some(1e6));
+        assert_eq!(get_path(&t, "payloads[1].mass").and_then(|v| v.as_float()), Some(1.0));
+        assert_eq!(get_path(&t, "dead_zone.m_r").and_then(|v| v.as_float()), Some(0.95));
+        assert!(get_path(&t, "dead_zone.nope").is_none() && get_path(&t, "payloads[7].mass").is_none());
         // A whole array entry, and nested indices.
         let mut t = table("x = [[1, 2], [3]]\n");
         set_path(&mut t, "x[0][1]", toml::Value::Integer(9)).unwrap();

@@ -1,0 +1,568 @@
+//! Bounded Levenberg-Marquardt for multiple shooting: global parameters `p` (bounded) shared
+//! by every segment, and each segment's own start-state correction `d_j = (Δx, Δẋ)` (the
+//! shooting nodes), which only its own segment sees. It knows nothing of MuJoCo: a caller's
+//! `eval` replays (parameter vector, segment, d) tasks and returns their residuals.
+//!
+//! The normal equations have an arrow shape, so the segments' corrections are eliminated
+//! exactly by the Schur complement and the dense solve is only over `p`:
+//!
+//! ```text
+//! A = Σ G_jᵀG_j    B_j = G_jᵀL_j    C_j = L_jᵀL_j    g = Σ G_jᵀr_j    h_j = L_jᵀr_j
+//! S = A + λ·diag A − Σ B_j M_j⁻¹ B_jᵀ,    M_j = C_j + λ·diag C_j
+//! S·δp = −(g − Σ B_j M_j⁻¹ h_j),          δd_j = −M_j⁻¹ (h_j + B_jᵀ δp)
+//! ```
+//!
+//! G_j and L_j are forward differences: one replay per parameter and two per segment's
+//! correction, at steps of `1e-5` of each bound interval and of fixed sizes (0.1 µm,
+//! 10 µm/s), all independent, so the caller runs them in parallel. A parameter on a bound
+//! whose gradient pushes out of it is held there for the step (projected LM); a step that
+//! does not lower the cost raises λ fourfold, an accepted one lowers it threefold.
+//!
+//! Between fresh differences, Broyden's rank-one updates keep the Jacobian (see
+//! [`Problem::solve`]), so most iterations cost one replay per segment.
+//!
+//! At the optimum `S` at λ = 0 is the information of `p` with the corrections marginalised.
+//! A replay's error drifts, so the residuals of one segment are strongly correlated and
+//! `σ²·S⁻¹` would be far too confident; the covariance is the cluster-robust (sandwich) one
+//! with each segment a cluster, `S⁻¹ (Σ s_j s_jᵀ) S⁻¹ · J/(J − n)`, `s_j` segment j's
+//! reduced score (J segments, n parameters): what the spread of the segments says.
+//!
+//! Determinism: the tasks' results come back in task order and every sum runs in segment
+//! order, so the fit is the same bit for bit on any number of threads.
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+
+/// One replay: (parameter vector's index, segment, the segment's start correction).
+pub type Task = (usize, usize, [f64; 2]);
+
+/// The replays of a list of tasks for a list of parameter vectors: each task's residuals,
+/// in task order.
+pub type Eval<'a, E> = dyn Fn(&[Vec<f64>], &[Task]) -> Result<Vec<Vec<f64>>, E> + Sync + 'a;
+
+/// What the optimiser is given.
+pub struct Problem<'a, E> {
+    /// Bounds of each parameter.
+    pub lo: Vec<f64>,
+    /// Upper bounds.
+    pub hi: Vec<f64>,
+    /// The segments' count.
+    pub segments: usize,
+    /// Residuals of each task, in task order, for the given parameter vectors.
+    pub eval: &'a Eval<'a, E>,
+    /// Whether segments' start corrections are fitted (else they stay 0).
+    pub shoot: bool,
+    /// The largest start correction (m, m/s): the estimate's own uncertainty, a few
+    /// times over. A carriage held by static friction hardly sees a velocity error, and
+    /// the linearised problem would otherwise answer a model error with a velocity of
+    /// m/s that breaks it loose.
+    pub d_bound: [f64; 2],
+    /// Most iterations; relative cost decrease at which it has converged.
+    pub max_iterations: usize,
+    /// The tolerance on the relative decrease of the cost.
+    pub tolerance: f64,
+    /// Called after each iteration.
+    pub on_iteration: &'a (dyn Fn(&TracePoint) + Sync),
+}
+
+impl<E> std::fmt::Debug for Problem<'_, E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Problem")
+            .field("lo", &self.lo)
+            .field("hi", &self.hi)
+            .field("segments", &self.segments)
+            .field("shoot", &self.shoot)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One iteration of the trace.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TracePoint {
+    /// Its number (0: the start).
+    pub iteration: usize,
+    /// The sum of squared residuals (m²).
+    pub cost: f64,
+    /// λ after it.
+    pub lambda: f64,
+    /// The parameters after it.
+    pub params: Vec<f64>,
+    /// Replays so far.
+    pub rollouts: usize,
+}
+
+/// What the optimiser found.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// The parameters.
+    pub p: Vec<f64>,
+    /// Each segment's start correction.
+    pub d: Vec<[f64; 2]>,
+    /// The sum of squared residuals.
+    pub cost: f64,
+    /// Residuals counted.
+    pub residuals: usize,
+    /// `S` at the optimum, λ = 0 (the information of p, corrections marginalised).
+    pub information: DMatrix<f64>,
+    /// Σ s_j s_jᵀ of the segments' reduced scores at the optimum (see [`Problem::solve`]).
+    pub meat: DMatrix<f64>,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Replays made.
+    pub rollouts: usize,
+    /// Whether it converged (else it stopped at `max_iterations`).
+    pub converged: bool,
+    /// The trace.
+    pub trace: Vec<TracePoint>,
+}
+
+/// Fixed finite-difference steps of a segment's start correction (m, m/s).
+const FD_STATE: [f64; 2] = [1e-7, 1e-5];
+
+/// Accepted steps on Broyden's updates before the Jacobian is differenced afresh.
+const REFRESH: usize = 8;
+
+/// The residuals and the Jacobian's blocks per segment, at one point.
+struct Blocks {
+    r: Vec<Vec<f64>>,
+    g: Vec<DMatrix<f64>>,
+    l: Vec<DMatrix<f64>>,
+}
+
+/// The arrow-shaped normal equations at one point.
+struct Normal {
+    a: DMatrix<f64>,
+    g: DVector<f64>,
+    b: Vec<DMatrix<f64>>,
+    c: Vec<Matrix2<f64>>,
+    h: Vec<Vector2<f64>>,
+    cost: f64,
+}
+
+fn cost_of(r: &[Vec<f64>]) -> f64 {
+    r.iter().flat_map(|s| s.iter()).map(|e| e * e).sum()
+}
+
+impl<E> Problem<'_, E> {
+    /// Minimises from `p0` (inside the bounds) and the corrections `d0` (none: all 0).
+    ///
+    /// The Jacobian is differenced afresh at the start, every [`REFRESH`] accepted steps,
+    /// after a step it failed to predict, and at the end (for the covariance); between,
+    /// each accepted step updates it by Broyden's rank-one formula, per segment (a
+    /// segment's residuals depend on p and its own correction only), in the parameters
+    /// scaled by their bound intervals. So most iterations cost one replay per segment
+    /// instead of one per parameter and segment.
+    pub fn solve(&self, p0: &[f64], d0: Option<&[[f64; 2]]>) -> Result<Solution, E> {
+        let mut p = p0.to_vec();
+        let mut rollouts = 0;
+        let mut d = match d0 {
+            Some(d) => d.to_vec(),
+            None if self.shoot => self.nodes(&p, &mut rollouts)?,
+            None => vec![[0.0; 2]; self.segments],
+        };
+        let mut lambda = 1e-3;
+        let mut trace = vec![];
+        let mut blocks = self.differenced(&p, &d, &mut rollouts)?;
+        let mut fresh = 0;
+        let mut nq = self.normal(&blocks);
+        trace.push(self.point(0, nq.cost, lambda, &p, rollouts));
+        let mut converged = false;
+        let mut iterations = 0;
+        'outer: while iterations < self.max_iterations {
+            iterations += 1;
+            let mut tries = 0;
+            let (p1, d1, r1, c1) = loop {
+                let (p1, d1) = self.step(&nq, &p, &d, lambda);
+                let tasks: Vec<Task> = (0..self.segments).map(|j| (0, j, d1[j])).collect();
+                let r1 = (self.eval)(std::slice::from_ref(&p1), &tasks);
+                rollouts += self.segments;
+                // A replay that diverges is a step too far.
+                let c1 = r1.as_ref().map_or(f64::INFINITY, |r| cost_of(r));
+                if c1 < nq.cost {
+                    lambda = (lambda / 3.0).max(1e-12);
+                    break (p1, d1, r1.ok().expect("finite cost"), c1);
+                }
+                lambda *= 4.0;
+                tries += 1;
+                if fresh > 0 && tries >= 2 {
+                    // Broyden's Jacobian mispredicts twice: difference it afresh.
+                    blocks = self.differenced(&p, &d, &mut rollouts)?;
+                    fresh = 0;
+                    tries = 0;
+                    nq = self.normal(&blocks);
+                    continue;
+                }
+                if tries == 10 {
+                    converged = true;
+                    break 'outer;
+                }
+            };
+            let decrease = (nq.cost - c1) / nq.cost.max(f64::MIN_POSITIVE);
+            let dp: Vec<f64> = p1.iter().zip(&p).map(|(a, b)| a - b).collect();
+            let dd: Vec<[f64; 2]> = d1.iter().zip(&d).map(|(a, b)| [a[0] - b[0], a[1] - b[1]]).collect();
+            p = p1;
+            d = d1;
+            fresh += 1;
+            if fresh >= REFRESH || decrease < self.tolerance {
+                blocks = self.differenced(&p, &d, &mut rollouts)?;
+                fresh = 0;
+            } else {
+                self.broyden(&mut blocks, &dp, &dd, r1);
+            }
+            nq = self.normal(&blocks);
+            trace.push(self.point(iterations, nq.cost, lambda, &p, rollouts));
+            (self.on_iteration)(trace.last().expect("pushed"));
+            if decrease < self.tolerance {
+                converged = true;
+                break;
+            }
+        }
+        if fresh > 0 {
+            blocks = self.differenced(&p, &d, &mut rollouts)?;
+            nq = self.normal(&blocks);
+        }
+        let (information, _, minv) = self.schur(&nq, 0.0, &[]);
+        let meat = self.meat(&blocks, &nq, &minv);
+        Ok(Solution {
+            p,
+            d,
+            cost: nq.cost,
+            residuals: blocks.r.iter().map(Vec::len).sum(),
+            information,
+            meat,
+            iterations,
+            rollouts,
+            converged,
+            trace,
+        })
+    }
+
+    /// Each segment's start correction for the parameters `p`, alone: a damped
+    /// Gauss-Newton of two unknowns per segment, each segment with its own damping, a few
+    /// iterations. Where the joint problem then starts, its step is a step in p.
+    fn nodes(&self, p: &[f64], rollouts: &mut usize) -> Result<Vec<[f64; 2]>, E> {
+        let mut d = vec![[0.0; 2]; self.segments];
+        let mut mu = vec![1e-3; self.segments];
+        let vectors = [p.to_vec()];
+        for _ in 0..4 {
+            let mut tasks = Vec::with_capacity(3 * self.segments);
+            for (j, dj) in d.iter().enumerate() {
+                tasks.push((0, j, *dj));
+                tasks.push((0, j, [dj[0] + FD_STATE[0], dj[1]]));
+                tasks.push((0, j, [dj[0], dj[1] + FD_STATE[1]]));
+            }
+            let out = (self.eval)(&vectors, &tasks)?;
+            *rollouts += tasks.len();
+            let b = self.d_bound;
+            let trial: Vec<[f64; 2]> = (0..self.segments)
+                .map(|j| {
+                    let (r0, rx, rv) = (&out[3 * j], &out[3 * j + 1], &out[3 * j + 2]);
+                    let (mut c, mut h) = (Matrix2::zeros(), Vector2::zeros());
+                    for k in 0..r0.len() {
+                        let l = Vector2::new((rx[k] - r0[k]) / FD_STATE[0], (rv[k] - r0[k]) / FD_STATE[1]);
+                        c += l * l.transpose();
+                        h += l * r0[k];
+                    }
+                    c[(0, 0)] *= 1.0 + mu[j];
+                    c[(1, 1)] *= 1.0 + mu[j];
+                    let step = c.try_inverse().map_or(Vector2::zeros(), |ci| -(ci * h));
+                    [
+                        (d[j][0] + step[0]).clamp(-b[0], b[0]),
+                        (d[j][1] + step[1]).clamp(-b[1], b[1]),
+                    ]
+                })
+                .collect();
+            let tasks: Vec<Task> = trial.iter().enumerate().map(|(j, dj)| (0, j, *dj)).collect();
+            let r1 = (self.eval)(&vectors, &tasks)?;
+            *rollouts += tasks.len();
+            for j in 0..self.segments {
+                let before: f64 = out[3 * j].iter().map(|e| e * e).sum();
+                let after: f64 = r1[j].iter().map(|e| e * e).sum();
+                if after < before {
+                    d[j] = trial[j];
+                    mu[j] = (mu[j] / 3.0).max(1e-9);
+                } else {
+                    mu[j] *= 10.0;
+                }
+            }
+        }
+        Ok(d)
+    }
+
+    fn point(&self, iteration: usize, cost: f64, lambda: f64, p: &[f64], rollouts: usize) -> TracePoint {
+        TracePoint {
+            iteration,
+            cost,
+            lambda,
+            params: p.to_vec(),
+            rollouts,
+        }
+    }
+
+    /// Forward-difference step of parameter `i` at `p`: into the interval.
+    fn fd_step(&self, p: &[f64], i: usize) -> f64 {
+        let h = 1e-5 * (self.hi[i] - self.lo[i]);
+        if p[i] + h > self.hi[i] { -h } else { h }
+    }
+
+    fn locals(&self) -> usize {
+        if self.shoot { 2 } else { 0 }
+    }
+
+    /// Residuals and the Jacobian's blocks at (p, d) by forward differences: every replay
+    /// of the pass at once.
+    fn differenced(&self, p: &[f64], d: &[[f64; 2]], rollouts: &mut usize) -> Result<Blocks, E> {
+        let n = p.len();
+        let mut vectors = vec![p.to_vec()];
+        let steps: Vec<f64> = (0..n).map(|i| self.fd_step(p, i)).collect();
+        for (i, h) in steps.iter().enumerate() {
+            let mut q = p.to_vec();
+            q[i] += h;
+            vectors.push(q);
+        }
+        let locals = self.locals();
+        let mut tasks = Vec::with_capacity(self.segments * (1 + n + locals));
+        for (j, dj) in d.iter().enumerate() {
+            tasks.push((0, j, *dj));
+            for i in 0..n {
+                tasks.push((i + 1, j, *dj));
+            }
+            for (l, step) in FD_STATE.iter().enumerate().take(locals) {
+                let mut dl = *dj;
+                dl[l] += step;
+                tasks.push((0, j, dl));
+            }
+        }
+        let out = (self.eval)(&vectors, &tasks)?;
+        *rollouts += tasks.len();
+        let mut b = Blocks {
+            r: Vec::with_capacity(self.segments),
+            g: Vec::with_capacity(self.segments),
+            l: Vec::with_capacity(self.segments),
+        };
+        let mut out = out.into_iter();
+        for _ in 0..self.segments {
+            let r0 = out.next().expect("one result per task");
+            let m = r0.len();
+            let mut gj = DMatrix::zeros(m, n);
+            for (i, h) in steps.iter().enumerate() {
+                let ri = out.next().expect("one result per task");
+                for k in 0..m {
+                    gj[(k, i)] = (ri[k] - r0[k]) / h;
+                }
+            }
+            let mut lj = DMatrix::zeros(m, 2);
+            for (l, step) in FD_STATE.iter().enumerate().take(locals) {
+                let rl = out.next().expect("one result per task");
+                for k in 0..m {
+                    lj[(k, l)] = (rl[k] - r0[k]) / step;
+                }
+            }
+            b.r.push(r0);
+            b.g.push(gj);
+            b.l.push(lj);
+        }
+        Ok(b)
+    }
+
+    /// Broyden's update of each segment's blocks after the step (dp, dd) to residuals `r1`,
+    /// in the variables scaled by the bound intervals (p) and `d_bound` (d).
+    fn broyden(&self, b: &mut Blocks, dp: &[f64], dd: &[[f64; 2]], r1: Vec<Vec<f64>>) {
+        let n = dp.len();
+        let sp: Vec<f64> = (0..n).map(|i| (self.hi[i] - self.lo[i]).powi(2)).collect();
+        let sd = [self.d_bound[0].powi(2), self.d_bound[1].powi(2)];
+        let locals = self.locals();
+        for (j, r1j) in r1.into_iter().enumerate() {
+            let mut denom: f64 = (0..n).map(|i| dp[i] * dp[i] / sp[i]).sum();
+            for l in 0..locals {
+                denom += dd[j][l] * dd[j][l] / sd[l];
+            }
+            if denom <= 0.0 {
+                b.r[j] = r1j;
+                continue;
+            }
+            let (g, l) = (&mut b.g[j], &mut b.l[j]);
+            for (k, r1k) in r1j.iter().enumerate() {
+                let mut pred = b.r[j][k];
+                for i in 0..n {
+                    pred += g[(k, i)] * dp[i];
+                }
+                for q in 0..locals {
+                    pred += l[(k, q)] * dd[j][q];
+                }
+                let u = (r1k - pred) / denom;
+                for i in 0..n {
+                    g[(k, i)] += u * dp[i] / sp[i];
+                }
+                for q in 0..locals {
+                    l[(k, q)] += u * dd[j][q] / sd[q];
+                }
+            }
+            b.r[j] = r1j;
+        }
+    }
+
+    /// The normal equations' blocks from the Jacobian's.
+    fn normal(&self, bl: &Blocks) -> Normal {
+        let n = self.lo.len();
+        let mut nq = Normal {
+            a: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            b: Vec::with_capacity(self.segments),
+            c: Vec::with_capacity(self.segments),
+            h: Vec::with_capacity(self.segments),
+            cost: 0.0,
+        };
+        for j in 0..self.segments {
+            let rv = DVector::from_column_slice(&bl.r[j]);
+            let (gj, lj) = (&bl.g[j], &bl.l[j]);
+            nq.a += gj.tr_mul(gj);
+            nq.g += gj.tr_mul(&rv);
+            let c = lj.tr_mul(lj);
+            let h = lj.tr_mul(&rv);
+            nq.b.push(gj.tr_mul(lj));
+            nq.c.push(Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]));
+            nq.h.push(Vector2::new(h[0], h[1]));
+            nq.cost += rv.norm_squared();
+        }
+        nq
+    }
+
+    /// Σ s_j s_jᵀ of the segments' reduced scores `s_j = G_jᵀr_j − B_j C_j⁻¹ h_j`: the
+    /// middle of the covariance that takes each segment's residuals as one correlated
+    /// cluster (a replay's error drifts, so its residuals are anything but independent).
+    fn meat(&self, bl: &Blocks, nq: &Normal, minv: &[Matrix2<f64>]) -> DMatrix<f64> {
+        let n = self.lo.len();
+        let mut m = DMatrix::zeros(n, n);
+        for (j, mj) in minv.iter().enumerate() {
+            let rv = DVector::from_column_slice(&bl.r[j]);
+            let mut s = bl.g[j].tr_mul(&rv);
+            let ch = mj * nq.h[j];
+            s -= &nq.b[j] * DVector::from_column_slice(ch.as_slice());
+            m += &s * s.transpose();
+        }
+        m
+    }
+
+    /// `S` and the reduced right-hand side at λ, parameters `held` out (their rows and
+    /// columns replaced by the identity, their right-hand side 0), and each segment's M⁻¹.
+    fn schur(&self, nq: &Normal, lambda: f64, held: &[bool]) -> (DMatrix<f64>, DVector<f64>, Vec<Matrix2<f64>>) {
+        let n = nq.g.len();
+        let mut s = nq.a.clone();
+        for i in 0..n {
+            s[(i, i)] += lambda * nq.a[(i, i)].max(1e-30);
+        }
+        let mut rhs = -nq.g.clone();
+        let mut minv = Vec::with_capacity(self.segments);
+        for j in 0..self.segments {
+            let c = nq.c[j];
+            let m = if self.shoot {
+                Matrix2::new(
+                    c[(0, 0)] * (1.0 + lambda) + 1e-30,
+                    c[(0, 1)],
+                    c[(1, 0)],
+                    c[(1, 1)] * (1.0 + lambda) + 1e-30,
+                )
+                .try_inverse()
+                .unwrap_or_else(Matrix2::zeros)
+            } else {
+                Matrix2::zeros()
+            };
+            let bj = &nq.b[j];
+            let bm = bj * DMatrix::from_column_slice(2, 2, m.as_slice());
+            s -= &bm * bj.transpose();
+            rhs += &bm * DVector::from_column_slice(nq.h[j].as_slice());
+            minv.push(m);
+        }
+        for (i, &hold) in held.iter().enumerate() {
+            if hold {
+                for k in 0..n {
+                    s[(i, k)] = 0.0;
+                    s[(k, i)] = 0.0;
+                }
+                s[(i, i)] = 1.0;
+                rhs[i] = 0.0;
+            }
+        }
+        (s, rhs, minv)
+    }
+
+    /// The damped step from (p, d), projected into the bounds.
+    fn step(&self, nq: &Normal, p: &[f64], d: &[[f64; 2]], lambda: f64) -> (Vec<f64>, Vec<[f64; 2]>) {
+        let n = p.len();
+        // Held: on a bound with the descent direction (−g) pointing out of it.
+        let held: Vec<bool> = (0..n)
+            .map(|i| (p[i] <= self.lo[i] && nq.g[i] > 0.0) || (p[i] >= self.hi[i] && nq.g[i] < 0.0))
+            .collect();
+        let (s, rhs, minv) = self.schur(nq, lambda, &held);
+        let dp = s
+            .clone()
+            .cholesky()
+            .map(|c| c.solve(&rhs))
+            .or_else(|| s.lu().solve(&rhs))
+            .unwrap_or_else(|| DVector::zeros(n));
+        let p1: Vec<f64> = (0..n).map(|i| (p[i] + dp[i]).clamp(self.lo[i], self.hi[i])).collect();
+        // The corrections follow the step actually taken.
+        let taken = DVector::from_iterator(n, (0..n).map(|i| p1[i] - p[i]));
+        let d1 = (0..self.segments)
+            .map(|j| {
+                if !self.shoot {
+                    return d[j];
+                }
+                let bt = nq.b[j].tr_mul(&taken);
+                let v = -(minv[j] * (nq.h[j] + Vector2::new(bt[0], bt[1])));
+                let b = self.d_bound;
+                [(d[j][0] + v[0]).clamp(-b[0], b[0]), (d[j][1] + v[1]).clamp(-b[1], b[1])]
+            })
+            .collect();
+        (p1, d1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Segments of `y = a·exp(−b·t) + x0_j + v0_j·t` with unknown a, b and per-segment
+    /// offsets: the fit finds a and b and the offsets, and the covariance is sensible.
+    #[test]
+    fn finds_shared_parameters_under_per_segment_offsets() {
+        let truth = [2.0, 3.0];
+        let offsets: Vec<[f64; 2]> = (0..5).map(|j| [1e-7 * j as f64, -2e-5 * j as f64]).collect();
+        let ts: Vec<f64> = (0..50).map(|k| k as f64 * 0.02).collect();
+        let model = |p: &[f64], j: usize, d: [f64; 2]| -> Vec<f64> {
+            ts.iter()
+                .map(|&t| {
+                    let y = p[0] * (-p[1] * t).exp() + d[0] + d[1] * t;
+                    let m = truth[0] * (-truth[1] * t).exp() + offsets[j][0] + offsets[j][1] * t;
+                    y - m
+                })
+                .collect()
+        };
+        let eval = |v: &[Vec<f64>], tasks: &[Task]| -> Result<Vec<Vec<f64>>, ()> {
+            Ok(tasks.iter().map(|&(i, j, d)| model(&v[i], j, d)).collect())
+        };
+        let problem = Problem {
+            lo: vec![0.0, 0.5],
+            hi: vec![5.0, 6.0],
+            segments: 5,
+            eval: &eval,
+            shoot: true,
+            d_bound: [1.0, 1.0],
+            max_iterations: 50,
+            tolerance: 1e-14,
+            on_iteration: &|_| {},
+        };
+        let s = problem.solve(&[1.0, 1.0], None).unwrap();
+        assert!((s.p[0] - 2.0).abs() < 1e-6 && (s.p[1] - 3.0).abs() < 1e-6, "{:?}", s.p);
+        for (j, d) in s.d.iter().enumerate() {
+            assert!((d[0] - offsets[j][0]).abs() < 1e-9 && (d[1] - offsets[j][1]).abs() < 1e-7);
+        }
+        assert!(s.cost < 1e-16, "{}", s.cost);
+        // Bounded: with a ≤ 1.5 the fit ends on that bound.
+        let bounded = Problem {
+            hi: vec![1.5, 6.0],
+            ..problem
+        };
+        let s = bounded.solve(&[1.0, 1.0], None).unwrap();
+        assert_eq!(s.p[0], 1.5);
+    }
+}

@@ -1,0 +1,388 @@
+//! A fit file loaded and checked before anything is replayed: the base scenario, each
+//! parameter (where it starts, whether it is an integer, what it sets), every recording
+//! read and cut into segments with their starting states, and the plant of any parameter
+//! vector (the base with the values set, compiled like a sweep's row).
+//!
+//! **A segment's starting state, from the recording alone.** The position and velocity at
+//! a segment's first tick come from a least-squares cubic through the recorded positions
+//! within `[replay] window` either side (±3 ms by default: 31 samples at 5 kHz). A cubic,
+//! not a quadratic: at 20 Hz of a multisine a quadratic's bias (the third derivative times
+//! the window's second moment) is 0.2 mm/s at ±5 ms, a cubic's is the fifth derivative's,
+//! a hundred times less; the price is noise, about 0.1 mm/s at 0.5 µm of it. The fit then
+//! corrects each segment's start (multiple shooting, [`super::lm`]); the held-out
+//! recordings are replayed from the estimates alone.
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::FitRule;
+use super::file::FitFile;
+use super::recording::{self, Needs, Recording};
+use crate::error::{HarnessError, Problem, Rule};
+use crate::plant::attribute::{self, AttributeEdit};
+use crate::plant::model::Gantry;
+use crate::plant::replay::{Replay, Segment};
+use crate::plant::settings::LoopSpec;
+use crate::render::output::read_text;
+use crate::setup::experiment::{Context, Experiment, Overrides};
+use crate::setup::scenario::{from_toml, is_file_name};
+use crate::studies::sweep::keypath::{get_path, set_path};
+
+/// What a parameter sets.
+#[derive(Clone, Debug)]
+pub enum Target {
+    /// A scenario key.
+    Scenario,
+    /// An MJCF attribute.
+    Model(AttributeEdit),
+}
+
+/// One fitted parameter.
+#[derive(Clone, Debug)]
+pub struct Param {
+    /// Its key as the fit file writes it.
+    pub key: String,
+    /// Its bounds.
+    pub lo: f64,
+    /// Its upper bound.
+    pub hi: f64,
+    /// The base's value.
+    pub start: f64,
+    /// An integer key: tried at every value in range, not optimised.
+    pub integer: bool,
+    /// What it sets.
+    pub target: Target,
+}
+
+/// One segment of a recording.
+#[derive(Clone, Copy, Debug)]
+pub struct Seg {
+    /// Its first row.
+    pub start: usize,
+    /// Its periods.
+    pub len: usize,
+    /// The estimated state at `start` (m, m/s).
+    pub state: [f64; 2],
+    /// The estimated state at the pre-roll's start.
+    pub warm_state: [f64; 2],
+}
+
+/// A recording with its segments.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The recording.
+    pub rec: Recording,
+    /// Its segments, in order.
+    pub segments: Vec<Seg>,
+}
+
+/// The plant of one parameter vector.
+pub type Plant = Arc<(Arc<Gantry>, LoopSpec)>;
+
+/// A fit file, loaded (see the module comment).
+pub struct Fit<'a> {
+    /// The file as written.
+    pub file: FitFile,
+    /// Where it was read.
+    pub path: PathBuf,
+    /// The base scenario's path.
+    pub base_path: PathBuf,
+    /// The base, loaded.
+    pub base: Experiment,
+    /// The base with every default filled in: each vector's scenario starts from it.
+    base_table: toml::Table,
+    /// The parameters, in the file's (sorted) order.
+    pub params: Vec<Param>,
+    /// The fitted recordings.
+    pub train: Vec<Prepared>,
+    /// The held-out recordings.
+    pub held_out: Vec<Prepared>,
+    /// Pre-roll ticks.
+    pub warm: usize,
+    ctx: &'a Context,
+}
+
+impl std::fmt::Debug for Fit<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fit")
+            .field("path", &self.path)
+            .field("params", &self.params)
+            .field("train", &self.train.len())
+            .field("held_out", &self.held_out.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Fit<'a> {
+    /// Reads and checks the fit file at `path`.
+    pub fn load(path: &Path, ctx: &'a Context) -> Result<Self, HarnessError> {
+        let text = read_text(path)?;
+        let file: FitFile = from_toml(&text, path)?;
+        let rule = |key: &str, r: FitRule| HarnessError::rule(path, key, r);
+        if !is_file_name(&file.name) {
+            return Err(HarnessError::rule(
+                path,
+                "name",
+                Rule::BadName {
+                    name: file.name.clone(),
+                },
+            ));
+        }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let base_path = dir.join(&file.base);
+        if !base_path.is_file() {
+            return Err(rule("base", FitRule::Base(base_path.clone())));
+        }
+        let base = Experiment::load(&base_path, ctx, &Overrides::default())
+            .map_err(|e| HarnessError::in_file(path, "base", Problem::Nested(Box::new(e))))?;
+        let base_table = toml::Table::try_from(&base.file)
+            .map_err(|e| HarnessError::in_file(&base_path, "(top level)", Problem::Parse(e.to_string())))?;
+        if file.params.is_empty() {
+            return Err(rule("params", FitRule::NoParams));
+        }
+        let params = file
+            .params
+            .iter()
+            .map(|(k, b)| param(k, *b, &base_table, &base.model_path).map_err(|r| rule(&format!("params.\"{k}\""), r)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let r = &file.replay;
+        let ts = base.loop_spec.ts;
+        for (key, v, min) in [
+            ("replay.segment", r.segment, 10.0 * ts),
+            ("replay.window", r.window, 2.0 * ts),
+        ] {
+            if !(v.is_finite() && v >= min) {
+                return Err(rule(key, FitRule::Duration { value: v, min }));
+            }
+        }
+        if !(r.warmup.is_finite() && r.warmup >= 0.0) {
+            return Err(rule(
+                "replay.warmup",
+                FitRule::Duration {
+                    value: r.warmup,
+                    min: 0.0,
+                },
+            ));
+        }
+        if file.recordings.is_empty() {
+            return Err(rule("recordings", FitRule::NoRecordings));
+        }
+        let seg = (r.segment / ts).round() as usize;
+        let warm = (r.warmup / ts).round() as usize;
+        let window = (r.window / ts).round() as usize;
+        let travel = base.gantry.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        let needs = Needs {
+            ts,
+            rows: warm + seg + 1,
+            segment: r.segment,
+            travel,
+        };
+        let read_all = |entries: &[super::file::RecordingEntry], table: &str| {
+            entries
+                .iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let rec = recording::read(e, dir, &format!("{table}[{i}]"), &needs)?;
+                    Ok(prepare(rec, seg, warm, window))
+                })
+                .collect::<Result<Vec<_>, HarnessError>>()
+        };
+        let train = read_all(&file.recordings, "recordings")?;
+        let held_out = read_all(&file.validate, "validate")?;
+        let fit = Self {
+            file,
+            path: path.to_path_buf(),
+            base_path,
+            base,
+            base_table,
+            params,
+            train,
+            held_out,
+            warm,
+            ctx,
+        };
+        fit.check_bounds()?;
+        Ok(fit)
+    }
+
+    /// Every parameter's bounds give a plant the scenario accepts (the others at their
+    /// start), so that no value the optimiser may try is refused half way.
+    fn check_bounds(&self) -> Result<(), HarnessError> {
+        let start = self.starts();
+        let tries: Vec<(usize, f64)> = self
+            .params
+            .iter()
+            .enumerate()
+            .flat_map(|(i, p)| [(i, p.lo), (i, p.hi)])
+            .collect();
+        let built: Vec<Result<Plant, HarnessError>> = tries
+            .par_iter()
+            .map(|&(i, v)| {
+                let mut x = start.clone();
+                x[i] = v;
+                self.plant(&x)
+            })
+            .collect();
+        for ((i, v), b) in tries.iter().zip(built) {
+            b.map_err(|e| {
+                HarnessError::in_file(
+                    &self.path,
+                    format!("params.\"{}\" = {v}", self.params[*i].key),
+                    Problem::Nested(Box::new(e)),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Every parameter's start, in order.
+    pub fn starts(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.start).collect()
+    }
+
+    /// The plant with `values` (one per parameter, in order) set in the base.
+    pub fn plant(&self, values: &[f64]) -> Result<Plant, HarnessError> {
+        let mut t = self.base_table.clone();
+        let mut edits = vec![];
+        for (p, &v) in self.params.iter().zip(values) {
+            match &p.target {
+                Target::Scenario => {
+                    let value = if p.integer {
+                        toml::Value::Integer(v.round() as i64)
+                    } else {
+                        toml::Value::Float(v)
+                    };
+                    set_path(&mut t, &p.key, value).map_err(|e| HarnessError::rule(&self.path, p.key.clone(), e))?;
+                }
+                Target::Model(e) => edits.push(AttributeEdit { value: v, ..e.clone() }),
+            }
+        }
+        let text = toml::to_string(&t)
+            .map_err(|e| HarnessError::in_file(&self.path, "params", Problem::Parse(e.to_string())))?;
+        let over = Overrides {
+            edits,
+            ..Overrides::default()
+        };
+        let e = Experiment::parse(text, &self.base_path, self.ctx, &over)?;
+        Ok(Arc::new((e.gantry, e.loop_spec)))
+    }
+
+    /// The base's table with `values` set (the scenario keys only): `fitted.toml`'s.
+    pub fn scenario_with(&self, values: &[f64]) -> Result<toml::Table, HarnessError> {
+        let mut t = self.base_table.clone();
+        for (p, &v) in self.params.iter().zip(values) {
+            if let Target::Scenario = p.target {
+                let value = if p.integer {
+                    toml::Value::Integer(v.round() as i64)
+                } else {
+                    toml::Value::Float(v)
+                };
+                set_path(&mut t, &p.key, value).map_err(|e| HarnessError::rule(&self.path, p.key.clone(), e))?;
+            }
+        }
+        Ok(t)
+    }
+
+    /// Replays segment `seg` of `rec` on `plant` from its estimated start plus `d`: the
+    /// encoder's reading after each period.
+    pub fn replay(&self, plant: &Plant, rec: &Prepared, seg: &Seg, d: [f64; 2]) -> Result<Vec<f64>, HarnessError> {
+        let mut r = Replay::new(plant.0.clone(), plant.1.clone())?;
+        let from = seg.start - self.warm.min(seg.start);
+        let segment = Segment {
+            warm_from: rec.rec.first_tick + from,
+            warm_state: seg.warm_state,
+            start: rec.rec.first_tick + seg.start,
+            state: [seg.state[0] + d[0], seg.state[1] + d[1]],
+            commands: &rec.rec.commands[from..seg.start + seg.len],
+        };
+        let mut out = vec![0.0; seg.len];
+        r.run(&segment, &mut out)?;
+        Ok(out)
+    }
+
+    /// The fitted recordings' segments, in order: (recording, segment).
+    pub fn train_segments(&self) -> Vec<(usize, usize)> {
+        self.train
+            .iter()
+            .enumerate()
+            .flat_map(|(i, p)| (0..p.segments.len()).map(move |j| (i, j)))
+            .collect()
+    }
+}
+
+/// One parameter's entry checked: bounds ordered, the start (the base's value) inside.
+fn param(key: &str, b: [f64; 2], base: &toml::Table, model: &Path) -> Result<Param, FitRule> {
+    let [lo, hi] = b;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(FitRule::Bounds { lo, hi });
+    }
+    let (start, integer, target) = if key.starts_with("model.") {
+        let e = AttributeEdit::parse(key, 0.0).map_err(FitRule::Attribute)?;
+        let mut spec = mujoco_rs::prelude::MjSpec::from_xml(model).map_err(|e| FitRule::Model(e.to_string()))?;
+        let v = attribute::read(&mut spec, &e).map_err(|e| FitRule::Model(e.to_string()))?;
+        (v, false, Target::Model(e))
+    } else {
+        match get_path(base, key) {
+            Some(toml::Value::Float(v)) => (*v, false, Target::Scenario),
+            Some(toml::Value::Integer(v)) => (*v as f64, true, Target::Scenario),
+            Some(other) => {
+                return Err(FitRule::NotANumber {
+                    found: other.to_string(),
+                });
+            }
+            None => return Err(FitRule::NoStart),
+        }
+    };
+    if integer && (lo.fract() != 0.0 || hi.fract() != 0.0 || hi - lo > 64.0) {
+        return Err(FitRule::IntegerBounds { lo, hi });
+    }
+    if !(start >= lo && start <= hi) {
+        return Err(FitRule::StartOutside { start, lo, hi });
+    }
+    Ok(Param {
+        key: key.into(),
+        lo,
+        hi,
+        start,
+        integer,
+        target,
+    })
+}
+
+/// `rec` cut into segments of `seg` periods after a pre-roll of `warm`, each with its
+/// starting states (see the module comment); a last piece shorter than a segment is left.
+fn prepare(rec: Recording, seg: usize, warm: usize, window: usize) -> Prepared {
+    let n = rec.positions.len();
+    let mut segments = vec![];
+    let mut s = warm;
+    while s + seg < n {
+        segments.push(Seg {
+            start: s,
+            len: seg,
+            state: state_at(&rec.positions, s, window, rec.ts),
+            warm_state: state_at(&rec.positions, s - warm, window, rec.ts),
+        });
+        s += seg;
+    }
+    Prepared { rec, segments }
+}
+
+/// Position and velocity at row `i` from a least-squares cubic over rows `i ± w`
+/// (clipped at the ends).
+pub(crate) fn state_at(x: &[f64], i: usize, w: usize, ts: f64) -> [f64; 2] {
+    let lo = i.saturating_sub(w);
+    let hi = (i + w).min(x.len() - 1);
+    // Normal equations of Σ c_p·τ^p in τ = (k − i)/w, about x[i] for conditioning.
+    let mut m = nalgebra::Matrix4::zeros();
+    let mut r = nalgebra::Vector4::zeros();
+    let scale = w.max(1) as f64;
+    for (k, &xk) in x.iter().enumerate().take(hi + 1).skip(lo) {
+        let tau = (k as f64 - i as f64) / scale;
+        let phi = nalgebra::Vector4::new(1.0, tau, tau * tau, tau * tau * tau);
+        m += phi * phi.transpose();
+        r += phi * (xk - x[i]);
+    }
+    let c = m.lu().solve(&r).unwrap_or_else(nalgebra::Vector4::zeros);
+    [x[i] + c[0], c[1] / (scale * ts)]
+}

@@ -1,0 +1,485 @@
+//! The fit itself: the integer keys tried value by value, the continuous ones by
+//! [`super::lm`], every replay of a pass in parallel; then the covariance at the optimum,
+//! what cannot be identified, and each recording's segment-replay RMS before and after.
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::lm::{self, Solution, Task, TracePoint};
+use super::setup::{Fit, Plant, Prepared};
+use crate::error::HarnessError;
+
+/// The largest correction of a segment's estimated start (m, m/s): about five times the
+/// estimate's own error (a µm; 0.2 mm/s where the motion is fast).
+const D_BOUND: [f64; 2] = [5e-6, 1e-3];
+
+/// The two phases of a fit: the parameters alone, every other segment from its estimated
+/// start, to a coarse tolerance, at each value of the integer keys (the best goes on); then
+/// every segment with the shooting nodes. Far from the optimum a start correction would
+/// answer a model error, not the estimate's; and a wrong integer value leaves the others in
+/// a basin of their own, which the second phase would not leave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    Single,
+    Shooting,
+}
+
+/// How a fit runs: its pool, its stop flag, its progress lines.
+pub struct FitOptions<'a> {
+    /// The pool the replays run on (none: rayon's global one).
+    pub pool: Option<&'a rayon::ThreadPool>,
+    /// Set to stop between replays.
+    pub stop: &'a AtomicBool,
+    /// Called with each progress line.
+    pub on_line: &'a (dyn Fn(&str) + Sync),
+}
+
+impl std::fmt::Debug for FitOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FitOptions")
+            .field("pool", &self.pool.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+/// One parameter's result.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ParamResult {
+    /// Its key.
+    pub key: String,
+    /// Where it started (the base's value).
+    pub start: f64,
+    /// The fitted value.
+    pub value: f64,
+    /// Its standard error (NaN: not identifiable here).
+    pub std_error: f64,
+    /// The 95 % interval, value ± 1.96 standard errors.
+    pub interval_95: [f64; 2],
+    /// The bounds it was fitted in.
+    pub bounds: [f64; 2],
+    /// An integer key (tried value by value: no standard error).
+    pub integer: bool,
+    /// Whether it ended on a bound.
+    pub on_bound: bool,
+}
+
+/// One recording's segment-replay RMS.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Score {
+    /// The recording's name.
+    pub name: String,
+    /// `fit` or `validate`.
+    pub role: &'static str,
+    /// Its file.
+    pub file: String,
+    /// Its segments.
+    pub segments: usize,
+    /// RMS (µm) of the base's plant, every segment from its estimated state.
+    pub rms_before_um: f64,
+    /// RMS (µm) of the fitted plant, the same way.
+    pub rms_after_um: f64,
+}
+
+/// One value of the integer keys, screened.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Screened {
+    /// The integer keys' values.
+    pub values: Vec<f64>,
+    /// The cost after the screening iterations (m²).
+    pub cost: f64,
+}
+
+/// One recording replayed with the fitted plant, for `replay/<name>.csv` and the page.
+#[derive(Clone, Debug)]
+pub struct ReplayTrace {
+    /// The recording's name.
+    pub name: String,
+    /// `fit` or `validate`.
+    pub role: &'static str,
+    /// (t, measured, simulated, segment) per replayed row.
+    pub rows: Vec<(f64, f64, f64, usize)>,
+}
+
+/// Everything a fit found.
+#[derive(Clone, Debug)]
+pub struct FitOutcome {
+    /// The parameters, in order.
+    pub params: Vec<ParamResult>,
+    /// The continuous parameters' correlation matrix (in their order).
+    pub correlation: Vec<Vec<f64>>,
+    /// The continuous parameters' keys, the matrix's order.
+    pub correlated: Vec<String>,
+    /// The recordings' scores, fitted first.
+    pub scores: Vec<Score>,
+    /// The integer keys' screening (empty without integer keys).
+    pub screening: Vec<Screened>,
+    /// The optimiser's trace (of the chosen integer values).
+    pub trace: Vec<TracePoint>,
+    /// Iterations.
+    pub iterations: usize,
+    /// Replays.
+    pub rollouts: usize,
+    /// Whether it converged.
+    pub converged: bool,
+    /// The cost's RMS (µm) with the segments' start corrections fitted.
+    pub rms_shooting_um: f64,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// What cannot be identified, each naming the parameter and the excitation to add.
+    pub warnings: Vec<String>,
+    /// The fitted plant's replays.
+    pub replays: Vec<ReplayTrace>,
+    /// The fitted values, in the parameters' order.
+    pub values: Vec<f64>,
+}
+
+impl Fit<'_> {
+    /// Runs the fit (see the module comment).
+    pub fn run(&self, opts: &FitOptions) -> Result<FitOutcome, HarnessError> {
+        match opts.pool {
+            Some(p) => p.install(|| self.run_here(opts)),
+            None => self.run_here(opts),
+        }
+    }
+
+    fn run_here(&self, opts: &FitOptions) -> Result<FitOutcome, HarnessError> {
+        let start = Instant::now();
+        let cont: Vec<usize> = (0..self.params.len()).filter(|&i| !self.params[i].integer).collect();
+        let ints: Vec<usize> = (0..self.params.len()).filter(|&i| self.params[i].integer).collect();
+        let combos = combos(
+            &ints
+                .iter()
+                .map(|&i| (self.params[i].lo, self.params[i].hi))
+                .collect::<Vec<_>>(),
+        );
+        let segs = self.train_segments();
+        let p0: Vec<f64> = cont.iter().map(|&i| self.params[i].start).collect();
+        let max = self.file.optimizer.max_iterations;
+        // The first phase only finds the basin: every other segment does (deterministic).
+        let half: Vec<(usize, usize)> = if segs.len() >= 40 {
+            segs.iter().copied().step_by(2).collect()
+        } else {
+            segs.clone()
+        };
+        let mut rollouts = 0;
+        let mut screening = vec![];
+        let mut best: Option<(Vec<f64>, Solution)> = None;
+        for c in &combos {
+            (opts.on_line)(&if combos.len() > 1 {
+                format!(
+                    "{}: the parameters alone, each segment from its estimated start:",
+                    describe(&ints, c, self)
+                )
+            } else {
+                "the parameters alone, each segment from its estimated start:".to_string()
+            });
+            let s = self.solve(Phase::Single, &cont, &ints, c, &half, (&p0, None), max, opts)?;
+            rollouts += s.rollouts;
+            screening.push(Screened {
+                values: c.clone(),
+                cost: s.cost,
+            });
+            if best.as_ref().is_none_or(|b| s.cost < b.1.cost) {
+                best = Some((c.clone(), s));
+            }
+        }
+        let (chosen, first) = best.expect("at least one combination");
+        if combos.len() > 1 {
+            (opts.on_line)(&format!("chose {}", describe(&ints, &chosen, self)));
+        }
+        let from = (first.p.clone(), None::<Vec<[f64; 2]>>);
+        (opts.on_line)("with the segments' starts corrected (multiple shooting):");
+        let left = max.saturating_sub(first.iterations).max(1);
+        let mut sol = self.solve(
+            Phase::Shooting,
+            &cont,
+            &ints,
+            &chosen,
+            &segs,
+            (&from.0, from.1.as_deref()),
+            left,
+            opts,
+        )?;
+        let k = first.trace.len();
+        let offset = rollouts;
+        rollouts += sol.rollouts;
+        sol.iterations += first.iterations;
+        let mut trace = first.trace;
+        trace.extend(sol.trace.iter().skip(1).cloned().map(|mut t| {
+            t.iteration += k - 1;
+            t.rollouts += offset;
+            t
+        }));
+        sol.trace = trace;
+        let values = assemble(self.params.len(), &cont, &sol.p, &ints, &chosen);
+        let (params, correlation) = self.intervals(&cont, &sol, &values);
+        let warnings = identifiability(&params, &cont, &correlation);
+        let (scores, replays) = self.score(&values)?;
+        let n: usize = sol.residuals.max(1);
+        Ok(FitOutcome {
+            params,
+            correlation,
+            correlated: cont.iter().map(|&i| self.params[i].key.clone()).collect(),
+            scores,
+            screening,
+            iterations: sol.iterations,
+            rollouts,
+            converged: sol.converged,
+            rms_shooting_um: (sol.cost / n as f64).sqrt() * 1e6,
+            trace: sol.trace,
+            wall_s: start.elapsed().as_secs_f64(),
+            warnings,
+            replays,
+            values,
+        })
+    }
+
+    /// Levenberg-Marquardt over the continuous parameters with the integer ones at `ints_at`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        phase: Phase,
+        cont: &[usize],
+        ints: &[usize],
+        ints_at: &[f64],
+        segs: &[(usize, usize)],
+        (p0, d0): (&[f64], Option<&[[f64; 2]]>),
+        max_iterations: usize,
+        opts: &FitOptions,
+    ) -> Result<Solution, HarnessError> {
+        let total = self.params.len();
+        let eval = |vectors: &[Vec<f64>], tasks: &[Task]| -> Result<Vec<Vec<f64>>, HarnessError> {
+            let plants = vectors
+                .par_iter()
+                .map(|v| self.plant(&assemble(total, cont, v, ints, ints_at)))
+                .collect::<Result<Vec<Plant>, _>>()?;
+            tasks
+                .par_iter()
+                .map(|&(i, j, d)| {
+                    if opts.stop.load(Ordering::Relaxed) {
+                        return Err(HarnessError::Interrupted { step: 0, t: 0.0 });
+                    }
+                    let (r, s) = segs[j];
+                    let rec = &self.train[r];
+                    let seg = &rec.segments[s];
+                    let sim = self.replay(&plants[i], rec, seg, d)?;
+                    let meas = &rec.rec.positions[seg.start + 1..=seg.start + seg.len];
+                    Ok(sim.iter().zip(meas).map(|(a, b)| a - b).collect())
+                })
+                .collect()
+        };
+        let t0 = Instant::now();
+        let on_iteration = |p: &TracePoint| {
+            let n: usize = segs.iter().map(|&(r, s)| self.train[r].segments[s].len).sum();
+            (opts.on_line)(&format!(
+                "  iteration {:>2}: rms {:9.3} µm, λ {:.1e}, {} replays, {:.1} s",
+                p.iteration,
+                (p.cost / n as f64).sqrt() * 1e6,
+                p.lambda,
+                p.rollouts,
+                t0.elapsed().as_secs_f64()
+            ));
+        };
+        let problem = lm::Problem {
+            lo: cont.iter().map(|&i| self.params[i].lo).collect(),
+            hi: cont.iter().map(|&i| self.params[i].hi).collect(),
+            segments: segs.len(),
+            eval: &eval,
+            shoot: phase == Phase::Shooting,
+            d_bound: D_BOUND,
+            max_iterations,
+            tolerance: match phase {
+                Phase::Single => self.file.optimizer.tolerance.max(1e-3),
+                Phase::Shooting => self.file.optimizer.tolerance,
+            },
+            on_iteration: &on_iteration,
+        };
+        problem.solve(p0, d0)
+    }
+
+    /// Standard errors, intervals and correlations from the information at the optimum.
+    fn intervals(&self, cont: &[usize], sol: &Solution, values: &[f64]) -> (Vec<ParamResult>, Vec<Vec<f64>>) {
+        let n = cont.len();
+        // The cluster-robust covariance (see lm's module comment).
+        let j = sol.d.len().max(n + 1) as f64;
+        let cov = sol
+            .information
+            .clone()
+            .try_inverse()
+            .map(|si| &si * &sol.meat * &si * (j / (j - n as f64)))
+            .unwrap_or_else(|| nalgebra::DMatrix::from_element(n, n, f64::NAN));
+        let se: Vec<f64> = (0..n).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
+        let correlation = (0..n)
+            .map(|i| (0..n).map(|j| cov[(i, j)] / (se[i] * se[j])).collect())
+            .collect();
+        let params = self
+            .params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let v = values[i];
+                let s = cont.iter().position(|&c| c == i).map_or(f64::NAN, |k| se[k]);
+                let eps = 1e-9 * (p.hi - p.lo);
+                ParamResult {
+                    key: p.key.clone(),
+                    start: p.start,
+                    value: v,
+                    std_error: s,
+                    interval_95: [v - 1.96 * s, v + 1.96 * s],
+                    bounds: [p.lo, p.hi],
+                    integer: p.integer,
+                    on_bound: !p.integer && (v <= p.lo + eps || v >= p.hi - eps),
+                }
+            })
+            .collect();
+        (params, correlation)
+    }
+
+    /// Each recording's RMS before and after, and the fitted replays.
+    fn score(&self, values: &[f64]) -> Result<(Vec<Score>, Vec<ReplayTrace>), HarnessError> {
+        let before = self.plant(&self.starts())?;
+        let after = self.plant(values)?;
+        let all: Vec<(&Prepared, &'static str)> = self
+            .train
+            .iter()
+            .map(|p| (p, "fit"))
+            .chain(self.held_out.iter().map(|p| (p, "validate")))
+            .collect();
+        let mut scores = vec![];
+        let mut replays = vec![];
+        for (rec, role) in all {
+            let run = |plant: &Plant| -> Result<Vec<Vec<f64>>, HarnessError> {
+                rec.segments
+                    .par_iter()
+                    .map(|s| self.replay(plant, rec, s, [0.0; 2]))
+                    .collect()
+            };
+            let (b, a) = (run(&before)?, run(&after)?);
+            let rms = |sims: &[Vec<f64>]| {
+                let (mut sum, mut n) = (0.0, 0usize);
+                for (s, seg) in sims.iter().zip(&rec.segments) {
+                    for (i, x) in s.iter().enumerate() {
+                        let e = x - rec.rec.positions[seg.start + 1 + i];
+                        sum += e * e;
+                        n += 1;
+                    }
+                }
+                (sum / n.max(1) as f64).sqrt() * 1e6
+            };
+            scores.push(Score {
+                name: rec.rec.name.clone(),
+                role,
+                file: rec.rec.path.display().to_string(),
+                segments: rec.segments.len(),
+                rms_before_um: rms(&b),
+                rms_after_um: rms(&a),
+            });
+            let ts = rec.rec.ts;
+            let mut rows = vec![];
+            for (j, (s, seg)) in a.iter().zip(&rec.segments).enumerate() {
+                for (i, x) in s.iter().enumerate() {
+                    let k = seg.start + 1 + i;
+                    rows.push(((rec.rec.first_tick + k) as f64 * ts, rec.rec.positions[k], *x, j));
+                }
+            }
+            replays.push(ReplayTrace {
+                name: rec.rec.name.clone(),
+                role,
+                rows,
+            });
+        }
+        Ok((scores, replays))
+    }
+}
+
+/// Every combination of the integer ranges (one empty combination without any).
+fn combos(ranges: &[(f64, f64)]) -> Vec<Vec<f64>> {
+    let mut out = vec![vec![]];
+    for &(lo, hi) in ranges {
+        let vals: Vec<f64> = (lo as i64..=hi as i64).map(|v| v as f64).collect();
+        out = out
+            .into_iter()
+            .flat_map(|c| vals.iter().map(move |v| [c.clone(), vec![*v]].concat()))
+            .collect();
+    }
+    out
+}
+
+/// The whole vector from the continuous and the integer parts.
+fn assemble(n: usize, cont: &[usize], pc: &[f64], ints: &[usize], pi: &[f64]) -> Vec<f64> {
+    let mut v = vec![0.0; n];
+    for (k, &i) in cont.iter().enumerate() {
+        v[i] = pc[k];
+    }
+    for (k, &i) in ints.iter().enumerate() {
+        v[i] = pi[k];
+    }
+    v
+}
+
+fn describe(ints: &[usize], c: &[f64], fit: &Fit) -> String {
+    ints.iter()
+        .zip(c)
+        .map(|(&i, v)| format!("{} = {v}", fit.params[i].key))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The excitation that separates a parameter of `key`'s kind.
+pub fn excitation_for(key: &str) -> &'static str {
+    let k = key.to_ascii_lowercase();
+    if k.contains("dead_zone") {
+        "commands that pass slowly through the dead-zone both ways while the carriage moves (slow reversals with braking)"
+    } else if k.contains("friction") || k.contains("stribeck") || k.contains("static_ratio") {
+        "slow reversals across the travel, with velocities below and around the Stribeck velocity"
+    } else if k.contains("damping") {
+        "long passes at several constant velocities"
+    } else if k.contains("mass") || k.contains("armature") || k.contains("gear") {
+        "accelerations: a multisine of a few hertz"
+    } else if k.contains("cogging") || k.contains("ripple") {
+        "slow constant-velocity passes over several magnet pitches"
+    } else if k.contains("delay") {
+        "fast command changes: the multisine's higher frequencies"
+    } else {
+        "a richer excitation (gantry-suite excite)"
+    }
+}
+
+/// The warnings: correlations above 0.99, intervals wider than the bounds, ends on a bound.
+fn identifiability(params: &[ParamResult], cont: &[usize], corr: &[Vec<f64>]) -> Vec<String> {
+    let mut out = vec![];
+    for (a, &i) in cont.iter().enumerate() {
+        for (b, &j) in cont.iter().enumerate().skip(a + 1) {
+            let r = corr[a][b];
+            if r.abs() > 0.99 || r.is_nan() {
+                out.push(format!(
+                    "{} and {} cannot be told apart (correlation {r:.4}): fix one, or add {}",
+                    params[i].key,
+                    params[j].key,
+                    excitation_for(&params[j].key)
+                ));
+            }
+        }
+    }
+    for p in params.iter().filter(|p| !p.integer) {
+        let width = p.interval_95[1] - p.interval_95[0];
+        if p.on_bound {
+            out.push(format!(
+                "{} ended on a bound ({}): widen [{}, {}] if the stage can be there, or add {}",
+                p.key,
+                p.value,
+                p.bounds[0],
+                p.bounds[1],
+                excitation_for(&p.key)
+            ));
+        } else if width.is_nan() || width > p.bounds[1] - p.bounds[0] {
+            out.push(format!(
+                "{}: its 95 % interval ({width:.3e}) is wider than its bounds: the recordings hardly see it; add {}",
+                p.key,
+                excitation_for(&p.key)
+            ));
+        }
+    }
+    out
+}

@@ -1,0 +1,93 @@
+//! `fit FIT.toml [--out DIR] [--jobs N]`: the plant of a base scenario identified from recorded
+//! runs (harness::studies::fit), with a line per iteration on stderr, and what it found: each
+//! parameter with its interval, each recording's replay RMS before and after, the warnings.
+use crate::ExitCode;
+use std::path::{Path, PathBuf};
+
+use harness::render::output::prepare_out_dir;
+use harness::studies::fit::{Fit, FitOptions, page, write};
+
+use super::{Env, pool, threads};
+
+pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &Env) -> anyhow::Result<ExitCode> {
+    let out = out.unwrap_or_else(|| PathBuf::from("out/fit"));
+    let pool = pool(jobs)?;
+    prepare_out_dir(&out)?;
+    let fit = Fit::load(file, &env.ctx)?;
+    let rows: usize = fit.train.iter().map(|p| p.rec.commands.len()).sum();
+    let segments: usize = fit.train.iter().map(|p| p.segments.len()).sum();
+    say!(
+        "fit {}: {} parameter(s), {} recording(s) fitted ({rows} rows, {segments} segments), {} held out, {} threads",
+        file.display(),
+        fit.params.len(),
+        fit.train.len(),
+        fit.held_out.len(),
+        threads(&pool)
+    );
+    let on_line = |l: &str| say_err!("{l}");
+    let _running = super::Running::start();
+    let o = fit.run(&FitOptions {
+        pool: pool.as_ref(),
+        stop: env.stop,
+        on_line: &on_line,
+    })?;
+    say!(
+        "{} after {} iterations, {} replays, {:.1} s",
+        if o.converged {
+            "converged"
+        } else {
+            "stopped (max_iterations)"
+        },
+        o.iterations,
+        o.rollouts,
+        o.wall_s
+    );
+    say!(
+        "{:<36} {:>12} {:>14} {:>11}  95 % interval",
+        "parameter",
+        "start",
+        "fitted",
+        "std. error"
+    );
+    for p in &o.params {
+        let interval = if p.integer {
+            "tried each value".to_string()
+        } else {
+            format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])
+        };
+        say!(
+            "{:<36} {:>12.6} {:>14.6} {:>11.3e}  {interval}{}",
+            p.key,
+            p.start,
+            p.value,
+            p.std_error,
+            if p.on_bound { "  (on a bound)" } else { "" }
+        );
+    }
+    say!(
+        "{:<24} {:>9} {:>9} {:>14} {:>13}",
+        "recording",
+        "role",
+        "segments",
+        "RMS before µm",
+        "RMS after µm"
+    );
+    for s in &o.scores {
+        say!(
+            "{:<24} {:>9} {:>9} {:>14.3} {:>13.3}",
+            s.name,
+            s.role,
+            s.segments,
+            s.rms_before_um,
+            s.rms_after_um
+        );
+    }
+    for w in &o.warnings {
+        say_err!("warning: {w}");
+    }
+    let mut files = write::write_all(&fit, &o, &out, threads(&pool))?;
+    files.extend(page::write_page(&fit, &o, &out)?);
+    say!("wrote {} files: {}", files.len(), out.join("fit.html").display());
+    env.wall_time();
+    Ok(ExitCode::SUCCESS)
+}
