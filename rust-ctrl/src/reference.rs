@@ -238,7 +238,7 @@ pub struct Table {
     /// Its columns.
     #[serde(default)]
     pub columns: TableColumns,
-    /// The samples, read by the loader (none until then: the reference holds at 0).
+    /// The samples, which the scenario loader reads (none: the reference holds at 0).
     #[serde(skip)]
     pub samples: Option<Arc<TableSamples>>,
 }

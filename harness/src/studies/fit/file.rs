@@ -162,15 +162,17 @@ impl Default for ReplaySettings {
 pub struct OptimizerSettings {
     /// The most Levenberg-Marquardt iterations.
     pub max_iterations: usize,
-    /// Converged when an accepted step lowers the cost by less than this fraction.
+    /// Converged when the Gauss-Newton step would lower the cost by less than this many
+    /// times the residuals' variance (the parameters within about √(2·tolerance) standard
+    /// errors of the optimum).
     pub tolerance: f64,
 }
 
 impl Default for OptimizerSettings {
     fn default() -> Self {
         Self {
-            max_iterations: 60,
-            tolerance: 1e-6,
+            max_iterations: 100,
+            tolerance: 0.01,
         }
     }
 }

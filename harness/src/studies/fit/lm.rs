@@ -201,7 +201,7 @@ impl<E> Problem<'_, E> {
             p = p1;
             d = d1;
             fresh += 1;
-            if fresh >= REFRESH || decrease < self.tolerance {
+            if fresh >= REFRESH || decrease < 1e-4 {
                 blocks = self.differenced(&p, &d, &mut rollouts)?;
                 fresh = 0;
             } else {
@@ -210,7 +210,9 @@ impl<E> Problem<'_, E> {
             nq = self.normal(&blocks);
             trace.push(self.point(iterations, nq.cost, lambda, &p, rollouts));
             (self.on_iteration)(trace.last().expect("pushed"));
-            if decrease < self.tolerance {
+            if (fresh == 0 && self.predicted(&nq, &p, blocks.r.iter().map(Vec::len).sum()) < self.tolerance)
+                || decrease < 1e-12
+            {
                 converged = true;
                 break;
             }
@@ -233,6 +235,31 @@ impl<E> Problem<'_, E> {
             converged,
             trace,
         })
+    }
+
+    /// The cost decrease the Gauss-Newton step (λ = 0) predicts, over the residuals'
+    /// variance.
+    fn predicted(&self, nq: &Normal, p: &[f64], residuals: usize) -> f64 {
+        let held = self.held(nq, p);
+        let (s, rhs, _) = self.schur(nq, 0.0, &held);
+        let Some(dp) = s
+            .clone()
+            .cholesky()
+            .map(|c| c.solve(&rhs))
+            .or_else(|| s.lu().solve(&rhs))
+        else {
+            return f64::INFINITY;
+        };
+        let sigma2 = nq.cost / residuals.max(1) as f64;
+        0.5 * rhs.dot(&dp) / sigma2.max(f64::MIN_POSITIVE)
+    }
+
+    /// The parameters held for a step: on a bound with the descent direction (−g) pointing
+    /// out of it.
+    fn held(&self, nq: &Normal, p: &[f64]) -> Vec<bool> {
+        (0..p.len())
+            .map(|i| (p[i] <= self.lo[i] && nq.g[i] > 0.0) || (p[i] >= self.hi[i] && nq.g[i] < 0.0))
+            .collect()
     }
 
     /// Each segment's start correction for the parameters `p`, alone: a damped
@@ -488,10 +515,7 @@ impl<E> Problem<'_, E> {
     /// The damped step from (p, d), projected into the bounds.
     fn step(&self, nq: &Normal, p: &[f64], d: &[[f64; 2]], lambda: f64) -> (Vec<f64>, Vec<[f64; 2]>) {
         let n = p.len();
-        // Held: on a bound with the descent direction (−g) pointing out of it.
-        let held: Vec<bool> = (0..n)
-            .map(|i| (p[i] <= self.lo[i] && nq.g[i] > 0.0) || (p[i] >= self.hi[i] && nq.g[i] < 0.0))
-            .collect();
+        let held = self.held(nq, p);
         let (s, rhs, minv) = self.schur(nq, lambda, &held);
         let dp = s
             .clone()
@@ -548,7 +572,7 @@ mod tests {
             shoot: true,
             d_bound: [1.0, 1.0],
             max_iterations: 50,
-            tolerance: 1e-14,
+            tolerance: 1e-6,
             on_iteration: &|_| {},
         };
         let s = problem.solve(&[1.0, 1.0], None).unwrap();

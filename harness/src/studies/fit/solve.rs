@@ -290,7 +290,7 @@ impl Fit<'_> {
             d_bound: D_BOUND,
             max_iterations,
             tolerance: match phase {
-                Phase::Single => self.file.optimizer.tolerance.max(1e-3),
+                Phase::Single => self.file.optimizer.tolerance.max(1.0),
                 Phase::Shooting => self.file.optimizer.tolerance,
             },
             on_iteration: &on_iteration,
