@@ -164,7 +164,7 @@ pub struct OptimizerSettings {
     pub max_iterations: usize,
     /// Converged when the Gauss-Newton step would lower the cost by less than this many
     /// times the residuals' variance (the parameters within about √(2·tolerance) standard
-    /// errors of the optimum).
+    /// errors of the optimum), or two steps in a row gained less.
     pub tolerance: f64,
 }
 
@@ -172,7 +172,7 @@ impl Default for OptimizerSettings {
     fn default() -> Self {
         Self {
             max_iterations: 100,
-            tolerance: 0.01,
+            tolerance: 1.0,
         }
     }
 }

@@ -55,10 +55,19 @@ pub struct Problem<'a, E> {
     /// the linearised problem would otherwise answer a model error with a velocity of
     /// m/s that breaks it loose.
     pub d_bound: [f64; 2],
-    /// Most iterations; relative cost decrease at which it has converged.
+    /// Most iterations.
     pub max_iterations: usize,
-    /// The tolerance on the relative decrease of the cost.
+    /// Converged when the Gauss-Newton step at a freshly differenced Jacobian would lower
+    /// the cost by less than this many times the residuals' variance (the parameters are
+    /// then within about √(2·tolerance) standard errors of the optimum), or when two
+    /// accepted steps in a row gained less than that, a stall at the finite differences'
+    /// noise floor. (A test on the cost's relative decrease alone is blind to N: one
+    /// standard error of a parameter is a relative change of the cost of 1/N, 10⁻⁵ for 10⁵
+    /// residuals.)
     pub tolerance: f64,
+    /// Converged, too, when an accepted step lowers the cost by less than this fraction of
+    /// it: for a phase that only has to find the basin (0: never).
+    pub rel_tolerance: f64,
     /// Called after each iteration.
     pub on_iteration: &'a (dyn Fn(&TracePoint) + Sync),
 }
@@ -144,7 +153,7 @@ fn cost_of(r: &[Vec<f64>]) -> f64 {
 impl<E> Problem<'_, E> {
     /// Minimises from `p0` (inside the bounds) and the corrections `d0` (none: all 0).
     ///
-    /// The Jacobian is differenced afresh at the start, every [`REFRESH`] accepted steps,
+    /// The Jacobian is differenced afresh at the start, every `REFRESH` (8) accepted steps,
     /// after a step it failed to predict, and at the end (for the covariance); between,
     /// each accepted step updates it by Broyden's rank-one formula, per segment (a
     /// segment's residuals depend on p and its own correction only), in the parameters
@@ -166,6 +175,7 @@ impl<E> Problem<'_, E> {
         trace.push(self.point(0, nq.cost, lambda, &p, rollouts));
         let mut converged = false;
         let mut iterations = 0;
+        let mut small = 0;
         'outer: while iterations < self.max_iterations {
             iterations += 1;
             let mut tries = 0;
@@ -196,6 +206,7 @@ impl<E> Problem<'_, E> {
                 }
             };
             let decrease = (nq.cost - c1) / nq.cost.max(f64::MIN_POSITIVE);
+            let cost_before = nq.cost;
             let dp: Vec<f64> = p1.iter().zip(&p).map(|(a, b)| a - b).collect();
             let dd: Vec<[f64; 2]> = d1.iter().zip(&d).map(|(a, b)| [a[0] - b[0], a[1] - b[1]]).collect();
             p = p1;
@@ -210,8 +221,16 @@ impl<E> Problem<'_, E> {
             nq = self.normal(&blocks);
             trace.push(self.point(iterations, nq.cost, lambda, &p, rollouts));
             (self.on_iteration)(trace.last().expect("pushed"));
-            if (fresh == 0 && self.predicted(&nq, &p, blocks.r.iter().map(Vec::len).sum()) < self.tolerance)
-                || decrease < 1e-12
+            // In units of the residuals' variance: what the step gained, what a Gauss-Newton
+            // step at a fresh Jacobian would. Two gains below the tolerance in a row are a
+            // stall at the Jacobian's noise floor, where the prediction never gets there.
+            let n_res: usize = blocks.r.iter().map(Vec::len).sum();
+            let sigma2 = nq.cost / n_res.max(1) as f64;
+            let gained = (cost_before - nq.cost) / sigma2.max(f64::MIN_POSITIVE);
+            small = if gained < self.tolerance { small + 1 } else { 0 };
+            if small >= 2
+                || decrease < self.rel_tolerance
+                || (fresh == 0 && self.predicted(&nq, &p, n_res) < self.tolerance)
             {
                 converged = true;
                 break;
@@ -573,6 +592,7 @@ mod tests {
             d_bound: [1.0, 1.0],
             max_iterations: 50,
             tolerance: 1e-6,
+            rel_tolerance: 0.0,
             on_iteration: &|_| {},
         };
         let s = problem.solve(&[1.0, 1.0], None).unwrap();

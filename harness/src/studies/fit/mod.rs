@@ -54,7 +54,7 @@
 //! | [`setup`] | the fit loaded: parameters, segments and their states, the plant of a vector |
 //! | [`lm`] | bounded Levenberg-Marquardt with the shooting nodes eliminated |
 //! | [`solve`] | the fit run: integer keys, intervals, identifiability, scores |
-//! | [`write`] | fit.json, fitted.toml and fitted.xml, the replays' CSVs |
+//! | [`write`](mod@write) | fit.json, fitted.toml and fitted.xml, the replays' CSVs |
 //! | [`page`] | fit.html |
 //! | [`excite`] | an excitation reference to record on the hardware (`gantry-suite excite`) |
 pub mod excite;

@@ -290,8 +290,12 @@ impl Fit<'_> {
             d_bound: D_BOUND,
             max_iterations,
             tolerance: match phase {
-                Phase::Single => self.file.optimizer.tolerance.max(1.0),
+                Phase::Single => 0.0,
                 Phase::Shooting => self.file.optimizer.tolerance,
+            },
+            rel_tolerance: match phase {
+                Phase::Single => 1e-3,
+                Phase::Shooting => 0.0,
             },
             on_iteration: &on_iteration,
         };
