@@ -27,9 +27,13 @@
 //! with each segment a cluster, `S⁻¹ (Σ s_j s_jᵀ) S⁻¹ · J/(J − n)`, `s_j` segment j's
 //! reduced score (J segments, n parameters): what the spread of the segments says.
 //!
+//! The Jacobian's blocks, by differences and by Broyden's updates, are the `jacobian` module's.
+//!
 //! Determinism: the tasks' results come back in task order and every sum runs in segment
 //! order, so the fit is the same bit for bit on any number of threads.
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+
+use super::jacobian::Blocks;
 
 /// One replay: (parameter vector's index, segment, the segment's start correction).
 pub type Task = (usize, usize, [f64; 2]);
@@ -124,17 +128,10 @@ pub struct Solution {
 }
 
 /// Fixed finite-difference steps of a segment's start correction (m, m/s).
-const FD_STATE: [f64; 2] = [1e-7, 1e-5];
+pub(super) const FD_STATE: [f64; 2] = [1e-7, 1e-5];
 
 /// Accepted steps on Broyden's updates before the Jacobian is differenced afresh.
 const REFRESH: usize = 8;
-
-/// The residuals and the Jacobian's blocks per segment, at one point.
-struct Blocks {
-    r: Vec<Vec<f64>>,
-    g: Vec<DMatrix<f64>>,
-    l: Vec<DMatrix<f64>>,
-}
 
 /// The arrow-shaped normal equations at one point.
 struct Normal {
@@ -344,106 +341,13 @@ impl<E> Problem<'_, E> {
     }
 
     /// Forward-difference step of parameter `i` at `p`: into the interval.
-    fn fd_step(&self, p: &[f64], i: usize) -> f64 {
+    pub(super) fn fd_step(&self, p: &[f64], i: usize) -> f64 {
         let h = 1e-5 * (self.hi[i] - self.lo[i]);
         if p[i] + h > self.hi[i] { -h } else { h }
     }
 
-    fn locals(&self) -> usize {
+    pub(super) fn locals(&self) -> usize {
         if self.shoot { 2 } else { 0 }
-    }
-
-    /// Residuals and the Jacobian's blocks at (p, d) by forward differences: every replay
-    /// of the pass at once.
-    fn differenced(&self, p: &[f64], d: &[[f64; 2]], rollouts: &mut usize) -> Result<Blocks, E> {
-        let n = p.len();
-        let mut vectors = vec![p.to_vec()];
-        let steps: Vec<f64> = (0..n).map(|i| self.fd_step(p, i)).collect();
-        for (i, h) in steps.iter().enumerate() {
-            let mut q = p.to_vec();
-            q[i] += h;
-            vectors.push(q);
-        }
-        let locals = self.locals();
-        let mut tasks = Vec::with_capacity(self.segments * (1 + n + locals));
-        for (j, dj) in d.iter().enumerate() {
-            tasks.push((0, j, *dj));
-            for i in 0..n {
-                tasks.push((i + 1, j, *dj));
-            }
-            for (l, step) in FD_STATE.iter().enumerate().take(locals) {
-                let mut dl = *dj;
-                dl[l] += step;
-                tasks.push((0, j, dl));
-            }
-        }
-        let out = (self.eval)(&vectors, &tasks)?;
-        *rollouts += tasks.len();
-        let mut b = Blocks {
-            r: Vec::with_capacity(self.segments),
-            g: Vec::with_capacity(self.segments),
-            l: Vec::with_capacity(self.segments),
-        };
-        let mut out = out.into_iter();
-        for _ in 0..self.segments {
-            let r0 = out.next().expect("one result per task");
-            let m = r0.len();
-            let mut gj = DMatrix::zeros(m, n);
-            for (i, h) in steps.iter().enumerate() {
-                let ri = out.next().expect("one result per task");
-                for k in 0..m {
-                    gj[(k, i)] = (ri[k] - r0[k]) / h;
-                }
-            }
-            let mut lj = DMatrix::zeros(m, 2);
-            for (l, step) in FD_STATE.iter().enumerate().take(locals) {
-                let rl = out.next().expect("one result per task");
-                for k in 0..m {
-                    lj[(k, l)] = (rl[k] - r0[k]) / step;
-                }
-            }
-            b.r.push(r0);
-            b.g.push(gj);
-            b.l.push(lj);
-        }
-        Ok(b)
-    }
-
-    /// Broyden's update of each segment's blocks after the step (dp, dd) to residuals `r1`,
-    /// in the variables scaled by the bound intervals (p) and `d_bound` (d).
-    fn broyden(&self, b: &mut Blocks, dp: &[f64], dd: &[[f64; 2]], r1: Vec<Vec<f64>>) {
-        let n = dp.len();
-        let sp: Vec<f64> = (0..n).map(|i| (self.hi[i] - self.lo[i]).powi(2)).collect();
-        let sd = [self.d_bound[0].powi(2), self.d_bound[1].powi(2)];
-        let locals = self.locals();
-        for (j, r1j) in r1.into_iter().enumerate() {
-            let mut denom: f64 = (0..n).map(|i| dp[i] * dp[i] / sp[i]).sum();
-            for l in 0..locals {
-                denom += dd[j][l] * dd[j][l] / sd[l];
-            }
-            if denom <= 0.0 {
-                b.r[j] = r1j;
-                continue;
-            }
-            let (g, l) = (&mut b.g[j], &mut b.l[j]);
-            for (k, r1k) in r1j.iter().enumerate() {
-                let mut pred = b.r[j][k];
-                for i in 0..n {
-                    pred += g[(k, i)] * dp[i];
-                }
-                for q in 0..locals {
-                    pred += l[(k, q)] * dd[j][q];
-                }
-                let u = (r1k - pred) / denom;
-                for i in 0..n {
-                    g[(k, i)] += u * dp[i] / sp[i];
-                }
-                for q in 0..locals {
-                    l[(k, q)] += u * dd[j][q] / sd[q];
-                }
-            }
-            b.r[j] = r1j;
-        }
     }
 
     /// The normal equations' blocks from the Jacobian's.

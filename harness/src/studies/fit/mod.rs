@@ -53,12 +53,14 @@
 //! | [`recording`] | recordings read (CSV, MCAP) and checked |
 //! | [`setup`] | the fit loaded: parameters, segments and their states, the plant of a vector |
 //! | [`lm`] | bounded Levenberg-Marquardt with the shooting nodes eliminated |
+//! | `jacobian` | the Jacobian's blocks per segment: forward differences, Broyden's updates |
 //! | [`solve`] | the fit run: integer keys, intervals, identifiability, scores |
 //! | [`write`](mod@write) | fit.json, fitted.toml and fitted.xml, the replays' CSVs |
 //! | [`page`] | fit.html |
 //! | [`excite`] | an excitation reference to record on the hardware (`gantry-suite excite`) |
 pub mod excite;
 pub mod file;
+mod jacobian;
 pub mod lm;
 pub mod page;
 pub mod recording;
