@@ -41,6 +41,7 @@ mod design;
 pub mod reference;
 pub mod stage;
 mod write;
+pub(crate) use write::relative;
 
 pub use candidates::{Candidate, Refusal, candidates};
 use design::Design;

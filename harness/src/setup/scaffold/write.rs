@@ -428,7 +428,7 @@ pub(super) fn round(x: f64) -> f64 {
 }
 
 /// The relative path from folder `from` to `to` where both resolve, else `to` made absolute.
-fn relative(from: &Path, to: &Path) -> String {
+pub(crate) fn relative(from: &Path, to: &Path) -> String {
     let (Ok(a), Ok(b)) = (std::fs::canonicalize(from), std::fs::canonicalize(to)) else {
         return to.display().to_string();
     };

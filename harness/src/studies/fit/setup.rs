@@ -243,21 +243,16 @@ impl<'a> Fit<'a> {
 
     /// The plant with `values` (one per parameter, in order) set in the base.
     pub fn plant(&self, values: &[f64]) -> Result<Plant, HarnessError> {
-        let mut t = self.base_table.clone();
-        let mut edits = vec![];
-        for (p, &v) in self.params.iter().zip(values) {
-            match &p.target {
-                Target::Scenario => {
-                    let value = if p.integer {
-                        toml::Value::Integer(v.round() as i64)
-                    } else {
-                        toml::Value::Float(v)
-                    };
-                    set_path(&mut t, &p.key, value).map_err(|e| HarnessError::rule(&self.path, p.key.clone(), e))?;
-                }
-                Target::Model(e) => edits.push(AttributeEdit { value: v, ..e.clone() }),
-            }
-        }
+        let t = self.scenario_with(values)?;
+        let edits = self
+            .params
+            .iter()
+            .zip(values)
+            .filter_map(|(p, &v)| match &p.target {
+                Target::Model(e) => Some(AttributeEdit { value: v, ..e.clone() }),
+                Target::Scenario => None,
+            })
+            .collect();
         let text = toml::to_string(&t)
             .map_err(|e| HarnessError::in_file(&self.path, "params", Problem::Parse(e.to_string())))?;
         let over = Overrides {

@@ -64,7 +64,7 @@ pub fn write_all(fit: &Fit, o: &FitOutcome, out: &Path, threads: usize) -> Resul
     let mut table = fit.scenario_with(&o.values)?;
     table.insert("name".into(), toml::Value::String(format!("{}_fitted", fit.file.name)));
     let model = if edits.is_empty() {
-        relative_to(&fit.base.model_path, out)
+        crate::setup::scaffold::relative(out, &fit.base.model_path)
     } else {
         let xml = fitted_xml(&fit.base.model_path, &edits)?;
         let p = out.join("fitted.xml");
@@ -133,26 +133,4 @@ fn fitted_xml(model: &Path, edits: &[AttributeEdit]) -> Result<String, HarnessEr
             .collect::<Vec<_>>()
             .join(", ")
     ))
-}
-
-/// `path` relative to the folder `dir` where both are absolute with a common root, else
-/// `path` itself (a scenario resolves its model relative to itself).
-pub(crate) fn relative_to(path: &Path, dir: &Path) -> String {
-    let (Ok(p), Ok(d)) = (path.canonicalize(), dir.canonicalize()) else {
-        return path.display().to_string();
-    };
-    let pc: Vec<_> = p.components().collect();
-    let dc: Vec<_> = d.components().collect();
-    let common = pc.iter().zip(&dc).take_while(|(a, b)| a == b).count();
-    if common == 0 {
-        return p.display().to_string();
-    }
-    let mut r = PathBuf::new();
-    for _ in common..dc.len() {
-        r.push("..");
-    }
-    for c in &pc[common..] {
-        r.push(c);
-    }
-    r.display().to_string()
 }
