@@ -1,9 +1,11 @@
 //! `gantry-suite fit` end to end, as a lab would use it: an excitation written by `excite`,
 //! recorded by the suite on a stage with known non-default values (examples/fit/), fitted
 //! from the default gantry's values, checked on a held-out run; a payload's mass recovered
-//! and the fitted twin passing `check`; bad recordings refused naming row, column and fix.
+//! and the fitted twin passing `check`; bad recordings refused naming row, column and fix;
+//! an interrupted fit exiting 130 with nothing written.
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 mod support;
 
@@ -211,6 +213,33 @@ fn a_payloads_mass_is_recovered_and_the_fitted_twin_passes_check() {
     .unwrap();
     let o = ok(dir, &["check", "spec.toml", "--out", "chk", "--no-mcap"]);
     println!("{}", String::from_utf8_lossy(&o.stdout));
+    interrupted_fit_writes_nothing(dir);
+}
+
+/// Ctrl-C once the fit has begun: exit 130, the reason on stderr, no file in its folder
+/// (a fit writes at the end only).
+fn interrupted_fit_writes_nothing(dir: &Path) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
+        .args(["fit", "fit.toml", "--out", "f3", "--jobs", "1"])
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let first = lines.next().expect("a progress line").unwrap();
+    assert!(first.contains("the parameters alone"), "{first}");
+    // SAFETY: a signal to our own child.
+    #[allow(unsafe_code)]
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT)
+    };
+    let rest: Vec<String> = lines.map(Result::unwrap).collect();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}: {rest:?}");
+    assert!(rest.iter().any(|l| l.contains("nothing was written")), "{rest:?}");
+    let left: Vec<_> = std::fs::read_dir(dir.join("f3")).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 /// A good CSV of `n` rows (t, v, x) at Ts inside the travel.

@@ -26,11 +26,21 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
     );
     let on_line = |l: &str| say_err!("{l}");
     let _running = super::Running::start();
-    let o = fit.run(&FitOptions {
+    let o = match fit.run(&FitOptions {
         pool: pool.as_ref(),
         stop: env.stop,
         on_line: &on_line,
-    })?;
+    }) {
+        Err(harness::HarnessError::Interrupted { .. }) => {
+            // A fit writes its files at the end only: an interrupted one has written none.
+            say_err!(
+                "interrupted: the fit stopped between replays; nothing was written to {}",
+                out.display()
+            );
+            return Ok(crate::stopped_code());
+        }
+        o => o?,
+    };
     say!(
         "{} after {} iterations, {} replays, {:.1} s",
         if o.converged {
