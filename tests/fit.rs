@@ -216,9 +216,13 @@ fn a_payloads_mass_is_recovered_and_the_fitted_twin_passes_check() {
     interrupted_fit_writes_nothing(dir);
 }
 
-/// Ctrl-C once the fit has begun: exit 130, the reason on stderr, no file in its folder
-/// (a fit writes at the end only).
+/// Ctrl-C once the fit has begun, into the folder of an earlier fit: exit 130, the reason
+/// on stderr, and the earlier fit.json gone (a fit writes at the end only, fit.json last),
+/// so no folder looks complete that is not.
 fn interrupted_fit_writes_nothing(dir: &Path) {
+    let f3 = dir.join("f3");
+    std::fs::create_dir(&f3).unwrap();
+    std::fs::copy(dir.join("f1/fit.json"), f3.join("fit.json")).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
         .args(["fit", "fit.toml", "--out", "f3", "--jobs", "1"])
         .current_dir(dir)

@@ -95,8 +95,9 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
     for w in &o.warnings {
         say_err!("warning: {w}");
     }
-    let mut files = write::write_all(&fit, &o, &out, threads(&pool))?;
-    files.extend(page::write_page(&fit, &o, &out)?);
+    // fit.json last (write_all's last file): its presence says the folder is complete.
+    let mut files = page::write_page(&fit, &o, &out)?;
+    files.extend(write::write_all(&fit, &o, &out, threads(&pool))?);
     say!("wrote {} files: {}", files.len(), out.join("fit.html").display());
     env.wall_time();
     Ok(ExitCode::SUCCESS)

@@ -23,8 +23,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), HarnessError> {
 }
 
 /// The files whose presence says a result folder is complete: removed by
-/// [`prepare_out_dir`] before a command starts, written last by the command.
-pub const COMPLETION_FILES: [&str; 2] = ["summary.json", "sweep.json"];
+/// [`prepare_out_dir`] before a command starts, written last by the command (a run's or
+/// check's summary, a sweep's table, a fit's numbers).
+pub const COMPLETION_FILES: [&str; 3] = ["summary.json", "sweep.json", "fit.json"];
 
 /// Creates the output folder, checks that it is writable and removes a previous command's
 /// [`COMPLETION_FILES`], before any run starts: an interrupted command never leaves an
