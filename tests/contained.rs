@@ -177,11 +177,7 @@ fn sigterm_ends_a_command_with_a_hung_run_in_the_grace_period() {
     // C3 and PD finish in well under a second; the FMU hangs from t = 0.5 s.
     std::thread::sleep(Duration::from_secs(3));
     let sent = Instant::now();
-    // SAFETY: a signal to our own child.
-    #[allow(unsafe_code)]
-    unsafe {
-        libc::kill(child.id() as i32, libc::SIGTERM)
-    };
+    support::signal(&child, libc::SIGTERM);
     let status = child.wait().unwrap();
     let took = sent.elapsed().as_secs_f64();
     assert_eq!(status.code(), Some(143), "{status:?}");

@@ -233,11 +233,7 @@ fn interrupted_fit_writes_nothing(dir: &Path) {
     let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
     let first = lines.next().expect("a progress line").unwrap();
     assert!(first.contains("the parameters alone"), "{first}");
-    // SAFETY: a signal to our own child.
-    #[allow(unsafe_code)]
-    unsafe {
-        libc::kill(child.id() as i32, libc::SIGINT)
-    };
+    support::signal(&child, libc::SIGINT);
     let rest: Vec<String> = lines.map(Result::unwrap).collect();
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "{status:?}: {rest:?}");

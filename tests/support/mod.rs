@@ -13,6 +13,14 @@ pub fn defaults() -> Defaults {
     Defaults::of_this_checkout()
 }
 
+/// Sends `sig` (`libc::SIGINT`, `libc::SIGTERM`, ...) to `child`, as Ctrl-C or `kill` would.
+pub fn signal(child: &std::process::Child, sig: i32) {
+    // SAFETY: a signal to our own child, which has not been waited for.
+    #[allow(unsafe_code)]
+    let rc = unsafe { libc::kill(child.id() as i32, sig) };
+    assert_eq!(rc, 0, "kill({}, {sig})", child.id());
+}
+
 /// A path in the repository.
 pub fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
