@@ -14,7 +14,8 @@ cubic through +-3 ms of positions, as the fit does). Two variants: the command a
 (MuJoCo has no dead-zone), and the paper's nominal dead-zone (36) applied to it first.
 Each is scored like `fit`'s held-out figure: the held-out recording replayed in segments of
 ``--heldout-segment`` seconds (0.1, the fit file's) from the estimated states, the RMS (um)
-against the encoder. It prints its fitted values, held-out RMS and wall time beside the
+against the encoder; and again with each segment's start fitted to it, the parameters held,
+as the fit does it (`fit_starts`). It prints its fitted values, held-out RMS and wall time beside the
 fit's (from ``--fit-json``), in one run, and writes them as JSON with ``--out``.
 """
 
@@ -126,8 +127,49 @@ def fit_variant(spec, train, seg_s, shape):
     return opt, wall, len(starts)
 
 
+D_BOUND = (5e-6, 1e-3)  # m, m/s: the fit's largest start correction (solve.rs D_BOUND)
+FD_STATE = (1e-7, 1e-5)  # m, m/s: its finite-difference steps (lm.rs FD_STATE)
+GN_STARTS = 12  # damped Gauss-Newton iterations per segment (solve.rs GN_STARTS)
+
+
+def fit_starts(model, x0, v0, ctrl, meas):
+    """Each segment's start (x, v) corrected to fit that segment, the parameters held: the
+    fit's own few damped Gauss-Newton iterations (lm.rs `nodes`), same bounds and steps, so
+    that both plants' held-out figures with the starts fitted are made the same way."""
+    data = mujoco.MjData(model)
+
+    def sim(dx, dv):
+        init = np.stack([initial(model, a, b) for a, b in zip(x0 + dx, v0 + dv)])
+        return rollout.rollout(model, data, init, ctrl)[1][:, :, 0] - meas
+
+    n = len(x0)
+    d = np.zeros((n, 2))
+    mu = np.full(n, 1e-3)
+    for _ in range(GN_STARTS):
+        r0 = sim(d[:, 0], d[:, 1])
+        rx = (sim(d[:, 0] + FD_STATE[0], d[:, 1]) - r0) / FD_STATE[0]
+        rv = (sim(d[:, 0], d[:, 1] + FD_STATE[1]) - r0) / FD_STATE[1]
+        trial = d.copy()
+        for j in range(n):
+            L = np.stack([rx[j], rv[j]], axis=1)
+            c = L.T @ L
+            c[0, 0] *= 1.0 + mu[j]
+            c[1, 1] *= 1.0 + mu[j]
+            try:
+                step = -np.linalg.solve(c, L.T @ r0[j])
+            except np.linalg.LinAlgError:
+                step = np.zeros(2)
+            trial[j] = np.clip(d[j] + step, [-D_BOUND[0], -D_BOUND[1]], list(D_BOUND))
+        r1 = sim(trial[:, 0], trial[:, 1])
+        better = (r1 ** 2).sum(axis=1) < (r0 ** 2).sum(axis=1)
+        d[better] = trial[better]
+        mu = np.where(better, np.maximum(mu / 3.0, 1e-9), mu * 10.0)
+    return sim(d[:, 0], d[:, 1])
+
+
 def replay_rms(spec, opt, recording, seg_s, shape):
-    """The held-out recording replayed in segments from its estimated states: RMS (um)."""
+    """The held-out recording replayed in segments: RMS (um) from the estimated states, and
+    with each segment's start fitted to it (`fit_starts`)."""
     s2 = spec.copy() if hasattr(spec, "copy") else spec
     for p in opt.values():
         p.apply_modifier(s2)
@@ -137,13 +179,15 @@ def replay_rms(spec, opt, recording, seg_s, shape):
     seg, w = int(round(seg_s / ts)), int(round(0.003 / ts))
     u = controls(model, shape(v))
     starts = segments(len(t), seg, w)
-    init = np.stack([initial(model, *state_at(q, s, w, ts)) for s in starts])
+    est = np.array([state_at(q, s, w, ts) for s in starts])
     ctrl = np.stack([u[s:s + seg] for s in starts])
+    meas = np.stack([q[s + 1:s + seg + 1] for s in starts])
+    init = np.stack([initial(model, a, b) for a, b in est])
     data = mujoco.MjData(model)
     _, sensor = rollout.rollout(model, data, init, ctrl)
-    sim = sensor[:, :, 0]
-    meas = np.stack([q[s + 1:s + seg + 1] for s in starts])
-    return float(np.sqrt(np.mean((sim - meas) ** 2)) * 1e6)
+    plain = float(np.sqrt(np.mean((sensor[:, :, 0] - meas) ** 2)) * 1e6)
+    fitted = float(np.sqrt(np.mean(fit_starts(model, est[:, 0], est[:, 1], ctrl, meas) ** 2)) * 1e6)
+    return plain, fitted
 
 
 def main():
@@ -165,25 +209,36 @@ def main():
     for name, shape in variants:
         spec = spec_of(a.model)
         opt, wall, n = fit_variant(spec, train, a.segment, shape)
-        rms = replay_rms(spec_of(a.model), opt, held, a.heldout_segment, shape)
+        rms, rms_fitted = replay_rms(spec_of(a.model), opt, held, a.heldout_segment, shape)
         values = {k: float(p.value[0]) for k, p in opt.items()}
-        rows.append({"variant": name, "segments": n, "wall_s": wall, "heldout_rms_um": rms, "values": values})
+        rows.append({"variant": name, "segments": n, "wall_s": wall, "heldout_rms_um": rms,
+                     "heldout_rms_starts_fitted_um": rms_fitted, "values": values})
         print(f"mujoco.sysid, {name}: {n} segments of {a.segment} s, {wall:.1f} s wall, "
-              f"held-out RMS {rms:.3f} um; " + ", ".join(f"{k} = {v:.4f}" for k, v in values.items()))
+              f"held-out RMS {rms:.3f} um ({rms_fitted:.3f} um with the starts fitted); "
+              + ", ".join(f"{k} = {v:.4f}" for k, v in values.items()))
     best = min(rows, key=lambda r: r["heldout_rms_um"])
     out = {"sysid": rows, "best": best["variant"]}
     if a.fit_json:
         f = json.load(open(a.fit_json))
-        held_fit = [r for r in f["recordings"] if r["role"] == "validate"][0]["rms_after_um"]
+        validate = [r for r in f["recordings"] if r["role"] == "validate"][0]
+        held_fit = validate["rms_after_um"]
+        held_fit_starts = validate["rms_after_starts_fitted_um"]
+        best_starts = min(rows, key=lambda r: r["heldout_rms_starts_fitted_um"])
         vals = {p["key"]: p["value"] for p in f["params"]}
         ratio = best["heldout_rms_um"] / held_fit
-        print(f"gantry-suite fit: {f['wall_s']:.1f} s wall, held-out RMS {held_fit:.3f} um; "
+        ratio_starts = best_starts["heldout_rms_starts_fitted_um"] / held_fit_starts
+        print(f"gantry-suite fit: {f['wall_s']:.1f} s wall, held-out RMS {held_fit:.3f} um "
+              f"({held_fit_starts:.3f} um with the starts fitted); "
               f"damping = {vals.get('model.joint.y.damping', float('nan')):.4f}, "
               f"frictionloss = {vals.get('model.joint.y.frictionloss', float('nan')):.4f}, "
               f"mass = {vals.get('model.body.y_carriage.mass', float('nan')):.4f}")
-        print(f"held out: fit {ratio:.1f}x closer than mujoco.sysid's best variant ({best['variant']}); "
-              f"wall time fit {f['wall_s']:.1f} s, mujoco.sysid {best['wall_s']:.1f} s")
-        out.update({"fit_wall_s": f["wall_s"], "fit_heldout_rms_um": held_fit, "ratio": ratio})
+        print(f"held out: fit {ratio:.1f}x closer than mujoco.sysid's best variant ({best['variant']}) "
+              f"from the estimated states, {ratio_starts:.1f}x with the starts fitted "
+              f"({best_starts['variant']}); wall time fit {f['wall_s']:.1f} s, "
+              f"mujoco.sysid {best['wall_s']:.1f} s")
+        out.update({"fit_wall_s": f["wall_s"], "fit_heldout_rms_um": held_fit, "ratio": ratio,
+                    "fit_heldout_rms_starts_fitted_um": held_fit_starts,
+                    "ratio_starts_fitted": ratio_starts})
     if a.out:
         with open(a.out, "w") as fh:
             json.dump(out, fh, indent=2)

@@ -160,6 +160,17 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         fitted <= 1.2 * true_plant,
         "held out {fitted} µm against the true plant's {true_plant} µm"
     );
+    // With each segment's start fitted to it, the plant's own error: the true plant's is the
+    // encoder's noise and steps (0.52 µm), and so must the fitted twin's be.
+    let (fitted_s, true_s) = (
+        rms(&fit, "validate", "rms_after_starts_fitted_um"),
+        rms(&truth, "validate", "rms_after_starts_fitted_um"),
+    );
+    println!("held out, the starts fitted: fitted {fitted_s:.3} µm, the true plant {true_s:.3} µm");
+    assert!(
+        fitted_s <= 1.2 * true_s && true_s < 0.6 && true_s < fitted / 10.0,
+        "held out with the starts fitted {fitted_s} µm against the true plant's {true_s} µm"
+    );
     // What it wrote, and fitted.toml runs as it is.
     for f in [
         "fit.json",

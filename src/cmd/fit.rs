@@ -75,21 +75,23 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
         );
     }
     say!(
-        "{:<24} {:>9} {:>9} {:>14} {:>13}",
+        "{:<24} {:>9} {:>9} {:>14} {:>13} {:>21}",
         "recording",
         "role",
         "segments",
         "RMS before µm",
-        "RMS after µm"
+        "RMS after µm",
+        "after, starts fitted"
     );
     for s in &o.scores {
         say!(
-            "{:<24} {:>9} {:>9} {:>14.3} {:>13.3}",
+            "{:<24} {:>9} {:>9} {:>14.3} {:>13.3} {:>21.3}",
             s.name,
             s.role,
             s.segments,
             s.rms_before_um,
-            s.rms_after_um
+            s.rms_after_um,
+            s.rms_after_starts_fitted_um
         );
     }
     for w in &o.warnings {

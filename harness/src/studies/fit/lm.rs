@@ -161,7 +161,7 @@ impl<E> Problem<'_, E> {
         let mut rollouts = 0;
         let mut d = match d0 {
             Some(d) => d.to_vec(),
-            None if self.shoot => self.nodes(&p, &mut rollouts)?,
+            None if self.shoot => self.nodes(&p, 4, &mut rollouts)?,
             None => vec![[0.0; 2]; self.segments],
         };
         let mut lambda = 1e-3;
@@ -279,13 +279,14 @@ impl<E> Problem<'_, E> {
     }
 
     /// Each segment's start correction for the parameters `p`, alone: a damped
-    /// Gauss-Newton of two unknowns per segment, each segment with its own damping, a few
-    /// iterations. Where the joint problem then starts, its step is a step in p.
-    fn nodes(&self, p: &[f64], rollouts: &mut usize) -> Result<Vec<[f64; 2]>, E> {
+    /// Gauss-Newton of two unknowns per segment, each segment with its own damping,
+    /// `iterations` of them. Where the joint problem then starts, its step is a step in p; and with p
+    /// fitted, they are how a held-out segment is replayed from starts the plant explains.
+    pub(super) fn nodes(&self, p: &[f64], iterations: usize, rollouts: &mut usize) -> Result<Vec<[f64; 2]>, E> {
         let mut d = vec![[0.0; 2]; self.segments];
         let mut mu = vec![1e-3; self.segments];
         let vectors = [p.to_vec()];
-        for _ in 0..4 {
+        for _ in 0..iterations {
             let mut tasks = Vec::with_capacity(3 * self.segments);
             for (j, dj) in d.iter().enumerate() {
                 tasks.push((0, j, *dj));

@@ -43,8 +43,10 @@
 //! **What it reports.** Each parameter's start, value, standard error and 95 % interval
 //! from the Jacobian at the optimum (the shooting nodes marginalised), the correlation
 //! matrix, each recording's segment-replay RMS before and after (every segment from its
-//! estimated state, no correction: the held-out ones are never fitted), and warnings where
-//! a parameter cannot be identified. Deterministic: the same inputs give the same fit, bit
+//! estimated state, no correction), the same after with each segment's start fitted to it
+//! and the parameters held (the plant's own error, without the start estimate's: the
+//! held-out recordings' parameters are never fitted), and warnings where a parameter
+//! cannot be identified. Deterministic: the same inputs give the same fit, bit
 //! for bit, on any number of threads.
 //!
 //! | module | job |

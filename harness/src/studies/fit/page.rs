@@ -62,13 +62,14 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
                 Cell::Num(s.segments.to_string()),
                 Cell::num(s.rms_before_um, 3),
                 Cell::num(s.rms_after_um, 3),
+                Cell::num(s.rms_after_starts_fitted_um, 3),
             ]
         })
         .collect();
     page.table(
         "recordings",
-        "Segment-replay RMS (µm): every segment from the state estimated from the recording, before (the base) and after (the fit)",
-        &["recording", "role", "segments", "before (µm)", "after (µm)"],
+        "Segment-replay RMS (µm): every segment from the state estimated from the recording, before (the base) and after (the fit); and after, each segment's start fitted to it with the parameters held (the plant's own error, not the estimate's)",
+        &["recording", "role", "segments", "before (µm)", "after (µm)", "after, starts fitted (µm)"],
         &rows,
     );
     if !o.warnings.is_empty() {

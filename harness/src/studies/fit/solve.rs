@@ -14,6 +14,10 @@ use crate::error::HarnessError;
 /// estimate's own error (a µm; 0.2 mm/s where the motion is fast).
 const D_BOUND: [f64; 2] = [5e-6, 1e-3];
 
+/// The damped Gauss-Newton iterations that fit a scored segment's start (see
+/// [`Fit::starts_fitted`]).
+const GN_STARTS: usize = 12;
+
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
 /// start, to a coarse tolerance, at each value of the integer keys (the best goes on); then
 /// every segment with the shooting nodes. Far from the optimum a start correction would
@@ -79,6 +83,9 @@ pub struct Score {
     pub rms_before_um: f64,
     /// RMS (µm) of the fitted plant, the same way.
     pub rms_after_um: f64,
+    /// RMS (µm) of the fitted plant with each segment's start (x, ẋ) fitted to that
+    /// segment, the parameters held (see [`Fit::starts_fitted`]).
+    pub rms_after_starts_fitted_um: f64,
 }
 
 /// One value of the integer keys, screened.
@@ -340,6 +347,49 @@ impl Fit<'_> {
         (params, correlation)
     }
 
+    /// Each segment of `rec` replayed on `plant` from its start fitted to the segment: the
+    /// estimate plus a correction (x, ẋ) within the fit's bounds, by the shooting nodes'
+    /// own few damped Gauss-Newton iterations ([`lm::Problem::nodes`]), the parameters held.
+    ///
+    /// Why beside the replay from the estimates: on a stage whose open loop is unstable
+    /// (the Stribeck curve below its velocity), the velocity estimate's 0.1 mm/s of noise
+    /// grows within a segment to many µm, so the plain figure is mostly the estimate's, the
+    /// same for every plant, and bounds how much closer one plant can be than another.
+    /// With the starts fitted, the figure is the plant's (identification toolboxes'
+    /// comparisons estimate the initial state for this reason); two numbers per segment,
+    /// against its hundreds of samples, fitted the same way for any plant scored.
+    fn starts_fitted(&self, plant: &Plant, rec: &Prepared) -> Result<Vec<Vec<f64>>, HarnessError> {
+        let eval = |_: &[Vec<f64>], tasks: &[Task]| -> Result<Vec<Vec<f64>>, HarnessError> {
+            tasks
+                .par_iter()
+                .map(|&(_, j, d)| {
+                    let seg = &rec.segments[j];
+                    let sim = self.replay(plant, rec, seg, d)?;
+                    let meas = &rec.rec.positions[seg.start + 1..=seg.start + seg.len];
+                    Ok(sim.iter().zip(meas).map(|(a, b)| a - b).collect())
+                })
+                .collect()
+        };
+        let problem = lm::Problem {
+            lo: vec![],
+            hi: vec![],
+            segments: rec.segments.len(),
+            eval: &eval,
+            shoot: true,
+            d_bound: D_BOUND,
+            max_iterations: 0,
+            tolerance: 0.0,
+            rel_tolerance: 0.0,
+            on_iteration: &|_| {},
+        };
+        let d = problem.nodes(&[], GN_STARTS, &mut 0)?;
+        rec.segments
+            .par_iter()
+            .zip(&d)
+            .map(|(s, &dj)| self.replay(plant, rec, s, dj))
+            .collect()
+    }
+
     /// Each recording's RMS before and after, and the fitted replays.
     fn score(&self, values: &[f64]) -> Result<(Vec<Score>, Vec<ReplayTrace>), HarnessError> {
         let before = self.plant(&self.starts())?;
@@ -360,6 +410,7 @@ impl Fit<'_> {
                     .collect()
             };
             let (b, a) = (run(&before)?, run(&after)?);
+            let f = self.starts_fitted(&after, rec)?;
             let rms = |sims: &[Vec<f64>]| {
                 let (mut sum, mut n) = (0.0, 0usize);
                 for (s, seg) in sims.iter().zip(&rec.segments) {
@@ -378,6 +429,7 @@ impl Fit<'_> {
                 segments: rec.segments.len(),
                 rms_before_um: rms(&b),
                 rms_after_um: rms(&a),
+                rms_after_starts_fitted_um: rms(&f),
             });
             let ts = rec.rec.ts;
             let mut rows = vec![];
