@@ -357,6 +357,10 @@ fn run_args(
                 say_err!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
                 return stopped_code();
             }
+            if let Some(harness::HarnessError::Stopped { .. }) = e.downcast_ref::<harness::HarnessError>() {
+                say_err!("interrupted: {e:#}");
+                return stopped_code();
+            }
             say_err!("error: {e:#}");
             ExitCode::from(2)
         }

@@ -31,12 +31,9 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
         stop: env.stop,
         on_line: &on_line,
     }) {
-        Err(harness::HarnessError::Interrupted { .. }) => {
+        Err(e @ harness::HarnessError::Stopped { .. }) => {
             // A fit writes its files at the end only: an interrupted one has written none.
-            say_err!(
-                "interrupted: the fit stopped between replays; nothing was written to {}",
-                out.display()
-            );
+            say_err!("interrupted: {e}; nothing was written to {}", out.display());
             return Ok(crate::stopped_code());
         }
         o => o?,

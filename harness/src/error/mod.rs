@@ -1,7 +1,8 @@
 //! Errors of the harness. Each is made where the problem is found, with what names it: the
 //! file and key of a scenario, spec, sweep or profile, the model and element, the step and
 //! time of a run. A caller turns each into one message and exit code 2; `Interrupted` means
-//! the run was asked to stop (exit code 130 in the command line).
+//! the run was asked to stop (exit code 130 in the command line), `Stopped` that work
+//! outside a run's ticks (a fit's replays) was.
 //!
 //! Causes are written into the message rather than chained as `source`, so that printing
 //! the error once (`{e}`, or anyhow's `{e:#}`) says everything exactly once.
@@ -511,6 +512,13 @@ pub enum HarnessError {
         step: usize,
         /// The time at its end (s).
         t: f64,
+    },
+    /// Work that is not a run's ticks (a fit's replays) was asked to stop and stopped
+    /// between two of its pieces: `what` says where, for the caller's message.
+    #[error("{what}")]
+    Stopped {
+        /// What stopped, and where ("the fit stopped between replays").
+        what: &'static str,
     },
     /// A run that did not run to its end, contained: it failed in a worker process (crashed,
     /// timed out, ran out of memory) or was recorded as failed where it ran.

@@ -221,7 +221,14 @@ impl Fit<'_> {
         sol.trace = trace;
         let values = assemble(self.params.len(), &cont, &sol.p, &ints, &chosen);
         let (params, correlation) = self.intervals(&cont, &sol, &values);
-        let warnings = identifiability(&params, &cont, &correlation);
+        let mut warnings = identifiability(&params, &cont, &correlation);
+        if !sol.converged {
+            warnings.push(format!(
+                "the optimiser stopped at [optimizer] max_iterations = {max} without converging (rms {:.4} µm): \
+                 the values and intervals hold only at an optimum; raise max_iterations, or see the trace in fit.html",
+                (sol.cost / sol.residuals.max(1) as f64).sqrt() * 1e6
+            ));
+        }
         let (scores, replays) = self.score(&values)?;
         let n: usize = sol.residuals.max(1);
         Ok(FitOutcome {
@@ -265,7 +272,9 @@ impl Fit<'_> {
                 .par_iter()
                 .map(|&(i, j, d)| {
                     if opts.stop.load(Ordering::Relaxed) {
-                        return Err(HarnessError::Interrupted { step: 0, t: 0.0 });
+                        return Err(HarnessError::Stopped {
+                            what: "the fit stopped between replays",
+                        });
                     }
                     let (r, s) = segs[j];
                     let rec = &self.train[r];
