@@ -40,12 +40,7 @@ fn recorded() -> (tempfile::TempDir, PathBuf) {
         "stage_truth.xml",
         "stage_heldout.toml",
     ] {
-        let text = std::fs::read_to_string(support::repo(&format!("examples/fit/{f}"))).unwrap();
-        let text = text.replace(
-            "../../models/gantry.xml",
-            &support::repo("models/gantry.xml").display().to_string(),
-        );
-        std::fs::write(dir.join(f), text).unwrap();
+        std::fs::copy(support::repo(&format!("examples/fit/{f}")), dir.join(f)).unwrap();
     }
     ok(&dir, &["excite", "base.toml", "--out", "excite.csv"]);
     ok(&dir, &["run", "stage_truth.toml", "--out", "r1"]);

@@ -80,12 +80,7 @@ fn example_fit(ctx: &Context) {
         "stage_truth.xml",
         "stage_heldout.toml",
     ] {
-        let text = std::fs::read_to_string(repo(&format!("examples/fit/{f}"))).unwrap();
-        let text = text.replace(
-            "../../models/gantry.xml",
-            &repo("models/gantry.xml").display().to_string(),
-        );
-        std::fs::write(dir.join(f), text).unwrap();
+        std::fs::copy(repo(&format!("examples/fit/{f}")), dir.join(f)).unwrap();
     }
     let base = Experiment::load(&dir.join("base.toml"), ctx, &Overrides::default()).unwrap();
     let (rows, _) = harness::studies::fit::excite::excitation(&base, 30.0);
