@@ -14,6 +14,9 @@ use crate::error::HarnessError;
 /// estimate's own error (a µm; 0.2 mm/s where the motion is fast).
 const D_BOUND: [f64; 2] = [5e-6, 1e-3];
 
+/// Each segment's start correction (m, m/s), in order.
+type Starts = Vec<[f64; 2]>;
+
 /// The damped Gauss-Newton iterations that fit a scored segment's start (see
 /// [`Fit::starts_fitted`]).
 const GN_STARTS: usize = 12;
@@ -84,7 +87,8 @@ pub struct Score {
     /// RMS (µm) of the fitted plant, the same way.
     pub rms_after_um: f64,
     /// RMS (µm) of the fitted plant with each segment's start (x, ẋ) fitted to that
-    /// segment, the parameters held (see [`Fit::starts_fitted`]).
+    /// segment: a fitted recording's by the fit itself (its shooting nodes), a held-out
+    /// one's with the parameters held (see [`Fit::starts_fitted`]).
     pub rms_after_starts_fitted_um: f64,
 }
 
@@ -229,7 +233,9 @@ impl Fit<'_> {
                 (sol.cost / sol.residuals.max(1) as f64).sqrt() * 1e6
             ));
         }
-        let (scores, replays) = self.score(&values)?;
+        // A converged fit's own shooting nodes are its recordings' starts fitted; an
+        // unconverged one's are not yet, so they are fitted as the held-out ones are.
+        let (scores, replays) = self.score(&values, sol.converged.then_some(&sol.d[..]))?;
         let n: usize = sol.residuals.max(1);
         Ok(FitOutcome {
             params,
@@ -358,7 +364,9 @@ impl Fit<'_> {
 
     /// Each segment of `rec` replayed on `plant` from its start fitted to the segment: the
     /// estimate plus a correction (x, ẋ) within the fit's bounds, by the shooting nodes'
-    /// own few damped Gauss-Newton iterations ([`lm::Problem::nodes`]), the parameters held.
+    /// own damped Gauss-Newton ([`lm::Problem::nodes`], `GN_STARTS` iterations: 4 leave
+    /// the example's fitted recording at 4.7 µm, 12 at its 0.52 µm noise floor), the
+    /// parameters held.
     ///
     /// Why beside the replay from the estimates: on a stage whose open loop is unstable
     /// (the Stribeck curve below its velocity), the velocity estimate's 0.1 mm/s of noise
@@ -399,19 +407,25 @@ impl Fit<'_> {
             .collect()
     }
 
-    /// Each recording's RMS before and after, and the fitted replays.
-    fn score(&self, values: &[f64]) -> Result<(Vec<Score>, Vec<ReplayTrace>), HarnessError> {
+    /// Each recording's RMS before and after, and the fitted replays. The fitted
+    /// recordings' starts fitted are the fit's own shooting nodes `d` where given (the
+    /// joint optimum, in [`Self::train_segments`]' order); the others' are fitted here.
+    fn score(&self, values: &[f64], d: Option<&[[f64; 2]]>) -> Result<(Vec<Score>, Vec<ReplayTrace>), HarnessError> {
         let before = self.plant(&self.starts())?;
         let after = self.plant(values)?;
-        let all: Vec<(&Prepared, &'static str)> = self
+        let mut nodes = d.unwrap_or_default().iter().copied();
+        let all: Vec<(&Prepared, &'static str, Option<Starts>)> = self
             .train
             .iter()
-            .map(|p| (p, "fit"))
-            .chain(self.held_out.iter().map(|p| (p, "validate")))
+            .map(|p| {
+                let dj = d.is_some().then(|| nodes.by_ref().take(p.segments.len()).collect());
+                (p, "fit", dj)
+            })
+            .chain(self.held_out.iter().map(|p| (p, "validate", None)))
             .collect();
         let mut scores = vec![];
         let mut replays = vec![];
-        for (rec, role) in all {
+        for (rec, role, fitted) in all {
             let run = |plant: &Plant| -> Result<Vec<Vec<f64>>, HarnessError> {
                 rec.segments
                     .par_iter()
@@ -419,7 +433,15 @@ impl Fit<'_> {
                     .collect()
             };
             let (b, a) = (run(&before)?, run(&after)?);
-            let f = self.starts_fitted(&after, rec)?;
+            let f = match fitted {
+                Some(dj) => rec
+                    .segments
+                    .par_iter()
+                    .zip(&dj)
+                    .map(|(s, &c)| self.replay(&after, rec, s, c))
+                    .collect::<Result<Vec<_>, _>>()?,
+                None => self.starts_fitted(&after, rec)?,
+            };
             let rms = |sims: &[Vec<f64>]| {
                 let (mut sum, mut n) = (0.0, 0usize);
                 for (s, seg) in sims.iter().zip(&rec.segments) {
