@@ -88,7 +88,7 @@ pub struct Score {
     pub rms_after_um: f64,
     /// RMS (µm) of the fitted plant with each segment's start (x, ẋ) fitted to that
     /// segment: a fitted recording's by the fit itself (its shooting nodes), a held-out
-    /// one's with the parameters held (see [`Fit::starts_fitted`]).
+    /// one's with the parameters held (see `Fit::starts_fitted`).
     pub rms_after_starts_fitted_um: f64,
 }
 
