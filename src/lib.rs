@@ -352,17 +352,19 @@ fn run_args(
     }
     match cmd::run(cli.command, &env) {
         Ok(code) => code,
-        Err(e) => {
-            if let Some(harness::HarnessError::Interrupted { .. }) = e.downcast_ref::<harness::HarnessError>() {
+        Err(e) => match e.downcast_ref::<harness::HarnessError>() {
+            Some(harness::HarnessError::Interrupted { .. }) => {
                 say_err!("interrupted: {e:#}; every log written so far was finished properly (status 'interrupted')");
-                return stopped_code();
+                stopped_code()
             }
-            if let Some(harness::HarnessError::Stopped { .. }) = e.downcast_ref::<harness::HarnessError>() {
+            Some(harness::HarnessError::Stopped { .. }) => {
                 say_err!("interrupted: {e:#}");
-                return stopped_code();
+                stopped_code()
             }
-            say_err!("error: {e:#}");
-            ExitCode::from(2)
-        }
+            _ => {
+                say_err!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
     }
 }

@@ -296,6 +296,28 @@ impl<'a> Fit<'a> {
         Ok(out)
     }
 
+    /// [`Self::replay`] minus the recording: the segment's residuals (m).
+    pub fn residual(&self, plant: &Plant, rec: &Prepared, seg: &Seg, d: [f64; 2]) -> Result<Vec<f64>, HarnessError> {
+        let mut r = self.replay(plant, rec, seg, d)?;
+        for (x, m) in r
+            .iter_mut()
+            .zip(&rec.rec.positions[seg.start + 1..=seg.start + seg.len])
+        {
+            *x -= m;
+        }
+        Ok(r)
+    }
+
+    /// Every segment of `rec` replayed on `plant`, segment j from its estimate plus `d[j]`,
+    /// in parallel.
+    pub fn replay_all(&self, plant: &Plant, rec: &Prepared, d: &[[f64; 2]]) -> Result<Vec<Vec<f64>>, HarnessError> {
+        rec.segments
+            .par_iter()
+            .zip(d)
+            .map(|(s, &dj)| self.replay(plant, rec, s, dj))
+            .collect()
+    }
+
     /// The fitted recordings' segments, in order: (recording, segment).
     pub fn train_segments(&self) -> Vec<(usize, usize)> {
         self.train

@@ -284,10 +284,7 @@ impl Fit<'_> {
                     }
                     let (r, s) = segs[j];
                     let rec = &self.train[r];
-                    let seg = &rec.segments[s];
-                    let sim = self.replay(&plants[i], rec, seg, d)?;
-                    let meas = &rec.rec.positions[seg.start + 1..=seg.start + seg.len];
-                    Ok(sim.iter().zip(meas).map(|(a, b)| a - b).collect())
+                    self.residual(&plants[i], rec, &rec.segments[s], d)
                 })
                 .collect()
         };
@@ -379,12 +376,7 @@ impl Fit<'_> {
         let eval = |_: &[Vec<f64>], tasks: &[Task]| -> Result<Vec<Vec<f64>>, HarnessError> {
             tasks
                 .par_iter()
-                .map(|&(_, j, d)| {
-                    let seg = &rec.segments[j];
-                    let sim = self.replay(plant, rec, seg, d)?;
-                    let meas = &rec.rec.positions[seg.start + 1..=seg.start + seg.len];
-                    Ok(sim.iter().zip(meas).map(|(a, b)| a - b).collect())
-                })
+                .map(|&(_, j, d)| self.residual(plant, rec, &rec.segments[j], d))
                 .collect()
         };
         let problem = lm::Problem {
@@ -400,11 +392,7 @@ impl Fit<'_> {
             on_iteration: &|_| {},
         };
         let d = problem.nodes(&[], GN_STARTS, &mut 0)?;
-        rec.segments
-            .par_iter()
-            .zip(&d)
-            .map(|(s, &dj)| self.replay(plant, rec, s, dj))
-            .collect()
+        self.replay_all(plant, rec, &d)
     }
 
     /// Each recording's RMS before and after, and the fitted replays. The fitted
@@ -426,20 +414,11 @@ impl Fit<'_> {
         let mut scores = vec![];
         let mut replays = vec![];
         for (rec, role, fitted) in all {
-            let run = |plant: &Plant| -> Result<Vec<Vec<f64>>, HarnessError> {
-                rec.segments
-                    .par_iter()
-                    .map(|s| self.replay(plant, rec, s, [0.0; 2]))
-                    .collect()
-            };
-            let (b, a) = (run(&before)?, run(&after)?);
+            let estimated = vec![[0.0; 2]; rec.segments.len()];
+            let b = self.replay_all(&before, rec, &estimated)?;
+            let a = self.replay_all(&after, rec, &estimated)?;
             let f = match fitted {
-                Some(dj) => rec
-                    .segments
-                    .par_iter()
-                    .zip(&dj)
-                    .map(|(s, &c)| self.replay(&after, rec, s, c))
-                    .collect::<Result<Vec<_>, _>>()?,
+                Some(dj) => self.replay_all(&after, rec, &dj)?,
                 None => self.starts_fitted(&after, rec)?,
             };
             let rms = |sims: &[Vec<f64>]| {
