@@ -166,6 +166,17 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         fitted_s <= 1.2 * true_s && true_s < 0.6 && true_s < fitted / 10.0,
         "held out with the starts fitted {fitted_s} µm against the true plant's {true_s} µm"
     );
+    // Predicted from the state observed over the 50 ms before each segment: within 1.2x the
+    // true plant's, and the observer takes most of the estimate's error away (14.9 -> 0.57).
+    let (fitted_o, true_o) = (
+        rms(&fit, "validate", "rms_after_observed_um"),
+        rms(&truth, "validate", "rms_after_observed_um"),
+    );
+    println!("held out, observed: fitted {fitted_o:.3} µm, the true plant {true_o:.3} µm");
+    assert!(
+        fitted_o <= 1.2 * true_o && true_o < true_plant / 5.0,
+        "held out observed {fitted_o} µm against the true plant's {true_o} µm (from the estimates {true_plant})"
+    );
     // What it wrote, and fitted.toml runs as it is.
     for f in [
         "fit.json",

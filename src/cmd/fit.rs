@@ -72,23 +72,25 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
         );
     }
     say!(
-        "{:<24} {:>9} {:>9} {:>14} {:>13} {:>21}",
+        "{:<24} {:>9} {:>9} {:>14} {:>13} {:>21} {:>16}",
         "recording",
         "role",
         "segments",
         "RMS before µm",
         "RMS after µm",
-        "after, starts fitted"
+        "after, starts fitted",
+        "after, observed"
     );
     for s in &o.scores {
         say!(
-            "{:<24} {:>9} {:>9} {:>14.3} {:>13.3} {:>21.3}",
+            "{:<24} {:>9} {:>9} {:>14.3} {:>13.3} {:>21.3} {:>16.3}",
             s.name,
             s.role,
             s.segments,
             s.rms_before_um,
             s.rms_after_um,
-            s.rms_after_starts_fitted_um
+            s.rms_after_starts_fitted_um,
+            s.rms_after_observed_um
         );
     }
     for w in &o.warnings {

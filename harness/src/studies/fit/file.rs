@@ -144,6 +144,10 @@ pub struct ReplaySettings {
     /// Half the window (s) of the local cubic fit that estimates a segment's starting
     /// position and velocity from the recorded positions.
     pub window: f64,
+    /// How long (s) before a segment its starting state is observed for the prediction
+    /// figure `rms_after_observed_um`: the start of that stretch fitted to the recording
+    /// there through the plant, then the replay run on through the segment.
+    pub observe: f64,
 }
 
 impl Default for ReplaySettings {
@@ -152,6 +156,7 @@ impl Default for ReplaySettings {
             segment: 0.5,
             warmup: 0.01,
             window: 0.003,
+            observe: 0.05,
         }
     }
 }

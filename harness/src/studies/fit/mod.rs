@@ -45,8 +45,9 @@
 //! matrix, each recording's segment-replay RMS before and after (every segment from its
 //! estimated state, no correction), the same after with each segment's start fitted to it
 //! and the parameters held (the plant's own error, without the start estimate's: the
-//! held-out recordings' parameters are never fitted), and warnings where a parameter
-//! cannot be identified. Deterministic: the same inputs give the same fit, bit
+//! held-out recordings' parameters are never fitted), the same after with each segment
+//! started from the state observed over the recording before it (a prediction from the
+//! past alone), and warnings where a parameter cannot be identified. Deterministic: the same inputs give the same fit, bit
 //! for bit, on any number of threads.
 //!
 //! | module | job |
@@ -56,7 +57,8 @@
 //! | [`setup`] | the fit loaded: parameters, segments and their states, the plant of a vector |
 //! | [`lm`] | bounded Levenberg-Marquardt with the shooting nodes eliminated |
 //! | `jacobian` | the Jacobian's blocks per segment: forward differences, Broyden's updates |
-//! | [`solve`] | the fit run: integer keys, intervals, identifiability, scores |
+//! | [`solve`] | the fit run: integer keys, intervals, identifiability |
+//! | `score` | each recording scored: from the estimates, with the starts fitted, observed |
 //! | [`write`](mod@write) | fit.json, fitted.toml and fitted.xml, the replays' CSVs |
 //! | [`page`] | fit.html |
 //! | [`excite`] | an excitation reference to record on the hardware (`gantry-suite excite`) |
@@ -66,6 +68,7 @@ mod jacobian;
 pub mod lm;
 pub mod page;
 pub mod recording;
+mod score;
 pub mod setup;
 pub mod solve;
 pub mod write;

@@ -63,13 +63,14 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
                 Cell::num(s.rms_before_um, 3),
                 Cell::num(s.rms_after_um, 3),
                 Cell::num(s.rms_after_starts_fitted_um, 3),
+                Cell::num(s.rms_after_observed_um, 3),
             ]
         })
         .collect();
     page.table(
         "recordings",
-        "Segment-replay RMS (µm): every segment from the state estimated from the recording, before (the base) and after (the fit); and after, each segment's start fitted to it with the parameters held (the plant's own error, not the estimate's)",
-        &["recording", "role", "segments", "before (µm)", "after (µm)", "after, starts fitted (µm)"],
+        "Segment-replay RMS (µm): every segment from the state estimated from the recording, before (the base) and after (the fit); and after, each segment's start fitted to it with the parameters held (the plant's own error, not the estimate's); and after, each segment started from the state observed over the recording before it through the plant (a prediction: nothing of the segment is used)",
+        &["recording", "role", "segments", "before (µm)", "after (µm)", "after, starts fitted (µm)", "after, observed (µm)"],
         &rows,
     );
     if !o.warnings.is_empty() {

@@ -10,7 +10,8 @@
 //! the window's second moment) is 0.2 mm/s at ±5 ms, a cubic's is the fifth derivative's,
 //! a hundred times less; the price is noise, about 0.1 mm/s at 0.5 µm of it. The fit then
 //! corrects each segment's start (multiple shooting, [`super::lm`]); the held-out
-//! recordings are replayed from the estimates alone.
+//! recordings are replayed from the estimates alone, and scored also from the state
+//! observed over the recording before each segment (`score.rs`, [`Fit::before`]).
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -100,6 +101,10 @@ pub struct Fit<'a> {
     pub held_out: Vec<Prepared>,
     /// Pre-roll ticks.
     pub warm: usize,
+    /// Half the window of the cubic that estimates a state (ticks).
+    pub window: usize,
+    /// How long before a segment its start is observed (ticks; `[replay] observe`).
+    pub observe: usize,
     ctx: &'a Context,
 }
 
@@ -156,14 +161,10 @@ impl<'a> Fit<'a> {
                 return Err(rule(key, FitRule::Duration { value: v, min }));
             }
         }
-        if !(r.warmup.is_finite() && r.warmup >= 0.0) {
-            return Err(rule(
-                "replay.warmup",
-                FitRule::Duration {
-                    value: r.warmup,
-                    min: 0.0,
-                },
-            ));
+        for (key, v) in [("replay.warmup", r.warmup), ("replay.observe", r.observe)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(rule(key, FitRule::Duration { value: v, min: 0.0 }));
+            }
         }
         if file.recordings.is_empty() {
             return Err(rule("recordings", FitRule::NoRecordings));
@@ -171,6 +172,7 @@ impl<'a> Fit<'a> {
         let seg = (r.segment / ts).round() as usize;
         let warm = (r.warmup / ts).round() as usize;
         let window = (r.window / ts).round() as usize;
+        let observe = (r.observe / ts).round() as usize;
         let travel = base.gantry.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
         let needs = Needs {
             ts,
@@ -200,6 +202,8 @@ impl<'a> Fit<'a> {
             train,
             held_out,
             warm,
+            window,
+            observe,
             ctx,
         };
         fit.check_bounds()?;
@@ -316,6 +320,19 @@ impl<'a> Fit<'a> {
             .zip(d)
             .map(|(s, &dj)| self.replay(plant, rec, s, dj))
             .collect()
+    }
+
+    /// The `w` ticks of `rec` before segment `seg`'s start, as a segment of their own with
+    /// its estimated states (clipped at the recording's first row).
+    pub fn before(&self, rec: &Prepared, seg: &Seg, w: usize) -> Seg {
+        let start = seg.start.saturating_sub(w);
+        let x = &rec.rec.positions;
+        Seg {
+            start,
+            len: seg.start - start,
+            state: state_at(x, start, self.window, rec.rec.ts),
+            warm_state: state_at(x, start - self.warm.min(start), self.window, rec.rec.ts),
+        }
     }
 
     /// The fitted recordings' segments, in order: (recording, segment).

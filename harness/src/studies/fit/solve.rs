@@ -7,19 +7,12 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::lm::{self, Solution, Task, TracePoint};
-use super::setup::{Fit, Plant, Prepared};
+use super::setup::{Fit, Plant};
 use crate::error::HarnessError;
 
 /// The largest correction of a segment's estimated start (m, m/s): about five times the
 /// estimate's own error (a µm; 0.2 mm/s where the motion is fast).
-const D_BOUND: [f64; 2] = [5e-6, 1e-3];
-
-/// Each segment's start correction (m, m/s), in order.
-type Starts = Vec<[f64; 2]>;
-
-/// The damped Gauss-Newton iterations that fit a scored segment's start (see
-/// [`Fit::starts_fitted`]).
-const GN_STARTS: usize = 12;
+pub(super) const D_BOUND: [f64; 2] = [5e-6, 1e-3];
 
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
 /// start, to a coarse tolerance, at each value of the integer keys (the best goes on); then
@@ -90,6 +83,10 @@ pub struct Score {
     /// segment: a fitted recording's by the fit itself (its shooting nodes), a held-out
     /// one's with the parameters held (see `Fit::starts_fitted`).
     pub rms_after_starts_fitted_um: f64,
+    /// RMS (µm) of the fitted plant with each segment started from the state observed over
+    /// the `[replay] observe` seconds before it, the recording there fitted through the
+    /// plant: a prediction from the past alone (see `Fit::observed`).
+    pub rms_after_observed_um: f64,
 }
 
 /// One value of the integer keys, screened.
@@ -357,105 +354,6 @@ impl Fit<'_> {
             })
             .collect();
         (params, correlation)
-    }
-
-    /// Each segment of `rec` replayed on `plant` from its start fitted to the segment: the
-    /// estimate plus a correction (x, ẋ) within the fit's bounds, by the shooting nodes'
-    /// own damped Gauss-Newton ([`lm::Problem::nodes`], `GN_STARTS` iterations: 4 leave
-    /// the example's fitted recording at 4.7 µm, 12 at its 0.52 µm noise floor), the
-    /// parameters held.
-    ///
-    /// Why beside the replay from the estimates: on a stage whose open loop is unstable
-    /// (the Stribeck curve below its velocity), the velocity estimate's 0.1 mm/s of noise
-    /// grows within a segment to many µm, so the plain figure is mostly the estimate's, the
-    /// same for every plant, and bounds how much closer one plant can be than another.
-    /// With the starts fitted, the figure is the plant's (identification toolboxes'
-    /// comparisons estimate the initial state for this reason); two numbers per segment,
-    /// against its hundreds of samples, fitted the same way for any plant scored.
-    fn starts_fitted(&self, plant: &Plant, rec: &Prepared) -> Result<Vec<Vec<f64>>, HarnessError> {
-        let eval = |_: &[Vec<f64>], tasks: &[Task]| -> Result<Vec<Vec<f64>>, HarnessError> {
-            tasks
-                .par_iter()
-                .map(|&(_, j, d)| self.residual(plant, rec, &rec.segments[j], d))
-                .collect()
-        };
-        let problem = lm::Problem {
-            lo: vec![],
-            hi: vec![],
-            segments: rec.segments.len(),
-            eval: &eval,
-            shoot: true,
-            d_bound: D_BOUND,
-            max_iterations: 0,
-            tolerance: 0.0,
-            rel_tolerance: 0.0,
-            on_iteration: &|_| {},
-        };
-        let d = problem.nodes(&[], GN_STARTS, &mut 0)?;
-        self.replay_all(plant, rec, &d)
-    }
-
-    /// Each recording's RMS before and after, and the fitted replays. The fitted
-    /// recordings' starts fitted are the fit's own shooting nodes `d` where given (the
-    /// joint optimum, in [`Self::train_segments`]' order); the others' are fitted here.
-    fn score(&self, values: &[f64], d: Option<&[[f64; 2]]>) -> Result<(Vec<Score>, Vec<ReplayTrace>), HarnessError> {
-        let before = self.plant(&self.starts())?;
-        let after = self.plant(values)?;
-        let mut nodes = d.unwrap_or_default().iter().copied();
-        let all: Vec<(&Prepared, &'static str, Option<Starts>)> = self
-            .train
-            .iter()
-            .map(|p| {
-                let dj = d.is_some().then(|| nodes.by_ref().take(p.segments.len()).collect());
-                (p, "fit", dj)
-            })
-            .chain(self.held_out.iter().map(|p| (p, "validate", None)))
-            .collect();
-        let mut scores = vec![];
-        let mut replays = vec![];
-        for (rec, role, fitted) in all {
-            let estimated = vec![[0.0; 2]; rec.segments.len()];
-            let b = self.replay_all(&before, rec, &estimated)?;
-            let a = self.replay_all(&after, rec, &estimated)?;
-            let f = match fitted {
-                Some(dj) => self.replay_all(&after, rec, &dj)?,
-                None => self.starts_fitted(&after, rec)?,
-            };
-            let rms = |sims: &[Vec<f64>]| {
-                let (mut sum, mut n) = (0.0, 0usize);
-                for (s, seg) in sims.iter().zip(&rec.segments) {
-                    for (i, x) in s.iter().enumerate() {
-                        let e = x - rec.rec.positions[seg.start + 1 + i];
-                        sum += e * e;
-                        n += 1;
-                    }
-                }
-                (sum / n.max(1) as f64).sqrt() * 1e6
-            };
-            scores.push(Score {
-                name: rec.rec.name.clone(),
-                role,
-                file: rec.rec.path.display().to_string(),
-                segments: rec.segments.len(),
-                rms_before_um: rms(&b),
-                rms_after_um: rms(&a),
-                rms_after_starts_fitted_um: rms(&f),
-            });
-            let ts = rec.rec.ts;
-            let mut rows = vec![];
-            for (j, (s, seg)) in a.iter().zip(&rec.segments).enumerate() {
-                for (i, x) in s.iter().enumerate() {
-                    let k = seg.start + 1 + i;
-                    rows.push(((rec.rec.first_tick + k) as f64 * ts, rec.rec.positions[k], *x, j));
-                }
-            }
-            replays.push(ReplayTrace {
-                name: rec.rec.name.clone(),
-                role,
-                rows,
-            });
-        }
-        Ok((scores, replays))
     }
 }
 
