@@ -177,6 +177,20 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         fitted_o <= 1.2 * true_o && true_o < true_plant / 5.0,
         "held out observed {fitted_o} µm against the true plant's {true_o} µm (from the estimates {true_plant})"
     );
+    // Start corrections held to a bound far below the estimates' error: the fit says so,
+    // naming the key to raise.
+    let tight = std::fs::read_to_string(dir.join("truth_fit.toml"))
+        .unwrap()
+        .replace("\nsegment = ", "\nstart_bound = [1e-9, 1e-7]\nsegment = ");
+    std::fs::write(dir.join("tight.toml"), tight).unwrap();
+    let tight = ok(&dir, &["fit", "tight.toml", "--out", "tight"]);
+    let err = String::from_utf8_lossy(&tight.stderr);
+    assert!(
+        err.contains("ended on [replay] start_bound = [0.000000001, 0.0000001]"),
+        "{err}"
+    );
+    let quiet = String::from_utf8_lossy(&o.stderr);
+    assert!(!quiet.contains("start_bound"), "the example's own fit: {quiet}");
     // What it wrote, and fitted.toml runs as it is.
     for f in [
         "fit.json",
@@ -354,4 +368,19 @@ fn bad_recordings_are_refused_naming_the_file_the_row_and_the_fix() {
         }
         assert!(!out.join("fit.json").exists(), "{name}: nothing written");
     }
+    // A start bound that is not a positive number: the fit file's key, exit 2.
+    std::fs::write(dir.join("good.csv"), csv(3000, |_, _| {})).unwrap();
+    std::fs::write(
+        dir.join("fit.toml"),
+        "name = \"bad\"\nbase = \"base.toml\"\n[[recordings]]\nfile = \"good.csv\"\n[params]\n\"model.joint.y.damping\" = [8.0, 30.0]\n[replay]\nsegment = 0.1\nstart_bound = [0.0, 1e-3]\n",
+    )
+    .unwrap();
+    let o = suite(dir, &["fit", "fit.toml", "--out", "out_bound"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("fit.toml") && err.contains("replay.start_bound[0]") && err.contains("above 0"),
+        "{err}"
+    );
+    assert!(!dir.join("out_bound/fit.json").exists());
 }

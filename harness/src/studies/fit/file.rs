@@ -148,6 +148,13 @@ pub struct ReplaySettings {
     /// figure `rms_after_observed_um`: the start of that stretch fitted to the recording
     /// there through the plant, then the replay run on through the segment.
     pub observe: f64,
+    /// The largest correction (m, m/s) of a segment's estimated start, the fit's shooting
+    /// nodes and the scores' alike: about five times the estimate's own error on a heavy
+    /// stage (a µm; 0.2 mm/s where the motion is fast). A light stage whose commands jitter
+    /// moves its velocity tick by tick, which the estimate's cubic smooths away (a 1 kg
+    /// cart under a PD with 0.5 µm of encoder noise: several mm/s); the fit warns when its
+    /// corrections end on this bound.
+    pub start_bound: [f64; 2],
 }
 
 impl Default for ReplaySettings {
@@ -157,6 +164,7 @@ impl Default for ReplaySettings {
             warmup: 0.01,
             window: 0.003,
             observe: 0.05,
+            start_bound: [5e-6, 1e-3],
         }
     }
 }

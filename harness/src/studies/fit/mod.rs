@@ -137,4 +137,7 @@ pub enum FitRule {
         /// Its least.
         min: f64,
     },
+    /// A bound that must be positive.
+    #[error("{0}: must be a number above 0 (m for the position, m/s for the velocity)")]
+    Positive(f64),
 }

@@ -105,6 +105,8 @@ pub struct Fit<'a> {
     pub window: usize,
     /// How long before a segment its start is observed (ticks; `[replay] observe`).
     pub observe: usize,
+    /// The largest start correction (m, m/s; `[replay] start_bound`).
+    pub d_bound: [f64; 2],
     ctx: &'a Context,
 }
 
@@ -161,6 +163,11 @@ impl<'a> Fit<'a> {
                 return Err(rule(key, FitRule::Duration { value: v, min }));
             }
         }
+        for (i, &b) in r.start_bound.iter().enumerate() {
+            if !(b.is_finite() && b > 0.0) {
+                return Err(rule(&format!("replay.start_bound[{i}]"), FitRule::Positive(b)));
+            }
+        }
         for (key, v) in [("replay.warmup", r.warmup), ("replay.observe", r.observe)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(rule(key, FitRule::Duration { value: v, min: 0.0 }));
@@ -173,6 +180,7 @@ impl<'a> Fit<'a> {
         let warm = (r.warmup / ts).round() as usize;
         let window = (r.window / ts).round() as usize;
         let observe = (r.observe / ts).round() as usize;
+        let d_bound = r.start_bound;
         let travel = base.gantry.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
         let needs = Needs {
             ts,
@@ -204,6 +212,7 @@ impl<'a> Fit<'a> {
             warm,
             window,
             observe,
+            d_bound,
             ctx,
         };
         fit.check_bounds()?;

@@ -10,10 +10,6 @@ use super::lm::{self, Solution, Task, TracePoint};
 use super::setup::{Fit, Plant};
 use crate::error::HarnessError;
 
-/// The largest correction of a segment's estimated start (m, m/s): about five times the
-/// estimate's own error (a µm; 0.2 mm/s where the motion is fast).
-pub(super) const D_BOUND: [f64; 2] = [5e-6, 1e-3];
-
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
 /// start, to a coarse tolerance, at each value of the integer keys (the best goes on); then
 /// every segment with the shooting nodes. Far from the optimum a start correction would
@@ -223,6 +219,7 @@ impl Fit<'_> {
         let values = assemble(self.params.len(), &cont, &sol.p, &ints, &chosen);
         let (params, correlation) = self.intervals(&cont, &sol, &values);
         let mut warnings = identifiability(&params, &cont, &correlation);
+        warnings.extend(self.on_start_bound(&sol.d));
         if !sol.converged {
             warnings.push(format!(
                 "the optimiser stopped at [optimizer] max_iterations = {max} without converging (rms {:.4} µm): \
@@ -303,7 +300,7 @@ impl Fit<'_> {
             segments: segs.len(),
             eval: &eval,
             shoot: phase == Phase::Shooting,
-            d_bound: D_BOUND,
+            d_bound: self.d_bound,
             max_iterations,
             tolerance: match phase {
                 Phase::Single => 0.0,
