@@ -3,7 +3,8 @@
 //! each segment's start fitted to it, and from the start an observer would have had (the
 //! recording before the segment, through the plant). The three figures answer different
 //! questions (see the helpers of `Fit::score`): how far the plant is from the recording when
-//! replayed as the fit replays it, how far it is at best, and how far it predicts.
+//! replayed as the fit replays it, how far it is at best, and how far it predicts. And the
+//! warning when the fit's own start corrections end on their bound.
 use rayon::prelude::*;
 
 use super::lm::{self, Task};
