@@ -335,13 +335,7 @@ impl<'a> Fit<'a> {
     /// its estimated states (clipped at the recording's first row).
     pub fn before(&self, rec: &Prepared, seg: &Seg, w: usize) -> Seg {
         let start = seg.start.saturating_sub(w);
-        let x = &rec.rec.positions;
-        Seg {
-            start,
-            len: seg.start - start,
-            state: state_at(x, start, self.window, rec.rec.ts),
-            warm_state: state_at(x, start - self.warm.min(start), self.window, rec.rec.ts),
-        }
+        seg_at(&rec.rec, start, seg.start - start, self.warm, self.window)
     }
 
     /// The fitted recordings' segments, in order: (recording, segment).
@@ -400,15 +394,21 @@ fn prepare(rec: Recording, seg: usize, warm: usize, window: usize) -> Prepared {
     let mut segments = vec![];
     let mut s = warm;
     while s + seg < n {
-        segments.push(Seg {
-            start: s,
-            len: seg,
-            state: state_at(&rec.positions, s, window, rec.ts),
-            warm_state: state_at(&rec.positions, s - warm, window, rec.ts),
-        });
+        segments.push(seg_at(&rec, s, seg, warm, window));
         s += seg;
     }
     Prepared { rec, segments }
+}
+
+/// The segment of `rec` from row `start`, `len` periods, with its states estimated at its
+/// start and where its pre-roll of `warm` starts (clipped at the first row).
+fn seg_at(rec: &Recording, start: usize, len: usize, warm: usize, window: usize) -> Seg {
+    Seg {
+        start,
+        len,
+        state: state_at(&rec.positions, start, window, rec.ts),
+        warm_state: state_at(&rec.positions, start - warm.min(start), window, rec.ts),
+    }
 }
 
 /// Position and velocity at row `i` from a least-squares cubic over rows `i ± w`
