@@ -3,8 +3,7 @@
 //! each segment's start fitted to it, and from the start an observer would have had (the
 //! recording before the segment, through the plant). The three figures answer different
 //! questions (see the helpers of `Fit::score`): how far the plant is from the recording when
-//! replayed as the fit replays it, how far it is at best, and how far it predicts. And the
-//! warning when the fit's own start corrections end on their bound.
+//! replayed as the fit replays it, how far it is at best, and how far it predicts.
 use rayon::prelude::*;
 
 use super::lm::{self, Task};
@@ -20,28 +19,6 @@ const GN_STARTS: usize = 12;
 type Starts = Vec<[f64; 2]>;
 
 impl Fit<'_> {
-    /// A warning when more than 1 % of the fitted segments' start corrections `d` ended on
-    /// `[replay] start_bound`: the estimates are further off than the bound lets the fit
-    /// correct, and what it cannot correct goes into the parameters. On the example stage
-    /// none is (seeds 11 and 21; one velocity of 299 on seed 51); on dm_control's cartpole
-    /// under a PD, 11 of 299 are.
-    pub(super) fn on_start_bound(&self, d: &[[f64; 2]]) -> Option<String> {
-        let b = self.d_bound;
-        let on = |i: usize| d.iter().filter(|dj| dj[i].abs() >= 0.999 * b[i]).count();
-        let (x, v) = (on(0), on(1));
-        (100 * x.max(v) > d.len()).then(|| {
-            format!(
-                "{x} of {} segments' position corrections and {v} velocity corrections ended on [replay] \
-                 start_bound = [{}, {}] (m, m/s): the states estimated from the recordings are further off \
-                 than it allows (a light stage whose commands jitter moves its velocity tick by tick, which \
-                 the estimate smooths away), and what the starts cannot take goes into the parameters; raise it",
-                d.len(),
-                b[0],
-                b[1]
-            )
-        })
-    }
-
     /// Each segment of `rec` replayed on `plant` from its start fitted to the segment: the
     /// estimate plus a correction (x, ẋ) within the fit's bounds, by the shooting nodes'
     /// own damped Gauss-Newton ([`lm::Problem::nodes`], `GN_STARTS` iterations: 4 leave

@@ -1,6 +1,7 @@
 //! The fit itself: the integer keys tried value by value, the continuous ones by
 //! [`super::lm`], every replay of a pass in parallel; then the covariance at the optimum,
-//! what cannot be identified, and each recording's segment-replay RMS before and after.
+//! what cannot be identified or where the start corrections ran into their bound, and each
+//! recording scored (`score.rs`).
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -246,6 +247,28 @@ impl Fit<'_> {
             warnings,
             replays,
             values,
+        })
+    }
+
+    /// A warning when more than 1 % of the fitted segments' start corrections `d` ended on
+    /// `[replay] start_bound`: the estimates are further off than the bound lets the fit
+    /// correct, and what it cannot correct goes into the parameters. On the example stage
+    /// none is (seeds 11 and 21; one velocity of 299 on seed 51); on dm_control's cartpole
+    /// under a PD, 11 of 299 are.
+    fn on_start_bound(&self, d: &[[f64; 2]]) -> Option<String> {
+        let b = self.d_bound;
+        let on = |i: usize| d.iter().filter(|dj| dj[i].abs() >= 0.999 * b[i]).count();
+        let (x, v) = (on(0), on(1));
+        (100 * x.max(v) > d.len()).then(|| {
+            format!(
+                "{x} of {} segments' position corrections and {v} velocity corrections ended on [replay] \
+                 start_bound = [{}, {}] (m, m/s): the states estimated from the recordings are further off \
+                 than it allows (a light stage whose commands jitter moves its velocity tick by tick, which \
+                 the estimate smooths away), and what the starts cannot take goes into the parameters; raise it",
+                d.len(),
+                b[0],
+                b[1]
+            )
         })
     }
 
