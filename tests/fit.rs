@@ -204,6 +204,20 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
     }
     let csv = std::fs::read_to_string(dir.join("fit/replay/heldout.csv")).unwrap();
     assert!(csv.starts_with("t,x_measured,x_sim,segment\n"));
+    // fitted.xml holds the fitted values to 15 digits, not MuJoCo's default six.
+    let xml = std::fs::read_to_string(dir.join("fit/fitted.xml")).unwrap();
+    let joint = &xml[xml.find("<joint name=\"y\"").expect("joint y")..];
+    let written: f64 = joint["<joint name=\"y\" damping=\"".len()..]
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let fitted = param(&fit, "model.joint.y.damping")["value"].as_f64().unwrap();
+    assert!(
+        (written - fitted).abs() <= 1e-13 * fitted,
+        "fitted.xml {written}, fit.json {fitted}"
+    );
     ok(&dir, &["run", "fit/fitted.toml", "--out", "refit", "--no-mcap"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("converged"), "{out}");

@@ -113,6 +113,50 @@ pub fn write_all(fit: &Fit, o: &FitOutcome, out: &Path, threads: usize) -> Resul
     Ok(files)
 }
 
+// SAFETY: the signatures of MuJoCo 3.17.0's (checked in its library: both use one
+// thread-local int).
+#[allow(unsafe_code)]
+unsafe extern "C" {
+    /// The significant digits of the numbers MuJoCo's XML writer prints on this thread (6
+    /// unless set): exported hooks of MuJoCo's own (`src/xml/xml_numeric_format.h`, which
+    /// its tests use for full precision), in the pinned 3.17.0 a thread-local `int`.
+    fn _mjPRIVATE__get_xml_precision() -> std::ffi::c_int;
+    fn _mjPRIVATE__set_xml_precision(digits: std::ffi::c_int);
+}
+
+/// MuJoCo's XML writer at 15 significant digits on this thread while this lives, as before
+/// after.
+///
+/// Why: six would write a fitted mass of 17.000323 kg as 17.0003, 0.12 of its standard
+/// error off what fit.json reports. Fifteen, not seventeen: every number a person wrote
+/// (0.21, 0.0002) reads back as written, so fitted.xml differs from the original only where
+/// the fit changed it (and the inertia a mass scales), and a fitted value is within 10⁻¹⁵
+/// of itself.
+struct XmlDigits(std::ffi::c_int);
+
+impl XmlDigits {
+    fn fifteen() -> Self {
+        // SAFETY: both read or write one thread-local int of MuJoCo's.
+        #[allow(unsafe_code)]
+        let before = unsafe {
+            let d = _mjPRIVATE__get_xml_precision();
+            _mjPRIVATE__set_xml_precision(15);
+            d
+        };
+        Self(before)
+    }
+}
+
+impl Drop for XmlDigits {
+    fn drop(&mut self) {
+        // SAFETY: as in `fifteen`.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mjPRIVATE__set_xml_precision(self.0)
+        };
+    }
+}
+
 /// The model at `model` with `edits` applied, as MJCF.
 fn fitted_xml(model: &Path, edits: &[AttributeEdit]) -> Result<String, HarnessError> {
     let err = |err: LoadError| HarnessError::ModelLoad {
@@ -123,7 +167,10 @@ fn fitted_xml(model: &Path, edits: &[AttributeEdit]) -> Result<String, HarnessEr
     apply_all(&mut spec, edits).map_err(err)?;
     // MuJoCo writes a spec it has compiled.
     spec.compile().map_err(|e| err(LoadError::Compile(e)))?;
-    let xml = spec.save_xml_string(1 << 20).map_err(|e| err(LoadError::Edit(e)))?;
+    let xml = {
+        let _digits = XmlDigits::fifteen();
+        spec.save_xml_string(1 << 20).map_err(|e| err(LoadError::Edit(e)))?
+    };
     Ok(format!(
         "<!-- {} with the attributes a fit identified: {}. -->\n{xml}",
         model.display(),
