@@ -31,6 +31,11 @@ fn ok(dir: &Path, args: &[&str]) -> Output {
 /// examples/fit/ copied into a fresh folder (its model path made absolute), with the
 /// excitation written and both recordings made, as the README's steps do.
 fn recorded() -> (tempfile::TempDir, PathBuf) {
+    recorded_with_seed(11)
+}
+
+/// [`recorded`] with the encoder's noise drawn from `seed` (the example's is 11).
+fn recorded_with_seed(seed: u64) -> (tempfile::TempDir, PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().to_path_buf();
     for f in [
@@ -42,6 +47,16 @@ fn recorded() -> (tempfile::TempDir, PathBuf) {
     ] {
         std::fs::copy(support::repo(&format!("examples/fit/{f}")), dir.join(f)).unwrap();
     }
+    let truth = std::fs::read_to_string(dir.join("stage_truth.toml")).unwrap();
+    assert!(
+        truth.contains("\nseed = 11\n"),
+        "examples/fit/stage_truth.toml's [sensor] seed"
+    );
+    std::fs::write(
+        dir.join("stage_truth.toml"),
+        truth.replace("\nseed = 11\n", &format!("\nseed = {seed}\n")),
+    )
+    .unwrap();
     ok(&dir, &["excite", "base.toml", "--out", "excite.csv"]);
     ok(&dir, &["run", "stage_truth.toml", "--out", "r1"]);
     ok(&dir, &["run", "stage_heldout.toml", "--out", "r2"]);
@@ -88,6 +103,32 @@ const TRUTH: [(&str, f64, f64); 9] = [
     ("effects.friction.stribeck_velocity", 0.002, 0.05),
     ("effects.cogging.amplitude", 0.8, 0.05),
 ];
+
+/// With the encoder's noise of seed 41 the first phase (the parameters alone, from the
+/// estimated starts) ends lower at 0 ticks of delay than at the true one, on a plateau; the
+/// screening with the starts corrected still chooses one tick. Only the choice is checked,
+/// so the fit is cut short after it.
+#[test]
+fn the_delay_is_chosen_with_the_starts_corrected_where_the_first_phase_alone_would_miss_it() {
+    let (_tmp, dir) = recorded_with_seed(41);
+    let text = std::fs::read_to_string(dir.join("fit.toml")).unwrap() + "\n[optimizer]\nmax_iterations = 30\n";
+    std::fs::write(dir.join("short.toml"), text).unwrap();
+    let o = ok(&dir, &["fit", "short.toml", "--out", "short"]);
+    let fit = json(&dir.join("short/fit.json"));
+    let rows = fit["integer_screening"].as_array().unwrap();
+    let cost = |i: usize, k: &str| rows[i][k].as_f64().unwrap();
+    assert_eq!(rows.len(), 3, "{rows:?}");
+    assert!(
+        cost(0, "cost") < cost(1, "cost"),
+        "the first phase alone prefers 0 ticks here: {rows:?}"
+    );
+    assert!(
+        cost(1, "shooting_cost") < cost(0, "shooting_cost").min(cost(2, "shooting_cost")),
+        "{rows:?}"
+    );
+    assert_eq!(param(&fit, "effects.delay")["value"].as_f64(), Some(1.0), "the delay");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("chose effects.delay = 1"));
+}
 
 #[test]
 fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {

@@ -12,10 +12,11 @@ use super::setup::{Fit, Plant};
 use crate::error::HarnessError;
 
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
-/// start, to a coarse tolerance, at each value of the integer keys (the best goes on); then
-/// every segment with the shooting nodes. Far from the optimum a start correction would
-/// answer a model error, not the estimate's; and a wrong integer value leaves the others in
-/// a basin of their own, which the second phase would not leave.
+/// start, to a coarse tolerance, at each value of the integer keys; then every segment with
+/// the shooting nodes, from the best first phase's values, where the integer keys' values
+/// are screened ([`Fit::screen`]) and the best goes on. Far from the optimum a start
+/// correction would answer a model error, not the estimate's; and a wrong integer value
+/// leaves the others in a basin of their own, which the second phase would not leave.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Phase {
     Single,
@@ -91,8 +92,11 @@ pub struct Score {
 pub struct Screened {
     /// The integer keys' values.
     pub values: Vec<f64>,
-    /// The cost after the screening iterations (m²).
+    /// The cost after the first phase (m²).
     pub cost: f64,
+    /// The cost after the screening's shooting iterations on the same segments (m²; none
+    /// for a value the first phase left too far behind, or without a choice to make).
+    pub shooting_cost: Option<f64>,
 }
 
 /// One recording replayed with the fitted plant, for `replay/<name>.csv` and the page.
@@ -168,8 +172,7 @@ impl Fit<'_> {
             segs.clone()
         };
         let mut rollouts = 0;
-        let mut screening = vec![];
-        let mut best: Option<(Vec<f64>, Solution)> = None;
+        let mut firsts = vec![];
         for c in &combos {
             (opts.on_line)(&if combos.len() > 1 {
                 format!(
@@ -181,42 +184,23 @@ impl Fit<'_> {
             });
             let s = self.solve(Phase::Single, &cont, &ints, c, &half, (&p0, None), max, opts)?;
             rollouts += s.rollouts;
-            screening.push(Screened {
-                values: c.clone(),
-                cost: s.cost,
-            });
-            if best.as_ref().is_none_or(|b| s.cost < b.1.cost) {
-                best = Some((c.clone(), s));
-            }
+            firsts.push((c.clone(), s));
         }
-        let (chosen, first) = best.expect("at least one combination");
-        if combos.len() > 1 {
-            (opts.on_line)(&format!("chose {}", describe(&ints, &chosen, self)));
-        }
-        let from = (first.p.clone(), None::<Vec<[f64; 2]>>);
+        let (chosen, first, screening) = self.screen(&cont, &ints, &half, firsts, &mut rollouts, opts)?;
         (opts.on_line)("with the segments' starts corrected (multiple shooting):");
         let left = max.saturating_sub(first.iterations).max(1);
-        let mut sol = self.solve(
+        let sol = self.solve(
             Phase::Shooting,
             &cont,
             &ints,
             &chosen,
             &segs,
-            (&from.0, from.1.as_deref()),
+            (&first.p, None),
             left,
             opts,
         )?;
-        let k = first.trace.len();
-        let offset = rollouts;
+        let sol = chain(first, sol, rollouts);
         rollouts += sol.rollouts;
-        sol.iterations += first.iterations;
-        let mut trace = first.trace;
-        trace.extend(sol.trace.iter().skip(1).cloned().map(|mut t| {
-            t.iteration += k - 1;
-            t.rollouts += offset;
-            t
-        }));
-        sol.trace = trace;
         let values = assemble(self.params.len(), &cont, &sol.p, &ints, &chosen);
         let (params, correlation) = self.intervals(&cont, &sol, &values);
         let mut warnings = identifiability(&params, &cont, &correlation);
@@ -248,6 +232,73 @@ impl Fit<'_> {
             replays,
             values,
         })
+    }
+
+    /// Which values of the integer keys go on, from each one's first phase (`firsts`): every
+    /// value is taken [`SCREEN_ITERATIONS`] iterations with the starts corrected, on the
+    /// first phase's segments (`segs`), all from the best first phase's values, and the lowest cost
+    /// there is chosen. It goes on from where its screening ended, or, when it is the best
+    /// first phase's own value, from where that phase ended (the same fit as without the
+    /// screening). The first phase's cost alone is a poor judge: its floor is the estimated
+    /// starts' error (about 13 µm on the example, where a wrong delay costs a fraction of a
+    /// micrometre once the starts are corrected), and its coarse stop leaves some values on
+    /// a plateau well above that floor, in a basin of their own. Seed 41 of the example:
+    /// 12.4 µm at 0 ticks, 20.8 at the true 1, 30.2 at 2 after the first phase; from the
+    /// first's values with the starts corrected, 2.19, 1.17 and 2.40 µm after four iterations
+    /// (seed 11: 3.53, 2.30, 3.16). From each value's own first phase instead, the true one
+    /// stays in its basin (6.6 µm after ten) and loses.
+    fn screen(
+        &self,
+        cont: &[usize],
+        ints: &[usize],
+        segs: &[(usize, usize)],
+        mut firsts: Vec<(Vec<f64>, Solution)>,
+        rollouts: &mut usize,
+        opts: &FitOptions,
+    ) -> Result<(Vec<f64>, Solution, Vec<Screened>), HarnessError> {
+        let mut screening: Vec<Screened> = firsts
+            .iter()
+            .map(|(c, s)| Screened {
+                values: c.clone(),
+                cost: s.cost,
+                shooting_cost: None,
+            })
+            .collect();
+        if firsts.len() == 1 {
+            let (c, s) = firsts.into_iter().next().expect("one");
+            return Ok((c, s, vec![]));
+        }
+        // Every value from the best first phase's basin.
+        let lead = (0..firsts.len())
+            .min_by(|&a, &b| firsts[a].1.cost.total_cmp(&firsts[b].1.cost))
+            .expect("two or more values");
+        let k = SCREEN_ITERATIONS;
+        let mut best: Option<(Vec<f64>, Solution, usize)> = None;
+        for (c, row) in firsts.iter().map(|f| &f.0).zip(&mut screening) {
+            let before = *rollouts;
+            (opts.on_line)(&format!(
+                "{}: {k} iterations with the starts corrected, from {}'s first phase:",
+                describe(ints, c, self),
+                describe(ints, &firsts[lead].0, self)
+            ));
+            let s = self.solve(Phase::Shooting, cont, ints, c, segs, (&firsts[lead].1.p, None), k, opts)?;
+            *rollouts += s.rollouts;
+            row.shooting_cost = Some(s.cost);
+            if best.as_ref().is_none_or(|b| s.cost < b.1.cost) {
+                best = Some((c.clone(), s, before));
+            }
+        }
+        let (chosen, sol, before) = best.expect("two or more values");
+        let lead = firsts.swap_remove(lead);
+        // The first phase's own value goes on from where that phase ended, as without the
+        // screening; another goes on from where its screening ended.
+        let sol = if chosen == lead.0 {
+            lead.1
+        } else {
+            chain(lead.1, sol, before)
+        };
+        (opts.on_line)(&format!("chose {}", describe(ints, &chosen, self)));
+        Ok((chosen, sol, screening))
     }
 
     /// A warning when more than 1 % of the fitted segments' start corrections `d` ended on
@@ -375,6 +426,28 @@ impl Fit<'_> {
             .collect();
         (params, correlation)
     }
+}
+
+/// The screening's iterations with the starts corrected: four tell the example's delay
+/// apart on the seeds measured (the true value's cost 0.53 and 0.29 of the next best's on
+/// seeds 11 and 41; screened on every segment, 0.47 and 0.09 on seeds 21 and 31); on every
+/// other segment of the first phase's (a quarter) instead, seed 11's margin was 0.92
+/// after four and 0.84 after eight, too close to trust.
+const SCREEN_ITERATIONS: usize = 4;
+
+/// `b` continuing `a`: one trace (b's points numbered on from a's, its replays counted from
+/// `offset`) and the iterations summed; the replays stay b's own.
+fn chain(a: Solution, mut b: Solution, offset: usize) -> Solution {
+    let k = a.trace.len();
+    b.iterations += a.iterations;
+    let mut trace = a.trace;
+    trace.extend(b.trace.iter().skip(1).cloned().map(|mut t| {
+        t.iteration += k - 1;
+        t.rollouts += offset;
+        t
+    }));
+    b.trace = trace;
+    b
 }
 
 /// Every combination of the integer ranges (one empty combination without any).
