@@ -13,8 +13,8 @@ use crate::error::HarnessError;
 
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
 /// start, to a coarse tolerance, at each value of the integer keys; then every segment with
-/// the shooting nodes, from the best first phase's values, where the integer keys' values
-/// are screened ([`Fit::screen`]) and the best goes on. Far from the optimum a start
+/// the shooting nodes, for the integer keys' values that a few shooting iterations from the
+/// best first phase's values choose ([`Fit::screen`]). Far from the optimum a start
 /// correction would answer a model error, not the estimate's; and a wrong integer value
 /// leaves the others in a basin of their own, which the second phase would not leave.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,7 +95,7 @@ pub struct Screened {
     /// The cost after the first phase (m²).
     pub cost: f64,
     /// The cost after the screening's shooting iterations on the same segments (m²; none
-    /// for a value the first phase left too far behind, or without a choice to make).
+    /// without a choice to make).
     pub shooting_cost: Option<f64>,
 }
 
