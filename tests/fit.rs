@@ -182,6 +182,11 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         .join("\n");
     std::fs::write(dir.join("truth_fit.toml"), text).unwrap();
     ok(&dir, &["fit", "truth_fit.toml", "--out", "truth"]);
+    // That base follows a table reference beside it (excite.csv): its fitted.toml finds it
+    // from its own folder, as it finds fitted.xml.
+    let fitted = std::fs::read_to_string(dir.join("truth/fitted.toml")).unwrap();
+    assert!(fitted.contains("file = \"../excite.csv\""), "{fitted}");
+    ok(&dir.join("truth"), &["run", "fitted.toml", "--out", "run"]);
     let truth = json(&dir.join("truth/fit.json"));
     let (fitted, true_plant) = (
         rms(&fit, "validate", "rms_after_um"),

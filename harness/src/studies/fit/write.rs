@@ -63,6 +63,7 @@ pub fn write_all(fit: &Fit, o: &FitOutcome, out: &Path, threads: usize) -> Resul
         .collect();
     let mut table = fit.scenario_with(&o.values)?;
     table.insert("name".into(), toml::Value::String(format!("{}_fitted", fit.file.name)));
+    reanchor(&mut table, fit.base_path.parent().unwrap_or(Path::new(".")), out);
     let model = if edits.is_empty() {
         crate::setup::scaffold::relative(out, &fit.base.model_path)
     } else {
@@ -154,6 +155,39 @@ impl Drop for XmlDigits {
         unsafe {
             _mjPRIVATE__set_xml_precision(self.0)
         };
+    }
+}
+
+/// The base's relative files re-anchored from its folder to `out`, so that `fitted.toml`
+/// runs where it is written, as `model` is: a table reference's `file` (`trajectory`,
+/// `x_axis.trajectory`) and a `python` or `fmu` controller's `path`. A python `module` is
+/// looked up from the scenario's folder too, and a fitted.toml away from the base's loses
+/// it (README); an absolute path stays as it is.
+fn reanchor(table: &mut toml::Table, base_dir: &Path, out: &Path) {
+    let fix = |v: Option<&mut toml::Value>| {
+        if let Some(toml::Value::String(s)) = v
+            && Path::new(s.as_str()).is_relative()
+        {
+            *s = crate::setup::scaffold::relative(out, &base_dir.join(s.as_str()));
+        }
+    };
+    let table_file = |t: Option<&mut toml::Value>| {
+        if let Some(toml::Value::Table(t)) = t
+            && t.get("kind").and_then(toml::Value::as_str) == Some("table")
+        {
+            fix(t.get_mut("file"));
+        }
+    };
+    table_file(table.get_mut("trajectory"));
+    if let Some(toml::Value::Table(x)) = table.get_mut("x_axis") {
+        table_file(x.get_mut("trajectory"));
+    }
+    if let Some(toml::Value::Array(cs)) = table.get_mut("controllers") {
+        for c in cs.iter_mut().filter_map(toml::Value::as_table_mut) {
+            if matches!(c.get("kind").and_then(toml::Value::as_str), Some("python" | "fmu")) {
+                fix(c.get_mut("path"));
+            }
+        }
     }
 }
 
