@@ -256,6 +256,10 @@ impl Fit<'_> {
         rollouts: &mut usize,
         opts: &FitOptions,
     ) -> Result<(Vec<f64>, Solution, Vec<Screened>), HarnessError> {
+        if firsts.len() == 1 {
+            let (c, s) = firsts.into_iter().next().expect("one");
+            return Ok((c, s, vec![]));
+        }
         let mut screening: Vec<Screened> = firsts
             .iter()
             .map(|(c, s)| Screened {
@@ -264,10 +268,6 @@ impl Fit<'_> {
                 shooting_cost: None,
             })
             .collect();
-        if firsts.len() == 1 {
-            let (c, s) = firsts.into_iter().next().expect("one");
-            return Ok((c, s, vec![]));
-        }
         // Every value from the best first phase's basin.
         let lead = (0..firsts.len())
             .min_by(|&a, &b| firsts[a].1.cost.total_cmp(&firsts[b].1.cost))
@@ -289,13 +289,13 @@ impl Fit<'_> {
             }
         }
         let (chosen, sol, before) = best.expect("two or more values");
-        let lead = firsts.swap_remove(lead);
+        let (lead_values, lead_first) = firsts.swap_remove(lead);
         // The first phase's own value goes on from where that phase ended, as without the
         // screening; another goes on from where its screening ended.
-        let sol = if chosen == lead.0 {
-            lead.1
+        let sol = if chosen == lead_values {
+            lead_first
         } else {
-            chain(lead.1, sol, before)
+            chain(lead_first, sol, before)
         };
         (opts.on_line)(&format!("chose {}", describe(ints, &chosen, self)));
         Ok((chosen, sol, screening))
