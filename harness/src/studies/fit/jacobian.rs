@@ -14,8 +14,15 @@ pub(super) struct Blocks {
 
 impl<E> Problem<'_, E> {
     /// Residuals and the Jacobian's blocks at (p, d) by forward differences: every replay
-    /// of the pass at once.
-    pub(super) fn differenced(&self, p: &[f64], d: &[[f64; 2]], rollouts: &mut usize) -> Result<Blocks, E> {
+    /// of the pass at once. `known`: the residuals at (p, d) where the caller has them (a
+    /// replay is deterministic, so they are what replaying again would give), else replayed.
+    pub(super) fn differenced(
+        &self,
+        p: &[f64],
+        d: &[[f64; 2]],
+        known: Option<Vec<Vec<f64>>>,
+        rollouts: &mut usize,
+    ) -> Result<Blocks, E> {
         let n = p.len();
         let mut vectors = vec![p.to_vec()];
         let steps: Vec<f64> = (0..n).map(|i| self.fd_step(p, i)).collect();
@@ -27,7 +34,9 @@ impl<E> Problem<'_, E> {
         let locals = self.locals();
         let mut tasks = Vec::with_capacity(self.segments * (1 + n + locals));
         for (j, dj) in d.iter().enumerate() {
-            tasks.push((0, j, *dj));
+            if known.is_none() {
+                tasks.push((0, j, *dj));
+            }
             for i in 0..n {
                 tasks.push((i + 1, j, *dj));
             }
@@ -45,8 +54,12 @@ impl<E> Problem<'_, E> {
             l: Vec::with_capacity(self.segments),
         };
         let mut out = out.into_iter();
+        let mut known = known.map(Vec::into_iter);
         for _ in 0..self.segments {
-            let r0 = out.next().expect("one result per task");
+            let r0 = match known.as_mut() {
+                Some(k) => k.next().expect("one residual vector per segment"),
+                None => out.next().expect("one result per task"),
+            };
             let m = r0.len();
             let mut gj = DMatrix::zeros(m, n);
             for (i, h) in steps.iter().enumerate() {

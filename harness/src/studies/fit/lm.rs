@@ -35,6 +35,9 @@ use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 
 use super::jacobian::Blocks;
 
+/// The shooting nodes' corrections (m, m/s) and each segment's residuals there.
+pub(super) type Nodes = (Vec<[f64; 2]>, Vec<Vec<f64>>);
+
 /// One replay: (parameter vector's index, segment, the segment's start correction).
 pub type Task = (usize, usize, [f64; 2]);
 
@@ -159,14 +162,17 @@ impl<E> Problem<'_, E> {
     pub fn solve(&self, p0: &[f64], d0: Option<&[[f64; 2]]>) -> Result<Solution, E> {
         let mut p = p0.to_vec();
         let mut rollouts = 0;
-        let mut d = match d0 {
-            Some(d) => d.to_vec(),
-            None if self.shoot => self.nodes(&p, 4, &mut rollouts)?,
-            None => vec![[0.0; 2]; self.segments],
+        let (mut d, known) = match d0 {
+            Some(d) => (d.to_vec(), None),
+            None if self.shoot => {
+                let (d, r) = self.nodes(&p, 4, &mut rollouts)?;
+                (d, Some(r))
+            }
+            None => (vec![[0.0; 2]; self.segments], None),
         };
         let mut lambda = 1e-3;
         let mut trace = vec![];
-        let mut blocks = self.differenced(&p, &d, &mut rollouts)?;
+        let mut blocks = self.differenced(&p, &d, known, &mut rollouts)?;
         let mut fresh = 0;
         let mut nq = self.normal(&blocks);
         trace.push(self.point(0, nq.cost, lambda, &p, rollouts));
@@ -191,7 +197,7 @@ impl<E> Problem<'_, E> {
                 tries += 1;
                 if fresh > 0 && tries >= 2 {
                     // Broyden's Jacobian mispredicts twice: difference it afresh.
-                    blocks = self.differenced(&p, &d, &mut rollouts)?;
+                    blocks = self.differenced(&p, &d, Some(std::mem::take(&mut blocks.r)), &mut rollouts)?;
                     fresh = 0;
                     tries = 0;
                     nq = self.normal(&blocks);
@@ -210,7 +216,7 @@ impl<E> Problem<'_, E> {
             d = d1;
             fresh += 1;
             if fresh >= REFRESH || decrease < 1e-4 {
-                blocks = self.differenced(&p, &d, &mut rollouts)?;
+                blocks = self.differenced(&p, &d, Some(r1), &mut rollouts)?;
                 fresh = 0;
             } else {
                 self.broyden(&mut blocks, &dp, &dd, r1);
@@ -234,7 +240,7 @@ impl<E> Problem<'_, E> {
             }
         }
         if fresh > 0 {
-            blocks = self.differenced(&p, &d, &mut rollouts)?;
+            blocks = self.differenced(&p, &d, Some(std::mem::take(&mut blocks.r)), &mut rollouts)?;
             nq = self.normal(&blocks);
         }
         let (information, _, minv) = self.schur(&nq, 0.0, &[]);
@@ -282,29 +288,49 @@ impl<E> Problem<'_, E> {
     /// Gauss-Newton of two unknowns per segment, each segment with its own damping,
     /// `iterations` of them. Where the joint problem then starts, its step is a step in p; and with p
     /// fitted, they are how a held-out segment is replayed from starts the plant explains.
-    pub(super) fn nodes(&self, p: &[f64], iterations: usize, rollouts: &mut usize) -> Result<Vec<[f64; 2]>, E> {
-        let mut d = vec![[0.0; 2]; self.segments];
-        let mut mu = vec![1e-3; self.segments];
+    /// Returns the corrections and each segment's residuals there.
+    pub(super) fn nodes(&self, p: &[f64], iterations: usize, rollouts: &mut usize) -> Result<Nodes, E> {
+        let n = self.segments;
+        let mut d = vec![[0.0; 2]; n];
+        let mut mu = vec![1e-3; n];
         let vectors = [p.to_vec()];
+        let at = |d: &[[f64; 2]]| -> Vec<Task> { d.iter().enumerate().map(|(j, dj)| (0, j, *dj)).collect() };
+        // Each segment's residuals at its correction, and its Gauss-Newton pieces there
+        // (none: to be differenced). A replay is deterministic, so a segment whose trial
+        // failed keeps both for its next, more damped trial, and one whose trial succeeded
+        // keeps the trial's residuals: three replays an iteration where there were four, and
+        // one where the trial failed.
+        let mut r0 = (self.eval)(&vectors, &at(&d))?;
+        *rollouts += n;
+        let mut pieces: Vec<Option<(Matrix2<f64>, Vector2<f64>)>> = vec![None; n];
         for _ in 0..iterations {
-            let mut tasks = Vec::with_capacity(3 * self.segments);
-            for (j, dj) in d.iter().enumerate() {
-                tasks.push((0, j, *dj));
-                tasks.push((0, j, [dj[0] + FD_STATE[0], dj[1]]));
-                tasks.push((0, j, [dj[0], dj[1] + FD_STATE[1]]));
-            }
+            let stale: Vec<usize> = (0..n).filter(|&j| pieces[j].is_none()).collect();
+            let tasks: Vec<Task> = stale
+                .iter()
+                .flat_map(|&j| {
+                    let dj = d[j];
+                    [
+                        (0, j, [dj[0] + FD_STATE[0], dj[1]]),
+                        (0, j, [dj[0], dj[1] + FD_STATE[1]]),
+                    ]
+                })
+                .collect();
             let out = (self.eval)(&vectors, &tasks)?;
             *rollouts += tasks.len();
+            for (k, &j) in stale.iter().enumerate() {
+                let (r, rx, rv) = (&r0[j], &out[2 * k], &out[2 * k + 1]);
+                let (mut c, mut h) = (Matrix2::zeros(), Vector2::zeros());
+                for k in 0..r.len() {
+                    let l = Vector2::new((rx[k] - r[k]) / FD_STATE[0], (rv[k] - r[k]) / FD_STATE[1]);
+                    c += l * l.transpose();
+                    h += l * r[k];
+                }
+                pieces[j] = Some((c, h));
+            }
             let b = self.d_bound;
-            let trial: Vec<[f64; 2]> = (0..self.segments)
+            let trial: Vec<[f64; 2]> = (0..n)
                 .map(|j| {
-                    let (r0, rx, rv) = (&out[3 * j], &out[3 * j + 1], &out[3 * j + 2]);
-                    let (mut c, mut h) = (Matrix2::zeros(), Vector2::zeros());
-                    for k in 0..r0.len() {
-                        let l = Vector2::new((rx[k] - r0[k]) / FD_STATE[0], (rv[k] - r0[k]) / FD_STATE[1]);
-                        c += l * l.transpose();
-                        h += l * r0[k];
-                    }
+                    let (mut c, h) = pieces[j].expect("differenced above");
                     c[(0, 0)] *= 1.0 + mu[j];
                     c[(1, 1)] *= 1.0 + mu[j];
                     let step = c.try_inverse().map_or(Vector2::zeros(), |ci| -(ci * h));
@@ -314,21 +340,22 @@ impl<E> Problem<'_, E> {
                     ]
                 })
                 .collect();
-            let tasks: Vec<Task> = trial.iter().enumerate().map(|(j, dj)| (0, j, *dj)).collect();
-            let r1 = (self.eval)(&vectors, &tasks)?;
-            *rollouts += tasks.len();
-            for j in 0..self.segments {
-                let before: f64 = out[3 * j].iter().map(|e| e * e).sum();
-                let after: f64 = r1[j].iter().map(|e| e * e).sum();
+            let r1 = (self.eval)(&vectors, &at(&trial))?;
+            *rollouts += n;
+            for (j, r1j) in r1.into_iter().enumerate() {
+                let before: f64 = r0[j].iter().map(|e| e * e).sum();
+                let after: f64 = r1j.iter().map(|e| e * e).sum();
                 if after < before {
                     d[j] = trial[j];
+                    r0[j] = r1j;
+                    pieces[j] = None;
                     mu[j] = (mu[j] / 3.0).max(1e-9);
                 } else {
                     mu[j] *= 10.0;
                 }
             }
         }
-        Ok(d)
+        Ok((d, r0))
     }
 
     fn point(&self, iteration: usize, cost: f64, lambda: f64, p: &[f64], rollouts: usize) -> TracePoint {

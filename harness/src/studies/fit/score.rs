@@ -92,7 +92,7 @@ impl Fit<'_> {
             rel_tolerance: 0.0,
             on_iteration: &|_| {},
         };
-        problem.nodes(&[], GN_STARTS, &mut 0)
+        Ok(problem.nodes(&[], GN_STARTS, &mut 0)?.0)
     }
 
     /// Each recording's RMS before and after, and the fitted replays. The fitted
