@@ -135,11 +135,16 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
     let (_tmp, dir) = recorded();
     let o = ok(&dir, &["fit", "fit.toml", "--out", "fit"]);
     let fit = json(&dir.join("fit/fit.json"));
-    let mut inside = 0;
+    let (mut inside, mut inside_statistical) = (0, 0);
     for (key, truth, tol) in TRUTH {
         let p = param(&fit, key);
         let v = p["value"].as_f64().unwrap();
         let se = p["std_error"].as_f64().unwrap();
+        let (stat, remaining) = (
+            p["std_error_statistical"].as_f64().unwrap(),
+            p["remaining"].as_f64().unwrap(),
+        );
+        assert_eq!(se, stat.hypot(remaining), "{key}: the standard error counts both");
         let ci = p["interval_95"].as_array().unwrap();
         let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
         let err = (v - truth).abs() / truth.abs();
@@ -157,14 +162,18 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         if lo <= truth && truth <= hi {
             inside += 1;
         }
+        if (v - truth).abs() <= 1.96 * stat {
+            inside_statistical += 1;
+        }
     }
     assert_eq!(param(&fit, "effects.delay")["value"].as_f64(), Some(1.0), "the delay");
-    // Printed, not asserted: the intervals are too narrow here (the fit's error is 0.2 to 5
-    // of its standard errors, where it should be under 2 in 95 % of the cases; README).
     println!(
-        "the truth inside the 95 % interval for {inside} of {} parameters",
+        "the truth inside the 95 % interval for {inside} of {} parameters ({inside_statistical} inside the statistical one alone)",
         TRUTH.len()
     );
+    // On this recording every one (the cogging's at 1.93 of 1.96 standard errors); on
+    // other noise seeds not (README, "What it does not do yet").
+    assert_eq!(inside, TRUTH.len(), "the truth inside every interval");
     // The true plant, replayed the same way (the base is the stage itself, nothing moved).
     std::fs::write(
         dir.join("truth_fit.toml"),

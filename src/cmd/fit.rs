@@ -50,11 +50,13 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
         o.wall_s
     );
     say!(
-        "{:<36} {:>12} {:>14} {:>11}  95 % interval",
+        "{:<36} {:>12} {:>14} {:>11} {:>11} {:>11}  95 % interval",
         "parameter",
         "start",
         "fitted",
-        "std. error"
+        "std. error",
+        "statistical",
+        "remaining"
     );
     for p in &o.params {
         let interval = if p.integer {
@@ -63,11 +65,13 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
             format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])
         };
         say!(
-            "{:<36} {:>12.6} {:>14.6} {:>11.3e}  {interval}{}",
+            "{:<36} {:>12.6} {:>14.6} {:>11.3e} {:>11.3e} {:>+11.3e}  {interval}{}",
             p.key,
             p.start,
             p.value,
             p.std_error,
+            p.std_error_statistical,
+            p.remaining,
             if p.on_bound { "  (on a bound)" } else { "" }
         );
     }

@@ -25,7 +25,8 @@
 //! A replay's error drifts, so the residuals of one segment are strongly correlated and
 //! `σ²·S⁻¹` would be far too confident; the covariance is the cluster-robust (sandwich) one
 //! with each segment a cluster, `S⁻¹ (Σ s_j s_jᵀ) S⁻¹ · J/(J − n)`, `s_j` segment j's
-//! reduced score (J segments, n parameters): what the spread of the segments says.
+//! reduced score (J segments, n parameters): what the spread of the segments says. Where it
+//! stops, [`Solution::remaining`] is the Gauss-Newton step still left, the caller's to count.
 //!
 //! The Jacobian's blocks, by differences and by Broyden's updates, are the `jacobian` module's.
 //!
@@ -68,7 +69,12 @@ pub struct Problem<'a, E> {
     /// the cost by less than this many times the residuals' variance (the parameters are
     /// then within about √(2·tolerance) standard errors of the optimum), or when two
     /// accepted steps in a row gained less than that, a stall at the finite differences'
-    /// noise floor. (A test on the cost's relative decrease alone is blind to N: one
+    /// noise floor, or when that prediction is no lower by this than at the previous fresh
+    /// Jacobian: a model whose minimum the steps no longer approach (on a replay's cost,
+    /// rough at the scale of a standard error, they keep gaining a few σ² from its
+    /// roughness; the example's last six fresh Jacobians predicted 7.05 to 6.89 σ² while
+    /// 14 % of its replays went to them), which [`Solution::remaining`] then measures and
+    /// the caller counts. (A test on the cost's relative decrease alone is blind to N: one
     /// standard error of a parameter is a relative change of the cost of 1/N, 10⁻⁵ for 10⁵
     /// residuals.)
     pub tolerance: f64,
@@ -120,6 +126,12 @@ pub struct Solution {
     pub information: DMatrix<f64>,
     /// Σ s_j s_jᵀ of the segments' reduced scores at the optimum (see [`Problem::solve`]).
     pub meat: DMatrix<f64>,
+    /// The Gauss-Newton step (λ = 0, the corrections marginalised) at the end's fresh
+    /// Jacobian: how far the quadratic model of the cost puts its minimum from `p` (0 for a
+    /// parameter held on its bound). A converged fit on a smooth cost has it well inside a
+    /// standard error; on a replay's cost, rough at that scale, the optimiser can stall
+    /// short of it.
+    pub remaining: Vec<f64>,
     /// Iterations taken.
     pub iterations: usize,
     /// Replays made.
@@ -179,6 +191,7 @@ impl<E> Problem<'_, E> {
         let mut converged = false;
         let mut iterations = 0;
         let mut small = 0;
+        let mut prediction: Option<f64> = None;
         'outer: while iterations < self.max_iterations {
             iterations += 1;
             let mut tries = 0;
@@ -231,10 +244,17 @@ impl<E> Problem<'_, E> {
             let sigma2 = nq.cost / n_res.max(1) as f64;
             let gained = (cost_before - nq.cost) / sigma2.max(f64::MIN_POSITIVE);
             small = if gained < self.tolerance { small + 1 } else { 0 };
-            if small >= 2
-                || decrease < self.rel_tolerance
-                || (fresh == 0 && self.predicted(&nq, &p, n_res) < self.tolerance)
-            {
+            // At a fresh Jacobian, the Gauss-Newton prediction: under the tolerance, the
+            // optimum; no lower by the tolerance than at the last fresh one, a model whose
+            // minimum the steps no longer approach (they gain from the cost's roughness at
+            // the scale of a standard error), where [`Solution::remaining`] says how far it is.
+            let stalled_model = fresh == 0 && {
+                let now = self.predicted(&nq, &p, n_res);
+                let stalled = self.tolerance > 0.0 && prediction.is_some_and(|before| now > before - self.tolerance);
+                prediction = Some(now);
+                now < self.tolerance || stalled
+            };
+            if small >= 2 || decrease < self.rel_tolerance || stalled_model {
                 converged = true;
                 break;
             }
@@ -245,6 +265,9 @@ impl<E> Problem<'_, E> {
         }
         let (information, _, minv) = self.schur(&nq, 0.0, &[]);
         let meat = self.meat(&blocks, &nq, &minv);
+        let remaining = self
+            .gauss_newton(&nq, &p)
+            .map_or_else(|| vec![0.0; p.len()], |(dp, _)| dp.iter().copied().collect());
         Ok(Solution {
             p,
             d,
@@ -252,6 +275,7 @@ impl<E> Problem<'_, E> {
             residuals: blocks.r.iter().map(Vec::len).sum(),
             information,
             meat,
+            remaining,
             iterations,
             rollouts,
             converged,
@@ -262,18 +286,24 @@ impl<E> Problem<'_, E> {
     /// The cost decrease the Gauss-Newton step (λ = 0) predicts, over the residuals'
     /// variance.
     fn predicted(&self, nq: &Normal, p: &[f64], residuals: usize) -> f64 {
-        let held = self.held(nq, p);
-        let (s, rhs, _) = self.schur(nq, 0.0, &held);
-        let Some(dp) = s
-            .clone()
-            .cholesky()
-            .map(|c| c.solve(&rhs))
-            .or_else(|| s.lu().solve(&rhs))
-        else {
+        let Some((dp, rhs)) = self.gauss_newton(nq, p) else {
             return f64::INFINITY;
         };
         let sigma2 = nq.cost / residuals.max(1) as f64;
         0.5 * rhs.dot(&dp) / sigma2.max(f64::MIN_POSITIVE)
+    }
+
+    /// The Gauss-Newton step in p (λ = 0, the parameters on a bound held) and the reduced
+    /// right-hand side it solves for; none where `S` is singular.
+    fn gauss_newton(&self, nq: &Normal, p: &[f64]) -> Option<(DVector<f64>, DVector<f64>)> {
+        let held = self.held(nq, p);
+        let (s, rhs, _) = self.schur(nq, 0.0, &held);
+        let dp = s
+            .clone()
+            .cholesky()
+            .map(|c| c.solve(&rhs))
+            .or_else(|| s.lu().solve(&rhs))?;
+        Some((dp, rhs))
     }
 
     /// The parameters held for a step: on a bound with the descent direction (−g) pointing
@@ -533,6 +563,8 @@ mod tests {
             assert!((d[0] - offsets[j][0]).abs() < 1e-9 && (d[1] - offsets[j][1]).abs() < 1e-7);
         }
         assert!(s.cost < 1e-16, "{}", s.cost);
+        // At the optimum of an exact model no Gauss-Newton step is left.
+        assert!(s.remaining.iter().all(|r| r.abs() < 1e-6), "{:?}", s.remaining);
         // Bounded: with a ≤ 1.5 the fit ends on that bound.
         let bounded = Problem {
             hi: vec![1.5, 6.0],
@@ -540,5 +572,7 @@ mod tests {
         };
         let s = bounded.solve(&[1.0, 1.0], None).unwrap();
         assert_eq!(s.p[0], 1.5);
+        // None left for the parameter held on its bound, though its free optimum is far.
+        assert_eq!(s.remaining[0], 0.0);
     }
 }

@@ -41,7 +41,8 @@
 //! fit runs the suite's plant, so every one of them is a parameter like damping.
 //!
 //! **What it reports.** Each parameter's start, value, standard error and 95 % interval
-//! from the Jacobian at the optimum (the shooting nodes marginalised), the correlation
+//! from the Jacobian at the optimum (the shooting nodes marginalised), with the
+//! Gauss-Newton step the optimiser left there counted in (`solve::ParamResult`), the correlation
 //! matrix, each recording's segment-replay RMS before and after (every segment from its
 //! estimated state, no correction), the same after with each segment's start fitted to it
 //! and the parameters held (the plant's own error, without the start estimate's: the

@@ -35,6 +35,8 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
                 Cell::Num(format!("{:.6}", p.start)),
                 Cell::Num(format!("{:.6}", p.value)),
                 Cell::Num(format!("{:.3e}", p.std_error)),
+                Cell::Num(format!("{:.3e}", p.std_error_statistical)),
+                Cell::Num(format!("{:+.3e}", p.remaining)),
                 Cell::Text(if p.integer {
                     "tried each value".into()
                 } else {
@@ -47,8 +49,9 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
         .collect();
     page.table(
         "params",
-        "Each parameter: where it started (the base), the fitted value, its standard error and 95 % interval from the Jacobian at the optimum",
-        &["key", "start", "fitted", "std. error", "95 % interval", "bounds", "inside"],
+        "Each parameter: where it started (the base), the fitted value, its standard error and 95 % interval: the cluster-robust \
+         (statistical) one from the Jacobian where the optimiser stopped and the Gauss-Newton step it left (remaining) in quadrature",
+        &["key", "start", "fitted", "std. error", "statistical", "remaining", "95 % interval", "bounds", "inside"],
         &rows,
     );
     page.h2("Recordings");

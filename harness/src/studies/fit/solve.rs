@@ -50,9 +50,21 @@ pub struct ParamResult {
     pub start: f64,
     /// The fitted value.
     pub value: f64,
-    /// Its standard error (NaN: not identifiable here).
+    /// Its standard error (NaN: not identifiable here): the statistical one and the
+    /// optimiser's remaining step in quadrature, `√(std_error_statistical² + remaining²)`.
     pub std_error: f64,
-    /// The 95 % interval, value ± 1.96 standard errors.
+    /// The cluster-robust standard error at the point the optimiser stopped: what the
+    /// recordings' spread says.
+    pub std_error_statistical: f64,
+    /// The Gauss-Newton step still left at that point (see [`Solution::remaining`]): how
+    /// far the optimiser's last quadratic model of the cost puts the minimum. The cost
+    /// of a replay is rough at the scale of a standard error (the friction's stick and
+    /// slip, the dead-zone's kink, tick by tick), and the optimiser stops where its steps
+    /// stop paying, not at that minimum: on the example, 0.2-1.2 standard errors short of
+    /// it, steady over the last six fresh Jacobians. The error of the value is that of the
+    /// minimum plus this one, so the interval counts both.
+    pub remaining: f64,
+    /// The 95 % interval, value ± 1.96 standard errors (`std_error`).
     pub interval_95: [f64; 2],
     /// The bounds it was fitted in.
     pub bounds: [f64; 2],
@@ -212,8 +224,13 @@ impl Fit<'_> {
                 (sol.cost / sol.residuals.max(1) as f64).sqrt() * 1e6
             ));
         }
+        warnings.extend(short_of_the_minimum(&params));
         // A converged fit's own shooting nodes are its recordings' starts fitted; an
         // unconverged one's are not yet, so they are fitted as the held-out ones are.
+        (opts.on_line)(&format!(
+            "scoring the recordings (from the estimated starts, with the starts fitted, observed), {:.1} s so far:",
+            start.elapsed().as_secs_f64()
+        ));
         let (scores, replays) = self.score(&values, sol.converged.then_some(&sol.d[..]))?;
         let n: usize = sol.residuals.max(1);
         Ok(FitOutcome {
@@ -401,6 +418,7 @@ impl Fit<'_> {
             .map(|si| &si * &sol.meat * &si * (j / (j - n as f64)))
             .unwrap_or_else(|| nalgebra::DMatrix::from_element(n, n, f64::NAN));
         let se: Vec<f64> = (0..n).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
+        // The statistical covariance's: what the recordings can tell apart.
         let correlation = (0..n)
             .map(|i| (0..n).map(|j| cov[(i, j)] / (se[i] * se[j])).collect())
             .collect();
@@ -410,13 +428,18 @@ impl Fit<'_> {
             .enumerate()
             .map(|(i, p)| {
                 let v = values[i];
-                let s = cont.iter().position(|&c| c == i).map_or(f64::NAN, |k| se[k]);
+                let k = cont.iter().position(|&c| c == i);
+                let stat = k.map_or(f64::NAN, |k| se[k]);
+                let remaining = k.map_or(f64::NAN, |k| sol.remaining[k]);
+                let s = stat.hypot(remaining);
                 let eps = 1e-9 * (p.hi - p.lo);
                 ParamResult {
                     key: p.key.clone(),
                     start: p.start,
                     value: v,
                     std_error: s,
+                    std_error_statistical: stat,
+                    remaining,
                     interval_95: [v - 1.96 * s, v + 1.96 * s],
                     bounds: [p.lo, p.hi],
                     integer: p.integer,
@@ -504,6 +527,25 @@ pub fn excitation_for(key: &str) -> &'static str {
 }
 
 /// The warnings: correlations above 0.99, intervals wider than the bounds, ends on a bound.
+/// A warning where the optimiser stopped more than two statistical standard errors short of
+/// its last quadratic model's minimum in some parameter (the worst named): its values are
+/// not yet an optimum's, though the intervals count the step left.
+fn short_of_the_minimum(params: &[ParamResult]) -> Option<String> {
+    let ratio = |p: &ParamResult| (p.remaining / p.std_error_statistical).abs();
+    let worst = params
+        .iter()
+        .filter(|p| ratio(p) > 2.0)
+        .max_by(|a, b| ratio(a).total_cmp(&ratio(b)))?;
+    Some(format!(
+        "the optimiser stopped {:.1} standard errors short of its model's minimum in {} (remaining {:.3e}): \
+         the intervals count the step left, but the values are not an optimum's; add {}, or start the fit nearer the stage's values",
+        ratio(worst),
+        worst.key,
+        worst.remaining,
+        excitation_for(&worst.key)
+    ))
+}
+
 fn identifiability(params: &[ParamResult], cont: &[usize], corr: &[Vec<f64>]) -> Vec<String> {
     let mut out = vec![];
     for (a, &i) in cont.iter().enumerate() {
