@@ -60,9 +60,9 @@ pub struct ParamResult {
     /// far the optimiser's last quadratic model of the cost puts the minimum. The cost
     /// of a replay is rough at the scale of a standard error (the friction's stick and
     /// slip, the dead-zone's kink, tick by tick), and the optimiser stops where its steps
-    /// stop paying, not at that minimum: on the example, 0.2-1.2 standard errors short of
-    /// it, steady over the last six fresh Jacobians. The error of the value is that of the
-    /// minimum plus this one, so the interval counts both.
+    /// stop paying, not at that minimum: on the example, 0.1-1.1 standard errors short of
+    /// it when a fresh Jacobian predicts no less than the one before. The error of the
+    /// value is that of the minimum plus this one, so the interval counts both.
     pub remaining: f64,
     /// The 95 % interval, value ± 1.96 standard errors (`std_error`).
     pub interval_95: [f64; 2],
