@@ -167,6 +167,12 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         }
     }
     assert_eq!(param(&fit, "effects.delay")["value"].as_f64(), Some(1.0), "the delay");
+    // Why it stopped, consistent with `converged` (this one on a stalled model, its step
+    // left in the intervals).
+    let stop = fit["stop"].as_str().unwrap();
+    assert!(["converged", "stalled"].contains(&stop), "stop = {stop}");
+    assert_eq!(fit["converged"].as_bool(), Some(true));
+    println!("the optimiser's stop: {stop}");
     println!(
         "the truth inside the 95 % interval for {inside} of {} parameters ({inside_statistical} inside the statistical one alone)",
         TRUTH.len()

@@ -40,10 +40,10 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
     };
     say!(
         "{} after {} iterations, {} replays, {:.1} s",
-        if o.converged {
-            "converged"
-        } else {
-            "stopped (max_iterations)"
+        match o.stop() {
+            "converged" => "converged",
+            "stalled" => "converged on a stalled model (the step it left is the table's `remaining`)",
+            _ => "stopped (max_iterations)",
         },
         o.iterations,
         o.rollouts,

@@ -138,6 +138,9 @@ pub struct Solution {
     pub rollouts: usize,
     /// Whether it converged (else it stopped at `max_iterations`).
     pub converged: bool,
+    /// Whether it converged on a stalled model (see [`Problem::tolerance`]): a fresh
+    /// Jacobian's prediction no lower than the one before, [`Solution::remaining`] left.
+    pub stalled: bool,
     /// The trace.
     pub trace: Vec<TracePoint>,
 }
@@ -192,6 +195,7 @@ impl<E> Problem<'_, E> {
         let mut iterations = 0;
         let mut small = 0;
         let mut prediction: Option<f64> = None;
+        let mut stalled = false;
         'outer: while iterations < self.max_iterations {
             iterations += 1;
             let mut tries = 0;
@@ -248,13 +252,15 @@ impl<E> Problem<'_, E> {
             // optimum; no lower by the tolerance than at the last fresh one, a model whose
             // minimum the steps no longer approach (they gain from the cost's roughness at
             // the scale of a standard error), where [`Solution::remaining`] says how far it is.
-            let stalled_model = fresh == 0 && {
+            let at_model_minimum = fresh == 0 && {
                 let now = self.predicted(&nq, &p, n_res);
-                let stalled = self.tolerance > 0.0 && prediction.is_some_and(|before| now > before - self.tolerance);
+                stalled = now >= self.tolerance
+                    && self.tolerance > 0.0
+                    && prediction.is_some_and(|before| now > before - self.tolerance);
                 prediction = Some(now);
                 now < self.tolerance || stalled
             };
-            if small >= 2 || decrease < self.rel_tolerance || stalled_model {
+            if small >= 2 || decrease < self.rel_tolerance || at_model_minimum {
                 converged = true;
                 break;
             }
@@ -279,6 +285,7 @@ impl<E> Problem<'_, E> {
             iterations,
             rollouts,
             converged,
+            stalled,
             trace,
         })
     }
@@ -565,6 +572,10 @@ mod tests {
         assert!(s.cost < 1e-16, "{}", s.cost);
         // At the optimum of an exact model no Gauss-Newton step is left.
         assert!(s.remaining.iter().all(|r| r.abs() < 1e-6), "{:?}", s.remaining);
+        assert!(
+            s.converged && !s.stalled,
+            "at the model's minimum, not stalled short of it"
+        );
         // Bounded: with a ≤ 1.5 the fit ends on that bound.
         let bounded = Problem {
             hi: vec![1.5, 6.0],

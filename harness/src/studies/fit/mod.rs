@@ -72,6 +72,7 @@ pub mod recording;
 mod score;
 pub mod setup;
 pub mod solve;
+mod warn;
 pub mod write;
 
 pub use setup::Fit;

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::lm::{self, Solution, Task, TracePoint};
 use super::setup::{Fit, Plant};
+use super::warn::{identifiability, short_of_the_minimum};
 use crate::error::HarnessError;
 
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
@@ -143,6 +144,9 @@ pub struct FitOutcome {
     pub rollouts: usize,
     /// Whether it converged.
     pub converged: bool,
+    /// Whether it converged on a stalled model, short of its model's minimum by
+    /// [`ParamResult::remaining`].
+    pub stalled: bool,
     /// The cost's RMS (µm) with the segments' start corrections fitted.
     pub rms_shooting_um: f64,
     /// Wall time (s).
@@ -153,6 +157,19 @@ pub struct FitOutcome {
     pub replays: Vec<ReplayTrace>,
     /// The fitted values, in the parameters' order.
     pub values: Vec<f64>,
+}
+
+impl FitOutcome {
+    /// Why the optimiser stopped, as fit.json and the console say it: `converged`,
+    /// `stalled` (converged on a stalled model, the step left counted in the intervals) or
+    /// `max_iterations`.
+    pub fn stop(&self) -> &'static str {
+        match (self.converged, self.stalled) {
+            (false, _) => "max_iterations",
+            (true, true) => "stalled",
+            (true, false) => "converged",
+        }
+    }
 }
 
 impl Fit<'_> {
@@ -242,6 +259,7 @@ impl Fit<'_> {
             iterations: sol.iterations,
             rollouts,
             converged: sol.converged,
+            stalled: sol.stalled,
             rms_shooting_um: (sol.cost / n as f64).sqrt() * 1e6,
             trace: sol.trace,
             wall_s: start.elapsed().as_secs_f64(),
@@ -504,81 +522,4 @@ fn describe(ints: &[usize], c: &[f64], fit: &Fit) -> String {
         .map(|(&i, v)| format!("{} = {v}", fit.params[i].key))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// The excitation that separates a parameter of `key`'s kind.
-pub fn excitation_for(key: &str) -> &'static str {
-    let k = key.to_ascii_lowercase();
-    if k.contains("dead_zone") {
-        "commands that pass slowly through the dead-zone both ways while the carriage moves (slow reversals with braking)"
-    } else if k.contains("friction") || k.contains("stribeck") || k.contains("static_ratio") {
-        "slow reversals across the travel, with velocities below and around the Stribeck velocity"
-    } else if k.contains("damping") {
-        "long passes at several constant velocities"
-    } else if k.contains("mass") || k.contains("armature") || k.contains("gear") {
-        "accelerations: a multisine of a few hertz"
-    } else if k.contains("cogging") || k.contains("ripple") {
-        "slow constant-velocity passes over several magnet pitches"
-    } else if k.contains("delay") {
-        "fast command changes: the multisine's higher frequencies"
-    } else {
-        "a richer excitation (gantry-suite excite)"
-    }
-}
-
-/// The warnings: correlations above 0.99, intervals wider than the bounds, ends on a bound.
-/// A warning where the optimiser stopped more than two statistical standard errors short of
-/// its last quadratic model's minimum in some parameter (the worst named): its values are
-/// not yet an optimum's, though the intervals count the step left.
-fn short_of_the_minimum(params: &[ParamResult]) -> Option<String> {
-    let ratio = |p: &ParamResult| (p.remaining / p.std_error_statistical).abs();
-    let worst = params
-        .iter()
-        .filter(|p| ratio(p) > 2.0)
-        .max_by(|a, b| ratio(a).total_cmp(&ratio(b)))?;
-    Some(format!(
-        "the optimiser stopped {:.1} standard errors short of its model's minimum in {} (remaining {:.3e}): \
-         the intervals count the step left, but the values are not an optimum's; add {}, or start the fit nearer the stage's values",
-        ratio(worst),
-        worst.key,
-        worst.remaining,
-        excitation_for(&worst.key)
-    ))
-}
-
-fn identifiability(params: &[ParamResult], cont: &[usize], corr: &[Vec<f64>]) -> Vec<String> {
-    let mut out = vec![];
-    for (a, &i) in cont.iter().enumerate() {
-        for (b, &j) in cont.iter().enumerate().skip(a + 1) {
-            let r = corr[a][b];
-            if r.abs() > 0.99 || r.is_nan() {
-                out.push(format!(
-                    "{} and {} cannot be told apart (correlation {r:.4}): fix one, or add {}",
-                    params[i].key,
-                    params[j].key,
-                    excitation_for(&params[j].key)
-                ));
-            }
-        }
-    }
-    for p in params.iter().filter(|p| !p.integer) {
-        let width = p.interval_95[1] - p.interval_95[0];
-        if p.on_bound {
-            out.push(format!(
-                "{} ended on a bound ({}): widen [{}, {}] if the stage can be there, or add {}",
-                p.key,
-                p.value,
-                p.bounds[0],
-                p.bounds[1],
-                excitation_for(&p.key)
-            ));
-        } else if width.is_nan() || width > p.bounds[1] - p.bounds[0] {
-            out.push(format!(
-                "{}: its 95 % interval ({width:.3e}) is wider than its bounds: the recordings hardly see it; add {}",
-                p.key,
-                excitation_for(&p.key)
-            ));
-        }
-    }
-    out
 }
