@@ -17,11 +17,12 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
     let mut files = vec![];
     let mut page = Page::new();
     page.p(&format!(
-        "The plant of {} fitted to {} recording(s), checked on {} held out: {} iterations, {} replays, {:.1} s.",
+        "The plant of {} fitted to {} recording(s), checked on {} held out: {} iterations (stop: {}), {} replays, {:.1} s.",
         fit.base_path.display(),
         fit.train.len(),
         fit.held_out.len(),
         o.iterations,
+        o.stop(),
         o.rollouts,
         o.wall_s
     ));
