@@ -5,7 +5,7 @@ use crate::ExitCode;
 use std::path::{Path, PathBuf};
 
 use harness::render::output::prepare_out_dir;
-use harness::studies::fit::{Fit, FitOptions, page, write};
+use harness::studies::fit::{Fit, FitOptions, Stop, page, write};
 
 use super::{Env, pool, threads};
 
@@ -41,9 +41,9 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
     say!(
         "{} after {} iterations, {} replays, {:.1} s",
         match o.stop() {
-            "converged" => "converged",
-            "stalled" => "converged on a stalled model (the step it left is the table's `remaining`)",
-            _ => "stopped (max_iterations)",
+            Stop::Converged => "converged",
+            Stop::Stalled => "converged on a stalled model (the step it left is the table's `remaining`)",
+            Stop::MaxIterations => "stopped (max_iterations)",
         },
         o.iterations,
         o.rollouts,

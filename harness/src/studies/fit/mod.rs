@@ -76,7 +76,7 @@ mod warn;
 pub mod write;
 
 pub use setup::Fit;
-pub use solve::{FitOptions, FitOutcome};
+pub use solve::{FitOptions, FitOutcome, Stop};
 
 /// A rule of a fit file beyond [`crate::error::Rule`]'s shapes; each names the way out.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

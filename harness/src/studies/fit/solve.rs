@@ -159,15 +159,36 @@ pub struct FitOutcome {
     pub values: Vec<f64>,
 }
 
+/// Why the optimiser stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// At its model's minimum, or where no step lowers the cost.
+    Converged,
+    /// Converged on a stalled model: the step left counted in the intervals
+    /// ([`ParamResult::remaining`]).
+    Stalled,
+    /// At `[optimizer] max_iterations`, unconverged.
+    MaxIterations,
+}
+
+impl Stop {
+    /// Its name in fit.json and fit.html.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stop::Converged => "converged",
+            Stop::Stalled => "stalled",
+            Stop::MaxIterations => "max_iterations",
+        }
+    }
+}
+
 impl FitOutcome {
-    /// Why the optimiser stopped, as fit.json and the console say it: `converged`,
-    /// `stalled` (converged on a stalled model, the step left counted in the intervals) or
-    /// `max_iterations`.
-    pub fn stop(&self) -> &'static str {
+    /// Why the optimiser stopped.
+    pub fn stop(&self) -> Stop {
         match (self.converged, self.stalled) {
-            (false, _) => "max_iterations",
-            (true, true) => "stalled",
-            (true, false) => "converged",
+            (false, _) => Stop::MaxIterations,
+            (true, true) => Stop::Stalled,
+            (true, false) => Stop::Converged,
         }
     }
 }

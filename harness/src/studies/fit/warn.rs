@@ -24,7 +24,6 @@ pub(super) fn excitation_for(key: &str) -> &'static str {
     }
 }
 
-/// The warnings: correlations above 0.99, intervals wider than the bounds, ends on a bound.
 /// A warning where the optimiser stopped more than two statistical standard errors short of
 /// its last quadratic model's minimum in some parameter (the worst named): its values are
 /// not yet an optimum's, though the intervals count the step left.
@@ -44,6 +43,7 @@ pub(super) fn short_of_the_minimum(params: &[ParamResult]) -> Option<String> {
     ))
 }
 
+/// The warnings: correlations above 0.99, intervals wider than the bounds, ends on a bound.
 pub(super) fn identifiability(params: &[ParamResult], cont: &[usize], corr: &[Vec<f64>]) -> Vec<String> {
     let mut out = vec![];
     for (a, &i) in cont.iter().enumerate() {

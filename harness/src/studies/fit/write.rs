@@ -101,7 +101,7 @@ pub fn write_all(fit: &Fit, o: &FitOutcome, out: &Path, threads: usize) -> Resul
         iterations: o.iterations,
         rollouts: o.rollouts,
         converged: o.converged,
-        stop: o.stop(),
+        stop: o.stop().name(),
         rms_with_fitted_starts_um: o.rms_shooting_um,
         wall_s: o.wall_s,
         threads,
