@@ -49,6 +49,16 @@ pub struct Common {
     /// out_of_memory [default: 4096].
     #[arg(long, value_name = "MB")]
     pub run_memory: Option<u64>,
+    /// Refuse to run an FMU or a Python class unless every limit of its worker can hold
+    /// (Landlock, seccomp): exit 2, naming what this machine's kernel lacks. For CI that runs
+    /// other people's FMUs.
+    #[arg(long)]
+    pub require_sandbox: bool,
+    /// A file or folder the workers of FMUs and Python classes may read besides the system's
+    /// files, their own folders and the files the scenario names. Repeatable; each run's
+    /// record in summary.json lists what was added.
+    #[arg(long, value_name = "PATH")]
+    pub allow_read: Vec<PathBuf>,
     /// Seconds the runs may take to stop after SIGTERM or SIGINT before they are killed; the
     /// command then writes what finished and exits 143 (130) [default: 3].
     #[arg(long, value_name = "SECS")]

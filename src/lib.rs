@@ -220,6 +220,25 @@ fn watch_signals() {
     });
 }
 
+/// A worker's SIGTERM and SIGINT: a handler that only sets [`STOP`] (async-signal-safe), so
+/// that the run stops at its next tick and finishes its log, as the suite asked. No thread.
+fn worker_signals() {
+    extern "C" fn on_signal(_: libc::c_int) {
+        STOP.store(true, Ordering::Relaxed);
+    }
+    #[allow(unsafe_code)]
+    // SAFETY: the handler only stores to an atomic; `act` is zeroed and lives across the
+    // calls.
+    unsafe {
+        let mut act: libc::sigaction = std::mem::zeroed();
+        act.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as usize;
+        libc::sigemptyset(&mut act.sa_mask);
+        for sig in [libc::SIGTERM, libc::SIGINT] {
+            libc::sigaction(sig, &act, std::ptr::null_mut());
+        }
+    }
+}
+
 /// The libraries' log records (MuJoCo's warnings) on stderr, warnings and errors only.
 struct Stderr;
 
@@ -339,7 +358,13 @@ fn run_args(
         log::set_max_level(log::LevelFilter::Warn);
     }
     fixed_mmap_threshold();
-    watch_signals();
+    if matches!(cli.command, cli::Command::Worker | cli::Command::Describe) {
+        // A worker sets its limits with no other thread running (Landlock restricts the
+        // threads started after it): its stop signal is a plain handler.
+        worker_signals();
+    } else {
+        watch_signals();
+    }
     let mut env = cmd::Env::new(registry, defaults, &STOP);
     for p in &cli.params {
         match harness::setup::experiment::ParamOverlay::parse(p) {

@@ -19,6 +19,9 @@ pub fn cli_main(py: Python<'_>, argv: Vec<String>) -> PyResult<u8> {
     // `--in-process`; otherwise the suite only describes it (`gantry_suite::python_kind`).
     let worker_of_one = args.get(1).is_some_and(|a| a == WORKER_ARG || a == DESCRIBE_ARG);
     let here = worker_of_one || args.iter().any(|a| a == "--in-process");
+    if worker_of_one {
+        harness::run::isolate::sandbox::set_runtime_reads(python_reads(py)?);
+    }
     let mut registry = rust_ctrl::registry::Registry::builtin();
     if here {
         crate::kind::register(&mut registry);
@@ -31,4 +34,27 @@ pub fn cli_main(py: Python<'_>, argv: Vec<String>) -> PyResult<u8> {
     } else {
         Ok(py.allow_threads(run).0)
     }
+}
+
+/// What this Python reads once a worker's limits are set: its prefixes and the folders of
+/// `sys.path` (the standard library, site-packages), but for the working folder (the first
+/// entry under `-m`) and any folder that is the root or holds the home folder.
+fn python_reads(py: Python<'_>) -> PyResult<Vec<std::path::PathBuf>> {
+    use harness::run::isolate::sandbox::too_wide;
+    let sys = py.import("sys")?;
+    let mut out: Vec<std::path::PathBuf> = vec![];
+    for attr in ["prefix", "base_prefix", "exec_prefix", "base_exec_prefix"] {
+        out.push(sys.getattr(attr)?.extract::<String>()?.into());
+    }
+    let cwd = std::env::current_dir().ok();
+    for p in sys.getattr("path")?.extract::<Vec<String>>()? {
+        let p = std::path::PathBuf::from(p);
+        if p.as_os_str().is_empty() || Some(&p) == cwd.as_ref() {
+            continue;
+        }
+        out.push(p);
+    }
+    out.retain(|p| p.exists() && !too_wide(p));
+    out.dedup();
+    Ok(out)
 }

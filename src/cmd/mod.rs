@@ -187,8 +187,9 @@ impl Drop for Running {
 }
 
 /// Where the foreign controllers' runs go, from `--in-process`, `--run-timeout`,
-/// `--run-memory` and `--grace` (which also sets the grace period of in-process runs):
-/// a worker process per FMU or Python run, unless `--in-process`.
+/// `--run-memory`, `--grace` (which also sets the grace period of in-process runs),
+/// `--require-sandbox` and `--allow-read`: a worker process per FMU or Python run, unless
+/// `--in-process` (then the runs' records say that nothing limited them).
 pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
     let grace = match common.grace {
         Some(g) if !(g.is_finite() && g >= 0.0) => {
@@ -204,12 +205,17 @@ pub(crate) fn isolation(common: &Common) -> anyhow::Result<Option<Isolation>> {
     if common.run_memory == Some(0) {
         anyhow::bail!("--run-memory = 0: must be a positive number of MB");
     }
-    if common.in_process {
-        return Ok(None);
-    }
     let (program, args) = crate::worker_program()?;
     let mut iso = Isolation::new(program, &[fmu_controller::KIND, crate::python_kind::KIND]);
     iso.args = args;
+    iso.in_process = common.in_process;
+    iso.require = common.require_sandbox;
+    for p in &common.allow_read {
+        if !p.exists() {
+            anyhow::bail!("--allow-read {}: no such file or folder", p.display());
+        }
+    }
+    iso.allow_read = common.allow_read.clone();
     if !crate::runs_in_python() {
         // The cargo-built binary: a Python class's workers are a Python with the wheel.
         iso.program_of = Some(|kind| {

@@ -524,6 +524,16 @@ pub enum HarnessError {
     /// timed out, ran out of memory) or was recorded as failed where it ran.
     #[error("{0}")]
     RunFailed(Failure),
+    /// `--require-sandbox`, and a foreign controller whose limits this machine cannot set.
+    #[error("{}: controller '{controller}': --require-sandbox refuses to run it: this machine lacks {lacks}", scenario.display())]
+    Sandbox {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// The controller's display name.
+        controller: String,
+        /// What the kernel (or the command line) lacks.
+        lacks: String,
+    },
     /// A file cannot be read.
     #[error("{}: {err}", path.display())]
     Read {

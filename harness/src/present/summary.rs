@@ -11,6 +11,7 @@ use crate::judge::check::{self, Checked, Spec};
 use crate::judge::paper::{Finding, PaperFigures, table_one};
 use crate::measure::crossaxis::CrossAxis;
 use crate::render::output::write_atomic;
+use crate::run::isolate::sandbox::Sandbox;
 use crate::run::runner::{FailedRun, RunOutcome};
 
 /// The suite's version, MuJoCo's and mujoco-rs's, as every output records them.
@@ -73,6 +74,10 @@ pub struct RunSummary {
     /// Cross-axis figures of a two-axis run (µm), with their first-order estimates.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_axis: Option<CrossAxis>,
+    /// A foreign controller's run (an FMU, a Python class): the limits it ran under, and
+    /// whether all held (`contained`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sandbox: Option<Sandbox>,
     /// The scenario's settings as run (control, physics, sensor, dead-zone, effects, …).
     pub settings: serde_json::Value,
 }
@@ -160,6 +165,7 @@ impl RunSummary {
             paper: table_one(&e.name, &p.name),
             truth_outside_omega: p.truth_outside_omega.clone(),
             cross_axis: o.cross.clone(),
+            sandbox: o.sandbox.clone(),
             mcap: o
                 .log
                 .as_ref()
@@ -175,7 +181,7 @@ impl RunSummary {
 fn failed_summary(f: &FailedRun) -> serde_json::Value {
     let e = &f.experiment;
     let p = f.plan();
-    serde_json::json!({
+    let mut record = serde_json::json!({
         "experiment": e.name,
         "scenario_file": e.path.display().to_string(),
         "controller": p.name,
@@ -188,7 +194,11 @@ fn failed_summary(f: &FailedRun) -> serde_json::Value {
         "wall_s": f.wall_s,
         "mcap": f.log.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()),
         "settings": { "controller": p.entry },
-    })
+    });
+    if let Some(s) = &f.sandbox {
+        record["sandbox"] = serde_json::to_value(s).unwrap_or_default();
+    }
+    record
 }
 
 /// A check's results as `check` writes them, each file atomically: the JUnit XML at `junit`

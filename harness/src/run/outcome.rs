@@ -9,6 +9,7 @@ use crate::error::{Failure, HarnessError, sig};
 use crate::measure::crossaxis::CrossAxis;
 use crate::measure::metrics::{LEARNING_FLOOR, Metric, RunView};
 use crate::plant::RunResult;
+use crate::run::isolate::sandbox::Sandbox;
 use crate::setup::experiment::{ControllerPlan, Experiment, Warning, WarningKind};
 
 /// One finished run.
@@ -26,6 +27,8 @@ pub struct RunOutcome {
     pub wall_s: f64,
     /// The run's MCAP log, if it wrote one.
     pub log: Option<PathBuf>,
+    /// A foreign controller's run: the limits it ran under.
+    pub sandbox: Option<Sandbox>,
 }
 
 impl RunOutcome {
@@ -149,6 +152,9 @@ pub struct FailedRun {
     pub wall_s: f64,
     /// Its MCAP log (finished with how it ended), if it wrote one.
     pub log: Option<PathBuf>,
+    /// A foreign controller's run: the limits it ran under (none where its worker never
+    /// replied).
+    pub sandbox: Option<Sandbox>,
     /// The run's error as it was returned.
     pub error: HarnessError,
 }

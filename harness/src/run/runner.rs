@@ -14,6 +14,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::error::{Failure, HarnessError};
+use crate::run::isolate::sandbox::Sandbox;
 use crate::setup::experiment::Experiment;
 
 pub use crate::measure::metrics::LEARNING_FLOOR;
@@ -46,14 +47,15 @@ pub fn run_all(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Run
     let ran = map(opts, &jobs, |&(ei, ci)| {
         let start = Instant::now();
         let e = &experiments[ei];
-        match run_one(e, ci, opts) {
+        match run_recorded(e, ci, opts) {
             Ok(o) => Ok(Ok(o)),
-            Err(err) => match Failure::of(&err) {
+            Err((err, sandbox)) => match Failure::of(&err) {
                 Some(failure) => {
                     let f = FailedRun {
                         experiment: e.clone(),
                         index: ci,
                         failure,
+                        sandbox,
                         wall_s: start.elapsed().as_secs_f64(),
                         log: opts.logging.and_then(|l| {
                             let p = log_path(l, e, ci);
@@ -162,11 +164,27 @@ pub fn map<I: Sync, T: Send>(opts: &RunOptions, items: &[I], f: impl Fn(&I) -> T
 /// One run: controller `index` of `e`, in a worker process where `opts` isolates its kind
 /// ([`crate::run::isolate`]), else here.
 pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<RunOutcome, HarnessError> {
+    run_recorded(e, index, opts).map_err(|(err, _)| err)
+}
+
+/// [`run_one`], with a failed run's error the record of its sandbox (a foreign controller's
+/// run: the limits its worker held, or that it ran in process).
+fn run_recorded(
+    e: &Arc<Experiment>,
+    index: usize,
+    opts: &RunOptions,
+) -> Result<RunOutcome, (HarnessError, Option<Sandbox>)> {
     let start = Instant::now();
-    let (result, cross, log) = match opts.isolation.filter(|i| i.isolates(&e.controllers[index].kind)) {
-        Some(iso) => crate::run::isolate::run_in_worker(iso, e, index, opts)?,
-        None => run_here(e, index, opts)?,
+    let kind = &e.controllers[index].kind;
+    let (ran, sandbox) = match opts.isolation.filter(|i| i.foreign(kind)) {
+        Some(iso) => match crate::run::isolate::check_required(iso, e, index) {
+            Err(err) => return Err((err, None)),
+            Ok(()) if iso.isolates(kind) => crate::run::isolate::run_in_worker(iso, e, index, opts),
+            Ok(()) => (run_here(e, index, opts), Some(Sandbox::in_process())),
+        },
+        None => (run_here(e, index, opts), None),
     };
+    let (result, cross, log) = ran.map_err(|err| (err, sandbox.clone()))?;
     let out = RunOutcome {
         experiment: e.clone(),
         index,
@@ -174,6 +192,7 @@ pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<R
         cross,
         wall_s: start.elapsed().as_secs_f64(),
         log,
+        sandbox,
     };
     (opts.on_done)(&out);
     Ok(out)

@@ -113,8 +113,17 @@ pub struct Isolation {
     pub memory: Option<u64>,
     /// How long a worker may take to stop after a signal before it is killed.
     pub grace: Duration,
-    /// Whether the worker restricts its writes and network (Landlock, seccomp).
+    /// Whether the worker sets its file, socket and process limits (Landlock, seccomp;
+    /// [`crate::run::isolate::sandbox`]).
     pub sandbox: bool,
+    /// Refuse to run foreign code whose limits cannot all hold (`--require-sandbox`): the
+    /// kernel is checked before each such run, and the worker checks again.
+    pub require: bool,
+    /// Paths the workers may read besides what the sandbox allows (`--allow-read`).
+    pub allow_read: Vec<PathBuf>,
+    /// The foreign kinds run in this process (`--in-process`): nothing goes to a worker, and
+    /// the runs' records say that nothing limited them.
+    pub in_process: bool,
     /// The worker program of a kind whose runs another program serves (`python`: a Python
     /// with the suite's wheel, `PYTHON -m gantry_ctrl.cli`); none, or `None` for the kind:
     /// [`Isolation::program`].
@@ -132,6 +141,9 @@ impl Isolation {
             memory: Some(DEFAULT_MEMORY),
             grace: DEFAULT_GRACE,
             sandbox: true,
+            require: false,
+            allow_read: vec![],
+            in_process: false,
             program_of: None,
         }
     }
@@ -143,9 +155,14 @@ impl Isolation {
             .unwrap_or_else(|| (self.program.clone(), self.args.clone()))
     }
 
+    /// Whether `kind` is foreign code (its runs go to workers unless `--in-process`).
+    pub fn foreign(&self, kind: &str) -> bool {
+        self.kinds.iter().any(|k| k == kind)
+    }
+
     /// Whether a controller of `kind` runs in a worker.
     pub fn isolates(&self, kind: &str) -> bool {
-        self.kinds.iter().any(|k| k == kind)
+        !self.in_process && self.foreign(kind)
     }
 }
 

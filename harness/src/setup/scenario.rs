@@ -251,8 +251,35 @@ pub struct ScenarioFile {
     /// Where the axes start (see [`Initial`]).
     #[serde(default, skip_serializing_if = "Initial::is_default")]
     pub initial: Initial,
+    /// `[sandbox]`: what a foreign controller's worker may read besides what it needs.
+    #[serde(default, skip_serializing_if = "SandboxSpec::is_default")]
+    pub sandbox: SandboxSpec,
     /// The controllers of the Y axis, each run on its own.
     pub controllers: Vec<ControllerEntry>,
+}
+
+/// A scenario's `[sandbox]` table: the foreign controllers' workers
+/// (`crate::run::isolate::sandbox`) read only the system's files, their own folders and the
+/// files the scenario names; `allow_read` adds paths (relative to the scenario file), which
+/// each run's record lists.
+///
+/// ```toml
+/// [sandbox]
+/// allow_read = ["/opt/vendor/licence.dat", "lookup_tables"]
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SandboxSpec {
+    /// Files or folders the workers may read besides.
+    #[serde(default)]
+    pub allow_read: Vec<String>,
+}
+
+impl SandboxSpec {
+    /// Nothing set (the table is left out when the scenario is written back).
+    pub fn is_default(&self) -> bool {
+        self.allow_read.is_empty()
+    }
 }
 
 /// Deserializes `text` (of `file`) with the failing key's path in the error: scenario,

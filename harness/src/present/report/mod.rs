@@ -119,6 +119,7 @@ pub fn write_check_outputs(
         crate::render::html::badge(pass)
     ));
     page::failed_runs(&mut page, &checked.failed);
+    page::sandboxes(&mut page, &checked.runs, &checked.failed);
     bars_table(&mut page, checked);
     if let Some((path, changes)) = baseline {
         baseline_table(&mut page, path, changes);

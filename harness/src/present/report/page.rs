@@ -196,6 +196,39 @@ pub(super) fn failed_runs(page: &mut Page, failed: &[FailedRun]) {
     );
 }
 
+/// The foreign controllers' runs (FMUs, Python classes) and the limits each ran under: a
+/// run whose limits did not all hold is marked NOT contained, in red, with what was missing.
+pub(super) fn sandboxes(page: &mut Page, outs: &[RunOutcome], failed: &[FailedRun]) {
+    let rows: Vec<Vec<Cell>> = outs
+        .iter()
+        .map(|o| (o.scenario(), o.controller(), &o.sandbox))
+        .chain(failed.iter().map(|f| (f.scenario(), f.controller(), &f.sandbox)))
+        .filter_map(|(s, c, sandbox)| sandbox.as_ref().map(|b| (s, c, b)))
+        .map(|(s, c, b)| {
+            vec![
+                Cell::Text(s.to_string()),
+                Cell::Text(c.to_string()),
+                if b.contained {
+                    Cell::Text("contained".to_string())
+                } else {
+                    Cell::Failed("NOT contained".to_string())
+                },
+                Cell::Text(b.line()),
+            ]
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    page.h2("Foreign code: the limits it ran under");
+    page.table(
+        "sandbox",
+        "Each FMU's or Python class's run: whether its worker's limits held (summary.json's `sandbox`)",
+        &["scenario", "controller", "sandbox", "limits"],
+        &rows,
+    );
+}
+
 pub(super) fn report_page(
     dir: &Path,
     title: &str,
@@ -207,6 +240,7 @@ pub(super) fn report_page(
 ) -> Result<String, HarnessError> {
     let mut page = Page::new();
     failed_runs(&mut page, failed);
+    sandboxes(&mut page, outs, failed);
     if !findings.is_empty() {
         let passed = findings.iter().filter(|f| f.pass).count();
         page.h2(&format!("Findings: {passed} of {} pass", findings.len()));

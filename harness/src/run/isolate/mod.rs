@@ -15,9 +15,13 @@
 //!   next tick, finishing its log (`stopped`); one that has not ended after the grace period
 //!   (`--grace`) is killed.
 //!
-//! The worker limits itself before it loads the controller ([`sandbox`]): address space,
-//! writes only to the run's log folder and its own temporary folder (Landlock), no network
-//! socket (seccomp), killed with its parent.
+//! The worker limits itself before it loads the controller ([`sandbox`]): least privilege
+//! (address space; writes only to the run's log folder and its own temporary folder, reads
+//! only of the system's libraries and the files the scenario names, Landlock; no socket of
+//! any family, no `ptrace`, signals kept to itself, seccomp and Landlock's scopes; no
+//! capability), killed with its parent. Each run's record says which limits held
+//! ([`Sandbox`]); `--require-sandbox` refuses a run whose limits cannot all hold
+//! ([`check_required`]).
 //!
 //! The job goes to the worker's stdin and the reply comes from its stdout (the worker's fd 1
 //! itself goes to its stderr, so that what the controller prints cannot mix with it), both in
@@ -32,7 +36,7 @@ pub mod wire;
 pub mod worker;
 
 use std::io::{Read, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -43,7 +47,7 @@ use crate::error::{Failure, HarnessError, RunStatus};
 use crate::run::single::{Ran, RunOptions, log_path};
 use crate::setup::experiment::Experiment;
 
-use sandbox::vm_peak;
+use sandbox::{Sandbox, vm_peak};
 use wire::{Job, PROTOCOL, Reply, read_reply};
 pub use worker::{WORKER_ARG, serve};
 
@@ -72,22 +76,30 @@ fn temp_dir() -> Result<PathBuf, HarnessError> {
     Ok(d)
 }
 
-/// Runs controller `index` of `e` in a worker (see the module comment).
+/// Runs controller `index` of `e` in a worker (see the module comment): the run, and the
+/// record of the limits its worker held (none where the worker never replied).
 pub fn run_in_worker(
     iso: &Isolation,
     e: &Arc<Experiment>,
     index: usize,
     opts: &RunOptions,
-) -> Result<Ran, HarnessError> {
-    let file = toml::to_string(&e.file).map_err(|err| {
-        failed(
-            RunStatus::Error,
-            format!("the scenario cannot be passed to a worker: {err}"),
-        )
-    })?;
-    let tmp = temp_dir()?;
+) -> (Result<Ran, HarnessError>, Option<Sandbox>) {
+    let file = match toml::to_string(&e.file) {
+        Ok(f) => f,
+        Err(err) => {
+            let msg = format!("the scenario cannot be passed to a worker: {err}");
+            return (Err(failed(RunStatus::Error, msg)), None);
+        }
+    };
+    let tmp = match temp_dir() {
+        Ok(t) => t,
+        Err(err) => return (Err(err), None),
+    };
     let mut write_dirs = vec![tmp.clone()];
     write_dirs.extend(opts.logging.map(|l| l.dir.clone()));
+    let widened = widened_reads(iso, e);
+    let mut read_paths = named_reads(e, index);
+    read_paths.extend(widened.iter().cloned());
     let job = Job {
         protocol: PROTOCOL.into(),
         scenario: e.path.clone(),
@@ -104,12 +116,15 @@ pub fn run_in_worker(
         memory: iso.memory,
         sandbox: iso.sandbox,
         write_dirs,
+        read_paths,
+        require: iso.require,
     };
     let timeout = iso.timeout.or(e.file.run_timeout);
     let program = iso.worker_of(&e.controllers[index].kind);
-    let (r, unfinished) = watch(iso, &program, &job, &tmp, timeout, opts.stop);
+    let (r, unfinished, enforced) = watch(iso, &program, &job, &tmp, timeout, opts.stop);
     let _ = std::fs::remove_dir_all(&tmp);
-    match (r, opts.logging) {
+    let sandbox = enforced.map(|on| Sandbox::isolated(&on, iso.memory, &widened));
+    let r = match (r, opts.logging) {
         (Err(HarnessError::RunFailed(mut f)), Some(l)) if unfinished => {
             // The worker did not finish its log: it is set apart under another name, so that
             // no file that looks complete is cut short.
@@ -124,7 +139,73 @@ pub fn run_in_worker(
             Err(HarnessError::RunFailed(f))
         }
         (r, _) => r,
+    };
+    (r, sandbox)
+}
+
+/// `--require-sandbox`: refuses, before a foreign controller's run starts, a kernel that
+/// lacks what its limits need, naming what it lacks (a set-up error: exit 2).
+pub fn check_required(iso: &Isolation, e: &Experiment, index: usize) -> Result<(), HarnessError> {
+    let c = &e.controllers[index];
+    if !iso.require || !iso.foreign(&c.kind) {
+        return Ok(());
     }
+    let lacks = if iso.in_process {
+        vec!["a worker process (--in-process runs foreign code unlimited)".to_string()]
+    } else {
+        sandbox::Kernel::probe().lacks()
+    };
+    if lacks.is_empty() {
+        return Ok(());
+    }
+    Err(HarnessError::Sandbox {
+        scenario: e.path.clone(),
+        controller: c.name.clone(),
+        lacks: lacks.join("; "),
+    })
+}
+
+/// The files the scenario names for controller `index`, which its worker reads after its
+/// limits are set: the scenario, the model and its folder (MJCF includes and meshes resolve
+/// from it), a recorded reference's CSV, the controller's `path` and, for a Python module or
+/// file, its folder (imports resolve from it). A folder that is the root or holds the home
+/// folder is not opened as a whole ([`sandbox::too_wide`]): a scenario kept in the home
+/// folder names its files, not the home folder.
+fn named_reads(e: &Experiment, index: usize) -> Vec<PathBuf> {
+    let dir = e.path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let folder_of = |p: &Path| p.parent().map(Path::to_path_buf).filter(|d| !sandbox::too_wide(d));
+    let mut out = vec![e.path.clone(), e.model_path.clone()];
+    out.extend(folder_of(&e.model_path));
+    for traj in std::iter::once(&e.file.trajectory).chain(e.file.x_axis.as_ref().map(|x| &x.trajectory)) {
+        if let rust_ctrl::reference::Trajectory::Table(t) = traj {
+            out.push(dir.join(&*t.file));
+        }
+    }
+    let entry = &e.controllers[index].entry;
+    if let Some(p) = entry.settings.get("path").and_then(|v| v.as_str()) {
+        let file = dir.join(p);
+        if p.ends_with(".py") {
+            out.extend(folder_of(&file));
+        }
+        out.push(file);
+    }
+    if entry.settings.contains_key("module") && !sandbox::too_wide(&dir) {
+        out.push(dir);
+    }
+    out.into_iter()
+        .map(|p| std::fs::canonicalize(&p).unwrap_or(p))
+        .collect()
+}
+
+/// What `--allow-read` and the scenario's `[sandbox] allow_read` (relative to the scenario
+/// file) add to the reads.
+fn widened_reads(iso: &Isolation, e: &Experiment) -> Vec<PathBuf> {
+    let dir = e.path.parent().unwrap_or(Path::new("."));
+    let mut out = iso.allow_read.clone();
+    out.extend(e.file.sandbox.allow_read.iter().map(|p| dir.join(p)));
+    out.into_iter()
+        .map(|p| std::fs::canonicalize(&p).unwrap_or(p))
+        .collect()
 }
 
 /// Where the log a worker could not finish is set apart: `NAME.mcap.partial`.
@@ -144,18 +225,19 @@ struct Ended {
 }
 
 /// Starts the worker of `job`, watches it to its end, and reads its reply; whether the
-/// worker ended without finishing (killed, crashed: its log is cut short).
+/// worker ended without finishing (killed, crashed: its log is cut short), and the limits it
+/// reported.
 fn watch(
     iso: &Isolation,
     program: &(PathBuf, Vec<String>),
     job: &Job,
-    tmp: &std::path::Path,
+    tmp: &Path,
     timeout: Option<f64>,
     stop: &AtomicBool,
-) -> (Result<Ran, HarnessError>, bool) {
+) -> (Result<Ran, HarnessError>, bool, Option<sandbox::Enforced>) {
     let bytes = match postcard::to_allocvec(job) {
         Ok(b) => b,
-        Err(err) => return (Err(failed(RunStatus::Error, format!("worker job: {err}"))), false),
+        Err(err) => return (Err(failed(RunStatus::Error, format!("worker job: {err}"))), false, None),
     };
     let spawned = Command::new(&program.0)
         .args(&program.1)
@@ -172,7 +254,7 @@ fn watch(
                 path: program.0.clone(),
                 err,
             };
-            return (Err(e), false);
+            return (Err(e), false, None);
         }
     };
     if let Some(mut stdin) = child.stdin.take() {
@@ -208,6 +290,10 @@ fn watch(
     let stderr = err_reader.join().unwrap_or_default();
     use std::os::unix::process::ExitStatusExt as _;
     let unfinished = killed.is_some() || status.signal().is_some() || status.code() != Some(0);
+    let enforced = match &reply {
+        Some(Reply::Done { enforced, .. } | Reply::Failed { enforced, .. }) => Some(*enforced),
+        _ => None,
+    };
     let r = verdict(
         Ended {
             status,
@@ -219,7 +305,7 @@ fn watch(
         iso,
         timeout,
     );
-    (r, unfinished)
+    (r, unfinished, enforced)
 }
 
 /// Waits for the worker's end, killing it at its time limit or after the grace period of a

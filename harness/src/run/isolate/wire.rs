@@ -247,7 +247,7 @@ pub fn read_ticks(r: &mut impl std::io::Read) -> Option<Vec<Tick>> {
 /// The job's and the reply's format: the harness's version and the format's own number. A
 /// worker is another program where the controller is Python's (the wheel's command line),
 /// which may come from another build than the suite that starts it.
-pub const PROTOCOL: &str = concat!(env!("CARGO_PKG_VERSION"), "/2");
+pub const PROTOCOL: &str = concat!(env!("CARGO_PKG_VERSION"), "/3");
 
 /// What the parent sends: everything the worker needs to rebuild the experiment and run one
 /// of its controllers.
@@ -269,6 +269,12 @@ pub(crate) struct Job {
     pub(crate) memory: Option<u64>,
     pub(crate) sandbox: bool,
     pub(crate) write_dirs: Vec<PathBuf>,
+    /// What the worker may read besides the system's files (the files the scenario names,
+    /// the widened reads).
+    pub(crate) read_paths: Vec<PathBuf>,
+    /// The worker refuses to load the controller unless every limit holds
+    /// (`--require-sandbox`).
+    pub(crate) require: bool,
 }
 
 /// What the worker sends back.
@@ -288,7 +294,10 @@ pub(crate) enum Reply {
     Failed {
         failure: Failure,
         peak: Option<u64>,
+        enforced: super::sandbox::Enforced,
     },
+    /// The worker could not set up the run. (Its place and shape stay as they are, so that
+    /// a worker of another build can still say so.)
     SetUp(String),
 }
 

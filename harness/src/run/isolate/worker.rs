@@ -80,7 +80,22 @@ fn reply_channel() -> std::fs::File {
 /// One job's run, in this (the worker's) process, its ticks streamed to `out` as they come
 /// (`ended`: the stream was ended).
 fn work(ctx: &Context, stop: &AtomicBool, job: Job, out: &mut std::fs::File, ended: &mut bool) -> Reply {
-    let enforced = sandbox::apply(job.memory, &job.write_dirs, job.sandbox);
+    let limits = sandbox::Limits {
+        memory: job.memory,
+        sandbox: job.sandbox,
+        write: job.write_dirs.clone(),
+        read: job.read_paths.clone(),
+    };
+    let enforced = sandbox::apply(&limits);
+    let missing = enforced.missing(job.memory.is_some());
+    if job.require && !missing.is_empty() {
+        // The suite checked the kernel before the run; this is the last line, before any
+        // foreign code is loaded.
+        return Reply::SetUp(format!(
+            "--require-sandbox: the worker's limits did not all hold (no {}), so the controller was not loaded",
+            missing.join("; no ")
+        ));
+    }
     let built = (|| -> Result<Arc<Experiment>, HarnessError> {
         let mut file: ScenarioFile = scenario::from_toml(&job.file, &job.scenario)?;
         // Only the controller to run is built (another FMU of the file is not loaded), under
@@ -147,6 +162,7 @@ fn work(ctx: &Context, stop: &AtomicBool, job: Job, out: &mut std::fs::File, end
         Err(err) => match Failure::of(&err) {
             Some(failure) => Reply::Failed {
                 failure,
+                enforced,
                 peak: std::fs::read_to_string("/proc/self/status")
                     .ok()
                     .and_then(|s| vm_peak(&s)),
