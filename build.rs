@@ -17,9 +17,10 @@
 //!    `examples/fmu/pd3/pd3.c` (vendor/fmi-sys/fmi-standard3/headers, `binaries/x86_64-linux`
 //!    as FMI 3.0 names the platform), both with the law of `examples/fmu/pd/pd_law.h`, and
 //!    `examples/fmu/misbehave.fmu`, the PD that crashes, hangs, allocates, opens a socket or
-//!    writes outside its folders on purpose (`examples/fmu/misbehave/misbehave.c`); each
-//!    zipped with its `modelDescription.xml`, written under a temporary name and renamed into
-//!    place.
+//!    writes outside its folders on purpose (`examples/fmu/misbehave/misbehave.c`), and
+//!    `tests/fixtures/escape.fmu`, the PD that tries every way out of the sandbox
+//!    (`tests/fixtures/escape/escape.c`, for tests/escape.rs); each zipped with its
+//!    `modelDescription.xml`, written under a temporary name and renamed into place.
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -45,27 +46,28 @@ fn main() {
         panic!("cannot embed the default files: {e}");
     }
     println!("cargo::rerun-if-changed=examples/fmu/pd/pd_law.h");
+    println!("cargo::rerun-if-changed=examples/fmu/pd/fmi2_wrapper.h");
+    let fmu2 = |id, dir| TestFmu {
+        id,
+        dir,
+        standard: "fmi-standard2",
+        platform: "linux64",
+    };
     for fmu in [
-        TestFmu {
-            id: "pd",
-            standard: "fmi-standard2",
-            platform: "linux64",
-        },
-        TestFmu {
-            id: "misbehave",
-            standard: "fmi-standard2",
-            platform: "linux64",
-        },
+        fmu2("pd", "examples/fmu"),
+        fmu2("misbehave", "examples/fmu"),
+        fmu2("escape", "tests/fixtures"),
         TestFmu {
             id: "pd3",
+            dir: "examples/fmu",
             standard: "fmi-standard3",
             platform: "x86_64-linux",
         },
     ] {
         if let Err(e) = fmu.build(&root) {
             println!(
-                "cargo::warning=the test FMU examples/fmu/{}.fmu was not built: {e}",
-                fmu.id
+                "cargo::warning=the test FMU {}/{}.fmu was not built: {e}",
+                fmu.dir, fmu.id
             );
         }
     }
@@ -130,10 +132,12 @@ fn embed(root: &Path) -> Result<(), String> {
     std::fs::write(&path, out).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// One test FMU: its model identifier (its folder under examples/fmu, its C file, its
-/// library), the headers of its FMI version, and the platform folder that version names.
+/// One test FMU: its model identifier (its folder under `dir`, its C file, its library,
+/// `dir/<id>.fmu`), the headers of its FMI version, and the platform folder that version
+/// names.
 struct TestFmu {
     id: &'static str,
+    dir: &'static str,
     standard: &'static str,
     platform: &'static str,
 }
@@ -141,7 +145,7 @@ struct TestFmu {
 impl TestFmu {
     fn build(&self, root: &Path) -> Result<(), String> {
         let id = self.id;
-        let src = root.join("examples/fmu").join(id);
+        let src = root.join(self.dir).join(id);
         let headers = root.join("vendor/fmi-sys").join(self.standard).join("headers");
         let c_file = src.join(format!("{id}.c"));
         for f in [&c_file, &src.join("modelDescription.xml")] {
@@ -169,7 +173,7 @@ impl TestFmu {
         if !status.success() {
             return Err(format!("the C compiler failed ({status})"));
         }
-        let fmu = root.join(format!("examples/fmu/{id}.fmu"));
+        let fmu = root.join(self.dir).join(format!("{id}.fmu"));
         let tmp = fmu.with_file_name(format!(".{id}.fmu.partial-{}", std::process::id()));
         let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
         let file = std::fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;

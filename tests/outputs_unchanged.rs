@@ -19,6 +19,9 @@
 //!   was changed on purpose is listed, with the reason, in `tests/golden/changed_messages.toml`
 //!   (it must still name file, key and value: `tests/bad_input.rs` checks that).
 //!
+//! summary.json's record of a foreign controller's run has a `sandbox` object since 016a443
+//! ([`SANDBOX_KEY`]); no case here has one.
+//!
 //! What the recorded binary did otherwise, each shown here to be the only difference:
 //! - its default bound on the E of C1, C2 and C4 was [1.0, 2.0]: every case but the bad
 //!   inputs runs under that bound ([`FORMER_E_BOUNDS`], the command line's `--params`);
@@ -108,6 +111,14 @@ const FOXGLOVE_TOPICS: [&str; 3] = ["/tracking_error", "/truth", "/tf"];
 const ADDED_BARS: [&str; 1] = ["Exp. I: C3 and C4 within 20 % of each other in ‖e‖∞"];
 const ORIGIN_KEY: &str = "log_time_origin_ns";
 
+/// The key summary.json's record of a foreign controller's run (`fmu`, `python`) gained
+/// after 016a443: `sandbox`, with `isolated`, `contained`, `landlock_abi`, `writes`, `reads`,
+/// `sockets`, `scopes`, `ptrace`, `seccomp`, `no_privileges`, `memory_limit_mb`,
+/// `widened_reads` and `missing` (`harness::run::isolate::sandbox::Sandbox`). The cases here
+/// run built-in kinds only, whose records have none ([`summary_figures`] checks it); a
+/// foreign run's figures, isolated against in process, are `tests/contained.rs`'s.
+const SANDBOX_KEY: &str = "sandbox";
+
 /// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
 /// metadata record (name, entries but the version keys) of an MCAP file, in file order.
 fn mcap_digest(path: &Path) -> String {
@@ -175,6 +186,9 @@ fn summary_figures(out: &Path) -> Value {
         .unwrap()
         .iter()
         .map(|r| {
+            // A foreign controller's run gained `sandbox` (the limits it ran under); these
+            // runs are all built-in kinds, whose records must not have one.
+            assert!(r.get(SANDBOX_KEY).is_none(), "a built-in run with a sandbox: {r}");
             let mut m = serde_json::Map::new();
             for k in keys {
                 m.insert(k.into(), r.get(k).cloned().unwrap_or(Value::Null));

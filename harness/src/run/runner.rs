@@ -49,8 +49,9 @@ pub fn run_all(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Run
         let e = &experiments[ei];
         match run_recorded(e, ci, opts) {
             Ok(o) => Ok(Ok(o)),
-            Err((err, sandbox)) => match Failure::of(&err) {
+            Err(failed) => match Failure::of(&failed.0) {
                 Some(failure) => {
+                    let (err, sandbox) = *failed;
                     let f = FailedRun {
                         experiment: e.clone(),
                         index: ci,
@@ -67,7 +68,7 @@ pub fn run_all(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Run
                     (opts.on_failed)(&f);
                     Ok(Err(f))
                 }
-                None => Err(err),
+                None => Err(failed.0),
             },
         }
     });
@@ -164,7 +165,7 @@ pub fn map<I: Sync, T: Send>(opts: &RunOptions, items: &[I], f: impl Fn(&I) -> T
 /// One run: controller `index` of `e`, in a worker process where `opts` isolates its kind
 /// ([`crate::run::isolate`]), else here.
 pub fn run_one(e: &Arc<Experiment>, index: usize, opts: &RunOptions) -> Result<RunOutcome, HarnessError> {
-    run_recorded(e, index, opts).map_err(|(err, _)| err)
+    run_recorded(e, index, opts).map_err(|failed| failed.0)
 }
 
 /// [`run_one`], with a failed run's error the record of its sandbox (a foreign controller's
@@ -173,18 +174,18 @@ fn run_recorded(
     e: &Arc<Experiment>,
     index: usize,
     opts: &RunOptions,
-) -> Result<RunOutcome, (HarnessError, Option<Sandbox>)> {
+) -> Result<RunOutcome, Box<(HarnessError, Option<Sandbox>)>> {
     let start = Instant::now();
     let kind = &e.controllers[index].kind;
     let (ran, sandbox) = match opts.isolation.filter(|i| i.foreign(kind)) {
         Some(iso) => match crate::run::isolate::check_required(iso, e, index) {
-            Err(err) => return Err((err, None)),
+            Err(err) => return Err(Box::new((err, None))),
             Ok(()) if iso.isolates(kind) => crate::run::isolate::run_in_worker(iso, e, index, opts),
             Ok(()) => (run_here(e, index, opts), Some(Sandbox::in_process())),
         },
         None => (run_here(e, index, opts), None),
     };
-    let (result, cross, log) = ran.map_err(|err| (err, sandbox.clone()))?;
+    let (result, cross, log) = ran.map_err(|err| Box::new((err, sandbox.clone())))?;
     let out = RunOutcome {
         experiment: e.clone(),
         index,

@@ -386,6 +386,15 @@ pub enum ScenarioRule {
         /// Where it was looked for.
         resolved: std::path::PathBuf,
     },
+    /// `sandbox.allow_read` names a path that is not there (`resolved`: where it was looked
+    /// for).
+    #[error("'{written}' is {}: no such file or folder (a relative path is taken from the scenario file's folder)", resolved.display())]
+    NoSuchReadPath {
+        /// The path as written.
+        written: String,
+        /// Where it was looked for.
+        resolved: std::path::PathBuf,
+    },
     /// `plant.lock` names a driven axis's joint.
     #[error("'{joint}' is a driven axis; a locked joint is one no axis drives")]
     LockDriven {

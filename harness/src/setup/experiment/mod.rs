@@ -171,6 +171,7 @@ impl Experiment {
         let names = planner.y_names()?;
         // 2. The model, or its variant, for the scenario's Ts and substeps.
         let model_path = model_path(&file, path, ctx, over)?;
+        check_allow_read(&file, path)?;
         let gantry = compile_plant(&file, path, &model_path, &loop_spec, over)?;
         // 3. The references against the model's travel.
         loop_spec.check_model(&gantry).map_err(|e| e.in_file(path))?;
@@ -421,6 +422,26 @@ fn model_path(file: &ScenarioFile, path: &Path, ctx: &Context, over: &Overrides)
         ));
     }
     Ok(model_path)
+}
+
+/// Step 2: each `[sandbox] allow_read` path (relative to the scenario) must exist: a
+/// misspelt one would widen nothing, and the run would fail later inside the sandbox.
+fn check_allow_read(file: &ScenarioFile, path: &Path) -> Result<(), HarnessError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    for (i, written) in file.sandbox.allow_read.iter().enumerate() {
+        let resolved = dir.join(written);
+        if !resolved.exists() {
+            return Err(HarnessError::rule(
+                path,
+                format!("sandbox.allow_read[{i}]"),
+                ScenarioRule::NoSuchReadPath {
+                    written: written.clone(),
+                    resolved,
+                },
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Step 2: the model (or its variant) compiled for the scenario's Ts and substeps, its axes

@@ -13,6 +13,9 @@
 //!   otherwise turn against the machine, fail: kernel modules, kexec, reboot, swap, mounts
 //!   and the new mount API, chroot, namespaces (`unshare`, `setns`), `open_by_handle_at`,
 //!   the kernel's key rings, BPF, `perf_event_open`, `userfaultfd`;
+//! - `memfd_create` (and `memfd_secret`) fail: a file in memory has no path, so Landlock's
+//!   rule that code runs only from the system's folders would not see a program copied into
+//!   one and executed (`fexecve`);
 //! - where Landlock's scopes are missing (ABI < 6), signals too: `kill`, `tkill`, `tgkill`
 //!   and the `sigqueue` calls reach only the worker itself (their first argument its pid),
 //!   `pidfd_send_signal` none;
@@ -79,6 +82,8 @@ fn refused() -> Vec<(libc::c_long, i32)> {
         SYS_bpf,
         SYS_perf_event_open,
         SYS_userfaultfd,
+        SYS_memfd_create,
+        SYS_memfd_secret,
     ] {
         v.push((nr, EPERM));
     }
@@ -211,6 +216,7 @@ mod tests {
             assert_eq!(run(&p, ARCH, libc::SYS_socket as u32, libc::AF_UNIX as u32), eacces);
             assert_eq!(run(&p, ARCH, libc::SYS_socket as u32, libc::AF_INET as u32), eacces);
             assert_eq!(run(&p, ARCH, libc::SYS_ptrace as u32, 0), eperm);
+            assert_eq!(run(&p, ARCH, libc::SYS_memfd_create as u32, 0), eperm);
             assert_eq!(run(&p, ARCH, libc::SYS_read as u32, 0), ALLOW);
             assert_eq!(run(&p, ARCH, libc::SYS_socketpair as u32, 1), ALLOW);
             assert_eq!(
