@@ -520,8 +520,7 @@ pub enum HarnessError {
         /// What stopped, and where ("the fit stopped between replays").
         what: &'static str,
     },
-    /// A run that did not run to its end, contained: it failed in a worker process (crashed,
-    /// timed out, ran out of memory) or was recorded as failed where it ran.
+    /// A run that did not run to its end, contained (crashed, timed out, out of memory, failed).
     #[error("{0}")]
     RunFailed(Failure),
     /// `--require-sandbox`, and a foreign controller whose limits this machine cannot set.

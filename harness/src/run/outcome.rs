@@ -1,6 +1,7 @@
 //! What runs give: a finished run ([`RunOutcome`]: its result, cross-axis figures, log, and
 //! the metrics and warnings computed from them), a run that did not run to its end
-//! ([`FailedRun`]: its status and message), and a command's runs ([`Runs`]).
+//! ([`FailedRun`]: its status and message), a command's runs ([`Runs`]), and the record of
+//! the limits a foreign controller's run held ([`Sandbox`], filled in by `run::isolate`).
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -9,7 +10,6 @@ use crate::error::{Failure, HarnessError, sig};
 use crate::measure::crossaxis::CrossAxis;
 use crate::measure::metrics::{LEARNING_FLOOR, Metric, RunView};
 use crate::plant::RunResult;
-use crate::run::isolate::sandbox::Sandbox;
 use crate::setup::experiment::{ControllerPlan, Experiment, Warning, WarningKind};
 
 /// One finished run.
@@ -210,4 +210,61 @@ impl Runs {
 pub fn find<'a>(outs: &'a [RunOutcome], scenario: &str, controller: &str) -> Option<&'a RunOutcome> {
     outs.iter()
         .find(|o| o.scenario() == scenario && o.controller() == controller)
+}
+
+/// A foreign controller's run's sandbox, as summary.json and the reports record it.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Sandbox {
+    /// The run went to a worker process (false: `--in-process`, nothing limited).
+    pub isolated: bool,
+    /// Every limit held ([`Sandbox::missing`] is empty).
+    pub contained: bool,
+    /// The kernel's Landlock ABI version (0: none).
+    pub landlock_abi: i64,
+    /// Writes only to the run's folders (Landlock).
+    pub writes: bool,
+    /// Reads only of the system's files, the run's folders and the files the scenario names
+    /// (Landlock).
+    pub reads: bool,
+    /// `socket()` refused for every family (seccomp).
+    pub sockets: bool,
+    /// Signals and abstract UNIX sockets kept to the worker (Landlock's scopes or seccomp).
+    pub scopes: bool,
+    /// `ptrace` and cross-process memory calls refused (seccomp).
+    pub ptrace: bool,
+    /// The seccomp filter set.
+    pub seccomp: bool,
+    /// No new privileges, every capability dropped.
+    pub no_privileges: bool,
+    /// The worker's address-space limit (MB); none: no limit.
+    pub memory_limit_mb: Option<u64>,
+    /// What `--allow-read` and the scenario's `[sandbox] allow_read` added to the reads.
+    pub widened_reads: Vec<String>,
+    /// What did not hold.
+    pub missing: Vec<String>,
+}
+
+impl Sandbox {
+    /// The record of a foreign controller run in the suite's own process (`--in-process`).
+    pub fn in_process() -> Self {
+        Self {
+            missing: vec!["a worker process (--in-process: nothing limits the controller)".to_string()],
+            ..Self::default()
+        }
+    }
+
+    /// One line for a report: `contained (Landlock ABI 6, seccomp, 4096 MB)` or `NOT
+    /// contained: what is missing`.
+    pub fn line(&self) -> String {
+        if self.contained {
+            let mem = self.memory_limit_mb.map(|m| format!(", {m} MB")).unwrap_or_default();
+            let widened = match self.widened_reads.len() {
+                0 => String::new(),
+                n => format!(", {n} read(s) allowed besides"),
+            };
+            format!("contained (Landlock ABI {}, seccomp{mem}{widened})", self.landlock_abi)
+        } else {
+            format!("NOT contained: no {}", self.missing.join("; no "))
+        }
+    }
 }

@@ -38,6 +38,8 @@ pub mod seccomp;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+pub use crate::run::outcome::Sandbox;
+
 /// The test-only switch that stands in for a kernel without Landlock (`tests/escape.rs`):
 /// where it is set, Landlock is not used, and every run's record says so.
 pub const NO_LANDLOCK_ENV: &str = "GANTRY_TEST_KERNEL_WITHOUT_LANDLOCK";
@@ -132,38 +134,8 @@ impl Enforced {
     }
 }
 
-/// A foreign controller's run's sandbox, as summary.json and the reports record it.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Sandbox {
-    /// The run went to a worker process (false: `--in-process`, nothing limited).
-    pub isolated: bool,
-    /// Every limit held ([`Sandbox::missing`] is empty).
-    pub contained: bool,
-    /// The kernel's Landlock ABI version (0: none).
-    pub landlock_abi: i64,
-    /// Writes only to the run's folders (Landlock).
-    pub writes: bool,
-    /// Reads only of the system's files, the run's folders and the files the scenario names
-    /// (Landlock).
-    pub reads: bool,
-    /// `socket()` refused for every family (seccomp).
-    pub sockets: bool,
-    /// Signals and abstract UNIX sockets kept to the worker (Landlock's scopes or seccomp).
-    pub scopes: bool,
-    /// `ptrace` and cross-process memory calls refused (seccomp).
-    pub ptrace: bool,
-    /// The seccomp filter set.
-    pub seccomp: bool,
-    /// No new privileges, every capability dropped.
-    pub no_privileges: bool,
-    /// The worker's address-space limit (MB); none: no limit.
-    pub memory_limit_mb: Option<u64>,
-    /// What `--allow-read` and the scenario's `[sandbox] allow_read` added to the reads.
-    pub widened_reads: Vec<String>,
-    /// What did not hold.
-    pub missing: Vec<String>,
-}
-
+/// The record (`crate::run::outcome::Sandbox`) of an isolated run is made here, from what
+/// the worker held.
 impl Sandbox {
     /// The record of an isolated run whose worker held `on`, with `memory` bytes asked and
     /// `widened` reads added.
@@ -183,29 +155,6 @@ impl Sandbox {
             memory_limit_mb: memory.filter(|_| on.memory).map(|b| b >> 20),
             widened_reads: widened.iter().map(|p| p.display().to_string()).collect(),
             missing,
-        }
-    }
-
-    /// The record of a foreign controller run in the suite's own process (`--in-process`).
-    pub fn in_process() -> Self {
-        Self {
-            missing: vec!["a worker process (--in-process: nothing limits the controller)".to_string()],
-            ..Self::default()
-        }
-    }
-
-    /// One line for a report: `contained (Landlock ABI 6, seccomp, 4096 MB)` or `NOT
-    /// contained: what is missing`.
-    pub fn line(&self) -> String {
-        if self.contained {
-            let mem = self.memory_limit_mb.map(|m| format!(", {m} MB")).unwrap_or_default();
-            let widened = match self.widened_reads.len() {
-                0 => String::new(),
-                n => format!(", {n} read(s) allowed besides"),
-            };
-            format!("contained (Landlock ABI {}, seccomp{mem}{widened})", self.landlock_abi)
-        } else {
-            format!("NOT contained: no {}", self.missing.join("; no "))
         }
     }
 }
