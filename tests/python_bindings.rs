@@ -21,7 +21,7 @@ fn python() -> Option<String> {
             std::env::var("CI").is_err(),
             "CI must run the Python cross-check: `{py}` lacks gantry_ctrl or mujoco"
         );
-        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl or mujoco (build the wheel: see README, Python bindings)");
+        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl or mujoco (build the wheel: see docs/src/guides/python.md)");
         return None;
     }
     Some(py)

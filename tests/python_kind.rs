@@ -30,7 +30,7 @@ fn python() -> Option<String> {
             std::env::var("CI").is_err(),
             "CI must run the Python kind's tests: `{py}` lacks gantry_ctrl"
         );
-        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl (build the wheel: see README, Python bindings)");
+        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl (build the wheel: see docs/src/guides/python.md)");
         return None;
     }
     Some(py)

@@ -78,7 +78,7 @@ pub struct LumpedParams {
     /// 1.55 ± 30 % (E ∈ [1.0, 2.0], a span of its own), is what the outputs test runs
     /// (`tests/outputs_unchanged.rs`); C1 ends on the lower bound under both, so its figure
     /// depends on the choice: `--params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params
-    /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs that reading (the README gives Table I
+    /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs that reading (docs/src/intro.md gives Table I
     /// under both). The upper bound is never reached (C2's and C4's Ê stay near 1.55); 1.9
     /// keeps every slope of (38) inside.
     pub theta_min: [f64; 4],

@@ -199,6 +199,7 @@ impl Controller for PidFf {
     }
 }
 
+// ANCHOR: register
 /// Builds a [`PidFf`] from a scenario's entry: the defaults overlaid with its `params`.
 pub fn build(a: &BuildArgs) -> Result<PidFf, rust_ctrl::BuildError> {
     let p = a.overlay(PidParams {
@@ -212,3 +213,4 @@ pub fn build(a: &BuildArgs) -> Result<PidFf, rust_ctrl::BuildError> {
 pub fn register(registry: &mut Registry) {
     registry.register(KIND, "PID", build).expect("pid-ff is a new kind");
 }
+// ANCHOR_END: register

@@ -1,4 +1,4 @@
-//! `summary.json` (schema `gantry-suite/summary/1`, documented in the README): every run's
+//! `summary.json` (schema `gantry-suite/summary/1`, documented in docs/src/reference/summary-json.md): every run's
 //! figures, estimates and settings, the findings, and the versions. Written last, so a
 //! folder with a summary is complete.
 use std::collections::BTreeMap;

@@ -3,7 +3,7 @@
 //! effects, the X axis) and the controllers that run in it. [`crate::setup::experiment`] turns one
 //! into an [`crate::setup::experiment::Experiment`], checked once, ready to run.
 //!
-//! Every key is documented in the README ("Scenario files"). Unknown keys and wrong types
+//! Every key is documented in the book (docs/src/reference/scenario.md). Unknown keys and wrong types
 //! are errors naming the file and the key's path (serde, here); ranges are checked where
 //! the settings are used (`LoopSpec::validate`, `Mechanisms::validate`, …) and named there.
 //! Controller `params` overlay the kind's defaults (Section IV's values for the paper's

@@ -1,4 +1,4 @@
-//! The fit file's schema (`gantry-suite fit FIT.toml`); every key is in the README's "Fit the
+//! The fit file's schema (`gantry-suite fit FIT.toml`); every key is in the book's "Fit the
 //! twin to your stage".
 use std::collections::BTreeMap;
 
