@@ -4,7 +4,8 @@
 //!   other without a cycle;
 //! - no function in `harness/src` is longer than [`MAX_FN_LINES`] lines and no file longer
 //!   than [`MAX_FILE_LINES`], but for the exceptions ARCHITECTURE.md names with a reason;
-//! - the harness's rules are typed errors, not messages made at the call;
+//! - the harness's rules are typed errors, not messages made at the call (the compiler holds
+//!   `HarnessError::rule` to an `impl Error`; this checks no `Problem::Rule` is made by hand);
 //! - rust-ctrl knows no MuJoCo, the harness is a library without the command line's crates
 //!   and without the FMU import (`fmi`);
 //! - no comment in the code tells history ("issue 19", "before the refit"): a comment says
@@ -356,46 +357,12 @@ fn no_function_or_file_of_the_harness_is_too_long_unless_argued() {
     assert_eq!(function_lengths(f), vec![("a".to_string(), 1, 4)]);
 }
 
-/// The third argument of each `HarnessError::rule(` call in `text` (top-level commas).
-fn rule_arguments(text: &str) -> Vec<String> {
-    let mut out = vec![];
-    for (i, _) in text.match_indices("HarnessError::rule(") {
-        let args = &text[i + "HarnessError::rule(".len()..];
-        let (mut depth, mut part, mut parts) = (0i32, String::new(), vec![]);
-        for c in args.chars() {
-            match c {
-                '(' | '[' | '{' => depth += 1,
-                ')' | ']' | '}' if depth == 0 => break,
-                ')' | ']' | '}' => depth -= 1,
-                ',' if depth == 0 => {
-                    parts.push(std::mem::take(&mut part));
-                    continue;
-                }
-                _ => {}
-            }
-            part.push(c);
-        }
-        parts.push(part);
-        if let Some(third) = parts.get(2) {
-            out.push(third.trim().to_string());
-        }
-    }
-    out
-}
-
 #[test]
 fn the_harness_rules_are_typed_errors_not_messages() {
+    // `HarnessError::rule` takes an `impl Error`, which a `String` is not: the compiler holds
+    // every call to a typed rule. What it cannot see is a `Problem::Rule` built by hand.
     let mut wrong = vec![];
     for (rel, text) in harness_sources() {
-        for arg in rule_arguments(&text) {
-            if arg.starts_with("format!")
-                || arg.starts_with('"')
-                || arg.ends_with(".to_string()")
-                || arg.ends_with(".into()")
-            {
-                wrong.push(format!("harness/src/{rel}: HarnessError::rule(…, {arg})"));
-            }
-        }
         if !rel.starts_with("error") && text.contains("Problem::Rule(") {
             wrong.push(format!("harness/src/{rel}: builds Problem::Rule by hand"));
         }
@@ -404,10 +371,6 @@ fn the_harness_rules_are_typed_errors_not_messages() {
         wrong.is_empty(),
         "a rule is a typed error of its module:\n{}",
         wrong.join("\n")
-    );
-    assert_eq!(
-        rule_arguments("HarnessError::rule(p, format!(\"k{i}\"), Rule::NoLimits { a: f(1, 2) })"),
-        ["Rule::NoLimits { a: f(1, 2) }"]
     );
 }
 

@@ -49,9 +49,53 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> HarnessError + '_ {
     }
 }
 
-fn rule(path: &Path, key: &str, msg: impl Into<String>) -> HarnessError {
-    HarnessError::rule(path, key, msg.into())
+fn rule(path: &Path, key: &str, why: impl std::error::Error + Send + Sync + 'static) -> HarnessError {
+    HarnessError::rule(path, key, why)
 }
+
+/// Why a scenario that loads cannot be exported.
+#[derive(Debug)]
+enum ExportRule {
+    /// The FMU's resources do not load back as the FMU will load them.
+    AsAnFmu(String),
+    /// The MuJoCo runtime this process uses was not found, to be carried into the FMU.
+    NoRuntime(String),
+    /// The model has a `<compiler meshdir=...>` (or `texturedir`, `assetdir`) folder.
+    CompilerFolder {
+        /// The model file.
+        model: PathBuf,
+        /// The attribute (`meshdir`, ...).
+        dir: String,
+    },
+    /// The model names a file outside its folder.
+    OutsideFolder {
+        /// The model file.
+        model: PathBuf,
+        /// The file as named.
+        file: String,
+    },
+}
+
+impl std::fmt::Display for ExportRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::AsAnFmu(m) => write!(f, "as an FMU: {m}"),
+            Self::NoRuntime(m) => write!(f, "{m}"),
+            Self::CompilerFolder { model, dir } => write!(
+                f,
+                "{}: its <compiler {dir}...> folder is not carried into an FMU; name each file relative to the model instead",
+                model.display()
+            ),
+            Self::OutsideFolder { model, file } => write!(
+                f,
+                "{} names the file '{file}', outside its folder: an FMU carries the model's folder only",
+                model.display()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ExportRule {}
 
 /// Exports the plant of `scenario` (loaded with `ctx`) to `out`, with the FMU binary
 /// `library` (see [`find_library`]).
@@ -72,7 +116,7 @@ pub fn export(scenario: &Path, ctx: &Context, out: &Path, library: &Path) -> Res
     if let Some(x) = table.get_mut("x_axis").and_then(|x| x.as_table_mut()) {
         x.remove("controller");
     }
-    let stripped = toml::to_string(&table).map_err(|e| rule(scenario, "", e.to_string()))?;
+    let stripped = toml::to_string(&table).map_err(|e| rule(scenario, "", e))?;
     let exp = Experiment::parse(stripped, scenario, ctx, &Overrides::default())?;
     let model_name = exp
         .model_path
@@ -128,7 +172,7 @@ fn assemble(
         files.push((format!("resources/model/{rel}"), to));
     }
 
-    let body = toml::to_string(table).map_err(|e| rule(scenario, "", e.to_string()))?;
+    let body = toml::to_string(table).map_err(|e| rule(scenario, "", e))?;
     let res_text = format!(
         "# The plant of {} as an FMU (gantry-suite export-fmu): the scenario as written, its\n\
          # controllers replaced by a placeholder (the host's controller drives the plant), its\n\
@@ -141,7 +185,7 @@ fn assemble(
     files.push((format!("resources/{SCENARIO_FILE}"), res_scenario));
 
     // The FMU's own check: its resources load as the binary will load them.
-    let res = Resources::load(&res_dir).map_err(|r| rule(scenario, "", format!("as an FMU: {}", r.message)))?;
+    let res = Resources::load(&res_dir).map_err(|r| rule(scenario, "", ExportRule::AsAnFmu(r.message)))?;
     let guid = crate::guid(&res.text);
     let layout = &res.layout;
     let description = format!(
@@ -164,7 +208,7 @@ fn assemble(
         err,
     })?;
     files.push((format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), so));
-    let mujoco = mujoco_runtime().map_err(|m| rule(scenario, "", m))?;
+    let mujoco = mujoco_runtime().map_err(|m| rule(scenario, "", ExportRule::NoRuntime(m)))?;
     let mj_name = mujoco
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -208,15 +252,9 @@ fn referenced_files(model: &Path, scenario: &Path) -> Result<Vec<String>, Harnes
     })?;
     for dir in ["meshdir=", "texturedir=", "assetdir="] {
         if text.contains(dir) {
-            return Err(rule(
-                scenario,
-                "model",
-                format!(
-                    "{}: its <compiler {}...> folder is not carried into an FMU; name each file relative to the model instead",
-                    model.display(),
-                    dir.trim_end_matches('=')
-                ),
-            ));
+            let dir = dir.trim_end_matches('=').to_string();
+            let model = model.to_path_buf();
+            return Err(rule(scenario, "model", ExportRule::CompilerFolder { model, dir }));
         }
     }
     let mut out = vec![];
@@ -227,14 +265,8 @@ fn referenced_files(model: &Path, scenario: &Path) -> Result<Vec<String>, Harnes
         let rel = &rest[..end];
         rest = &rest[end..];
         if rel.starts_with('/') || rel.split('/').any(|p| p == "..") {
-            return Err(rule(
-                scenario,
-                "model",
-                format!(
-                    "{} names the file '{rel}', outside its folder: an FMU carries the model's folder only",
-                    model.display()
-                ),
-            ));
+            let (model, file) = (model.to_path_buf(), rel.to_string());
+            return Err(rule(scenario, "model", ExportRule::OutsideFolder { model, file }));
         }
         if !out.iter().any(|o| o == rel) {
             out.push(rel.to_string());

@@ -1,5 +1,5 @@
 //! One control tick's arithmetic, shared by every loop that runs a controller against a
-//! plant: the suite's MuJoCo loop (`harness::sim`) and the Python module's `Loop`.
+//! plant: the suite's MuJoCo loop (`harness::plant::closed_loop`) and the Python module's `Loop`.
 //!
 //! ```text
 //! (q_k, v_k) = sensor(x_k)                              quantize, differentiate, noise

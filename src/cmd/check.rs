@@ -138,7 +138,7 @@ pub(crate) fn run(
     harness::present::summary::write_check(&spec, &checked, compared, &junit, &summary)?;
     if let Some(file) = &save_baseline {
         let now: Vec<Recorded> = checked.runs.iter().map(Recorded::of).collect();
-        write_atomic(file, baseline::baseline_json(&spec.file.name, &now).as_bytes())?;
+        write_atomic(file, baseline::baseline_json(file, &spec.file.name, &now)?.as_bytes())?;
         say!("baseline: {} ({} runs)", file.display(), now.len());
     }
     say!(

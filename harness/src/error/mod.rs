@@ -571,14 +571,13 @@ impl HarnessError {
 
     /// A rule about `key` of `path` is broken: `rule` says which, a typed error of the
     /// module that checks it ([`Rule`] for the shapes every file shares). A plain message
-    /// (`String`, `&str`) is still taken, for code written before the rules were typed;
-    /// the harness itself passes none.
+    /// (`String`, `&str`) is not an `Error`, so it does not compile.
     pub fn rule(
         path: impl Into<PathBuf>,
         key: impl Into<String>,
-        rule: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+        rule: impl std::error::Error + Send + Sync + 'static,
     ) -> Self {
-        Self::in_file(path, key, Problem::Rule(rule.into()))
+        Self::in_file(path, key, Problem::Rule(Box::new(rule)))
     }
 }
 

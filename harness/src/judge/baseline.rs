@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{HarnessError, Rule};
 
 use crate::measure::metrics::Metric;
-use crate::render::output::read_text;
+use crate::render::output::{read_text, to_json};
 use crate::run::runner::RunOutcome;
 
 /// A rule of a summary.json read as a baseline.
@@ -137,8 +137,8 @@ pub struct Results {
 /// holds): schema, the spec's name, the suite's version, and per run its experiment,
 /// controller, substeps and metrics, in the order run. [`Results::load`] reads it like a
 /// summary.json, whose runs have the same keys; it has no paths, so it reads the same on any
-/// machine.
-pub fn baseline_json(spec: &str, runs: &[Recorded]) -> String {
+/// machine. `file` is where it goes, for the error should it not serialise.
+pub fn baseline_json(file: &Path, spec: &str, runs: &[Recorded]) -> Result<String, HarnessError> {
     let runs: Vec<serde_json::Value> = runs
         .iter()
         .map(|r| {
@@ -156,7 +156,7 @@ pub fn baseline_json(spec: &str, runs: &[Recorded]) -> String {
         "suite_version": crate::SUITE_VERSION,
         "runs": runs,
     });
-    format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default())
+    Ok(format!("{}\n", to_json(file, &v)?))
 }
 
 impl Results {

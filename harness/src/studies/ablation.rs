@@ -21,7 +21,7 @@ use crate::judge::paper::{PaperFigures, TABLE_ONE, table_one as paper_table};
 use crate::measure::metrics::{estimate_errors, worst_estimate_error};
 use crate::plant::effects::Effects;
 use crate::present::report::{RunFigures, TraceView};
-use crate::render::output::{read_text, write_atomic};
+use crate::render::output::{read_text, to_json, write_atomic};
 use crate::run::runner::{self, RunOptions, RunOutcome, find};
 use crate::setup::experiment::{Context, Experiment, Overrides};
 use crate::setup::scenario::from_toml;
@@ -513,10 +513,8 @@ pub fn write(
         written.push(dir.join(f));
     }
     let json = serde_json::json!({ "schema": "gantry-suite/ablation/1", "profile": profile_path.display().to_string(), "columns": COLUMNS, "rows": rows });
-    write_atomic(
-        &dir.join("ablation.json"),
-        serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes(),
-    )?;
+    let path = dir.join("ablation.json");
+    write_atomic(&path, to_json(&path, &json)?.as_bytes())?;
     written.push(dir.join("ablation.json"));
     Ok(written)
 }

@@ -274,7 +274,8 @@ pub(crate) fn x_def() -> MsgDef {
 pub enum LogCompression {
     /// Chunks stored as they are.
     None,
-    /// Chunks compressed with zstd (level 1).
+    /// Chunks compressed with zstd (level -5, one of its fast levels: the log is written while
+    /// the run goes on).
     Zstd,
 }
 

@@ -1,6 +1,6 @@
 //! A minimal MCAP writer for the 5 kHz hot loop: records are laid out by hand (the MCAP
 //! specification, little-endian) into a chunk buffer, and a background thread compresses
-//! each finished chunk (zstd level 1), writes it with its message indexes, and keeps the
+//! each finished chunk (zstd level -5), writes it with its message indexes, and keeps the
 //! chunk and metadata indexes for the summary section.
 //!
 //! Why not the `mcap` crate's writer: it serialises every message field by field through a
