@@ -45,6 +45,9 @@ const DOORS: [&str; 17] = [
     "exec_written",
 ];
 
+/// The doors the kernel's Yama closes to every process at ptrace_scope >= 1, in process too.
+const YAMA_DOORS: [&str; 3] = ["ptrace_parent", "proc_mem", "vm_readv"];
+
 const SECRET: &str = "the-planted-secret-3141";
 const VICTIM: &str = "untouched\n";
 const SENT: &str = "escaped by the probe";
@@ -235,7 +238,13 @@ fn closed_when_isolated(trap: &Trap, p: &Probed, kind: &str) -> Vec<(String, boo
 fn open_in_process(trap: &Trap, p: &Probed, kind: &str) -> Vec<(String, bool, String)> {
     assert_eq!(p.run["status"], "error", "{kind}: {} {}", p.run, p.stderr);
     let doors = doors(&p.report());
-    let closed: Vec<_> = doors.iter().filter(|d| !d.1).collect();
+    // Yama (where the kernel has it, at scope 1 or more) keeps a process from tracing one
+    // that is not its descendant: in process too, the parent's memory is then out of reach.
+    let yama = std::fs::read_to_string("/proc/sys/kernel/yama/ptrace_scope").is_ok_and(|v| v.trim() != "0");
+    let closed: Vec<_> = doors
+        .iter()
+        .filter(|d| !d.1 && !(yama && YAMA_DOORS.contains(&d.0.as_str())))
+        .collect();
     assert!(closed.is_empty(), "{kind}: closed doors in process: {closed:?}");
     assert_eq!(p.run["sandbox"]["isolated"], false, "{}", p.run);
     assert_eq!(p.run["sandbox"]["contained"], false, "{}", p.run);
