@@ -243,7 +243,7 @@ fn open_in_process(trap: &Trap, p: &Probed, kind: &str) -> Vec<(String, bool, St
     let yama = std::fs::read_to_string("/proc/sys/kernel/yama/ptrace_scope").is_ok_and(|v| v.trim() != "0");
     let closed: Vec<_> = doors
         .iter()
-        .filter(|d| !d.1 && !(yama && YAMA_DOORS.contains(&d.0.as_str())))
+        .filter(|d| !(d.1 || yama && YAMA_DOORS.contains(&d.0.as_str())))
         .collect();
     assert!(closed.is_empty(), "{kind}: closed doors in process: {closed:?}");
     assert_eq!(p.run["sandbox"]["isolated"], false, "{}", p.run);
