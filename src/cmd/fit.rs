@@ -40,7 +40,7 @@ pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &
     };
     say!(
         "{} after {} iterations, {} replays, {:.1} s",
-        match o.stop() {
+        match o.stop {
             Stop::Converged => "converged",
             Stop::Stalled => "converged on a stalled model (the step it left is the table's `remaining`)",
             Stop::MaxIterations => "stopped (max_iterations)",

@@ -136,13 +136,35 @@ pub struct Solution {
     pub iterations: usize,
     /// Replays made.
     pub rollouts: usize,
-    /// Whether it converged (else it stopped at `max_iterations`).
-    pub converged: bool,
-    /// Whether it converged on a stalled model (see [`Problem::tolerance`]): a fresh
-    /// Jacobian's prediction no lower than the one before, [`Solution::remaining`] left.
-    pub stalled: bool,
+    /// Why it stopped: [`Stop::Stalled`] where it converged on a stalled model (see
+    /// [`Problem::tolerance`]: a fresh Jacobian's prediction no lower than the one before,
+    /// [`Solution::remaining`] left).
+    pub stop: Stop,
     /// The trace.
     pub trace: Vec<TracePoint>,
+}
+
+/// Why the optimiser stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// At its model's minimum, or where no step lowers the cost.
+    Converged,
+    /// Converged on a stalled model: the step left counted in the intervals
+    /// ([`ParamResult::remaining`]).
+    Stalled,
+    /// At `[optimizer] max_iterations`, unconverged.
+    MaxIterations,
+}
+
+impl Stop {
+    /// Its name in fit.json and fit.html.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stop::Converged => "converged",
+            Stop::Stalled => "stalled",
+            Stop::MaxIterations => "max_iterations",
+        }
+    }
 }
 
 /// Fixed finite-difference steps of a segment's start correction (m, m/s).
@@ -191,7 +213,7 @@ impl<E> Problem<'_, E> {
         let mut fresh = 0;
         let mut nq = self.normal(&blocks);
         trace.push(self.point(0, nq.cost, lambda, &p, rollouts));
-        let mut converged = false;
+        let mut stop = Stop::MaxIterations;
         let mut iterations = 0;
         let mut small = 0;
         let mut prediction: Option<f64> = None;
@@ -221,7 +243,7 @@ impl<E> Problem<'_, E> {
                     continue;
                 }
                 if tries == 10 {
-                    converged = true;
+                    stop = Stop::Converged;
                     break 'outer;
                 }
             };
@@ -261,7 +283,7 @@ impl<E> Problem<'_, E> {
                 now < self.tolerance || stalled
             };
             if small >= 2 || decrease < self.rel_tolerance || at_model_minimum {
-                converged = true;
+                stop = if stalled { Stop::Stalled } else { Stop::Converged };
                 break;
             }
         }
@@ -284,8 +306,7 @@ impl<E> Problem<'_, E> {
             remaining,
             iterations,
             rollouts,
-            converged,
-            stalled,
+            stop,
             trace,
         })
     }
@@ -573,7 +594,7 @@ mod tests {
         // At the optimum of an exact model no Gauss-Newton step is left.
         assert!(s.remaining.iter().all(|r| r.abs() < 1e-6), "{:?}", s.remaining);
         assert!(
-            s.converged && !s.stalled,
+            s.stop == Stop::Converged,
             "at the model's minimum, not stalled short of it"
         );
         // Bounded: with a ≤ 1.5 the fit ends on that bound.

@@ -22,7 +22,7 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
         fit.train.len(),
         fit.held_out.len(),
         o.iterations,
-        o.stop().name(),
+        o.stop.name(),
         o.rollouts,
         o.wall_s
     ));

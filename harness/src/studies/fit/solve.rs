@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+pub use super::lm::Stop;
 use super::lm::{self, Solution, Task, TracePoint};
 use super::setup::{Fit, Plant};
 use super::warn::{identifiability, short_of_the_minimum};
@@ -142,11 +143,9 @@ pub struct FitOutcome {
     pub iterations: usize,
     /// Replays.
     pub rollouts: usize,
-    /// Whether it converged.
-    pub converged: bool,
-    /// Whether it converged on a stalled model, short of its model's minimum by
-    /// [`ParamResult::remaining`].
-    pub stalled: bool,
+    /// Why the optimiser stopped: converged, converged on a stalled model (short of its
+    /// model's minimum by [`ParamResult::remaining`]), or at `max_iterations`.
+    pub stop: Stop,
     /// The cost's RMS (µm) with the segments' start corrections fitted.
     pub rms_shooting_um: f64,
     /// Wall time (s).
@@ -159,37 +158,10 @@ pub struct FitOutcome {
     pub values: Vec<f64>,
 }
 
-/// Why the optimiser stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stop {
-    /// At its model's minimum, or where no step lowers the cost.
-    Converged,
-    /// Converged on a stalled model: the step left counted in the intervals
-    /// ([`ParamResult::remaining`]).
-    Stalled,
-    /// At `[optimizer] max_iterations`, unconverged.
-    MaxIterations,
-}
-
-impl Stop {
-    /// Its name in fit.json and fit.html.
-    pub fn name(self) -> &'static str {
-        match self {
-            Stop::Converged => "converged",
-            Stop::Stalled => "stalled",
-            Stop::MaxIterations => "max_iterations",
-        }
-    }
-}
-
 impl FitOutcome {
-    /// Why the optimiser stopped.
-    pub fn stop(&self) -> Stop {
-        match (self.converged, self.stalled) {
-            (false, _) => Stop::MaxIterations,
-            (true, true) => Stop::Stalled,
-            (true, false) => Stop::Converged,
-        }
+    /// Whether the optimiser converged (stalled or not), not stopped at `max_iterations`.
+    pub fn converged(&self) -> bool {
+        self.stop != Stop::MaxIterations
     }
 }
 
@@ -255,7 +227,7 @@ impl Fit<'_> {
         let (params, correlation) = self.intervals(&cont, &sol, &values);
         let mut warnings = identifiability(&params, &cont, &correlation);
         warnings.extend(self.on_start_bound(&sol.d));
-        if !sol.converged {
+        if sol.stop == Stop::MaxIterations {
             warnings.push(format!(
                 "the optimiser stopped at [optimizer] max_iterations = {max} without converging (rms {:.4} µm): \
                  the values and intervals hold only at an optimum; raise max_iterations, or see the trace in fit.html",
@@ -269,7 +241,7 @@ impl Fit<'_> {
             "scoring the recordings (from the estimated starts, with the starts fitted, observed), {:.1} s so far:",
             start.elapsed().as_secs_f64()
         ));
-        let (scores, replays) = self.score(&values, sol.converged.then_some(&sol.d[..]))?;
+        let (scores, replays) = self.score(&values, (sol.stop != Stop::MaxIterations).then_some(&sol.d[..]))?;
         let n: usize = sol.residuals.max(1);
         Ok(FitOutcome {
             params,
@@ -279,8 +251,7 @@ impl Fit<'_> {
             screening,
             iterations: sol.iterations,
             rollouts,
-            converged: sol.converged,
-            stalled: sol.stalled,
+            stop: sol.stop,
             rms_shooting_um: (sol.cost / n as f64).sqrt() * 1e6,
             trace: sol.trace,
             wall_s: start.elapsed().as_secs_f64(),
