@@ -150,7 +150,7 @@ pub enum Stop {
     /// At its model's minimum, or where no step lowers the cost.
     Converged,
     /// Converged on a stalled model: the step left counted in the intervals
-    /// ([`ParamResult::remaining`]).
+    /// ([`super::solve::ParamResult::remaining`]).
     Stalled,
     /// At `[optimizer] max_iterations`, unconverged.
     MaxIterations,
