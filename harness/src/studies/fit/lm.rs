@@ -35,6 +35,7 @@
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 
 use super::jacobian::Blocks;
+use super::stop::Stop;
 
 /// The shooting nodes' corrections (m, m/s) and each segment's residuals there.
 pub(super) type Nodes = (Vec<[f64; 2]>, Vec<Vec<f64>>);
@@ -142,29 +143,6 @@ pub struct Solution {
     pub stop: Stop,
     /// The trace.
     pub trace: Vec<TracePoint>,
-}
-
-/// Why the optimiser stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stop {
-    /// At its model's minimum, or where no step lowers the cost.
-    Converged,
-    /// Converged on a stalled model: the step left counted in the intervals
-    /// ([`super::solve::ParamResult::remaining`]).
-    Stalled,
-    /// At `[optimizer] max_iterations`, unconverged.
-    MaxIterations,
-}
-
-impl Stop {
-    /// Its name in fit.json and fit.html.
-    pub fn name(self) -> &'static str {
-        match self {
-            Stop::Converged => "converged",
-            Stop::Stalled => "stalled",
-            Stop::MaxIterations => "max_iterations",
-        }
-    }
 }
 
 /// Fixed finite-difference steps of a segment's start correction (m, m/s).

@@ -72,11 +72,13 @@ pub mod recording;
 mod score;
 pub mod setup;
 pub mod solve;
+pub mod stop;
 mod warn;
 pub mod write;
 
 pub use setup::Fit;
-pub use solve::{FitOptions, FitOutcome, Stop};
+pub use solve::{FitOptions, FitOutcome};
+pub use stop::Stop;
 
 /// A rule of a fit file beyond [`crate::error::Rule`]'s shapes; each names the way out.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

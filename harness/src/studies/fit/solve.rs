@@ -7,9 +7,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-pub use super::lm::Stop;
 use super::lm::{self, Solution, Task, TracePoint};
 use super::setup::{Fit, Plant};
+use super::stop::Stop;
 use super::warn::{identifiability, short_of_the_minimum};
 use crate::error::HarnessError;
 
