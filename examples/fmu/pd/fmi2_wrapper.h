@@ -1,8 +1,9 @@
-/* The FMI 2.0 co-simulation wrapper of the suite's test FMUs that misbehave on purpose
- * (../misbehave/misbehave.c, tests/fixtures/escape/escape.c): the PD of pd_law.h with test
- * parameters past its own. The including file defines, before including this one,
+/* The FMI 2.0 co-simulation wrapper of the suite's FMI 2.0 test FMUs (pd.c, and those that
+ * misbehave on purpose: ../misbehave/misbehave.c, tests/fixtures/escape/escape.c): the PD of
+ * pd_law.h, with test parameters past its own where the FMU has some. The including file defines, before including this one,
  *   N_ALL       the number of real variables (value references 0..N_ALL-1; the PD's are the
- *               first N_VARS, the file's own test parameters the rest, each -1 by default);
+ *               first N_VARS, the file's own test parameters, if any, the rest, each -1 by
+ *               default);
  *   MODEL_NAME  the instance name when the importer gives none;
  * and after it `static int misbehave(Pd *p, double t)`, run at the start of each doStep:
  * 0 to go on, -1 to fail the step (having said why through `say`).
@@ -35,7 +36,7 @@ static void say(Pd *p, fmi2Status status, const char *msg) {
 }
 
 /* Whether the test parameter `which` is due at t (set, and t past it). */
-static int due(Pd *p, int which, double t) { return p->r[which] >= 0.0 && t >= p->r[which]; }
+static inline int due(Pd *p, int which, double t) { return p->r[which] >= 0.0 && t >= p->r[which]; }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
