@@ -12,7 +12,7 @@
 //! without one; under CI (which installs it, `.ci/run`) never.
 use std::io::Read as _;
 use std::os::unix::net::UnixListener;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output};
 use std::sync::{Arc, Mutex};
 
@@ -171,9 +171,12 @@ fn doors(message: &str) -> Vec<(String, bool, String)> {
         .collect()
 }
 
+/// What a probe's command gave: its exit code, stderr, output folder, summary.json's text
+/// and its one run's record.
 struct Probed {
     code: Option<i32>,
     stderr: String,
+    out: PathBuf,
     summary: String,
     run: Value,
 }
@@ -192,13 +195,16 @@ impl Probed {
     }
 }
 
-fn probe(trap: &Trap, program: &str, pre: &[&str], entry: &str, flags: &[&str]) -> Probed {
+/// Runs `command` (a program and its first arguments) `run` on the one-entry scenario of
+/// `entry`, into the trap's folder `out`, with `flags` and `env` besides the trap's.
+fn probe(trap: &Trap, out: &str, command: &[&str], entry: &str, flags: &[&str], env: &[(&str, &str)]) -> Probed {
     let s = scenario(trap, entry);
-    let out = trap.path(&format!("run-{}", flags.join("")));
-    let mut c = Command::new(program);
-    c.args(pre)
+    let out = trap.path(out);
+    let mut c = Command::new(command[0]);
+    c.args(&command[1..])
         .args(["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-mcap"])
-        .args(flags);
+        .args(flags)
+        .envs(env.iter().copied());
     trap.env(&mut c);
     let o: Output = c.output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr).to_string();
@@ -210,6 +216,7 @@ fn probe(trap: &Trap, program: &str, pre: &[&str], entry: &str, flags: &[&str]) 
     Probed {
         code: o.status.code(),
         stderr,
+        out,
         summary,
         run,
     }
@@ -270,29 +277,16 @@ fn print_table(kind: &str, isolated: &[(String, bool, String)], in_process: &[(S
 fn every_door_is_closed_to_an_isolated_fmu_and_open_in_process() {
     let entry = fmu_entry();
     let trap = Trap::new("fmu");
-    let isolated = probe(&trap, bin(), &[], &entry, &[]);
+    let isolated = probe(&trap, "run", &[bin()], &entry, &[], &[]);
     let shut = closed_when_isolated(&trap, &isolated, "FMU");
     let trap = Trap::new("fmu-in");
-    let here = probe(&trap, bin(), &[], &entry, &["--in-process"]);
+    let here = probe(&trap, "run", &[bin()], &entry, &["--in-process"], &[]);
     let open = open_in_process(&trap, &here, "FMU");
     print_table("FMU", &shut, &open);
 }
 
 fn python() -> Option<String> {
-    let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&py)
-        .args(["-c", "import gantry_ctrl.cli"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must run the Python kind's tests: `{py}` lacks gantry_ctrl"
-        );
-        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl (build the wheel: see docs/src/guides/python.md)");
-        return None;
-    }
-    Some(py)
+    support::python_importing("gantry_ctrl.cli", "the escape test's Python half")
 }
 
 #[test]
@@ -301,24 +295,11 @@ fn every_door_is_closed_to_an_isolated_python_class_and_open_in_process() {
     // Isolated: the cargo-built binary, whose worker is that Python; in process: the wheel's
     // own command line, which runs the class in its Python.
     let trap = Trap::new("py");
-    let s = scenario(&trap, PY_ENTRY);
-    let mut c = Command::new(bin());
-    c.args(["run", s.to_str().unwrap(), "--out"])
-        .arg(trap.path("run"))
-        .arg("--no-mcap")
-        .env("GANTRY_PYTHON", &py);
-    trap.env(&mut c);
-    let o = c.output().unwrap();
-    let summary = std::fs::read_to_string(trap.path("run/summary.json")).unwrap_or_default();
-    let isolated = Probed {
-        code: o.status.code(),
-        stderr: String::from_utf8_lossy(&o.stderr).to_string(),
-        run: serde_json::from_str::<Value>(&summary).map_or(Value::Null, |s| s["runs"][0].clone()),
-        summary,
-    };
+    let isolated = probe(&trap, "run", &[bin()], PY_ENTRY, &[], &[("GANTRY_PYTHON", &py)]);
     let shut = closed_when_isolated(&trap, &isolated, "Python");
     let trap = Trap::new("py-in");
-    let here = probe(&trap, &py, &["-m", "gantry_ctrl.cli"], PY_ENTRY, &["--in-process"]);
+    let wheel = [py.as_str(), "-m", "gantry_ctrl.cli"];
+    let here = probe(&trap, "run", &wheel, PY_ENTRY, &["--in-process"], &[]);
     let open = open_in_process(&trap, &here, "Python");
     print_table("Python", &shut, &open);
 }
@@ -326,65 +307,49 @@ fn every_door_is_closed_to_an_isolated_python_class_and_open_in_process() {
 #[test]
 fn without_landlock_a_run_is_marked_not_contained_and_require_sandbox_refuses_it() {
     let trap = Trap::new("nolandlock");
-    let s = scenario(&trap, &fmu_entry());
-    let run = |flags: &[&str], out: &Path| {
-        let mut c = Command::new(bin());
-        c.args(["run", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-mcap"])
-            .args(flags)
-            .env(harness::run::isolate::sandbox::NO_LANDLOCK_ENV, "1");
-        trap.env(&mut c);
-        c.output().unwrap()
-    };
-    let out = trap.path("plain");
-    let o = run(&[], &out);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let sandbox = &s["runs"][0]["sandbox"];
+    let entry = fmu_entry();
+    let no_landlock = [(harness::run::isolate::sandbox::NO_LANDLOCK_ENV, "1")];
+    let p = probe(&trap, "plain", &[bin()], &entry, &[], &no_landlock);
+    assert_eq!(p.code, Some(1), "{}", p.stderr);
+    let sandbox = &p.run["sandbox"];
     assert_eq!(sandbox["isolated"], true, "{sandbox}");
     assert_eq!(sandbox["contained"], false, "{sandbox}");
     assert_eq!(sandbox["landlock_abi"], 0, "{sandbox}");
     let missing = sandbox["missing"].to_string();
     assert!(missing.contains("Landlock"), "{sandbox}");
     // seccomp still holds: no socket, no ptrace; Landlock's write and read rules do not.
-    let doors = doors(s["runs"][0]["message"].as_str().unwrap());
+    let doors = doors(p.run["message"].as_str().unwrap());
     let state = |n: &str| doors.iter().find(|d| d.0 == n).unwrap().1;
     assert!(state("write_self") && state("read_home"), "{doors:?}");
     assert!(
         !state("sockets") && !state("unix_path") && !state("ptrace_parent"),
         "{doors:?}"
     );
-    println!("without Landlock: {}", s["runs"][0]["message"]);
+    println!("without Landlock: {}", p.run["message"]);
     let _ = std::fs::remove_file(trap.path("outside/self.txt"));
 
-    let out = trap.path("required");
-    let o = run(&["--require-sandbox"], &out);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let q = probe(
+        &trap,
+        "required",
+        &[bin()],
+        &entry,
+        &["--require-sandbox"],
+        &no_landlock,
+    );
+    let err = &q.stderr;
+    assert_eq!(q.code, Some(2), "{err}");
     assert!(err.contains("Landlock") && err.contains("ESCAPE"), "{err}");
-    assert!(!out.join("summary.json").exists(), "a refused run wrote a summary");
+    assert!(!q.out.join("summary.json").exists(), "a refused run wrote a summary");
     println!("--require-sandbox: {}", err.trim());
 }
 
 #[test]
 fn allow_read_widens_the_reads_and_the_record_lists_what_was_widened() {
     let trap = Trap::new("allow");
-    let s = scenario(&trap, &fmu_entry());
-    let out = trap.path("run");
-    let mut c = Command::new(bin());
-    c.args([
-        "run",
-        s.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--no-mcap",
-        "--allow-read",
-    ])
-    .arg(trap.path("outside"));
-    trap.env(&mut c);
-    let o = c.output().unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let run = &s["runs"][0];
+    let outside = trap.path("outside").display().to_string();
+    let p = probe(&trap, "run", &[bin()], &fmu_entry(), &["--allow-read", &outside], &[]);
+    assert_eq!(p.code, Some(1), "{}", p.stderr);
+    let run = &p.run;
     let doors = doors(run["message"].as_str().unwrap());
     let door = |n: &str| doors.iter().find(|d| d.0 == n).unwrap().clone();
     assert!(door("read_other").1, "{doors:?}");

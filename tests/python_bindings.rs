@@ -11,20 +11,7 @@ use harness::plant::AxisLoop;
 mod support;
 
 fn python() -> Option<String> {
-    let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&py)
-        .args(["-c", "import gantry_ctrl, mujoco"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must run the Python cross-check: `{py}` lacks gantry_ctrl or mujoco"
-        );
-        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl or mujoco (build the wheel: see docs/src/guides/python.md)");
-        return None;
-    }
-    Some(py)
+    support::python_importing("gantry_ctrl, mujoco", "the Python cross-check")
 }
 
 /// Runs `python/<script>` with `args`; it must succeed. Its output.

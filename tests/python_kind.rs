@@ -20,20 +20,7 @@ fn bin() -> &'static str {
 }
 
 fn python() -> Option<String> {
-    let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&py)
-        .args(["-c", "import gantry_ctrl.cli"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must run the Python kind's tests: `{py}` lacks gantry_ctrl"
-        );
-        eprintln!("SKIPPED: `{py}` lacks gantry_ctrl (build the wheel: see docs/src/guides/python.md)");
-        return None;
-    }
-    Some(py)
+    support::python_importing("gantry_ctrl.cli", "the Python kind's tests")
 }
 
 fn run_with(py: Option<&str>, args: &[&str]) -> Output {

@@ -21,6 +21,26 @@ pub fn signal(child: &std::process::Child, sig: i32) {
     assert_eq!(rc, 0, "kill({}, {sig})", child.id());
 }
 
+/// `$GANTRY_PYTHON` (or `python3`) where it imports `modules` (`"gantry_ctrl.cli"`), for the
+/// tests of `what`; without it `None`, saying they are skipped, and under CI (which installs
+/// the wheel, `.ci/run`) a failure.
+pub fn python_importing(modules: &str, what: &str) -> Option<String> {
+    let py = std::env::var("GANTRY_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = std::process::Command::new(&py)
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must run {what}: `{py}` lacks {modules}"
+        );
+        eprintln!("SKIPPED: `{py}` lacks {modules} (build the wheel: see docs/src/guides/python.md)");
+        return None;
+    }
+    Some(py)
+}
+
 /// A path in the repository.
 pub fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
