@@ -313,21 +313,12 @@ pub fn serve_describe(registry: &Registry) -> u8 {
         std::io::stdin().read_to_string(&mut text).map_err(|e| e.to_string())?;
         let req: Request = toml::from_str(&text).map_err(|e| format!("{DESCRIBE_ARG}: {e}"))?;
         use harness::run::isolate::sandbox;
-        // The worker's limits, with what importing the class reads: the module's folder (a
-        // `path`'s, or the scenario's for a `module`), unless it is the home folder or above.
-        let mut read = vec![];
-        if let Some(p) = req.settings.get("path").and_then(|v| v.as_str()) {
-            let file = req.base_dir.join(p);
-            read.extend(file.parent().filter(|d| !sandbox::too_wide(d)).map(Path::to_path_buf));
-            read.push(file);
-        } else if !sandbox::too_wide(&req.base_dir) {
-            read.push(req.base_dir.clone());
-        }
+        // The worker's limits, with what importing the class reads, as its runs' workers.
         sandbox::apply(&sandbox::Limits {
             memory: Some(harness::run::isolate::DEFAULT_MEMORY),
             sandbox: true,
             write: vec![std::env::temp_dir()],
-            read,
+            read: sandbox::controller_reads(&req.base_dir, &req.settings),
         });
         let args = BuildArgs {
             name: &req.name,

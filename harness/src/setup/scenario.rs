@@ -280,6 +280,13 @@ impl SandboxSpec {
     pub fn is_default(&self) -> bool {
         self.allow_read.is_empty()
     }
+
+    /// Each `allow_read` path as written, and where it is for the scenario file `scenario`
+    /// (a relative one from its folder).
+    pub fn allow_read_paths<'a>(&'a self, scenario: &Path) -> impl Iterator<Item = (&'a str, std::path::PathBuf)> + 'a {
+        let dir = scenario.parent().unwrap_or(Path::new(".")).to_path_buf();
+        self.allow_read.iter().map(move |p| (p.as_str(), dir.join(p)))
+    }
 }
 
 /// Deserializes `text` (of `file`) with the failing key's path in the error: scenario,

@@ -167,10 +167,8 @@ pub fn check_required(iso: &Isolation, e: &Experiment, index: usize) -> Result<(
 
 /// The files the scenario names for controller `index`, which its worker reads after its
 /// limits are set: the scenario, the model and its folder (MJCF includes and meshes resolve
-/// from it), a recorded reference's CSV, the controller's `path` and, for a Python module or
-/// file, its folder (imports resolve from it). A folder that is the root or holds the home
-/// folder is not opened as a whole ([`sandbox::too_wide`]): a scenario kept in the home
-/// folder names its files, not the home folder.
+/// from it, unless [`sandbox::too_wide`]), a recorded reference's CSV, and the controller's
+/// own files ([`sandbox::controller_reads`]).
 fn named_reads(e: &Experiment, index: usize) -> Vec<PathBuf> {
     let dir = e.path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let folder_of = |p: &Path| p.parent().map(Path::to_path_buf).filter(|d| !sandbox::too_wide(d));
@@ -181,17 +179,7 @@ fn named_reads(e: &Experiment, index: usize) -> Vec<PathBuf> {
             out.push(dir.join(&*t.file));
         }
     }
-    let entry = &e.controllers[index].entry;
-    if let Some(p) = entry.settings.get("path").and_then(|v| v.as_str()) {
-        let file = dir.join(p);
-        if p.ends_with(".py") {
-            out.extend(folder_of(&file));
-        }
-        out.push(file);
-    }
-    if entry.settings.contains_key("module") && !sandbox::too_wide(&dir) {
-        out.push(dir);
-    }
+    out.extend(sandbox::controller_reads(&dir, &e.controllers[index].entry.settings));
     out.into_iter()
         .map(|p| std::fs::canonicalize(&p).unwrap_or(p))
         .collect()
@@ -200,9 +188,8 @@ fn named_reads(e: &Experiment, index: usize) -> Vec<PathBuf> {
 /// What `--allow-read` and the scenario's `[sandbox] allow_read` (relative to the scenario
 /// file) add to the reads.
 fn widened_reads(iso: &Isolation, e: &Experiment) -> Vec<PathBuf> {
-    let dir = e.path.parent().unwrap_or(Path::new("."));
     let mut out = iso.allow_read.clone();
-    out.extend(e.file.sandbox.allow_read.iter().map(|p| dir.join(p)));
+    out.extend(e.file.sandbox.allow_read_paths(&e.path).map(|(_, p)| p));
     out.into_iter()
         .map(|p| std::fs::canonicalize(&p).unwrap_or(p))
         .collect()

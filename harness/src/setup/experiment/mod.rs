@@ -427,15 +427,13 @@ fn model_path(file: &ScenarioFile, path: &Path, ctx: &Context, over: &Overrides)
 /// Step 2: each `[sandbox] allow_read` path (relative to the scenario) must exist: a
 /// misspelt one would widen nothing, and the run would fail later inside the sandbox.
 fn check_allow_read(file: &ScenarioFile, path: &Path) -> Result<(), HarnessError> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    for (i, written) in file.sandbox.allow_read.iter().enumerate() {
-        let resolved = dir.join(written);
+    for (i, (written, resolved)) in file.sandbox.allow_read_paths(path).enumerate() {
         if !resolved.exists() {
             return Err(HarnessError::rule(
                 path,
                 format!("sandbox.allow_read[{i}]"),
                 ScenarioRule::NoSuchReadPath {
-                    written: written.clone(),
+                    written: written.to_string(),
                     resolved,
                 },
             ));

@@ -220,6 +220,25 @@ pub fn too_wide(dir: &Path) -> bool {
     d.parent().is_none() || home.is_some_and(|h| canon(&h).starts_with(&d))
 }
 
+/// What a controller entry's own files add to the reads, its `settings` relative to the
+/// scenario's folder `dir`: its `path` and, for a Python file, that file's folder; for a
+/// Python `module`, `dir` (imports resolve from them). A folder that is [`too_wide`] is not
+/// added: a scenario kept in the home folder names its files, not the home folder.
+pub fn controller_reads(dir: &Path, settings: &toml::Table) -> Vec<PathBuf> {
+    let mut out = vec![];
+    if let Some(p) = settings.get("path").and_then(|v| v.as_str()) {
+        let file = dir.join(p);
+        if p.ends_with(".py") {
+            out.extend(file.parent().filter(|d| !too_wide(d)).map(Path::to_path_buf));
+        }
+        out.push(file);
+    }
+    if settings.contains_key("module") && !too_wide(dir) {
+        out.push(dir.to_path_buf());
+    }
+    out
+}
+
 /// Sets the limits (see the module comment) on this process.
 pub fn apply(limits: &Limits) -> Enforced {
     let mut on = Enforced::default();
