@@ -19,7 +19,7 @@ use pyo3::types::PyDict;
 use rust_ctrl::interface::Controller;
 use rust_ctrl::registry::{BuildArgs, BuildError, Plan, Registry};
 
-use crate::suite::{Failure, PyController, estimate_names};
+use crate::object::{Failure, PyController, estimate_names};
 
 /// Registers the kind in `registry` (where it has none yet).
 pub fn register(registry: &mut Registry) {

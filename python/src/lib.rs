@@ -20,6 +20,7 @@ use rust_ctrl::{Controller as RController, DeadZone as RDeadZone, Norms};
 
 mod cli;
 mod kind;
+mod object;
 mod suite;
 
 fn err(e: impl std::fmt::Display) -> PyErr {
@@ -304,7 +305,7 @@ fn s_f(xdot: f64) -> f64 {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // The official `mujoco` package, loaded first, shares this MuJoCo library and has its own
     // message handlers (MuJoCo's errors as Python exceptions): the harness keeps off them.
-    harness::model::leave_mujoco_logging_alone();
+    harness::plant::model::leave_mujoco_logging_alone();
     m.add_class::<DeadZone>()?;
     m.add_class::<Trajectory>()?;
     m.add_class::<Encoder>()?;

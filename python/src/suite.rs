@@ -2,19 +2,8 @@
 //! (every feature: two axes, payloads, mechanisms, effects, noise, point-to-point moves,
 //! logs, figures, summary.json), with the built-in controllers and with Python objects.
 //!
-//! A Python controller is any object with `step(t, x_d, v_d, a_d, x, v) -> float`, and
-//! optionally `reset()` (called at the start of every run) and `estimates() -> dict` (its
-//! estimates by name, the same names every tick; named in the suite's vocabulary — `B`, `A`,
-//! `E`, `m_r`, … — they are checked against the model's truth like C3's). It enters the
-//! registry under a kind name as a [`PyPlan`]; every run gets a [`PyController`] around the
-//! same object, so the runs go one after another on the calling thread, which holds the GIL
-//! (`RunOptions::in_place`).
-//!
-//! A Python exception in `step`, or a return value that is not a finite float, stops the
-//! run at that tick (the loop sees a non-finite command and reports the step and time, the
-//! log is finished), and the caller gets a Python exception naming the step, the time and
-//! the controller, with the original as its cause; the run's log records the exception's
-//! type and message (`Controller::error`). Ctrl-C is looked at every 1000 ticks.
+//! A Python controller ([`crate::object`]) enters the registry under a kind name; its runs go
+//! one after another on the calling thread, which holds the GIL (`RunOptions::in_place`).
 //!
 //! As on the command line: a missing file raises `FileNotFoundError`; the warnings the
 //! command line prints (saturation, Ω, Lemma 2, learning, ...) arrive as Python warnings, a
@@ -22,251 +11,27 @@
 //! object's `name` attribute is its display name (what a spec's bars name); `check` writes
 //! check.html and, against a `baseline` folder, baseline.txt.
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
-use harness::check::Spec;
-use harness::experiment::{Context, Experiment, Overrides};
-use harness::runner::{self, Logging, RunOptions, RunOutcome};
-use harness::scenario::{ControllerEntry, ScenarioFile, from_toml};
-use harness::{HarnessError, output};
+use harness::HarnessError;
+use harness::judge::baseline::{Percent, Results, table};
+use harness::judge::check::Spec;
+use harness::present::check::{self as check_job, Outputs, baseline_title};
+use harness::render::output;
+use harness::run::runner::{self, Logging, RunOptions, RunOutcome};
+use harness::setup::experiment::{Context, Experiment, Overrides};
+use harness::setup::scenario::{ControllerEntry, ScenarioFile, from_toml};
 use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
-use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
-use rust_ctrl::interface::{Breakdown, Controller, Input, MAX_THETA, Output, Update};
 use rust_ctrl::registry::{BuildArgs, BuildError, Plan, Registry};
+
+use crate::object::{FailureSlot, PyPlan};
 
 /// The repository's model: what a scenario's `model = "default"` means here.
 fn default_model() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/gantry.xml")
-}
-
-/// What stopped a Python controller's run: the tick's time and the Python error.
-pub(crate) struct Failure {
-    pub(crate) t: f64,
-    pub(crate) err: PyErr,
-}
-
-pub(crate) type FailureSlot = Arc<Mutex<Option<Failure>>>;
-
-/// A Python object as a registry entry (see the module comment).
-pub struct PyPlan {
-    obj: Py<PyAny>,
-    name: String,
-    theta_names: &'static [&'static str],
-    failure: FailureSlot,
-    stop: Arc<AtomicBool>,
-}
-
-impl PyPlan {
-    fn new(
-        py: Python<'_>,
-        obj: Py<PyAny>,
-        name: &str,
-        failure: FailureSlot,
-        stop: Arc<AtomicBool>,
-    ) -> Result<Self, BuildError> {
-        let theta_names = estimate_names(obj.bind(py), name)?;
-        Ok(Self {
-            obj,
-            name: name.into(),
-            theta_names,
-            failure,
-            stop,
-        })
-    }
-}
-
-/// Checks that `b` has `step`, and reads its estimates' names from `estimates()` (none
-/// without one): what the suite needs of a Python controller before its runs.
-pub(crate) fn estimate_names(b: &Bound<'_, PyAny>, name: &str) -> Result<&'static [&'static str], BuildError> {
-    if !b.getattr("step").is_ok_and(|s| s.is_callable()) {
-        return Err(BuildError::Other(format!(
-            "the Python controller '{name}' has no method step(t, x_d, v_d, a_d, x, v)"
-        )));
-    }
-    let mut names: Vec<&'static str> = vec![];
-    if let Ok(est) = b.getattr("estimates") {
-        let d = est
-            .call0()
-            .map_err(|e| BuildError::Other(format!("{name}.estimates(): {e}")))?;
-        let d = d
-            .downcast::<PyDict>()
-            .map_err(|_| BuildError::Other(format!("{name}.estimates() must return a dict of name → float")))?;
-        for k in d.keys() {
-            let k: String = k
-                .extract()
-                .map_err(|_| BuildError::Other(format!("{name}.estimates(): its keys must be names (str)")))?;
-            // The Controller trait names its estimates for the whole run ('static): the
-            // names of a controller plan live as long as the process, a few bytes each.
-            names.push(Box::leak(k.into_boxed_str()));
-        }
-        if names.len() > MAX_THETA {
-            return Err(BuildError::Other(format!(
-                "{name}.estimates(): {} estimates, at most {MAX_THETA}",
-                names.len()
-            )));
-        }
-    }
-    Ok(Box::leak(names.into_boxed_slice()))
-}
-
-impl Plan for PyPlan {
-    fn build(&self) -> Box<dyn Controller> {
-        let obj = Python::with_gil(|py| self.obj.clone_ref(py));
-        Box::new(PyController {
-            obj,
-            name: self.name.clone(),
-            theta_names: self.theta_names,
-            failure: self.failure.clone(),
-            stop: self.stop.clone(),
-            ticks: 0,
-        })
-    }
-}
-
-/// One run's view of a Python controller.
-pub struct PyController {
-    obj: Py<PyAny>,
-    name: String,
-    theta_names: &'static [&'static str],
-    failure: FailureSlot,
-    stop: Arc<AtomicBool>,
-    ticks: usize,
-}
-
-impl PyController {
-    /// `obj` under `name`, its estimates named `theta_names` (as [`estimate_names`] read
-    /// them); what stops its run goes into `failure`.
-    pub(crate) fn new(
-        obj: Py<PyAny>,
-        name: String,
-        theta_names: &'static [&'static str],
-        failure: FailureSlot,
-        stop: Arc<AtomicBool>,
-    ) -> Self {
-        Self {
-            obj,
-            name,
-            theta_names,
-            failure,
-            stop,
-            ticks: 0,
-        }
-    }
-
-    pub(crate) fn fail(&self, t: f64, err: PyErr) -> Output {
-        let mut slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
-        if slot.is_none() {
-            *slot = Some(Failure { t, err });
-        }
-        Output {
-            v: f64::NAN,
-            breakdown: Breakdown::default(),
-        }
-    }
-}
-
-impl Controller for PyController {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn error(&self) -> Option<String> {
-        let slot = self.failure.lock().unwrap_or_else(|p| p.into_inner());
-        let f = slot.as_ref()?;
-        Some(Python::with_gil(|py| {
-            let ty = f
-                .err
-                .get_type(py)
-                .name()
-                .map(|n| n.to_string())
-                .unwrap_or_else(|_| "Exception".into());
-            format!("(the Python controller raised {ty}: {})", f.err.value(py))
-        }))
-    }
-
-    fn theta_names(&self) -> &'static [&'static str] {
-        self.theta_names
-    }
-
-    fn step(&mut self, input: &Input) -> Output {
-        let t = input.t;
-        Python::with_gil(|py| {
-            self.ticks += 1;
-            if self.ticks.is_multiple_of(1000)
-                && let Err(e) = py.check_signals()
-            {
-                self.stop.store(true, Ordering::Relaxed);
-                let _ = self.fail(t, e);
-                return Output::default();
-            }
-            let (r, m) = (&input.reference, &input.measured);
-            let v = match self
-                .obj
-                .call_method1(py, intern!(py, "step"), (t, r.x, r.v, r.a, m.x, m.v))
-            {
-                Err(e) => return self.fail(t, e),
-                Ok(v) => v,
-            };
-            let v = match v.extract::<f64>(py) {
-                Ok(v) if v.is_finite() => v,
-                Ok(v) => {
-                    return self.fail(
-                        t,
-                        PyValueError::new_err(format!("step returned {v}, not a finite number")),
-                    );
-                }
-                Err(_) => {
-                    let ty = v
-                        .bind(py)
-                        .get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_else(|_| "?".into());
-                    return self.fail(t, PyValueError::new_err(format!("step returned a {ty}, not a float")));
-                }
-            };
-            let mut b = Breakdown {
-                w_d: v,
-                n_theta: self.theta_names.len() as u8,
-                update: Update::None,
-                ..Breakdown::default()
-            };
-            if !self.theta_names.is_empty() {
-                let est = match self.obj.call_method0(py, intern!(py, "estimates")) {
-                    Err(e) => return self.fail(t, e),
-                    Ok(d) => d,
-                };
-                let est = est.bind(py);
-                for (i, n) in self.theta_names.iter().enumerate() {
-                    match est.get_item(*n).and_then(|x| x.extract::<f64>()) {
-                        Ok(x) => b.theta[i] = x,
-                        Err(_) => {
-                            return self.fail(
-                                t,
-                                PyValueError::new_err(format!("estimates() lacks '{n}' or its value is not a float")),
-                            );
-                        }
-                    }
-                }
-            }
-            Output { v, breakdown: b }
-        })
-    }
-
-    fn reset(&mut self) {
-        self.ticks = 0;
-        Python::with_gil(|py| {
-            let b = self.obj.bind(py);
-            if let Ok(reset) = b.getattr(intern!(py, "reset"))
-                && let Err(e) = reset.call0()
-            {
-                let _ = self.fail(0.0, e);
-            }
-        });
-    }
 }
 
 /// The registry: the built-in kinds, and each Python object of `controllers` under its key.
@@ -347,20 +112,20 @@ fn f64_bytes<'py>(py: Python<'py>, v: impl Iterator<Item = f64>) -> Bound<'py, P
 fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let p = o.plan();
-    let s = harness::summary::RunSummary::new(o);
-    d.set_item("experiment", &s.experiment)?;
-    d.set_item("controller", &s.controller)?;
+    let s = harness::present::summary::RunSummary::new(o);
+    d.set_item("experiment", &s.run.experiment)?;
+    d.set_item("controller", &s.run.controller)?;
     d.set_item("kind", &s.kind)?;
     d.set_item("rms_um", s.rms_um)?;
     d.set_item("max_um", s.max_um)?;
     d.set_item("rms_measured_um", s.rms_measured_um)?;
     d.set_item("max_measured_um", s.max_measured_um)?;
-    d.set_item("substeps", s.substeps)?;
+    d.set_item("substeps", s.run.substeps)?;
     d.set_item("theta_names", &p.theta_names)?;
     d.set_item("final_estimates", &s.final_estimates)?;
     d.set_item("true_theta", &s.true_theta)?;
     let metrics = PyDict::new(py);
-    for (k, v) in &s.metrics {
+    for (k, v) in &s.run.metrics {
         metrics.set_item(k, *v)?;
     }
     d.set_item("metrics", metrics)?;
@@ -380,7 +145,7 @@ fn outcome<'py>(py: Python<'py>, o: &RunOutcome) -> PyResult<Bound<'py, PyDict>>
         let json = serde_json::to_string(c).unwrap_or_default();
         d.set_item("cross_axis_json", json)?;
     }
-    // Every tick, or for a run longer than harness::sim::TRACE_CAP ticks the decimated trace
+    // Every tick, or for a run longer than harness::plant::TRACE_CAP ticks the decimated trace
     // the figures are drawn from (`decimated` says which; the metrics never use it).
     let tr = &o.result.trace;
     d.set_item("steps", o.result.steps)?;
@@ -417,7 +182,7 @@ fn must_exist(path: &Path) -> PyResult<()> {
 }
 
 /// The Python category of a warning kind: `gantry_ctrl.<Kind>Warning`.
-fn category_name(kind: harness::experiment::WarningKind) -> String {
+fn category_name(kind: harness::setup::experiment::WarningKind) -> String {
     let s = kind.as_str();
     let mut c = s[..1].to_uppercase();
     c.push_str(&s[1..]);
@@ -425,7 +190,7 @@ fn category_name(kind: harness::experiment::WarningKind) -> String {
 }
 
 /// Each warning as a Python warning of its kind's category.
-fn warn_all(py: Python<'_>, warnings: &[harness::experiment::Warning]) -> PyResult<()> {
+fn warn_all(py: Python<'_>, warnings: &[harness::setup::experiment::Warning]) -> PyResult<()> {
     if warnings.is_empty() {
         return Ok(());
     }
@@ -499,7 +264,7 @@ pub fn run_scenario<'py>(
     let ctx = Context::new(registry(py, &pys, &failure, &stop)?, default_model());
     let over = Overrides {
         model: None,
-        substeps: substeps.map(harness::model::Substeps::Count),
+        substeps: substeps.map(harness::plant::model::Substeps::Count),
         edits: vec![],
     };
     let mut e = experiment(py, &path, &ctx, &over, replace.as_deref())?;
@@ -548,7 +313,7 @@ pub fn run_scenario<'py>(
                 )
             })
             .collect();
-        harness::report::write_outputs(dir, &format!("gantry-suite: {}", e.name), &outs, false, &text, &[])
+        harness::present::report::write_outputs(dir, &format!("gantry-suite: {}", e.name), &outs, false, &text, &[])
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
     }
     let list = PyList::empty(py);
@@ -591,7 +356,6 @@ pub fn check_spec<'py>(
         stop: &stop,
         ..RunOptions::default()
     };
-    let w = |e: HarnessError| PyValueError::new_err(e.to_string());
     // The baseline is read before anything runs, as the command line does.
     let base = match &baseline {
         Some(b) if !b.exists() => {
@@ -601,55 +365,28 @@ pub fn check_spec<'py>(
                 b.display().to_string(),
             )));
         }
-        Some(b) => Some(harness::baseline::Results::load(b).map_err(|e| PyValueError::new_err(e.to_string()))?),
+        Some(b) => Some(Results::load(b).map_err(|e| PyValueError::new_err(e.to_string()))?),
         None => None,
     };
-    let checked = harness::check::evaluate(&s, &opts).map_err(|err| raise(py, err, &failure))?;
-    for o in &checked.runs {
+    let outputs = out.as_deref().map(Outputs::into_dir);
+    if let Some(o) = &outputs {
+        output::prepare_out_dir(&o.dir).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    let ran = check_job::run(&s, &opts, base.as_ref(), Percent(tolerance), outputs.as_ref())
+        .map_err(|err| raise(py, err, &failure))?;
+    for o in &ran.checked.runs {
         warn_all(py, &o.warnings())?;
     }
-    let mut text = harness::check::summary_text(&s, &checked.bars);
-    for f in &checked.failed {
-        text.push_str(&format!("  {}\n", f.line()));
-    }
-    let changes = match &base {
-        None => vec![],
-        Some(b) => s.against_baseline(b, &checked.runs, harness::baseline::Percent(tolerance)),
-    };
-    let pass = checked.pass() && changes.iter().all(|c| c.pass());
-    if let Some(dir) = &out {
-        output::prepare_out_dir(dir).map_err(w)?;
-        let compared = base.as_ref().map(|b| (b.path.as_path(), changes.as_slice()));
-        if let Some(b) = &base {
-            let title = format!("against the baseline {}:", b.path.display());
-            output::write_atomic(
-                &dir.join("baseline.txt"),
-                harness::baseline::table(&title, &changes, true).as_bytes(),
-            )
-            .map_err(w)?;
-        }
-        harness::report::write_check_outputs(dir, &s, &checked, compared, &text).map_err(w)?;
-        harness::summary::write_check(
-            &s,
-            &checked,
-            compared,
-            &dir.join("junit.xml"),
-            &dir.join("summary.json"),
-        )
-        .map_err(w)?;
-    }
+    let pass = ran.pass();
+    let (checked, changes, mut text) = (&ran.checked, &ran.changes, ran.text.clone());
     if let Some(b) = &base {
-        text.push_str(&harness::baseline::table(
-            &format!("\nagainst the baseline {}:", b.path.display()),
-            &changes,
-            false,
-        ));
+        text.push_str(&table(&format!("\n{}", baseline_title(b)), changes, false));
     }
     let d = PyDict::new(py);
     d.set_item("pass", pass)?;
     d.set_item("text", text)?;
     let list = PyList::empty(py);
-    for c in &changes {
+    for c in changes {
         let x = PyDict::new(py);
         let json = serde_json::to_value(c).unwrap_or_default();
         x.set_item("json", json.to_string())?;
@@ -758,7 +495,7 @@ pub fn sweep_file<'py>(
     }
     // The rows are built on rayon's threads, and a Python kind's rows take the GIL.
     let plan = py
-        .allow_threads(|| harness::sweep::Plan::load(&file, &ctx))
+        .allow_threads(|| harness::studies::sweep::Plan::load(&file, &ctx))
         .map_err(w)?;
     let opts = RunOptions {
         logging: None,

@@ -56,7 +56,9 @@ pub mod sensor;
 pub mod tick;
 
 pub use deadzone::DeadZone;
-pub use diarc::{Diarc, DiarcParams, Faults};
+#[cfg(any(test, feature = "faults"))]
+pub use diarc::Faults;
+pub use diarc::{Diarc, DiarcParams};
 pub use error::ParamError;
 pub use interface::{Breakdown, Controller, Input, Measurement, Output, Reference, Update};
 pub use lumped::{InverseMode, LumpedDiarc, LumpedParams};
@@ -77,8 +79,3 @@ pub fn s_f(xdot: f64) -> f64 {
 
 /// Sample period of the paper's dSPACE loop, Ts = 0.2 ms.
 pub const TS_PAPER: f64 = 2e-4;
-
-/// The plain plant under its former name (`rust_ctrl::plant`), which the harness's `plant`
-/// folder now means: kept for the 0.1.x releases only, removed in 0.2; use [`ode`].
-#[doc(hidden)]
-pub use ode as plant;

@@ -76,7 +76,7 @@ pub struct LumpedParams {
     /// IV-B says the bounds of Exp. II are "chosen as similar as that of (38)", and an
     /// independent reproduction stops C1's Ê at 1.2 too. The other reading, the identified
     /// 1.55 ± 30 % (E ∈ [1.0, 2.0], a span of its own), is what the outputs test runs
-    /// (`tests/outputs_unchanged.rs`); C1 ends on the lower bound under both, so its figure
+    /// (`tests/it/outputs_unchanged.rs`); C1 ends on the lower bound under both, so its figure
     /// depends on the choice: `--params 'c1,c2,c4.theta_min=[0.7,0.1,1.0,-2.0]' --params
     /// 'c1,c2,c4.theta_max=[1.0,0.4,2.0,2.0]'` runs that reading (docs/src/intro.md gives Table I
     /// under both). The upper bound is never reached (C2's and C4's Ê stay near 1.55); 1.9
