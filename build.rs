@@ -19,7 +19,7 @@
 //!    `examples/fmu/misbehave.fmu`, the PD that crashes, hangs, allocates, opens a socket or
 //!    writes outside its folders on purpose (`examples/fmu/misbehave/misbehave.c`), and
 //!    `tests/fixtures/escape.fmu`, the PD that tries every way out of the sandbox
-//!    (`tests/fixtures/escape/escape.c`, for tests/escape.rs); each zipped with its
+//!    (`tests/fixtures/escape/escape.c`, for tests/it/escape.rs); each zipped with its
 //!    `modelDescription.xml`, written under a temporary name and renamed into place.
 use std::io::Write;
 use std::path::{Path, PathBuf};

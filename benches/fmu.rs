@@ -15,10 +15,10 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use harness::experiment::{Context, Experiment, Overrides};
-use harness::runner::{self, RunOptions};
+use harness::run::runner::{self, RunOptions};
 use harness::rust_ctrl::Registry;
 use harness::rust_ctrl::interface::{Input, Measurement, Reference};
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -3,7 +3,7 @@
 //!
 //! Experiment I's C3 (100 000 ticks), four ways, medians of 7 rounds:
 //! - **native**: the suite's closed loop (`AxisLoop::run`);
-//! - **stepped plant**: `harness::plant::Plant` with C3 outside it, no FFI (the FMU's core);
+//! - **stepped plant**: `harness::plant::SteppedPlant` with C3 outside it, no FFI (the FMU's core);
 //! - **FMU closed loop**: C3 through the FMU as a host drives it (the `fmi` crate's import):
 //!   fmi2GetReal of y.q, y.qv, y.x, fmi2SetReal of y.v, fmi2DoStep, per tick;
 //! - **doStep alone**: the same FMU replaying the recorded commands: fmi2SetReal + fmi2DoStep.
@@ -12,11 +12,11 @@ use std::time::Instant;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation as _, Common as _};
 use fmi::traits::{FmiImport as _, FmiInstance};
-use harness::experiment::{Context, Experiment, Overrides};
-use harness::plant::Plant;
+use harness::plant::AxisLoop;
+use harness::plant::SteppedPlant;
 use harness::rust_ctrl::Registry;
 use harness::rust_ctrl::interface::{Input, Measurement};
-use harness::sim::AxisLoop;
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -61,7 +61,7 @@ fn main() {
         let mut c = plan.build();
         c.reset();
         let t0 = Instant::now();
-        let mut plant = Plant::new(e.gantry.clone(), spec.clone()).unwrap();
+        let mut plant = SteppedPlant::new(e.gantry.clone(), spec.clone()).unwrap();
         for k in 0..n {
             let t = k as f64 * ts;
             let o = plant.outputs().y;

@@ -88,7 +88,7 @@ fn build_info() {
     }
 }
 
-// The files to watch, in a file of its own so that `tests/architecture.rs` can check them
+// The files to watch, in a file of its own so that `tests/it/architecture.rs` can check them
 // on a `git init` repository, a packed clone and a worktree.
 include!("build/git_watch.rs");
 

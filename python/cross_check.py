@@ -1,6 +1,6 @@
 """Experiment I's C3 through the Python bindings with the official mujoco==3.17.0 package,
 in a stepping loop and as MuJoCo's control callback; prints JSON (one object per mode).
-Used by tests/python_bindings.rs, which compares it with the native harness."""
+Used by tests/it/python_bindings.rs, which compares it with the native harness."""
 import json
 import os
 import sys

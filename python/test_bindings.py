@@ -1,4 +1,4 @@
-"""Checks of the Python API itself (run by tests/python_bindings.rs): the dead-zone and its
+"""Checks of the Python API itself (run by tests/it/python_bindings.rs): the dead-zone and its
 inverse, controllers from parameters and from a scenario, step/reset/breakdown, and errors
 that name the bad parameter."""
 import json

@@ -1,4 +1,4 @@
-"""The harness driven from Python (run by tests/python_bindings.rs): a PD written in Python
+"""The harness driven from Python (run by tests/it/python_bindings.rs): a PD written in Python
 gives exactly the figures of rust-ctrl's PD through the same harness, on Experiment I, a
 two-axis scenario and a scenario with hardware effects; traces come back as numpy arrays;
 estimates are checked against the model's truth by their names; a Python exception, a

@@ -189,7 +189,7 @@ pub extern "C" fn fmi2Instantiate(
         // MuJoCo's message handlers are process-wide, and the host may share this MuJoCo
         // library (a suite of its own, the official `mujoco` package): a handler in this
         // binary would dangle once the host unloads the FMU. So the FMU keeps off them.
-        harness::model::leave_mujoco_logging_alone();
+        harness::plant::model::leave_mujoco_logging_alone();
         if fmuType != fmi2Type_fmi2CoSimulation {
             return Err("the gantry FMU is co-simulation only (fmuType must be fmi2CoSimulation)".into());
         }

@@ -20,7 +20,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use harness::HarnessError;
-use harness::experiment::{Context, Experiment, Overrides};
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 use crate::instance::{Resources, SCENARIO_FILE};
 use crate::variables::MODEL_IDENTIFIER;
@@ -104,7 +104,7 @@ pub fn export(scenario: &Path, ctx: &Context, out: &Path, library: &Path) -> Res
         path: scenario.to_path_buf(),
         err,
     })?;
-    let mut table: toml::Table = harness::scenario::from_toml(&text, scenario)?;
+    let mut table: toml::Table = harness::setup::scenario::from_toml(&text, scenario)?;
     // The plant needs no controller: a placeholder keeps the file a scenario, and the
     // user's own kinds need not be known to the FMU.
     let mut placeholder = toml::Table::new();

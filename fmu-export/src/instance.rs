@@ -1,5 +1,5 @@
 //! One FMU instance, in safe Rust: FMI 2.0's co-simulation state machine over a
-//! [`Plant`]. The C API (`api.rs`) only converts arguments and reports what this returns.
+//! [`SteppedPlant`]. The C API (`api.rs`) only converts arguments and reports what this returns.
 //!
 //! ```text
 //! instantiated ──enterInitializationMode──▶ initialisation ──exitInitializationMode──▶ stepping
@@ -16,11 +16,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use harness::Experiment;
-use harness::experiment::{Context, Overrides};
-use harness::model::Gantry;
-use harness::plant::Plant;
+use harness::plant::LoopSpec;
+use harness::plant::SteppedPlant;
+use harness::plant::model::Gantry;
 use harness::rust_ctrl::Registry;
-use harness::sim::LoopSpec;
+use harness::setup::experiment::{Context, Overrides};
 
 use crate::variables::{Layout, Role, Signal, Value};
 
@@ -107,7 +107,7 @@ pub struct Instance {
     values: Vec<Value>,
     /// The commands of Y and X, as last set (held over each doStep).
     inputs: [f64; 2],
-    plant: Option<Plant>,
+    plant: Option<SteppedPlant>,
     /// The communication step the plant was built with (s).
     step: f64,
 }
@@ -216,7 +216,7 @@ impl Instance {
                         Value::Real(r) => toml::Value::Float(*r),
                         Value::Integer(i) => toml::Value::Integer(i64::from(*i)),
                     };
-                    harness::sweep::keypath::set_path(&mut table, key, tv)
+                    harness::studies::sweep::keypath::set_path(&mut table, key, tv)
                         .map_err(|e| Refusal::error(format!("parameter {key}: {e}")))?;
                 }
                 _ => {}
@@ -233,7 +233,7 @@ impl Instance {
         }
         if !changed && step == layout.ts {
             let (gantry, spec) = &self.res.as_written;
-            return self.start(Plant::new(gantry.clone(), spec.clone()), step);
+            return self.start(SteppedPlant::new(gantry.clone(), spec.clone()), step);
         }
         if step != layout.ts {
             let control = table
@@ -249,11 +249,11 @@ impl Instance {
         let text = toml::to_string(&table).map_err(|e| Refusal::error(e.to_string()))?;
         let exp = load(&text, &self.res.scenario_path)
             .map_err(|e| Refusal::error(format!("{} (with this instance's parameters)", e.message)))?;
-        self.start(Plant::new(exp.gantry.clone(), exp.loop_spec.clone()), step)
+        self.start(SteppedPlant::new(exp.gantry.clone(), exp.loop_spec.clone()), step)
     }
 
     /// The instance runs on `plant` from t = 0 with communication step `step`.
-    fn start(&mut self, plant: std::result::Result<Plant, harness::HarnessError>, step: f64) -> Result<()> {
+    fn start(&mut self, plant: std::result::Result<SteppedPlant, harness::HarnessError>, step: f64) -> Result<()> {
         self.plant = Some(plant.map_err(|e| Refusal::error(e.to_string()))?);
         self.step = step;
         Ok(())

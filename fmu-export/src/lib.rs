@@ -7,7 +7,7 @@
 //!   links, found through an `$ORIGIN` rpath), so the FMU runs where nothing is installed.
 //! - [`variables`] numbers the FMU's inputs, outputs and parameters from the scenario, the
 //!   same way in the exporter and in the FMU's binary.
-//! - `instance` is one instance's state machine over [`harness::plant::Plant`] (the
+//! - `instance` is one instance's state machine over [`harness::plant::SteppedPlant`] (the
 //!   closed loop of the suite with the controller taken out, bit for bit the native plant);
 //!   `api` is the FMI 2.0 C API over it.
 //!

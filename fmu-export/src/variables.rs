@@ -200,32 +200,7 @@ impl Layout {
             Some("s"),
             "the FMU's control period: a whole multiple of the physics step; each doStep is a whole number of them",
         );
-        let mut params = vec![];
-        for t in PARAMETER_TABLES {
-            if let Some(v) = table.get(t) {
-                leaves(t, v, &mut params);
-            }
-        }
-        // The dead-zone and the encoder are parameters even where the file leaves them out.
-        let dz = spec.dead_zone;
-        let defaults = [
-            ("dead_zone.m_r", Value::Real(dz.m_r)),
-            ("dead_zone.b_r", Value::Real(dz.b_r)),
-            ("dead_zone.m_l", Value::Real(dz.m_l)),
-            ("dead_zone.b_l", Value::Real(dz.b_l)),
-            ("sensor.resolution", Value::Real(spec.resolution)),
-            ("sensor.noise_std", Value::Real(spec.noise_std)),
-        ];
-        for (k, v) in defaults {
-            if !params.iter().any(|(n, _)| n == k) {
-                params.push((k.to_string(), v));
-            }
-        }
-        if !params.iter().any(|(n, _)| n == "sensor.seed")
-            && let Ok(s) = i32::try_from(spec.seed)
-        {
-            params.push(("sensor.seed".into(), Value::Integer(s)));
-        }
+        let mut params = parameters(table, spec);
         params.sort_by(|a, b| a.0.cmp(&b.0));
         for (key, start) in params {
             let unit = unit_of(&key);
@@ -334,6 +309,38 @@ impl Layout {
         x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
         x
     }
+}
+
+/// The FMU's parameters: every leaf of the scenario's [`PARAMETER_TABLES`], and the dead-zone
+/// and the encoder even where the file leaves them out (unsorted).
+fn parameters(table: &toml::Table, spec: &harness::plant::LoopSpec) -> Vec<(String, Value)> {
+    let mut params = vec![];
+    for t in PARAMETER_TABLES {
+        if let Some(v) = table.get(t) {
+            leaves(t, v, &mut params);
+        }
+    }
+    // The dead-zone and the encoder are parameters even where the file leaves them out.
+    let dz = spec.dead_zone;
+    let defaults = [
+        ("dead_zone.m_r", Value::Real(dz.m_r)),
+        ("dead_zone.b_r", Value::Real(dz.b_r)),
+        ("dead_zone.m_l", Value::Real(dz.m_l)),
+        ("dead_zone.b_l", Value::Real(dz.b_l)),
+        ("sensor.resolution", Value::Real(spec.resolution)),
+        ("sensor.noise_std", Value::Real(spec.noise_std)),
+    ];
+    for (k, v) in defaults {
+        if !params.iter().any(|(n, _)| n == k) {
+            params.push((k.to_string(), v));
+        }
+    }
+    if !params.iter().any(|(n, _)| n == "sensor.seed")
+        && let Ok(s) = i32::try_from(spec.seed)
+    {
+        params.push(("sensor.seed".into(), Value::Integer(s)));
+    }
+    params
 }
 
 /// The FMU's model identifier: its binary is `binaries/linux64/gantry.so`.

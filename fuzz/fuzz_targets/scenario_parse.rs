@@ -8,8 +8,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let path = std::path::Path::new("fuzz.toml");
     let model = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/gantry.xml");
-    let ctx = harness::experiment::Context::new(rust_ctrl::Registry::builtin(), model);
-    if let Ok(e) = harness::experiment::Experiment::parse(text.to_string(), path, &ctx, &Default::default()) {
+    let ctx = harness::setup::experiment::Context::new(rust_ctrl::Registry::builtin(), model);
+    if let Ok(e) = harness::setup::experiment::Experiment::parse(text.to_string(), path, &ctx, &Default::default()) {
         for c in e.controllers.iter().chain(&e.x_axis) {
             let built = c.build();
             assert_eq!(built.theta_names().len(), c.truth.len());

@@ -8,7 +8,7 @@
 //! median of the per-round ratios is printed, which cancels most of a shared machine's drift.
 use std::time::Instant;
 
-use harness::sim::AxisLoop;
+use harness::plant::AxisLoop;
 use rust_ctrl::{Controller, Diarc, DiarcParams, LumpedDiarc, LumpedParams, Pd, PdParams};
 
 mod common;

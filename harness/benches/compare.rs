@@ -10,11 +10,12 @@ use std::time::Instant;
 
 use std::sync::Arc;
 
-use harness::check::{Bar, SpecFile};
-use harness::experiment::Experiment;
-use harness::runner::{self, RunOptions};
-use harness::sim::AxisLoop;
-use harness::{paper, report};
+use harness::judge::check::{Bar, SpecFile};
+use harness::judge::paper;
+use harness::plant::AxisLoop;
+use harness::present::report;
+use harness::run::runner::{self, RunOptions};
+use harness::setup::experiment::Experiment;
 
 fn compare_once(
     list: &[Arc<Experiment>],
@@ -57,7 +58,7 @@ fn main() {
         .collect();
     let steps: usize = voltages.iter().map(|(_, w)| w.len()).sum();
     let tmp = std::env::temp_dir().join(format!("gantry-bench-{}", std::process::id()));
-    harness::output::prepare_out_dir(&tmp).unwrap();
+    harness::render::output::prepare_out_dir(&tmp).unwrap();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
 
     let (mut bare, mut cmp, mut cmp1, mut cmp_nolog) = (vec![], vec![], vec![], vec![]);

@@ -4,8 +4,8 @@
 //! `cargo bench -p harness --bench logging`. Target: logging adds at most 25 %.
 use std::time::Instant;
 
-use harness::mcaplog::{LogCompression, LogExtras, LogHeader, LogOptions, McapSink};
-use harness::sim::AxisLoop;
+use harness::plant::AxisLoop;
+use harness::run::mcaplog::{LogCompression, LogExtras, LogHeader, LogOptions, McapSink};
 use rust_ctrl::{Controller, Diarc, DiarcParams};
 
 mod common;
@@ -41,7 +41,7 @@ fn main() {
     // Every channel a run's log has: the frames of /tf (100 Hz) and the attachments too.
     let (bodies, tool) = g.frame_names();
     let extras = LogExtras {
-        origin_ns: harness::mcaplog::time_origin_ns(),
+        origin_ns: harness::run::mcaplog::time_origin_ns(),
         bodies,
         tool,
         attachments: vec![(
@@ -64,11 +64,11 @@ fn main() {
             let mut sink =
                 McapSink::create_with(&path, &header, LogOptions::default().with_compression(*comp), &extras).unwrap();
             std::hint::black_box(
-                lp.run_axes(&spec, &mut c3, None, &mut sink, &harness::sim::NEVER_STOP)
+                lp.run_axes(&spec, &mut c3, None, &mut sink, &harness::plant::NEVER_STOP)
                     .unwrap()
                     .truth,
             );
-            sink.finish("complete", "").unwrap();
+            sink.finish(harness::run::mcaplog::sink::RunEnd::Complete, "").unwrap();
             on[i].push(t0.elapsed().as_secs_f64() / n as f64);
             sizes[i] = std::fs::metadata(&path).unwrap().len();
         }

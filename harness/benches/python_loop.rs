@@ -4,7 +4,7 @@
 use std::process::Command;
 use std::time::Instant;
 
-use harness::sim::AxisLoop;
+use harness::plant::AxisLoop;
 
 mod common;
 

@@ -7,8 +7,8 @@
 //! machine load) and its median over 7 rounds is reported with the median throughputs.
 use std::time::Instant;
 
-use harness::runner::RunOptions;
-use harness::sweep::Plan;
+use harness::run::runner::RunOptions;
+use harness::studies::sweep::Plan;
 
 mod common;
 use common::median;

@@ -1,4 +1,4 @@
-// Included by harness/build.rs (and by tests/architecture.rs, which checks it): the files a
+// Included by harness/build.rs (and by tests/it/architecture.rs, which checks it): the files a
 // build script watches so that a new commit rebuilds, and nothing else does.
 //
 // Cargo takes a `rerun-if-changed` path that does not exist as changed, so a build that

@@ -59,7 +59,7 @@
 //! ## The floors
 //!
 //! The crate's folders are its layers, bottom first; a module uses only modules of its own
-//! folder or of lower ones (`tests/architecture.rs` checks it):
+//! folder or of lower ones (`tests/it/architecture.rs` checks it):
 //!
 //! | floor | folder | job |
 //! |-------|--------|-----|
@@ -74,8 +74,8 @@
 //! | 8 | [`studies`] | sweeps and the ablation |
 //!
 //! The library prints nothing and keeps no process-wide state: a run's logging, thread
-//! pool, stop flag and progress callback come in [`runner::RunOptions`]; warnings come back
-//! as values ([`experiment::Experiment::warnings`]).
+//! pool, stop flag and progress callback come in [`run::runner::RunOptions`]; warnings come back
+//! as values ([`setup::experiment::Experiment::warnings`]).
 
 #![warn(missing_docs)]
 
@@ -95,32 +95,6 @@ pub use mujoco_rs;
 /// The controllers' crate, for a user's own controller.
 pub use rust_ctrl;
 pub use setup::experiment::{Context, Experiment, Overrides};
-
-// The former flat paths (`harness::model`, `harness::sim`, …), from before the folders:
-// kept for the 0.1.x releases only so that code written against them builds, and removed
-// in 0.2. New code names the folder (`harness::plant::model`).
-#[doc(hidden)]
-pub use judge::{baseline, check, diff, paper};
-#[doc(hidden)]
-pub use measure::{crossaxis, metrics};
-#[doc(hidden)]
-pub use plant::{effects, mjcf, model, variant};
-#[doc(hidden)]
-pub use present::{report, summary};
-#[doc(hidden)]
-pub use render::{html, output, plots};
-#[doc(hidden)]
-pub use run::{mcaplog, runner};
-#[doc(hidden)]
-pub use setup::{experiment, scaffold, scenario};
-#[doc(hidden)]
-pub use studies::{ablation, sweep};
-/// The former `harness::sim` (0.1.x only, removed in 0.2): the closed loop's items are in
-/// [`plant`].
-#[doc(hidden)]
-pub mod sim {
-    pub use crate::plant::*;
-}
 
 /// The suite's version.
 pub const SUITE_VERSION: &str = env!("CARGO_PKG_VERSION");

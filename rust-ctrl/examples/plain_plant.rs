@@ -1,7 +1,7 @@
 //! Runs C1-C5 on the plain plant of eq. (1) (no MuJoCo) along trajectory (35) for 20 s and
 //! prints the last period's tracking figures and final estimates:
 //! `cargo run --release -p rust-ctrl --example plain_plant`.
-use rust_ctrl::plant::{PlantParams, run_closed_loop};
+use rust_ctrl::ode::{PlantParams, run_closed_loop};
 use rust_ctrl::reference::Sinusoids;
 use rust_ctrl::*;
 

@@ -6,7 +6,7 @@ use rust_ctrl::*;
 
 const TS: f64 = 2e-4;
 
-fn run(ctrl: &mut dyn Controller, plant: PlantParams, duration: f64) -> plant::LoopResult {
+fn run(ctrl: &mut dyn Controller, plant: PlantParams, duration: f64) -> ode::LoopResult {
     run_closed_loop(ctrl, plant, &Sinusoids::paper(), TS, duration, 10.0)
 }
 

@@ -8,7 +8,7 @@
 //! inputs, neither feeds back into the other, and the LS step contracts, so the differences
 //! stay small: 3e-14 relative over a 20 s run here, 2.7e-10 at most over the recorded runs
 //! (the 183 s held-load run of the mechanisms spec, whose Γ sits at its limit for minutes;
-//! `tests/differential_logs.rs` at the workspace's root). A quantity agrees when `|a − b| ≤ 1e-9·max(|a|, |b|) + 1e-12` (the
+//! `tests/it/differential_logs.rs` at the workspace's root). A quantity agrees when `|a − b| ≤ 1e-9·max(|a|, |b|) + 1e-12` (the
 //! absolute floor for values that pass through zero: d̂_c, v near the dead-band; 1e-12 V and
 //! 1e-12 in θ̂ are eight orders below what any figure of the suite resolves). The largest
 //! deviation over the inputs is printed. The monitor's decision must be the same.
@@ -247,7 +247,7 @@ proptest! {
 /// Defects of the kind a single-token mutant is not (rust-ctrl's `faults` feature), each
 /// injected into the fast C3: fed the clean closed loop's inputs, each parts from the literal
 /// one, and the test names the first tick and the quantity. (What each does to the specs'
-/// figures: `tests/subtle_defects.rs` at the workspace's root.)
+/// figures: `tests/it/subtle_defects.rs` at the workspace's root.)
 #[cfg(feature = "faults")]
 #[test]
 fn each_subtle_defect_of_the_fast_c3_parts_it_from_the_literal_one() {

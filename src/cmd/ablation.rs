@@ -2,7 +2,6 @@
 //! whole profile, beside the paper's hardware figures; the paper's ordering (the default
 //! spec's `[[ordering]]`) checked in every row.
 use crate::ExitCode;
-use std::path::PathBuf;
 
 use harness::render::output::prepare_out_dir;
 use harness::run::runner::RunOptions;
@@ -11,14 +10,14 @@ use harness::studies::ablation::{self, Profile};
 
 use super::progress::Progress;
 use super::{Env, list, pool, threads};
-use crate::cli::Common;
+use crate::cli::AblationArgs;
 
-pub(crate) fn run(
-    profile: Option<PathBuf>,
-    scenarios: Option<PathBuf>,
-    common: &Common,
-    env: &Env,
-) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: AblationArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let AblationArgs {
+        profile,
+        scenarios,
+        ref common,
+    } = args;
     let out = common.out_or("out/ablation");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.

@@ -3,25 +3,25 @@
 //! measured, C3's and C4's estimates beside the ground truth and Fig. 5, Figs. 4-9,
 //! summary.json, report.html and one MCAP log per run.
 use crate::ExitCode;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use harness::judge::check::SpecFile;
+use harness::judge::paper;
+use harness::present::report;
 use harness::render::output::prepare_out_dir;
 use harness::setup::experiment::{Experiment, Overrides};
-use harness::{paper, report};
 
 use super::{Env, exit_code, isolation, logging, pool, run_with_progress, threads, wrote};
-use crate::cli::{Common, LogFlags, PhysicsFlags};
+use crate::cli::CompareArgs;
 
-pub(crate) fn run(
-    common: &Common,
-    physics: &PhysicsFlags,
-    logs: &LogFlags,
-    scenarios: Option<PathBuf>,
-    model: Option<PathBuf>,
-    env: &Env,
-) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: CompareArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let CompareArgs {
+        ref common,
+        ref physics,
+        ref logs,
+        scenarios,
+        model,
+    } = args;
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.

@@ -8,11 +8,19 @@ use harness::judge::diff;
 use harness::render::output::prepare_out_dir;
 use harness::run::mcaplog::read_log;
 
+use crate::cli::DiffArgs;
+
 fn is_log(p: &Path) -> bool {
     p.is_file() && p.extension().is_some_and(|e| e == "mcap")
 }
 
-pub(crate) fn run(a: &Path, b: &Path, threshold_um: f64, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
+    let DiffArgs {
+        ref a,
+        ref b,
+        threshold: threshold_um,
+        out,
+    } = args;
     if !(threshold_um.is_finite() && threshold_um >= 0.0) {
         anyhow::bail!("--threshold = {threshold_um}: must be a number of µm >= 0");
     }

@@ -2,14 +2,19 @@
 //! scenario (harness::studies::fit::excite), to run on the hardware and record for `fit`.
 use crate::ExitCode;
 use std::fmt::Write as _;
-use std::path::Path;
 
 use harness::render::output::write_atomic;
 use harness::setup::experiment::{Experiment, Overrides};
 
 use super::Env;
+use crate::cli::ExciteArgs;
 
-pub(crate) fn run(scenario: &Path, out: &Path, duration: f64, env: &Env) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: ExciteArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let ExciteArgs {
+        ref scenario,
+        ref out,
+        duration,
+    } = args;
     if !(duration.is_finite() && (5.0..=3600.0).contains(&duration)) {
         return Err(harness::error::SettingError::new("--duration", duration, "must be 5 to 3600 s").into());
     }

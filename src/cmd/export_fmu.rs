@@ -1,11 +1,12 @@
 //! `export-fmu SCENARIO.toml --out gantry.fmu`: the scenario's plant as an FMI 2.0
 //! co-simulation FMU (see the `gantry-fmu` crate, `fmu-export/`).
 use crate::ExitCode;
-use std::path::Path;
 
 use super::Env;
+use crate::cli::ExportFmuArgs;
 
-pub(crate) fn run(scenario: &Path, out: &Path, env: &Env) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: ExportFmuArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let ExportFmuArgs { ref scenario, ref out } = args;
     let exe = std::env::current_exe()?;
     let library = gantry_fmu::export::find_library(&exe).map_err(|m| anyhow::anyhow!("export-fmu: {m}"))?;
     let e = gantry_fmu::export(scenario, &env.ctx, out, &library)?;

@@ -2,14 +2,16 @@
 //! runs (harness::studies::fit), with a line per iteration on stderr, and what it found: each
 //! parameter with its interval, each recording's replay RMS before and after, the warnings.
 use crate::ExitCode;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use harness::render::output::prepare_out_dir;
 use harness::studies::fit::{Fit, FitOptions, Stop, page, write};
 
 use super::{Env, pool, threads};
+use crate::cli::FitArgs;
 
-pub(crate) fn run(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, env: &Env) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: FitArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let FitArgs { ref file, out, jobs } = args;
     let out = out.unwrap_or_else(|| PathBuf::from("out/fit"));
     let pool = pool(jobs)?;
     prepare_out_dir(&out)?;

@@ -12,6 +12,7 @@ use harness::setup::experiment::Overrides;
 use harness::setup::scaffold::{self, Request};
 
 use super::Env;
+use crate::cli::InitArgs;
 
 fn axis(s: &str) -> anyhow::Result<(char, AxisNames)> {
     let bad = || format!("--axis {s}: must be y=JOINT:ACTUATOR or x=JOINT:ACTUATOR");
@@ -48,19 +49,8 @@ fn dead_zone(s: &str) -> anyhow::Result<DeadZone> {
     Ok(dz)
 }
 
-/// `init`'s flags.
-pub(crate) struct Args<'a> {
-    pub model: &'a Path,
-    pub axes: &'a [String],
-    pub dead_zone: Option<&'a str>,
-    pub payload: f64,
-    pub lock: &'a [String],
-    pub name: Option<String>,
-    pub out: &'a Path,
-}
-
-pub(crate) fn run(args: &Args, env: &Env) -> anyhow::Result<ExitCode> {
-    let Args {
+pub(crate) fn run(args: &InitArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let InitArgs {
         model,
         axes,
         dead_zone: dz,
@@ -69,7 +59,7 @@ pub(crate) fn run(args: &Args, env: &Env) -> anyhow::Result<ExitCode> {
         name,
         out,
     } = args;
-    let (model, payload, out) = (*model, *payload, *out);
+    let (model, payload, out, dz) = (model.as_path(), *payload, out.as_path(), dz.as_deref());
     let (mut y, mut x) = (None, None);
     for a in axes.iter() {
         match axis(a)? {

@@ -5,8 +5,10 @@ use std::path::PathBuf;
 use harness::render::output::prepare_out_dir;
 
 use super::list;
+use crate::cli::MergeArgs;
 
-pub(crate) fn run(parts: &[PathBuf], out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let MergeArgs { ref parts, out } = args;
     let out = out.unwrap_or_else(|| PathBuf::from("out/sweep"));
     let table = harness::studies::sweep::merge(parts)?;
     prepare_out_dir(&out)?;

@@ -55,112 +55,19 @@ impl Env {
 
 pub(crate) fn run(command: Command, env: &Env) -> anyhow::Result<ExitCode> {
     match command {
-        Command::Compare {
-            common,
-            physics,
-            logs,
-            scenarios,
-            model,
-        } => compare::run(&common, &physics, &logs, scenarios, model, env),
-        Command::Run {
-            file,
-            common,
-            physics,
-            logs,
-        } => run::run(&file, &common, &physics, &logs, env),
-        Command::Check {
-            spec,
-            junit,
-            baseline,
-            tolerance,
-            save_baseline,
-            physics,
-            logs,
-            common,
-        } => check::run(
-            check::Args {
-                spec,
-                junit,
-                baseline,
-                tolerance,
-                save_baseline,
-            },
-            &common,
-            &physics,
-            &logs,
-            env,
-        ),
-        Command::Ablation {
-            profile,
-            scenarios,
-            common,
-        } => ablation::run(profile, scenarios, &common, env),
-        Command::Sweep {
-            file,
-            common,
-            shard,
-            resume,
-        } => {
-            let shard = shard
-                .map(|s| s.resolve(|k| std::env::var(k).ok()))
-                .transpose()
-                .map_err(|e| anyhow::anyhow!(e))?;
-            sweep::run(&file, &common, shard, resume, env)
-        }
-        Command::Merge { parts, out } => merge::run(&parts, out),
-        Command::Fit { file, out, jobs } => fit::run(&file, out, jobs, env),
-        Command::Excite {
-            scenario,
-            out,
-            duration,
-        } => excite::run(&scenario, &out, duration, env),
-        Command::Diff { a, b, threshold, out } => diff::run(&a, &b, threshold, out),
-        Command::Review {
-            file,
-            plots,
-            json,
-            plot,
-            csv,
-            from,
-            to,
-            out,
-        } => {
-            let signals = review::Signals {
-                paths: plot,
-                csv,
-                from,
-                to,
-                out,
-            };
-            review::run(&file, plots.as_deref(), json, &signals)
-        }
-        Command::Soak {
-            scenario,
-            controller,
-            duration,
-            every,
-        } => soak::run(scenario, controller, duration, every, env),
-        Command::Init {
-            model,
-            axes,
-            dead_zone,
-            payload,
-            lock,
-            name,
-            out,
-        } => init::run(
-            &init::Args {
-                model: &model,
-                axes: &axes,
-                dead_zone: dead_zone.as_deref(),
-                payload,
-                lock: &lock,
-                name,
-                out: &out,
-            },
-            env,
-        ),
-        Command::ExportFmu { scenario, out } => export_fmu::run(&scenario, &out, env),
+        Command::Compare(a) => compare::run(a, env),
+        Command::Run(a) => run::run(a, env),
+        Command::Check(a) => check::run(a, env),
+        Command::Ablation(a) => ablation::run(a, env),
+        Command::Sweep(a) => sweep::run(a, env),
+        Command::Merge(a) => merge::run(a),
+        Command::Fit(a) => fit::run(a, env),
+        Command::Excite(a) => excite::run(a, env),
+        Command::Diff(a) => diff::run(a),
+        Command::Review(a) => review::run(a),
+        Command::Soak(a) => soak::run(a, env),
+        Command::Init(a) => init::run(&a, env),
+        Command::ExportFmu(a) => export_fmu::run(a, env),
         Command::Worker => Ok(ExitCode::from(harness::run::isolate::serve(&env.ctx, env.stop))),
         Command::Describe => Ok(ExitCode::from(crate::python_kind::serve_describe(&env.ctx.registry))),
     }

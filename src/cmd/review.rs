@@ -4,6 +4,7 @@
 //! `--plot TOPIC.FIELD,…` any logged signals drawn (`--from`/`--to` a time window), with
 //! `--csv FILE` exported.
 use crate::ExitCode;
+use crate::cli::ReviewArgs;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -13,6 +14,7 @@ use harness::measure::metrics::Norms;
 use harness::present::report;
 use harness::render::output::{prepare_out_dir, write_atomic};
 use harness::render::plots::{self, PALETTE, Panel, Series};
+use harness::run::mcaplog::LogContents;
 use harness::run::mcaplog::read::{read_bytes, read_log_bytes};
 use harness::run::mcaplog::signals::{Signal, read_signals, signals_csv};
 use serde::Serialize;
@@ -136,7 +138,25 @@ impl Signals {
     }
 }
 
-pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool, signals: &Signals) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: ReviewArgs) -> anyhow::Result<ExitCode> {
+    let ReviewArgs {
+        ref file,
+        plots,
+        json,
+        plot,
+        csv,
+        from,
+        to,
+        out,
+    } = args;
+    let plots = plots.as_deref();
+    let signals = &Signals {
+        paths: plot,
+        csv,
+        from,
+        to,
+        out,
+    };
     signals.check()?;
     // The file is read once, for the run's figures and the signals alike, and let go
     // before anything is drawn.
@@ -169,74 +189,7 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool, signals: &Signa
         };
         say!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        say!(
-            "{}: {} / {} (model {}, sha256 {}…)",
-            file.display(),
-            h.scenario_name,
-            h.controller,
-            h.model_path,
-            &h.model_sha256[..12.min(h.model_sha256.len())]
-        );
-        for (topic, n) in &log.counts {
-            say!("  {topic:<14} {n} messages");
-        }
-        let status = log.status().unwrap_or("none (the run did not end)");
-        say!(
-            "  run_end status: {status}{}",
-            log.end
-                .as_ref()
-                .and_then(|e| e.get("message"))
-                .filter(|m| !m.is_empty())
-                .map(|m| format!(": {m}"))
-                .unwrap_or_default()
-        );
-        if complete {
-            say!(
-                "  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s",
-                log.ticks.len(),
-                h.steps,
-                h.decimate
-            );
-        } else {
-            say!(
-                "  INCOMPLETE: {}{}; the data reaches t = {last_t:.4} s ({} ticks of {} planned)",
-                if log.has_summary {
-                    "finished"
-                } else {
-                    "no summary section (the file was cut short)"
-                },
-                log.read_error
-                    .as_ref()
-                    .map(|e| format!(", reading stopped: {e}"))
-                    .unwrap_or_default(),
-                log.ticks.len(),
-                h.steps
-            );
-        }
-        let approx = if h.decimate > 1 {
-            " (decimated log: approximate)"
-        } else {
-            ""
-        };
-        say!(
-            "  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}",
-            h.metric_period,
-            t.rms,
-            t.max,
-            m.rms,
-            m.max
-        );
-        if let Some(c) = log.tool_norms() {
-            let f = |n: &Norms| format!("{:.4} / {:.4}", n.rms, n.max);
-            say!(
-                "  tool point (RMS / max, µm): X {}, Y {}; induced X {}, Y {}; contour {}",
-                f(&c.tool_x),
-                f(&c.tool_y),
-                f(&c.induced_x),
-                f(&c.induced_y),
-                f(&c.contour)
-            );
-        }
+        print_text(file, &log, (&t, &m), last_t);
     }
     if let Some(dir) = plots {
         prepare_out_dir(dir)?;
@@ -250,4 +203,79 @@ pub(crate) fn run(file: &Path, plots: Option<&Path>, json: bool, signals: &Signa
         }
     }
     Ok(if complete { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// What `review` prints of a log (without `--json`): its run, topics, end, completeness and
+/// figures, `t` and `m` the true and measured error norms (µm).
+fn print_text(file: &Path, log: &LogContents, (t, m): (&Norms, &Norms), last_t: f64) {
+    let h = &log.header;
+    let complete = log.is_complete();
+    say!(
+        "{}: {} / {} (model {}, sha256 {}…)",
+        file.display(),
+        h.scenario_name,
+        h.controller,
+        h.model_path,
+        &h.model_sha256[..12.min(h.model_sha256.len())]
+    );
+    for (topic, n) in &log.counts {
+        say!("  {topic:<14} {n} messages");
+    }
+    let status = log.status().unwrap_or("none (the run did not end)");
+    say!(
+        "  run_end status: {status}{}",
+        log.end
+            .as_ref()
+            .and_then(|e| e.get("message"))
+            .filter(|m| !m.is_empty())
+            .map(|m| format!(": {m}"))
+            .unwrap_or_default()
+    );
+    if complete {
+        say!(
+            "  complete: {} ticks logged of {} (decimate {}), t = 0 … {last_t:.4} s",
+            log.ticks.len(),
+            h.steps,
+            h.decimate
+        );
+    } else {
+        say!(
+            "  INCOMPLETE: {}{}; the data reaches t = {last_t:.4} s ({} ticks of {} planned)",
+            if log.has_summary {
+                "finished"
+            } else {
+                "no summary section (the file was cut short)"
+            },
+            log.read_error
+                .as_ref()
+                .map(|e| format!(", reading stopped: {e}"))
+                .unwrap_or_default(),
+            log.ticks.len(),
+            h.steps
+        );
+    }
+    let approx = if h.decimate > 1 {
+        " (decimated log: approximate)"
+    } else {
+        ""
+    };
+    say!(
+        "  last {} s: ‖e‖₂ = {:.6} µm, ‖e‖∞ = {:.6} µm (true x); {:.6} / {:.6} µm (measured){approx}",
+        h.metric_period,
+        t.rms,
+        t.max,
+        m.rms,
+        m.max
+    );
+    if let Some(c) = log.tool_norms() {
+        let f = |n: &Norms| format!("{:.4} / {:.4}", n.rms, n.max);
+        say!(
+            "  tool point (RMS / max, µm): X {}, Y {}; induced X {}, Y {}; contour {}",
+            f(&c.tool_x),
+            f(&c.tool_y),
+            f(&c.induced_x),
+            f(&c.induced_y),
+            f(&c.contour)
+        );
+    }
 }

@@ -2,24 +2,24 @@
 //! controller, the cross-axis table of a two-axis run, the estimates beside the truth,
 //! figures, report.html, summary.json and the MCAP logs.
 use crate::ExitCode;
-use std::path::Path;
 use std::sync::Arc;
 
 use harness::judge::check::SpecFile;
+use harness::judge::paper;
+use harness::present::report;
 use harness::render::output::prepare_out_dir;
 use harness::setup::experiment::{Experiment, Overrides};
-use harness::{paper, report};
 
 use super::{Env, exit_code, isolation, logging, pool, run_with_progress, wrote};
-use crate::cli::{Common, LogFlags, PhysicsFlags};
+use crate::cli::RunArgs;
 
-pub(crate) fn run(
-    file: &Path,
-    common: &Common,
-    physics: &PhysicsFlags,
-    logs: &LogFlags,
-    env: &Env,
-) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: RunArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let RunArgs {
+        ref file,
+        ref common,
+        ref physics,
+        ref logs,
+    } = args;
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.

@@ -3,7 +3,6 @@
 //! `harness::plant::RunResult`). The figures are this process's `VmRSS` and `VmHWM` (peak)
 //! from `/proc/self/status`.
 use crate::ExitCode;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::bail;
@@ -13,6 +12,7 @@ use harness::setup::experiment::{Experiment, Overrides};
 use harness::setup::scenario::{self, ScenarioFile};
 
 use super::Env;
+use crate::cli::SoakArgs;
 
 /// `(VmRSS, VmHWM)` in MB, where /proc has them.
 pub(crate) fn resident_mb() -> Option<(f64, f64)> {
@@ -59,13 +59,13 @@ impl Report {
     }
 }
 
-pub(crate) fn run(
-    scenario_path: Option<PathBuf>,
-    controller: Option<String>,
-    duration: f64,
-    every: f64,
-    env: &Env,
-) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: SoakArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let SoakArgs {
+        scenario: scenario_path,
+        controller,
+        duration,
+        every,
+    } = args;
     let path = scenario_path.unwrap_or_else(|| env.defaults.scenarios.join("exp1.toml"));
     if !(every.is_finite() && every > 0.0) {
         bail!("--every {every}: must be a positive number of seconds");

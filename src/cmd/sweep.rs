@@ -2,7 +2,6 @@
 //! progress on stderr (`progress`); each row kept in `rows/` as it finishes (`--resume` picks them
 //! up after an interruption); sweep.csv, sweep.json and the plot of its metric.
 use crate::ExitCode;
-use std::path::Path;
 
 use harness::render::output::prepare_out_dir;
 use harness::run::runner::RunOptions;
@@ -11,15 +10,19 @@ use harness::studies::sweep::{Plan, Shard};
 
 use super::progress::Progress;
 use super::{Env, list, pool, threads};
-use crate::cli::Common;
+use crate::cli::SweepArgs;
 
-pub(crate) fn run(
-    file: &Path,
-    common: &Common,
-    shard: Option<Shard>,
-    resume: bool,
-    env: &Env,
-) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(args: SweepArgs, env: &Env) -> anyhow::Result<ExitCode> {
+    let SweepArgs {
+        ref file,
+        ref common,
+        shard,
+        resume,
+    } = args;
+    let shard: Option<Shard> = shard
+        .map(|s| s.resolve(|k| std::env::var(k).ok()))
+        .transpose()
+        .map_err(|e| anyhow::anyhow!(e))?;
     let out = common.out_or("out/sweep");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.

@@ -1,6 +1,6 @@
 /* The suite's misbehaving test FMU (FMI 2.0 co-simulation): the PD of ../pd/pd.c, with
  * five more test parameters that make fmi2DoStep misbehave from a time on (s; -1 never), as a
- * vendor's native code might, for tests/contained.rs:
+ * vendor's native code might, for tests/it/contained.rs:
  *   crash_at  dereferences NULL (SIGSEGV);
  *   hang_at   loops forever;
  *   alloc_at  allocates and touches 64 MB per step without bound (fails the step when

@@ -4,9 +4,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use harness::check::{self, BarResult, Spec};
-use harness::experiment::Context;
-use harness::runner::RunOptions;
+use harness::judge::check::{self, BarResult, Spec};
+use harness::run::runner::RunOptions;
+use harness::setup::experiment::Context;
 use own_controller_example::KIND;
 use rust_ctrl::Registry;
 

@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use harness::experiment::{Context, Experiment, Overrides};
-use harness::model::{Gantry, Substeps};
+use harness::plant::LoopSpec;
+use harness::plant::model::{Gantry, Substeps};
 use harness::rust_ctrl::Registry;
-use harness::sim::LoopSpec;
+use harness::setup::experiment::{Context, Experiment, Overrides};
 
 /// A path in the repository (`models/gantry.xml`, `scenarios/exp1.toml`).
 pub fn repo(rel: &str) -> PathBuf {

@@ -12,7 +12,9 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 mod status;
+pub mod warning;
 pub use status::{Failure, RunStatus};
+pub use warning::{Warning, WarningKind};
 
 /// A value as an error shows it: a number as Rust prints it (`0.00003`, `NaN`), or text.
 #[derive(Clone, Debug, PartialEq)]
@@ -582,18 +584,4 @@ impl HarnessError {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_keep_the_digits_that_matter() {
-        assert_eq!(sig(1e-5), "1e-5");
-        assert_eq!(sig(-0.2940), "-0.294");
-        assert_eq!(sig(1550.0), "1550");
-        assert_eq!(sig(0.7), "0.7");
-        assert_eq!(sig(12.3456), "12.35");
-        assert_eq!(sig(2.5e6), "2.5e6");
-        assert_eq!(sig(0.0), "0");
-        assert_eq!(sig(0.001234), "0.001234");
-    }
-}
+mod tests;

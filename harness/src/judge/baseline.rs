@@ -111,8 +111,13 @@ impl Tolerances {
 /// Never worse below this absolute change (µm, %): see the module comment.
 pub const ABSOLUTE_FLOOR: f64 = 1e-9;
 
-/// One run of a result folder.
-#[derive(Clone, Debug, PartialEq)]
+/// One run of a result folder: who ran, under how many substeps, and every figure. The
+/// part of a run's record that is read back (by `check --baseline` and `diff`), and one type
+/// for it both ways: a summary.json's run records carry it flattened
+/// (`present::summary::RunSummary`), a baseline file's runs are it, and [`Results::load`]
+/// reads either with it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "OnDisk")]
 pub struct Recorded {
     /// The scenario's name.
     pub experiment: String,
@@ -122,6 +127,62 @@ pub struct Recorded {
     pub substeps: Option<usize>,
     /// Every figure by its metric's name (`None`: the run has none).
     pub metrics: BTreeMap<String, Option<f64>>,
+}
+
+/// A run record as files hold it: older summaries have the substeps under `settings` only,
+/// and summaries from before `metrics` carry the four paper indexes alone.
+#[derive(Deserialize)]
+struct OnDisk {
+    experiment: String,
+    controller: String,
+    #[serde(default)]
+    substeps: Option<usize>,
+    #[serde(default)]
+    settings: Option<OnDiskSettings>,
+    #[serde(default)]
+    metrics: Option<BTreeMap<String, Option<f64>>>,
+    #[serde(default)]
+    rms_um: Option<f64>,
+    #[serde(default)]
+    max_um: Option<f64>,
+    #[serde(default)]
+    rms_measured_um: Option<f64>,
+    #[serde(default)]
+    max_measured_um: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct OnDiskSettings {
+    #[serde(default)]
+    substeps: Option<usize>,
+}
+
+impl From<OnDisk> for Recorded {
+    fn from(r: OnDisk) -> Self {
+        let four = [
+            ("rms_um", r.rms_um),
+            ("max_um", r.max_um),
+            ("rms_measured_um", r.rms_measured_um),
+            ("max_measured_um", r.max_measured_um),
+        ];
+        Self {
+            experiment: r.experiment,
+            controller: r.controller,
+            substeps: r.substeps.or(r.settings.and_then(|s| s.substeps)),
+            metrics: r
+                .metrics
+                .unwrap_or_else(|| four.iter().map(|(k, v)| (k.to_string(), *v)).collect()),
+        }
+    }
+}
+
+/// A baseline file (schema `gantry-suite/baseline/1`).
+#[derive(Serialize)]
+struct BaselineFile<'a> {
+    schema: &'static str,
+    spec: &'a str,
+    suite_version: &'static str,
+    runs: &'a [Recorded],
 }
 
 /// A result folder's runs (its summary.json).
@@ -139,23 +200,17 @@ pub struct Results {
 /// summary.json, whose runs have the same keys; it has no paths, so it reads the same on any
 /// machine. `file` is where it goes, for the error should it not serialise.
 pub fn baseline_json(file: &Path, spec: &str, runs: &[Recorded]) -> Result<String, HarnessError> {
-    let runs: Vec<serde_json::Value> = runs
-        .iter()
-        .map(|r| {
-            serde_json::json!({
-                "experiment": r.experiment,
-                "controller": r.controller,
-                "substeps": r.substeps,
-                "metrics": r.metrics,
-            })
-        })
-        .collect();
-    let v = serde_json::json!({
-        "schema": "gantry-suite/baseline/1",
-        "spec": spec,
-        "suite_version": crate::SUITE_VERSION,
-        "runs": runs,
-    });
+    let f = BaselineFile {
+        schema: "gantry-suite/baseline/1",
+        spec,
+        suite_version: crate::SUITE_VERSION,
+        runs,
+    };
+    // Through a JSON value, whose keys are sorted: the files' layout as committed.
+    let v = serde_json::to_value(&f).map_err(|e| HarnessError::Write {
+        path: file.to_path_buf(),
+        err: std::io::Error::other(e),
+    })?;
     Ok(format!("{}\n", to_json(file, &v)?))
 }
 
@@ -180,36 +235,33 @@ impl Results {
         })?;
         let runs = v
             .get("runs")
-            .and_then(|r| r.as_array())
+            .filter(|r| r.is_array())
             .ok_or_else(|| HarnessError::rule(&path, "runs", BaselineRule::NoRuns))?;
-        let mut out = vec![];
-        for (i, r) in runs.iter().enumerate() {
-            let text = |k: &str| {
-                r.get(k)
-                    .and_then(|v| v.as_str())
-                    .map(String::from)
-                    .ok_or_else(|| HarnessError::rule(&path, format!("runs[{i}].{k}"), Rule::Missing))
+        let out: Vec<Recorded> = serde_path_to_error::deserialize(runs).map_err(|e| {
+            let at = e.path().to_string();
+            let at = at.trim_start_matches('.');
+            let key = if at.starts_with('[') || at.is_empty() {
+                format!("runs{at}")
+            } else {
+                format!("runs.{at}")
             };
-            let substeps = r
-                .get("substeps")
-                .or_else(|| r.get("settings").and_then(|s| s.get("substeps")))
-                .and_then(|v| v.as_u64())
-                .map(|n| n as usize);
-            // Summaries from before `metrics` existed carry the four paper indexes only.
-            let metrics = match r.get("metrics").and_then(|m| m.as_object()) {
-                Some(m) => m.iter().map(|(k, v)| (k.clone(), v.as_f64())).collect(),
-                None => ["rms_um", "max_um", "rms_measured_um", "max_measured_um"]
-                    .iter()
-                    .map(|k| (k.to_string(), r.get(*k).and_then(|v| v.as_f64())))
-                    .collect(),
-            };
-            out.push(Recorded {
-                experiment: text("experiment")?,
-                controller: text("controller")?,
-                substeps,
-                metrics,
-            });
-        }
+            let message = e.inner().to_string();
+            if let Some(field) = message
+                .strip_prefix("missing field `")
+                .and_then(|m| m.split('`').next())
+            {
+                HarnessError::rule(&path, format!("{key}.{field}"), Rule::Missing)
+            } else {
+                HarnessError::rule(
+                    &path,
+                    key,
+                    Rule::NotJson {
+                        what: "a summary.json",
+                        message,
+                    },
+                )
+            }
+        })?;
         Ok(Self { path, runs: out })
     }
 

@@ -36,8 +36,3 @@ pub use settings::{LoopSpec, MAX_STEPS, MAX_WINDOW, X_SEED_SALT, XLoopSpec};
 pub use sink::{NoSink, Pose, Tee, TickSink};
 pub use stepped::{AxisSignals, PlantOutputs, SteppedPlant};
 pub use trace::{MassRange, RunResult, Saturation, TRACE_CAP, ThetaExtent, Tick, XResult, XTick};
-
-/// The stepped plant under its former name (`harness::plant::Plant`); kept for 0.1.x
-/// only, removed in 0.2: use [`SteppedPlant`].
-#[doc(hidden)]
-pub use stepped::SteppedPlant as Plant;

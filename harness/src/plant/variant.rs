@@ -48,7 +48,7 @@
 //!
 //! These estimates are computed by [`crate::measure::crossaxis::estimate`] from the compiled
 //! variant (masses and positions from MuJoCo's kinematics) and the reference trajectories,
-//! and printed beside the measured figures; `tests/cross_axis.rs` checks each within 20 %.
+//! and printed beside the measured figures; `tests/it/cross_axis.rs` checks each within 20 %.
 use std::path::Path;
 
 use mujoco_rs::mujoco_c::{mjtJoint, mjtLimited};

@@ -1,12 +1,11 @@
 //! `summary.json` (schema `gantry-suite/summary/1`, documented in docs/src/reference/summary-json.md): every run's
 //! figures, estimates and settings, the findings, and the versions. Written last, so a
 //! folder with a summary is complete.
-use std::collections::BTreeMap;
 
 use serde::Serialize;
 
 use crate::error::HarnessError;
-use crate::judge::baseline::Change;
+use crate::judge::baseline::{Change, Recorded};
 use crate::judge::check::{self, Checked, Spec};
 use crate::judge::paper::{Finding, PaperFigures, table_one};
 use crate::measure::crossaxis::CrossAxis;
@@ -26,12 +25,15 @@ pub fn versions() -> serde_json::Value {
 /// The summary of one run.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
-    /// The scenario's name.
-    pub experiment: String,
+    /// Who ran (the scenario's and the controller's names), under how many physics
+    /// substeps per control period, and every figure by its metric's name
+    /// ([`crate::measure::metrics::Metric::PER_RUN`]; `null` where the run has none): what
+    /// names a run across result folders and what `check --baseline` and `diff` read back,
+    /// with this same type.
+    #[serde(flatten)]
+    pub run: Recorded,
     /// The scenario file.
     pub scenario_file: String,
-    /// The controller's display name.
-    pub controller: String,
     /// Its registry kind.
     pub kind: String,
     /// How it ended: `ok` (a run that did not has a record of its own, with its message).
@@ -44,12 +46,6 @@ pub struct RunSummary {
     pub rms_measured_um: f64,
     /// ‖e‖∞ from the measured position (µm).
     pub max_measured_um: f64,
-    /// Every figure of the run by its metric's name ([`crate::measure::metrics::Metric::PER_RUN`]; `null` where the run
-    /// has none): what `check --baseline` and `diff` compare.
-    pub metrics: BTreeMap<String, Option<f64>>,
-    /// Physics substeps per control period (also in `settings`): with `experiment` and
-    /// `controller`, what names a run across result folders.
-    pub substeps: usize,
     /// The names of its estimates.
     pub theta_names: Vec<String>,
     /// Their values at the run's end.
@@ -148,17 +144,14 @@ impl RunSummary {
             plant,
             lemma2: p.lemma2.clone(),
             saturation,
-            experiment: e.name.clone(),
+            run: Recorded::of(o),
             scenario_file: e.path.display().to_string(),
-            controller: p.name.clone(),
             kind: p.kind.clone(),
             status: crate::error::RunStatus::Ok,
             rms_um: t.rms,
             max_um: t.max,
             rms_measured_um: m.rms,
             max_measured_um: m.max,
-            metrics: o.metrics(),
-            substeps: e.gantry.substeps,
             theta_names: p.theta_names.clone(),
             final_estimates: o.final_estimates(),
             true_theta: p.truth.clone(),

@@ -75,7 +75,8 @@ mod tests {
 
     #[test]
     fn an_atomic_write_leaves_only_the_file() {
-        let dir = std::env::temp_dir().join(format!("gantry-output-test-{}", std::process::id()));
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("out");
         prepare_out_dir(&dir).unwrap();
         write_atomic(&dir.join("a.txt"), b"hello").unwrap();
         assert_eq!(read_text(&dir.join("a.txt")).unwrap(), "hello");
@@ -88,6 +89,5 @@ mod tests {
         assert!(e.to_string().starts_with("cannot write"), "{e}");
         let e = read_text(&dir.join("missing.txt")).unwrap_err();
         assert!(e.to_string().contains("missing.txt"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

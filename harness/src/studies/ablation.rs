@@ -9,6 +9,7 @@
 //! the paper's ordering holds (the `[[ordering]]` bars of the default spec: C3 ≈ C4 within
 //! 20 %, C3 < C2 < C1, C3 < C5), C3's worst estimate error against the ground truth, and for
 //! the profile the ratio of each entry to the paper's hardware figure.
+use crate::error::{Warning, WarningKind};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
@@ -155,7 +156,7 @@ pub struct Ablation {
     /// The rows, in order: ideal, each effect alone, the extras, the whole profile.
     pub rows: Vec<Row>,
     /// Rows whose runs diverged (their cells are empty).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// Runs every row (all runs in parallel on the pool of `opts`); `exp1`, `exp2` are the
@@ -222,7 +223,7 @@ pub fn run(
                             ..
                         })),
                     ) => {
-                        warning = Some(format!("ablation row '{name}': {err}"));
+                        warning = Some(Warning::new(WarningKind::Run, format!("ablation row '{name}': {err}")));
                         outs.clear();
                         break 'runs;
                     }

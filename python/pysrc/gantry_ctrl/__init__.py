@@ -57,6 +57,8 @@ __all__ = [
     "Lemma2Warning",
     "SaturationWarning",
     "LearningWarning",
+    "FitWarning",
+    "RunWarning",
 ]
 
 
@@ -92,6 +94,14 @@ class SaturationWarning(GantryWarning):
 
 class LearningWarning(GantryWarning):
     """An estimator updated on too few ticks to learn."""
+
+
+class FitWarning(GantryWarning):
+    """A fit's result: parameters that cannot be told apart, an interval or a start correction on its bound, a model the steps stopped approaching."""
+
+
+class RunWarning(GantryWarning):
+    """A run that did not finish, which the command went on without (an ablation's row)."""
 
 
 def controller(kind: str, name: Optional[str] = None, ts: float = 2e-4, dead_zone: Optional[DeadZone] = None, **params: Any) -> Controller:

@@ -1,5 +1,5 @@
 //! A counting global allocator for allocation tests, per thread (so that parallel tests do
-//! not disturb each other). Included by `rust-ctrl/tests/alloc.rs` and `tests/loop_alloc.rs`
+//! not disturb each other). Included by `rust-ctrl/tests/alloc.rs` and `tests/it/main.rs` (for `tests/it/loop_alloc.rs`)
 //! with `#[path]`: one file, two test crates.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -526,8 +526,8 @@ mod tests {
 
     #[test]
     fn bars_are_checked_against_the_specs_scenarios() {
-        let dir = std::env::temp_dir().join(format!("check-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().to_path_buf();
         let head = "[[bars]]\nname = \"x\"\nscenario = \"s\"\n";
         let err = |bars: &str| spec(&dir, bars).unwrap_err().to_string();
         let e = err(&format!("{head}controller = \"C9\"\nmetric = \"rms_um\"\nmax = 1.0\n"));
@@ -546,13 +546,12 @@ mod tests {
             "{head}controller = \"C3\"\nmetric = \"rms_um\"\nmax = 1.0\n[[ordering]]\nname = \"o\"\nscenario = \"s\"\ncontroller = \"C9\"\nmetric = \"rms_um\"\nmax = 1.0\n"
         ));
         assert!(e.contains("ordering[0].controller"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn evaluate_measures_figures_ratios_and_fails_a_figure_the_run_lacks() {
-        let dir = std::env::temp_dir().join(format!("check-eval-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().to_path_buf();
         let bars = "[[bars]]\nname = \"ratio\"\nscenario = \"s\"\ncontroller = \"PD\"\nmetric = \"rms_ratio\"\nover = \"C3\"\nmin = 0.0\n\
                     [[bars]]\nname = \"tool\"\nscenario = \"s\"\ncontroller = \"C3\"\nmetric = \"tool_x_rms_um\"\nmax = 1.0\n\
                     [[bars]]\nname = \"estimates\"\nscenario = \"s\"\ncontroller = \"PD\"\nmetric = \"estimate_error_pct\"\nmax = 3.0\n";
@@ -572,6 +571,5 @@ mod tests {
         );
         let xml = junit_xml(&s, &r, &[]);
         assert_eq!(xml.matches("<failure").count(), 2);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -3,21 +3,9 @@
 //! physics it acts through MuJoCo: a force applied to the Y dof every physics step
 //! (`qfrc_applied`, computed from that step's state), or an element of the model variant.
 //!
-//! | key | effect | model |
-//! |-----|--------|-------|
-//! | `cogging = {amplitude, pitch, harmonics, phase}` | cogging of the iron-core linear motor | `F = A·Σ_h c_h·sin(2π·h·y/pitch + φ)` (N), position-periodic, independent of current |
-//! | `ripple = {fraction, pitch}` | force ripple | `F = fraction·F_motor·sin(2π·y/pitch)`: proportional to the motor force `gear·w` |
-//! | `delay` | computation delay | the output computed at tick k reaches the motor at tick k + delay (at most 8) |
-//! | `noise_std` | measurement noise beyond quantization | Gaussian (m) added before the 0.5 µm rounding, independent of `sensor.noise_std` (their variances add) |
-//! | `velocity_window`, `velocity_cutoff_hz` | the velocity estimate | `(q_k − q_{k−N})/(N·Ts)`, then optionally a first-order low-pass (Tustin) |
-//! | `f_u = {kind = "cutting", …}`, `{kind = "sine", …}` or `{kind = "step", at, before, after}` | a time-varying lumped disturbance | applied as the force `M·f_u(t)` (see [`TimeFu`]) |
-//! | `friction = {shape = "atan", gain}` | dry friction of the assumed shape | the joint's frictionloss F_c moved out of MuJoCo and applied as `−F_c·(2/π)·atan(gain·ẋ)` every physics step (see [`friction`]) |
-//! | `friction = {shape = "lugre", static_ratio, stribeck_velocity, exponent, presliding, damping_ratio}` | Stribeck friction and pre-sliding | the frictionloss F_c applied through a LuGre bristle model with static friction `static_ratio·F_c` (see [`friction`]) |
-//! | `dac = {bits, range}` | the output converter | `D(v)` rounded to the codes of a `bits`-bit converter over ±range V (see [`drive`]) |
-//! | `amplifier = {bandwidth_hz, order, damping_ratio, saturation, slew_rate}` | the current amplifier | saturation, a first- or second-order current loop and a rate limit between the converter and the motor, integrated within each physics step (see [`drive`]) |
-//! | `force_constant = {gradient, amplitude, pitch, phase}` | the motor's force constant along the travel | the motor force scaled by `1 + gradient·y + amplitude·sin(2π·y/pitch + φ)` (see [`drive`]) |
-//! | `interpolation = {amplitude, pitch, harmonics, phase}` | the encoder's sub-division error | `x + A·Σ_h c_h·sin(2π·h·x/pitch + φ)` (m) read in place of `x`, before noise and quantization: periodic in the grating's signal period |
-//! | `resonance = {frequency_hz, damping_ratio}` | structural resonance | the 5 kg load mounted on the Y carriage through a spring-damper along y instead of rigidly (a slide joint with stiffness and damping in the variant) |
+//! The keys, what each models and how it acts are tabled once, in the book's reference
+//! (`docs/src/reference/effects.md`, "Hardware effects"); [`Effects::KEYS`] lists them, and
+//! `tests/it/docs.rs` checks that the table has a row for each.
 //!
 //! The resonance keeps the Y axis's ground truth: MuJoCo's `dof_M0` of `y` still counts the
 //! load (at low frequency it moves with the carriage), so θ is eq. (37) as before.
@@ -147,6 +135,9 @@ macro_rules! effects {
         }
 
         impl Effects {
+            /// Every key of `[effects]`, in the list's order.
+            pub const KEYS: &'static [&'static str] = &[$(stringify!($field)),*];
+
             /// Each effect that is set, alone (the others at their defaults), with its row's
             /// label, in the list's order: the ablation's rows between "ideal" and the whole
             /// profile.

@@ -15,6 +15,7 @@
 //! Every model comes through [`compile`] (a file, or a variant of it by MjSpec editing) and
 //! [`Gantry::configure`] (timestep, autoreset off, names resolved), which also installs the
 //! handler that routes MuJoCo's messages to stderr before the first model exists.
+use crate::error::Warning;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Once};
 
@@ -108,7 +109,7 @@ pub struct Gantry {
     pub tool_site: Option<usize>,
     /// What the model does that a user should know about and that does not stop a run
     /// (an actuator that clips, for example), each naming the element.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// The plant changing mid-run (a payload picked up or put down), in time order; empty:
     /// `model` throughout. See [`PlantChange`].
     pub changes: Vec<PlantChange>,
@@ -403,7 +404,7 @@ impl Gantry {
         let joint_of = |ix: &AxisIndex| model.dof_jntid()[ix.dof] as usize;
         let driven: Vec<usize> = std::iter::once(joint_of(&y)).chain(x.as_ref().map(joint_of)).collect();
         let others = other_joints(&model, &driven, y.dof);
-        warnings.extend(others.iter().map(|o| o.describe(path, &plant.y.joint)));
+        warnings.extend(others.iter().map(|o| Warning::model(o.describe(path, &plant.y.joint))));
         let resolved = PlantMap { x: xn, ..plant.clone() };
         Ok(Self {
             path: path.to_path_buf(),

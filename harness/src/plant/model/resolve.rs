@@ -1,6 +1,7 @@
 //! One axis's names resolved to indices, once, and checked for what the plant (1) needs of
 //! them: a slide joint driven by exactly one plain motor (fixed gain, no bias, no
 //! dynamics), no spring; the actuator's limits become warnings, naming the element.
+use crate::error::Warning;
 use std::path::Path;
 
 use mujoco_rs::mujoco_c::{mjtBias, mjtDyn, mjtGain, mjtJoint, mjtTrn};
@@ -23,7 +24,7 @@ pub(super) fn resolve(
     model: &MjModel,
     path: &Path,
     names: &AxisNames,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<AxisIndex, HarnessError> {
     let missing_joint = || HarnessError::MissingJoint {
         path: path.into(),
@@ -114,15 +115,15 @@ fn command_limits(
     names: &AxisNames,
     j: usize,
     a: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Option<[f64; 2]> {
     let gear = model.actuator_gear()[a][0] * model.actuator_gainprm()[a][0];
     let mut limit = [f64::NEG_INFINITY, f64::INFINITY];
     let mut clip = |lo: f64, hi: f64, what: String| {
-        warnings.push(format!(
+        warnings.push(Warning::model(format!(
             "{what} clips the command of axis '{}' to [{lo:.6}, {hi:.6}] V; a run reports the ticks it saturates",
             names.joint
-        ));
+        )));
         limit = [limit[0].max(lo), limit[1].min(hi)];
     };
     let act = actuator_name(model, a);

@@ -4,17 +4,9 @@
 //! logged tick each, `log_time` = `t₀ + k·Ts` in ns with `t₀` the run's start
 //! ([`LogExtras::origin_ns`], [`time_origin_ns`]), `sequence` = tick `k`:
 //!
-//! | topic          | schema                  | fields |
-//! |----------------|-------------------------|--------|
-//! | `/reference`   | `gantry.v1.Reference`   | x_d, v_d, a_d |
-//! | `/measurement` | `gantry.v1.Measurement` | position (quantized), velocity (backward difference) |
-//! | `/true_state`  | `gantry.v1.TrueState`   | position, velocity (MuJoCo), f_u |
-//! | `/control`     | `gantry.v1.Control`     | v, w, w_d, w_da1, w_da2, w_ds, s |
-//! | `/estimates`   | `gantry.v1.Estimates`   | θ̂ by name, d_c, cov_bound, update (0 none, 1 right, 2 left, 3 both, 4 lumped) |
-//! | `/x_axis`      | `gantry.v1.XAxis`       | two-axis runs only: x_d, v_d, position (true), measured, v, tool_x, tool_y, tool_z (the tool point in the world) |
-//! | `/tracking_error` | `gantry.v1.TrackingError` | true_um (x − x_d), measured_um (q − x_d) |
-//! | `/truth`       | `gantry.v1.Truth`       | the estimates' truth by name, once per chunk |
-//! | `/tf`          | `foxglove.FrameTransforms` | every body (the world body as `base`) and the tool site in `world`, at [`TF_HZ`] |
+//! The topics and their fields are tabled once, in the book's guide to logs
+//! (`docs/src/guides/logs.md`); [`all_topics`] lists them, and `tests/it/docs.rs` checks
+//! that the table has a row for each. `/tf` is at [`TF_HZ`].
 //!
 //! Attachments: the model file and the scenario ([`LogExtras::attachments`]).
 //!
@@ -214,6 +206,14 @@ pub(crate) const X_TOPIC: &str = "/x_axis";
 pub(crate) const ERROR_TOPIC: &str = "/tracking_error";
 pub(crate) const TRUTH_TOPIC: &str = "/truth";
 pub(crate) const TF_TOPIC: &str = "/tf";
+
+/// Every topic a log may have (a one-axis run lacks `/x_axis`, a model without bodies to
+/// show `/tf`), in the order of the book's table.
+pub fn all_topics() -> Vec<&'static str> {
+    let mut t = TOPICS.to_vec();
+    t.extend([X_TOPIC, ERROR_TOPIC, TRUTH_TOPIC, TF_TOPIC]);
+    t
+}
 /// The frame every `/tf` transform is relative to.
 pub const WORLD_FRAME: &str = "world";
 /// `/tf`'s name for the model's world body, where the base (its geoms, the guides) is fixed:

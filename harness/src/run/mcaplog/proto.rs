@@ -104,7 +104,7 @@ fn file(name: &str, package: &str, deps: &[&str], msg: &str, fields: Vec<FieldDe
 /// Foxglove's `foxglove.FrameTransforms` schema (a list of `foxglove.FrameTransform`: a
 /// timestamp, parent and child frame ids, a translation and a rotation quaternion), with the
 /// files it imports, as Foxglove's own `.proto` definitions declare them (same packages,
-/// names, field numbers and types; `tests/mcap_logs.rs` decodes the messages with Foxglove's
+/// names, field numbers and types; `tests/it/mcap_logs.rs` decodes the messages with Foxglove's
 /// published Python classes).
 pub fn frame_transforms_descriptor_set() -> Vec<u8> {
     let opt = Label::Optional;

@@ -151,9 +151,9 @@ impl McapSink {
 
     /// Ends the file: a `run_end` metadata record with `status` and `message`, then the
     /// summary section. Returns the number of ticks logged.
-    pub fn finish(mut self, status: impl Into<RunEnd>, message: &str) -> Result<usize, HarnessError> {
+    pub fn finish(mut self, status: RunEnd, message: &str) -> Result<usize, HarnessError> {
         let mut m = BTreeMap::new();
-        m.insert("status".into(), status.into().as_str().into());
+        m.insert("status".into(), status.as_str().into());
         m.insert("message".into(), message.into());
         m.insert("ticks_logged".into(), self.logged.to_string());
         m.insert("last_tick".into(), self.last_k.map_or("none".into(), |k| k.to_string()));
@@ -194,18 +194,6 @@ impl RunEnd {
             Err(HarnessError::Interrupted { .. }) => RunEnd::Interrupted,
             Err(HarnessError::EndOfTravel { .. }) => RunEnd::EndOfTravel,
             Err(_) => RunEnd::Error,
-        }
-    }
-}
-
-/// The status by its name (`"complete"`, `"interrupted"`; anything else is an error): the
-/// form `finish` took before it took a [`RunEnd`], kept for the 0.1.x releases only.
-impl From<&str> for RunEnd {
-    fn from(s: &str) -> Self {
-        match s {
-            "complete" => RunEnd::Complete,
-            "interrupted" => RunEnd::Interrupted,
-            _ => RunEnd::Error,
         }
     }
 }

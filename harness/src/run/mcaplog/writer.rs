@@ -508,8 +508,9 @@ mod tests {
     /// time and bytes, the metadata and the summary's statistics, with and without zstd.
     #[test]
     fn the_official_reader_reads_back_what_was_written() {
+        let tmp = tempfile::tempdir().unwrap();
         for compress in [true, false] {
-            let path = std::env::temp_dir().join(format!("writer-test-{}-{compress}.mcap", std::process::id()));
+            let path = tmp.path().join(format!("writer-test-{compress}.mcap"));
             let mut m = Mcap::create(&path, &channels(), compress).unwrap();
             let mut meta = BTreeMap::new();
             meta.insert("k".to_string(), "v".to_string());

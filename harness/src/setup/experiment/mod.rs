@@ -38,59 +38,7 @@ use crate::plant::settings::{LoopSpec, XLoopSpec};
 use crate::plant::trace::TRACE_CAP;
 use crate::setup::scenario::{self, ScenarioFile, ScenarioRule};
 
-/// Something a user should know about an experiment that does not stop it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Warning {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The controller it concerns, or `(model)`.
-    pub controller: String,
-    /// What it is about (a Python user filters on it as a warning category).
-    pub kind: WarningKind,
-    /// What the user should know.
-    pub message: String,
-}
-
-/// What a [`Warning`] is about.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum WarningKind {
-    /// The model: an actuator limit, a joint nobody drives, friction softer than the truth
-    /// assumes.
-    Model,
-    /// The truth lies outside Ω (Assumption 2).
-    Assumption2,
-    /// The controller reports another Ω than the scenario's.
-    Omega,
-    /// Gravity acts along the axis.
-    Gravity,
-    /// H is below Lemma 2's bound.
-    Lemma2,
-    /// An actuator limit clipped the command during the run.
-    Saturation,
-    /// The estimator hardly updated during the run.
-    Learning,
-}
-
-impl WarningKind {
-    /// Its name (`saturation`), as a Python warning category is named after it.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            WarningKind::Model => "model",
-            WarningKind::Assumption2 => "assumption2",
-            WarningKind::Omega => "omega",
-            WarningKind::Gravity => "gravity",
-            WarningKind::Lemma2 => "lemma2",
-            WarningKind::Saturation => "saturation",
-            WarningKind::Learning => "learning",
-        }
-    }
-}
-
-impl std::fmt::Display for Warning {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "[{}] {}: {}", self.scenario, self.controller, self.message)
-    }
-}
+pub use crate::error::warning::{Warning, WarningKind};
 
 /// A scenario checked and ready to run (see the module comment).
 #[derive(Debug)]
@@ -219,11 +167,9 @@ impl Experiment {
             .gantry
             .warnings
             .iter()
-            .map(|m| Warning {
+            .map(|w| Warning {
                 scenario: self.name.clone(),
-                controller: "(model)".into(),
-                kind: WarningKind::Model,
-                message: m.clone(),
+                ..w.clone()
             })
             .collect();
         for c in &self.controllers {

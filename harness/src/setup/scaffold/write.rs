@@ -325,7 +325,7 @@ impl Texts<'_> {
             self.period()
         ));
         ex.extend(self.stage_notes());
-        ex.extend(self.gantry.warnings.iter().cloned());
+        ex.extend(self.gantry.warnings.iter().map(|w| w.message.clone()));
         ex
     }
 

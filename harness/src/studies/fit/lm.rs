@@ -69,15 +69,12 @@ pub struct Problem<'a, E> {
     /// Converged when the Gauss-Newton step at a freshly differenced Jacobian would lower
     /// the cost by less than this many times the residuals' variance (the parameters are
     /// then within about √(2·tolerance) standard errors of the optimum), or when two
-    /// accepted steps in a row gained less than that, a stall at the finite differences'
-    /// noise floor, or when that prediction is no lower by this than at the previous fresh
-    /// Jacobian: a model whose minimum the steps no longer approach (on a replay's cost,
-    /// rough at the scale of a standard error, they keep gaining a few σ² from its
-    /// roughness; the example's last six fresh Jacobians predicted 7.05 to 6.89 σ² while
-    /// 14 % of its replays went to them), which [`Solution::remaining`] then measures and
-    /// the caller counts. (A test on the cost's relative decrease alone is blind to N: one
-    /// standard error of a parameter is a relative change of the cost of 1/N, 10⁻⁵ for 10⁵
-    /// residuals.)
+    /// accepted steps in a row gained less than that (a stall at the finite differences'
+    /// noise floor), or when that prediction is no lower by this than at the previous fresh
+    /// Jacobian: a model whose minimum the steps no longer approach, which
+    /// [`Solution::remaining`] then measures. The test is on σ², not on the cost's relative
+    /// decrease, which is blind to N (one standard error is a relative change of 1/N).
+    /// Measurements: docs/src/design/fit.md, "When the fit stops".
     pub tolerance: f64,
     /// Converged, too, when an accepted step lowers the cost by less than this fraction of
     /// it: for a phase that only has to find the basin (0: never).

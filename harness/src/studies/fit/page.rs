@@ -81,7 +81,7 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
         page.h2("Identifiability");
         let mut html = String::from("<ul>");
         for w in &o.warnings {
-            let _ = write!(html, "<li>{}</li>", escape(w));
+            let _ = write!(html, "<li>{}</li>", escape(&w.message));
         }
         html.push_str("</ul>\n");
         page.raw(&html);

@@ -12,6 +12,7 @@ use super::setup::{Fit, Plant};
 use super::stop::Stop;
 use super::warn::{identifiability, short_of_the_minimum};
 use crate::error::HarnessError;
+use crate::error::{Warning, WarningKind};
 
 /// The two phases of a fit: the parameters alone, every other segment from its estimated
 /// start, to a coarse tolerance, at each value of the integer keys; then every segment with
@@ -151,7 +152,7 @@ pub struct FitOutcome {
     /// Wall time (s).
     pub wall_s: f64,
     /// What cannot be identified, each naming the parameter and the excitation to add.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// The fitted plant's replays.
     pub replays: Vec<ReplayTrace>,
     /// The fitted values, in the parameters' order.
@@ -255,7 +256,10 @@ impl Fit<'_> {
             rms_shooting_um: (sol.cost / n as f64).sqrt() * 1e6,
             trace: sol.trace,
             wall_s: start.elapsed().as_secs_f64(),
-            warnings,
+            warnings: warnings
+                .into_iter()
+                .map(|m| Warning::new(WarningKind::Fit, m))
+                .collect(),
             replays,
             values,
         })
@@ -263,17 +267,13 @@ impl Fit<'_> {
 
     /// Which values of the integer keys go on, from each one's first phase (`firsts`): every
     /// value is taken [`SCREEN_ITERATIONS`] iterations with the starts corrected, on the
-    /// first phase's segments (`segs`), all from the best first phase's values, and the lowest cost
-    /// there is chosen. It goes on from where its screening ended, or, when it is the best
-    /// first phase's own value, from where that phase ended (the same fit as without the
-    /// screening). The first phase's cost alone is a poor judge: its floor is the estimated
-    /// starts' error (about 13 µm on the example, where a wrong delay costs a fraction of a
-    /// micrometre once the starts are corrected), and its coarse stop leaves some values on
-    /// a plateau well above that floor, in a basin of their own. Seed 41 of the example:
-    /// 12.4 µm at 0 ticks, 20.8 at the true 1, 30.2 at 2 after the first phase; from the
-    /// first's values with the starts corrected, 2.19, 1.17 and 2.40 µm after four iterations
-    /// (seed 11: 3.53, 2.30, 3.16). From each value's own first phase instead, the true one
-    /// stays in its basin (6.6 µm after ten) and loses.
+    /// first phase's segments (`segs`), all from the best first phase's values, and the
+    /// lowest cost there is chosen. It goes on from where its screening ended, or, when it is
+    /// the best first phase's own value, from where that phase ended (the same fit as without
+    /// the screening). The first phase's cost alone is a poor judge: its floor is the
+    /// estimated starts' error, far above what a wrong integer value costs once the starts
+    /// are corrected. The measurements behind this: docs/src/design/fit.md, "The integer
+    /// keys' screening".
     fn screen(
         &self,
         cont: &[usize],
@@ -330,9 +330,7 @@ impl Fit<'_> {
 
     /// A warning when more than 1 % of the fitted segments' start corrections `d` ended on
     /// `[replay] start_bound`: the estimates are further off than the bound lets the fit
-    /// correct, and what it cannot correct goes into the parameters. On the example stage
-    /// none is (seeds 11 and 21; one velocity of 299 on seed 51); on dm_control's cartpole
-    /// under a PD, 11 of 299 are.
+    /// correct, and what it cannot correct goes into the parameters.
     fn on_start_bound(&self, d: &[[f64; 2]]) -> Option<String> {
         let b = self.d_bound;
         let on = |i: usize| d.iter().filter(|dj| dj[i].abs() >= 0.999 * b[i]).count();
@@ -461,11 +459,9 @@ impl Fit<'_> {
     }
 }
 
-/// The screening's iterations with the starts corrected: four tell the example's delay
-/// apart on the seeds measured (the true value's cost 0.53 and 0.29 of the next best's on
-/// seeds 11 and 41; screened on every segment, 0.47 and 0.09 on seeds 21 and 31); on every
-/// other segment of the first phase's (a quarter) instead, seed 11's margin was 0.92
-/// after four and 0.84 after eight, too close to trust.
+/// The screening's iterations with the starts corrected: the fewest that told the example's
+/// delay apart on every seed measured (docs/src/design/fit.md, "The integer keys'
+/// screening").
 const SCREEN_ITERATIONS: usize = 4;
 
 /// `b` continuing `a`: one trace (b's points numbered on from a's, its replays counted from

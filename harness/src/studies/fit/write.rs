@@ -32,7 +32,7 @@ struct FitJson<'a> {
     rms_with_fitted_starts_um: f64,
     wall_s: f64,
     threads: usize,
-    warnings: &'a [String],
+    warnings: Vec<&'a str>,
     trace: &'a [super::lm::TracePoint],
 }
 
@@ -105,7 +105,7 @@ pub fn write_all(fit: &Fit, o: &FitOutcome, out: &Path, threads: usize) -> Resul
         rms_with_fitted_starts_um: o.rms_shooting_um,
         wall_s: o.wall_s,
         threads,
-        warnings: &o.warnings,
+        warnings: o.warnings.iter().map(|w| w.message.as_str()).collect(),
         trace: &o.trace,
     };
     let p = out.join("fit.json");

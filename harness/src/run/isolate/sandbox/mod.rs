@@ -40,7 +40,7 @@ use std::sync::OnceLock;
 
 pub use crate::run::outcome::Sandbox;
 
-/// The test-only switch that stands in for a kernel without Landlock (`tests/escape.rs`):
+/// The test-only switch that stands in for a kernel without Landlock (`tests/it/escape.rs`):
 /// where it is set, Landlock is not used, and every run's record says so.
 pub const NO_LANDLOCK_ENV: &str = "GANTRY_TEST_KERNEL_WITHOUT_LANDLOCK";
 

@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+
+pub mod reference;
 use harness::plant::model::Substeps;
 use harness::studies::sweep::Shard;
 
@@ -109,206 +111,48 @@ pub struct LogFlags {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// The main job: the paper's comparative experiments I and II, beside the paper's figures.
-    Compare {
-        /// The flags every command has.
-        #[command(flatten)]
-        common: Common,
-        /// The physics step.
-        #[command(flatten)]
-        physics: PhysicsFlags,
-        /// The MCAP logs.
-        #[command(flatten)]
-        logs: LogFlags,
-        /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
-        #[arg(long)]
-        scenarios: Option<PathBuf>,
-        /// MJCF model for both experiments (default: each scenario's own).
-        #[arg(long)]
-        model: Option<PathBuf>,
-    },
+    Compare(CompareArgs),
     /// Runs one scenario file.
-    Run {
-        /// The scenario (TOML).
-        file: PathBuf,
-        /// The flags every command has.
-        #[command(flatten)]
-        common: Common,
-        /// The physics step.
-        #[command(flatten)]
-        physics: PhysicsFlags,
-        /// The MCAP logs.
-        #[command(flatten)]
-        logs: LogFlags,
-    },
+    Run(RunArgs),
     /// Runs a validation spec: exit 0 when every bar passes (and, with --baseline, no metric
     /// got worse), 1 when one fails, 2 on an error. Writes summary.json, a result folder that
     /// can serve as the next baseline.
-    Check {
-        /// The spec (TOML); default: specs/paper.toml.
-        spec: Option<PathBuf>,
-        /// JUnit XML report (default: <out>/junit.xml).
-        #[arg(long)]
-        junit: Option<PathBuf>,
-        /// A previous result folder (or its summary.json): fail when a run's metric is worse
-        /// than there by more than the tolerance.
-        #[arg(long)]
-        baseline: Option<PathBuf>,
-        /// How much worse a metric may get against the baseline (a spec's [baseline]
-        /// tolerance table overrides it per metric).
-        #[arg(long, default_value = "5%", value_parser = parse_percent)]
-        tolerance: harness::judge::baseline::Percent,
-        /// Also write this check's figures as a baseline file (every run's metrics, no paths:
-        /// the file to commit, as specs/baselines/ holds).
-        #[arg(long)]
-        save_baseline: Option<PathBuf>,
-        /// The physics step, as `run` takes it (it replaces a spec's substeps lists).
-        #[command(flatten)]
-        physics: PhysicsFlags,
-        /// The MCAP logs, one per run, as `run` writes them.
-        #[command(flatten)]
-        logs: LogFlags,
-        /// The flags every command has.
-        #[command(flatten)]
-        common: Common,
-    },
+    Check(CheckArgs),
     /// Table I with each hardware effect of a profile alone and all together (default profile:
     /// scenarios/hardware_like.toml), beside the paper's hardware figures.
-    Ablation {
-        /// The profile (TOML with [effects] and optional [[extra]] rows).
-        #[arg(long)]
-        profile: Option<PathBuf>,
-        /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
-        #[arg(long)]
-        scenarios: Option<PathBuf>,
-        /// The flags every command has.
-        #[command(flatten)]
-        common: Common,
-    },
+    Ablation(AblationArgs),
     /// Runs a parameter sweep (grid or seeded random) in parallel: one row per (variant,
     /// controller) in sweep.csv and sweep.json, and a plot of the chosen metric.
-    Sweep {
-        /// The sweep file (TOML).
-        file: PathBuf,
-        /// The flags every command has.
-        #[command(flatten)]
-        common: Common,
-        /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
-        /// `auto/N` takes I from the scheduler: Slurm's `SLURM_ARRAY_TASK_ID` counted from
-        /// `SLURM_ARRAY_TASK_MIN`, or Kubernetes' 0-based `JOB_COMPLETION_INDEX`.
-        #[arg(long, value_parser = parse_shard)]
-        shard: Option<ShardArg>,
-        /// Keep the rows an earlier, interrupted run of this sweep finished into the same
-        /// --out (its rows/ folder), and run only the others.
-        #[arg(long)]
-        resume: bool,
-    },
+    Sweep(SweepArgs),
     /// Identifies the plant of a base scenario from recorded runs (CSV or the suite's MCAP
     /// logs) by replaying them segment by segment, and checks it on recordings held out:
     /// fit.json (values, standard errors, 95 % intervals, correlations), fitted.toml (and
     /// fitted.xml) that every command takes, replay/*.csv and fit.html.
-    Fit {
-        /// The fit file (TOML).
-        file: PathBuf,
-        /// Output folder [default: out/fit].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: one per core). The fit is the same on any number.
-        #[arg(long)]
-        jobs: Option<usize>,
-    },
+    Fit(FitArgs),
     /// Writes an excitation reference for a stage, to run on the hardware with its own
     /// controller and record for `fit`: slow reversals across the travel (friction, the
     /// dead-zone), then a multisine (inertia, damping), inside the travel and the command range.
-    Excite {
-        /// The scenario of the stage (its model's travel, its dead-zone, its Ts).
-        scenario: PathBuf,
-        /// The CSV to write (t, x_d).
-        #[arg(long)]
-        out: PathBuf,
-        /// Its length (s).
-        #[arg(long, default_value_t = 30.0)]
-        duration: f64,
-    },
+    Excite(ExciteArgs),
     /// Joins the parts of a sharded sweep (their sweep.json files or folders) into the table
     /// of the unsplit sweep, with its plot.
-    Merge {
-        /// The parts.
-        #[arg(required = true)]
-        parts: Vec<PathBuf>,
-        /// Output folder (default: out/sweep/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Merge(MergeArgs),
     /// What changed between two result folders (their summary.json: every run's metrics) or
     /// two MCAP logs of a run (the metrics, and where the error traces part, with a figure).
     /// Exit 0 when nothing differs, 1 when something does, 2 on an error.
-    Diff {
-        /// The earlier result folder, summary.json or .mcap log.
-        a: PathBuf,
-        /// The later one.
-        b: PathBuf,
-        /// Logs: the error traces part where they differ by more than this (µm).
-        #[arg(long, default_value_t = 0.01)]
-        threshold: f64,
-        /// Folder for the logs' figure (default: out/diff/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Diff(DiffArgs),
     /// A long run for its memory and speed: one controller of a scenario (default: C3 of
     /// Experiment I) for `--duration` simulated seconds without logs, printing the resident
     /// memory and the throughput every `--every` simulated seconds.
-    Soak {
-        /// The scenario (default: scenarios/exp1.toml).
-        #[arg(long)]
-        scenario: Option<PathBuf>,
-        /// Its controller to run (default: C3, or the first).
-        #[arg(long)]
-        controller: Option<String>,
-        /// Simulated time (s).
-        #[arg(long, default_value_t = 3600.0)]
-        duration: f64,
-        /// A line every this many simulated seconds.
-        #[arg(long, default_value_t = 300.0)]
-        every: f64,
-    },
+    Soak(SoakArgs),
     /// Writes a scenario and a spec for a model of one's own: introspects the MJCF (its
     /// drivable slide joints and motors, each axis's M, B, A, E and gravity, the truth θ for
     /// the dead-zone) and explains each value it chose (Ω, θ(0), H of Lemma 2).
-    Init {
-        /// The MJCF model.
-        model: PathBuf,
-        /// An axis to drive, `y=JOINT:ACTUATOR` or `x=JOINT:ACTUATOR` (default: the joint
-        /// `y`, or the model's only drivable slide).
-        #[arg(long = "axis", value_name = "AXIS=JOINT:ACTUATOR")]
-        axes: Vec<String>,
-        /// The simulated dead-zone `m_r,b_r,m_l,b_l` (volts; default: the paper's (36)).
-        #[arg(long, value_name = "M_R,B_R,M_L,B_L")]
-        dead_zone: Option<String>,
-        /// The largest payload (kg) on the Y carriage that Ω must contain.
-        #[arg(long, default_value_t = 0.0)]
-        payload: f64,
-        /// A joint nobody drives to weld where qpos0 puts it (a pole on a cart, a floating
-        /// base): the scenario's plant.lock. Repeat for several.
-        #[arg(long = "lock", value_name = "JOINT")]
-        lock: Vec<String>,
-        /// The scenario's name (default: the model file's stem).
-        #[arg(long)]
-        name: Option<String>,
-        /// Where to write <name>.toml and spec.toml (must not hold them already).
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Init(InitArgs),
     /// Writes the scenario's plant (MuJoCo's gantry with its dead-zone, payloads, mechanisms
     /// and effects) as an FMI 2.0 co-simulation FMU, for a controller in Simulink,
     /// OpenModelica or Python (fmpy): inputs the command of each driven axis, outputs the
     /// encoder, the true state, the tool point and the dead-zone's output.
-    ExportFmu {
-        /// The scenario (TOML); its controllers are not part of the FMU.
-        scenario: PathBuf,
-        /// The .fmu to write (replaced if it exists).
-        #[arg(long)]
-        out: PathBuf,
-    },
+    ExportFmu(ExportFmuArgs),
     /// The worker process of a foreign controller's run (the suite starts it itself; see
     /// harness::run::isolate).
     #[command(name = "__worker", hide = true)]
@@ -319,32 +163,242 @@ pub enum Command {
     Describe,
     /// Reads a run's MCAP log back: recomputes its metrics from the log alone, says whether
     /// the file is complete, and can regenerate the run's figures.
-    Review {
-        /// The log (.mcap).
-        file: PathBuf,
-        /// Write the run's figures into this folder.
-        #[arg(long)]
-        plots: Option<PathBuf>,
-        /// Print the recomputed figures as JSON (the fields of summary.json).
-        #[arg(long)]
-        json: bool,
-        /// Draw these logged signals, TOPIC.FIELD separated by commas
-        /// (`/tracking_error.true_um,/control.w`), as PNG and SVG: `<log>_signals.*`.
-        #[arg(long, value_delimiter = ',')]
-        plot: Vec<String>,
-        /// Export the --plot signals to this CSV file (k, t, one column per signal).
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// The signals from this simulated time (s).
-        #[arg(long)]
-        from: Option<f64>,
-        /// The signals up to this simulated time (s).
-        #[arg(long)]
-        to: Option<f64>,
-        /// Where --plot's figures go (default: the log's folder).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Review(ReviewArgs),
+}
+
+/// The arguments of `compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The flags every command has.
+    #[command(flatten)]
+    pub common: Common,
+    /// The physics step.
+    #[command(flatten)]
+    pub physics: PhysicsFlags,
+    /// The MCAP logs.
+    #[command(flatten)]
+    pub logs: LogFlags,
+    /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
+    #[arg(long)]
+    pub scenarios: Option<PathBuf>,
+    /// MJCF model for both experiments (default: each scenario's own).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+/// The arguments of `run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The scenario (TOML).
+    pub file: PathBuf,
+    /// The flags every command has.
+    #[command(flatten)]
+    pub common: Common,
+    /// The physics step.
+    #[command(flatten)]
+    pub physics: PhysicsFlags,
+    /// The MCAP logs.
+    #[command(flatten)]
+    pub logs: LogFlags,
+}
+
+/// The arguments of `check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// The spec (TOML); default: specs/paper.toml.
+    pub spec: Option<PathBuf>,
+    /// JUnit XML report (default: <out>/junit.xml).
+    #[arg(long)]
+    pub junit: Option<PathBuf>,
+    /// A previous result folder (or its summary.json): fail when a run's metric is worse
+    /// than there by more than the tolerance.
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+    /// How much worse a metric may get against the baseline (a spec's [baseline]
+    /// tolerance table overrides it per metric).
+    #[arg(long, default_value = "5%", value_parser = parse_percent)]
+    pub tolerance: harness::judge::baseline::Percent,
+    /// Also write this check's figures as a baseline file (every run's metrics, no paths:
+    /// the file to commit, as specs/baselines/ holds).
+    #[arg(long)]
+    pub save_baseline: Option<PathBuf>,
+    /// The physics step, as `run` takes it (it replaces a spec's substeps lists).
+    #[command(flatten)]
+    pub physics: PhysicsFlags,
+    /// The MCAP logs, one per run, as `run` writes them.
+    #[command(flatten)]
+    pub logs: LogFlags,
+    /// The flags every command has.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// The arguments of `ablation`.
+#[derive(Args, Debug)]
+pub struct AblationArgs {
+    /// The profile (TOML with [effects] and optional [[extra]] rows).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// Folder with exp1.toml and exp2.toml (default: this repository's scenarios/).
+    #[arg(long)]
+    pub scenarios: Option<PathBuf>,
+    /// The flags every command has.
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// The arguments of `sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// The sweep file (TOML).
+    pub file: PathBuf,
+    /// The flags every command has.
+    #[command(flatten)]
+    pub common: Common,
+    /// Run part I of N only (1 <= I <= N), for a batch scheduler; `merge` joins the parts.
+    /// `auto/N` takes I from the scheduler: Slurm's `SLURM_ARRAY_TASK_ID` counted from
+    /// `SLURM_ARRAY_TASK_MIN`, or Kubernetes' 0-based `JOB_COMPLETION_INDEX`.
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<ShardArg>,
+    /// Keep the rows an earlier, interrupted run of this sweep finished into the same
+    /// --out (its rows/ folder), and run only the others.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// The arguments of `fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// The fit file (TOML).
+    pub file: PathBuf,
+    /// Output folder [default: out/fit].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: one per core). The fit is the same on any number.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+/// The arguments of `excite`.
+#[derive(Args, Debug)]
+pub struct ExciteArgs {
+    /// The scenario of the stage (its model's travel, its dead-zone, its Ts).
+    pub scenario: PathBuf,
+    /// The CSV to write (t, x_d).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Its length (s).
+    #[arg(long, default_value_t = 30.0)]
+    pub duration: f64,
+}
+
+/// The arguments of `merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The parts.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Output folder (default: out/sweep/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The arguments of `diff`.
+#[derive(Args, Debug)]
+pub struct DiffArgs {
+    /// The earlier result folder, summary.json or .mcap log.
+    pub a: PathBuf,
+    /// The later one.
+    pub b: PathBuf,
+    /// Logs: the error traces part where they differ by more than this (µm).
+    #[arg(long, default_value_t = 0.01)]
+    pub threshold: f64,
+    /// Folder for the logs' figure (default: out/diff/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The arguments of `soak`.
+#[derive(Args, Debug)]
+pub struct SoakArgs {
+    /// The scenario (default: scenarios/exp1.toml).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Its controller to run (default: C3, or the first).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Simulated time (s).
+    #[arg(long, default_value_t = 3600.0)]
+    pub duration: f64,
+    /// A line every this many simulated seconds.
+    #[arg(long, default_value_t = 300.0)]
+    pub every: f64,
+}
+
+/// The arguments of `init`.
+#[derive(Args, Debug)]
+pub struct InitArgs {
+    /// The MJCF model.
+    pub model: PathBuf,
+    /// An axis to drive, `y=JOINT:ACTUATOR` or `x=JOINT:ACTUATOR` (default: the joint
+    /// `y`, or the model's only drivable slide).
+    #[arg(long = "axis", value_name = "AXIS=JOINT:ACTUATOR")]
+    pub axes: Vec<String>,
+    /// The simulated dead-zone `m_r,b_r,m_l,b_l` (volts; default: the paper's (36)).
+    #[arg(long, value_name = "M_R,B_R,M_L,B_L")]
+    pub dead_zone: Option<String>,
+    /// The largest payload (kg) on the Y carriage that Ω must contain.
+    #[arg(long, default_value_t = 0.0)]
+    pub payload: f64,
+    /// A joint nobody drives to weld where qpos0 puts it (a pole on a cart, a floating
+    /// base): the scenario's plant.lock. Repeat for several.
+    #[arg(long = "lock", value_name = "JOINT")]
+    pub lock: Vec<String>,
+    /// The scenario's name (default: the model file's stem).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Where to write <name>.toml and spec.toml (must not hold them already).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// The arguments of `export-fmu`.
+#[derive(Args, Debug)]
+pub struct ExportFmuArgs {
+    /// The scenario (TOML); its controllers are not part of the FMU.
+    pub scenario: PathBuf,
+    /// The .fmu to write (replaced if it exists).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// The arguments of `review`.
+#[derive(Args, Debug)]
+pub struct ReviewArgs {
+    /// The log (.mcap).
+    pub file: PathBuf,
+    /// Write the run's figures into this folder.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Print the recomputed figures as JSON (the fields of summary.json).
+    #[arg(long)]
+    pub json: bool,
+    /// Draw these logged signals, TOPIC.FIELD separated by commas
+    /// (`/tracking_error.true_um,/control.w`), as PNG and SVG: `<log>_signals.*`.
+    #[arg(long, value_delimiter = ',')]
+    pub plot: Vec<String>,
+    /// Export the --plot signals to this CSV file (k, t, one column per signal).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// The signals from this simulated time (s).
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// The signals up to this simulated time (s).
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Where --plot's figures go (default: the log's folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `--shard I/N`, or `auto/N` resolved from the scheduler's environment when the command runs.
