@@ -2,7 +2,7 @@
 JSON, the number of messages per topic, the summary's statistics, the schema encodings,
 the run's metadata names and its attachments; with Foxglove's own schema classes
 (`foxglove-schemas-protobuf`, PyPI) it decodes `/tf` as `foxglove.FrameTransforms`. Used by
-tests/mcap_logs.rs; readers and schema definitions no one here wrote."""
+tests/it/mcap_logs.rs; readers and schema definitions no one here wrote."""
 import json
 import sys
 

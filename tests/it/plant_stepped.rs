@@ -1,7 +1,7 @@
 //! The stepped plant (`harness::plant`, the gantry FMU's core) against the closed loop: a
 //! controller outside it that reads the encoder and steps gives the native run bit for bit,
 //! for Y alone, with the hardware effects, and for two axes.
-mod support;
+use crate::support;
 
 use harness::plant::AxisLoop;
 use harness::plant::SteppedPlant;

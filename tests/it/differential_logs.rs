@@ -6,9 +6,9 @@
 //! run), and the literal one must agree with it to the differential test's tolerance (see
 //! `rust-ctrl/tests/differential.rs`): every tick's v, six estimates, d̂_c and the monitor's
 //! decision.
-#[path = "../rust-ctrl/tests/literal/mod.rs"]
+#[path = "../../rust-ctrl/tests/literal/mod.rs"]
 mod literal;
-mod support;
+use crate::support;
 
 use harness::run::mcaplog::{LogOptions, read_log};
 use harness::run::runner::{self, Logging, RunOptions};

@@ -1,7 +1,6 @@
 //! The foundation: the MJCF implements eq. (1), the ground truth comes from the model, the
 //! loop is independent of the substep count, and bad input is a clear error.
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use harness::HarnessError;
 use harness::error::Divergence;
@@ -12,7 +11,7 @@ use rust_ctrl::{DeadZone, Diarc, DiarcParams};
 
 const TS: f64 = 2e-4;
 
-mod support;
+use crate::support;
 
 fn default_model() -> PathBuf {
     support::defaults().model
@@ -160,10 +159,6 @@ fn bad_models_and_substeps_are_clear_errors() {
     assert!(e.to_string().contains("physics.substeps"), "{e}");
 }
 
-fn suite() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-}
-
 /// The same through the command line: a message naming the problem and exit code 2.
 #[test]
 fn cli_reports_bad_input_with_exit_code_2() {
@@ -191,7 +186,7 @@ fn cli_reports_bad_input_with_exit_code_2() {
             "physics.timestep",
         ),
     ] {
-        let out = suite().args(&args).output().unwrap();
+        let out = support::command().args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");

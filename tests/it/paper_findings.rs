@@ -5,7 +5,7 @@
 use harness::judge::check::{self, Spec};
 use harness::run::runner::RunOptions;
 
-mod support;
+use crate::support;
 
 #[test]
 fn every_bar_of_the_papers_findings_passes_with_one_and_four_substeps() {

@@ -2,19 +2,18 @@
 //! the paper's figures as PNG and SVG and report.html; `run` runs any scenario; bad
 //! scenarios are errors with exit code 2 that name the key, and leave no summary behind.
 use std::path::Path;
-use std::process::Command;
 
-mod support;
-
-fn suite() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-}
+use crate::support;
 
 #[test]
 fn compare_writes_summary_figures_and_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let o = suite().args(["compare", "--out"]).arg(&out).output().unwrap();
+    let o = support::command()
+        .args(["compare", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     assert!(
@@ -25,6 +24,8 @@ fn compare_writes_summary_figures_and_report() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let runs = summary["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 6);
+    // README's table of these figures (and the book's introduction, which includes it).
+    crate::docs_figures::readme_agrees_with_compare(&summary);
     for r in runs {
         for key in [
             "experiment",
@@ -86,7 +87,13 @@ fn run_executes_a_scenario_file_with_a_point_to_point_profile() {
         "name = \"p2p\"\nduration = 3.0\nmetric_period = 1.0\n[trajectory]\nkind = \"point_to_point\"\nstart = 0.0\npoints = [0.1, 0.02]\nmove_time = 0.8\ndwell = 0.5\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"pd\"\n",
     );
     let out = dir.path().join("o");
-    let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
+    let o = support::command()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -132,14 +139,18 @@ fn bad_scenarios_exit_2_naming_the_key_and_write_nothing() {
     for (name, text, key) in cases {
         let f = scenario(dir.path(), name, text);
         let out = dir.path().join(format!("out-{name}"));
-        let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        let o = support::Suite::new()
+            .arg("run")
+            .arg(&f)
+            .arg("--out")
+            .arg(&out)
+            .run()
+            .exits(2);
+        let err = o.stderr_text();
         assert!(err.contains(key) && err.contains(name), "{name}: {err}");
-        assert!(!err.contains("panicked"), "{name}: {err}");
         assert!(!out.join("summary.json").exists(), "{name} left a summary");
     }
-    let o = suite()
+    let o = support::command()
         .args(["run"])
         .arg(dir.path().join("missing.toml"))
         .output()
@@ -156,15 +167,12 @@ fn a_reader_that_stops_early_does_not_stop_the_command() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/exp1.toml");
-    let mut child = suite()
+    let mut child = support::Suite::new()
         .arg("run")
         .arg(&scenario)
         .arg("--out")
         .arg(&out)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+        .spawn();
     let mut first = String::new();
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut first)
@@ -212,7 +220,7 @@ fn off_a_terminal_long_commands_print_progress_lines() {
         format!("name = \"s\"\n[[scenarios]]\nfile = {:?}\n[[bars]]\nname = \"b\"\nscenario = \"l\"\ncontroller = \"C3\"\nmetric = \"rms_um\"\nmax = 5.0\n", f.display().to_string()),
     )
     .unwrap();
-    let o = suite()
+    let o = support::command()
         .args(["check", spec.to_str().unwrap(), "--no-mcap", "--out"])
         .arg(tmp.path().join("out"))
         .env("GANTRY_SUITE_PROGRESS_EVERY", "0.05")
@@ -236,7 +244,7 @@ fn off_a_terminal_long_commands_print_progress_lines() {
         "name = \"l\"\nduration = 1.0\nmetric_period = 0.5\n[[controllers]]\nkind = \"c3\"\n",
     )
     .unwrap();
-    let o = suite()
+    let o = support::command()
         .args(["sweep", "sw.toml", "--out", "swo"])
         .current_dir(tmp.path())
         .output()
@@ -254,7 +262,7 @@ fn off_a_terminal_long_commands_print_progress_lines() {
 fn a_two_axis_run_plots_x_and_says_when_y_held_still() {
     let tmp = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let o = suite()
+    let o = support::command()
         .args(["run"])
         .arg(root.join("scenarios/cross_ideal_reverse.toml"))
         .arg("--out")

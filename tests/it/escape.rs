@@ -18,11 +18,7 @@ use std::sync::{Arc, Mutex};
 
 use serde_json::Value;
 
-mod support;
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_gantry-suite")
-}
+use crate::support;
 
 /// Every door the probes try, in their report's order.
 const DOORS: [&str; 17] = [
@@ -277,10 +273,10 @@ fn print_table(kind: &str, isolated: &[(String, bool, String)], in_process: &[(S
 fn every_door_is_closed_to_an_isolated_fmu_and_open_in_process() {
     let entry = fmu_entry();
     let trap = Trap::new("fmu");
-    let isolated = probe(&trap, "run", &[bin()], &entry, &[], &[]);
+    let isolated = probe(&trap, "run", &[support::BIN], &entry, &[], &[]);
     let shut = closed_when_isolated(&trap, &isolated, "FMU");
     let trap = Trap::new("fmu-in");
-    let here = probe(&trap, "run", &[bin()], &entry, &["--in-process"], &[]);
+    let here = probe(&trap, "run", &[support::BIN], &entry, &["--in-process"], &[]);
     let open = open_in_process(&trap, &here, "FMU");
     print_table("FMU", &shut, &open);
 }
@@ -295,7 +291,7 @@ fn every_door_is_closed_to_an_isolated_python_class_and_open_in_process() {
     // Isolated: the cargo-built binary, whose worker is that Python; in process: the wheel's
     // own command line, which runs the class in its Python.
     let trap = Trap::new("py");
-    let isolated = probe(&trap, "run", &[bin()], PY_ENTRY, &[], &[("GANTRY_PYTHON", &py)]);
+    let isolated = probe(&trap, "run", &[support::BIN], PY_ENTRY, &[], &[("GANTRY_PYTHON", &py)]);
     let shut = closed_when_isolated(&trap, &isolated, "Python");
     let trap = Trap::new("py-in");
     let wheel = [py.as_str(), "-m", "gantry_ctrl.cli"];
@@ -309,7 +305,7 @@ fn without_landlock_a_run_is_marked_not_contained_and_require_sandbox_refuses_it
     let trap = Trap::new("nolandlock");
     let entry = fmu_entry();
     let no_landlock = [(harness::run::isolate::sandbox::NO_LANDLOCK_ENV, "1")];
-    let p = probe(&trap, "plain", &[bin()], &entry, &[], &no_landlock);
+    let p = probe(&trap, "plain", &[support::BIN], &entry, &[], &no_landlock);
     assert_eq!(p.code, Some(1), "{}", p.stderr);
     let sandbox = &p.run["sandbox"];
     assert_eq!(sandbox["isolated"], true, "{sandbox}");
@@ -331,7 +327,7 @@ fn without_landlock_a_run_is_marked_not_contained_and_require_sandbox_refuses_it
     let q = probe(
         &trap,
         "required",
-        &[bin()],
+        &[support::BIN],
         &entry,
         &["--require-sandbox"],
         &no_landlock,
@@ -347,7 +343,14 @@ fn without_landlock_a_run_is_marked_not_contained_and_require_sandbox_refuses_it
 fn allow_read_widens_the_reads_and_the_record_lists_what_was_widened() {
     let trap = Trap::new("allow");
     let outside = trap.path("outside").display().to_string();
-    let p = probe(&trap, "run", &[bin()], &fmu_entry(), &["--allow-read", &outside], &[]);
+    let p = probe(
+        &trap,
+        "run",
+        &[support::BIN],
+        &fmu_entry(),
+        &["--allow-read", &outside],
+        &[],
+    );
     assert_eq!(p.code, Some(1), "{}", p.stderr);
     let run = &p.run;
     let doors = doors(run["message"].as_str().unwrap());

@@ -2,7 +2,8 @@
 //! and fails, naming the run and the metric, against a baseline in which Experiment I's C3
 //! tracked 20 % better; a run the baseline lacks is new, not a failure.
 use std::path::Path;
-use std::process::Command;
+
+use crate::support;
 
 /// `gantry-suite check specs/paper.toml ARGS` in `dir`.
 fn check(args: &[&str], dir: &Path) -> (Option<i32>, String) {
@@ -10,6 +11,12 @@ fn check(args: &[&str], dir: &Path) -> (Option<i32>, String) {
     let mut all = vec!["check", spec.to_str().unwrap(), "--no-mcap"];
     all.extend(args);
     suite(&all, dir)
+}
+
+/// `gantry-suite ARGS` in `dir`: the exit code and stdout followed by stderr (never a panic).
+fn suite(args: &[&str], dir: &Path) -> (Option<i32>, String) {
+    let r = support::suite(args, dir);
+    (r.code(), r.text())
 }
 
 #[test]
@@ -109,22 +116,6 @@ fn a_baseline_gates_what_got_worse() {
     let (code, text) = check(&["--out", "sixth", "--baseline", "nowhere"], d);
     assert_eq!(code, Some(2), "{text}");
     assert!(text.contains("nowhere"), "{text}");
-}
-
-/// `gantry-suite ARGS` in `dir`: the exit code and stdout followed by stderr (never a panic).
-fn suite(args: &[&str], dir: &Path) -> (Option<i32>, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(!text.contains("panicked"), "{text}");
-    (o.status.code(), text)
 }
 
 /// `diff`: two runs of one scenario are the same (exit 0); two controllers' logs differ,

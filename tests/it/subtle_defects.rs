@@ -9,22 +9,13 @@
 //! 3 %; the differential test parts it too.)
 use harness::judge::check::{self, BarResult, Spec};
 use harness::run::runner::RunOptions;
-use harness::setup::experiment::Context;
-use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
+use rust_ctrl::Faults;
 
-mod support;
+use crate::support;
 
 /// Every bar of `spec` with C3 carrying `faults`.
 fn bars(spec: &std::path::Path, faults: Faults) -> Vec<BarResult> {
-    let mut registry = Registry::builtin();
-    registry.replace("c3", "C3", move |a| {
-        let p = a.overlay(DiarcParams {
-            ts: a.ts,
-            ..DiarcParams::default()
-        })?;
-        Ok(Diarc::new(a.name, p)?.with_faults(faults))
-    });
-    let ctx = Context::new(registry, support::defaults().model);
+    let ctx = support::context_with_faulty_c3(faults);
     let spec = Spec::load(spec, &ctx).unwrap();
     check::evaluate(&spec, &RunOptions::default())
         .expect("the spec runs")

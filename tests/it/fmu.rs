@@ -11,7 +11,7 @@ use harness::run::runner::{self, RunOptions};
 use harness::rust_ctrl::Registry;
 use harness::setup::experiment::{Context, Experiment, Overrides};
 
-mod support;
+use crate::support;
 
 fn context() -> Context {
     let mut r = Registry::builtin();

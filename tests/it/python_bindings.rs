@@ -8,7 +8,7 @@ use std::process::Command;
 
 use harness::plant::AxisLoop;
 
-mod support;
+use crate::support;
 
 fn python() -> Option<String> {
     support::python_importing("gantry_ctrl, mujoco", "the Python cross-check")

@@ -3,26 +3,11 @@
 use std::path::Path;
 use std::process::Command;
 
-mod support;
+use crate::support::{self, suite};
 
-fn suite(args: &[&str], dir: &Path) -> std::process::Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert!(
-        !String::from_utf8_lossy(&o.stderr).contains("panicked"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
-}
-
+/// `gantry-suite ARGS` in `dir`, which must exit 0: its stdout.
 fn ok(args: &[&str], dir: &Path) -> String {
-    let o = suite(args, dir);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).to_string()
+    suite(args, dir).ok().stdout_text()
 }
 
 fn setup(dir: &Path) {

@@ -2,14 +2,15 @@
 //! - the harness's folders are its layers: a module uses only modules of its own folder or
 //!   of lower folders, in the order [`LAYERS`] gives, and the modules of one folder use each
 //!   other without a cycle;
-//! - no function in `harness/src` is longer than [`MAX_FN_LINES`] lines and no file longer
-//!   than [`MAX_FILE_LINES`], but for the exceptions ARCHITECTURE.md names with a reason;
+//! - no function of any crate ([`SIZED`]) is longer than [`MAX_FN_LINES`] lines and no file
+//!   longer than [`MAX_FILE_LINES`], but for the exceptions ARCHITECTURE.md names with a reason;
 //! - the harness's rules are typed errors, not messages made at the call (the compiler holds
 //!   `HarnessError::rule` to an `impl Error`; this checks no `Problem::Rule` is made by hand);
 //! - rust-ctrl knows no MuJoCo, the harness is a library without the command line's crates
 //!   and without the FMU import (`fmi`);
 //! - no comment in the code tells history ("issue 19", "before the refit"): a comment says
 //!   why, not when.
+use crate::support;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -19,13 +20,9 @@ const LAYERS: &[&str] = &[
     "error", "plant", "measure", "setup", "run", "render", "judge", "present", "studies",
 ];
 
-/// The longest function and file in `harness/src` (lines, with doc comments and tests).
+/// The longest function and file of any crate (lines, with doc comments and tests).
 const MAX_FN_LINES: usize = 120;
 const MAX_FILE_LINES: usize = 600;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Every `.rs` file under `dir`, sorted.
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
@@ -119,7 +116,7 @@ fn layer_problems(g: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>, layers: &[&s
     for (m, deps) in g {
         let Some(lm) = layer(&m[0]) else {
             wrong.push(format!(
-                "{} is in no layer (tests/architecture.rs, ARCHITECTURE.md)",
+                "{} is in no layer (tests/it/architecture.rs, ARCHITECTURE.md)",
                 m.join("::")
             ));
             continue;
@@ -183,7 +180,7 @@ fn layer_problems(g: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>, layers: &[&s
 }
 
 fn harness_sources() -> Vec<(String, String)> {
-    let src = root().join("harness/src");
+    let src = support::root().join("harness/src");
     rust_files(&src)
         .into_iter()
         .map(|p| {
@@ -207,7 +204,7 @@ fn the_harness_folders_depend_downward_only() {
         );
     }
     // The top of the crate: each folder is a module of lib.rs.
-    let lib = std::fs::read_to_string(root().join("harness/src/lib.rs")).unwrap();
+    let lib = std::fs::read_to_string(support::root().join("harness/src/lib.rs")).unwrap();
     for l in LAYERS {
         assert!(lib.contains(&format!("pub mod {l};")), "lib.rs has no `pub mod {l};`");
     }
@@ -313,7 +310,7 @@ fn function_lengths(text: &str) -> Vec<(String, usize, usize)> {
 /// ARCHITECTURE.md's exceptions to the size limits: the rows of its table under "Size
 /// exceptions", `| path | what | reason |`.
 fn size_exceptions() -> BTreeSet<(String, String)> {
-    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
+    let text = std::fs::read_to_string(support::root().join("ARCHITECTURE.md")).unwrap();
     let Some(section) = text.split("### Size exceptions").nth(1) else {
         return BTreeSet::new();
     };
@@ -329,21 +326,41 @@ fn size_exceptions() -> BTreeSet<(String, String)> {
         .collect()
 }
 
+/// The source folders of every crate of the workspace (and the tests'), where the size
+/// rules hold.
+const SIZED: &[&str] = &[
+    "harness/src",
+    "rust-ctrl/src",
+    "src",
+    "fmu-controller/src",
+    "fmu-export/src",
+    "python/src",
+    "examples/own-controller/src",
+    "tests/it",
+];
+
 #[test]
-fn no_function_or_file_of_the_harness_is_too_long_unless_argued() {
+fn no_function_or_file_of_any_crate_is_too_long_unless_argued() {
     let exceptions = size_exceptions();
     let mut wrong = vec![];
-    for (rel, text) in harness_sources() {
-        let path = format!("harness/src/{rel}");
-        let n = text.lines().count();
-        if n > MAX_FILE_LINES && !exceptions.contains(&(path.clone(), "file".into())) {
-            wrong.push(format!("{path}: {n} lines (at most {MAX_FILE_LINES})"));
-        }
-        for (name, line, len) in function_lengths(&text) {
-            if len > MAX_FN_LINES && !exceptions.contains(&(path.clone(), format!("fn {name}"))) {
-                wrong.push(format!(
-                    "{path}:{line}: fn {name} is {len} lines (at most {MAX_FN_LINES})"
-                ));
+    for dir in SIZED {
+        for p in rust_files(&support::root().join(dir)) {
+            let text = std::fs::read_to_string(&p).unwrap();
+            let path = p
+                .strip_prefix(support::root())
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            let n = text.lines().count();
+            if n > MAX_FILE_LINES && !exceptions.contains(&(path.clone(), "file".into())) {
+                wrong.push(format!("{path}: {n} lines (at most {MAX_FILE_LINES})"));
+            }
+            for (name, line, len) in function_lengths(&text) {
+                if len > MAX_FN_LINES && !exceptions.contains(&(path.clone(), format!("fn {name}"))) {
+                    wrong.push(format!(
+                        "{path}:{line}: fn {name} is {len} lines (at most {MAX_FN_LINES})"
+                    ));
+                }
             }
         }
     }
@@ -376,7 +393,7 @@ fn the_harness_rules_are_typed_errors_not_messages() {
 
 /// The `[dependencies]` names of a manifest.
 fn dependencies(manifest: &str) -> Vec<String> {
-    let text = std::fs::read_to_string(root().join(manifest)).unwrap();
+    let text = std::fs::read_to_string(support::root().join(manifest)).unwrap();
     let mut in_deps = false;
     let mut out = vec![];
     for line in text.lines() {
@@ -443,9 +460,9 @@ fn no_comment_tells_history() {
         "benches",
         "fuzz/fuzz_targets",
     ] {
-        for p in rust_files(&root().join(dir)) {
+        for p in rust_files(&support::root().join(dir)) {
             for (n, line) in std::fs::read_to_string(&p).unwrap().lines().enumerate() {
-                if p.ends_with("tests/architecture.rs") {
+                if p.ends_with("tests/it/architecture.rs") {
                     continue;
                 }
                 if let Some(what) = history(line) {

@@ -5,11 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod support;
-
-fn suite() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-}
+use crate::support;
 
 const SHORT: &str = "name = \"short\"\nduration = 2.0\nmetric_period = 1.0\n[[controllers]]\nkind = \"c3\"\n[[controllers]]\nkind = \"c4\"\n";
 
@@ -19,7 +15,7 @@ fn run_short(dir: &Path, out: &str) -> PathBuf {
     let f = dir.join("short.toml");
     std::fs::write(&f, SHORT).unwrap();
     let out = dir.join(out);
-    let o = suite()
+    let o = support::command()
         .arg("run")
         .arg(&f)
         .arg("--out")
@@ -32,7 +28,12 @@ fn run_short(dir: &Path, out: &str) -> PathBuf {
 }
 
 fn review_json(file: &Path) -> (Option<i32>, serde_json::Value) {
-    let o = suite().arg("review").arg(file).arg("--json").output().unwrap();
+    let o = support::command()
+        .arg("review")
+        .arg(file)
+        .arg("--json")
+        .output()
+        .unwrap();
     let v = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
     (o.status.code(), v)
 }
@@ -57,7 +58,7 @@ fn review_recomputes_the_summary_bit_for_bit() {
     }
     // And the figures can be regenerated from the log alone.
     let plots = dir.path().join("plots");
-    let o = suite()
+    let o = support::command()
         .arg("review")
         .arg(out.join("short_C3.mcap"))
         .arg("--plots")
@@ -75,7 +76,7 @@ fn a_log_cut_short_is_reported_incomplete_with_how_far_it_reaches() {
     let bytes = std::fs::read(out.join("short_C3.mcap")).unwrap();
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
-    let o = suite().arg("review").arg(&cut).output().unwrap();
+    let o = support::command().arg("review").arg(&cut).output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{text}");
     assert!(
@@ -89,7 +90,7 @@ fn a_log_cut_short_is_reported_incomplete_with_how_far_it_reaches() {
     // Not an MCAP at all: an error (exit 2) naming the file.
     let junk = dir.path().join("junk.mcap");
     std::fs::write(&junk, b"hello").unwrap();
-    let o = suite().arg("review").arg(&junk).output().unwrap();
+    let o = support::command().arg("review").arg(&junk).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("junk.mcap"));
 }
@@ -111,7 +112,8 @@ fn ctrl_c_finishes_the_logs_and_says_so() {
     let err = String::from_utf8_lossy(&r.output.stderr);
     assert_eq!(r.output.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupt"), "{err}");
-    let text = String::from_utf8_lossy(&suite().arg("review").arg(&r.log).output().unwrap().stdout).to_string();
+    let text =
+        String::from_utf8_lossy(&support::command().arg("review").arg(&r.log).output().unwrap().stdout).to_string();
     assert!(
         text.contains("run_end status: interrupted") && text.contains("finished"),
         "{text}"
@@ -227,8 +229,8 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let f = dir.path().join("unstable.toml");
     std::fs::write(&f, "name = \"unstable\"\nduration = 5.0\nmetric_period = 1.0\n[[controllers]]\nkind = \"c3\"\nparams = { k_s = 100000.0 }\n").unwrap();
     let out = dir.path().join("o");
-    let o = suite().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
+    let o = support::Suite::new().arg("run").arg(&f).arg("--out").arg(&out).run();
+    let err = o.stderr_text();
     // A failed run, not a bad input: exit 1, its status and message in summary.json.
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
@@ -238,7 +240,7 @@ fn a_diverging_run_stops_with_a_clear_error_and_a_finished_log() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["runs"][0]["status"], "end_of_travel", "{s}");
-    let r = suite()
+    let r = support::command()
         .arg("review")
         .arg(out.join("unstable_C3.mcap"))
         .output()
@@ -310,7 +312,7 @@ fn review_plots_and_exports_any_logged_signal() {
     let log = out.join("short_C3.mcap");
     let csv = dir.path().join("sig.csv");
     let figs = dir.path().join("figs");
-    let o = suite()
+    let o = support::command()
         .arg("review")
         .arg(&log)
         .args([
@@ -342,7 +344,7 @@ fn review_plots_and_exports_any_logged_signal() {
         assert!((0.0..=4.0).contains(&r[5]));
     }
     // A field the log lacks: exit 2, naming it and what the log has.
-    let o = suite()
+    let o = support::command()
         .arg("review")
         .arg(&log)
         .args(["--plot", "/control.nope"])

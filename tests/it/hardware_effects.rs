@@ -7,7 +7,7 @@ use harness::run::runner::{self, RunOptions};
 use harness::setup::experiment::Experiment;
 use harness::studies::ablation::{self, Profile};
 
-mod support;
+use crate::support;
 
 fn scenario(text: &str) -> Arc<Experiment> {
     support::parse(text, &support::repo("scenarios/t.toml")).unwrap()

@@ -17,7 +17,7 @@
 //! - `review --json` of a log;
 //! - every case of `tests/bad_inputs/cases.toml`: its exit code and stderr. A message that
 //!   was changed on purpose is listed, with the reason, in `tests/golden/changed_messages.toml`
-//!   (it must still name file, key and value: `tests/bad_input.rs` checks that).
+//!   (it must still name file, key and value: `tests/it/bad_input.rs` checks that).
 //!
 //! summary.json's record of a foreign controller's run has a `sandbox` object since 016a443
 //! ([`SANDBOX_KEY`]); no case here has one.
@@ -29,24 +29,19 @@
 //!   one, all but the whole profile's ([`CHANGED_ABLATION_ROWS`]) as they were.
 //!
 //! Re-recording (only ever from the old binary): `GOLDEN_RECORD=1 GOLDEN_BIN=<binary>
-//! cargo test --test outputs_unchanged`.
+//! cargo test --test it outputs_unchanged::`.
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::{Value, json};
 
-mod support;
+use crate::support;
 use sha2::{Digest, Sha256};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn bin() -> PathBuf {
     std::env::var_os("GOLDEN_BIN")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_gantry-suite")))
+        .unwrap_or_else(|| PathBuf::from(support::BIN))
 }
 
 struct Ran {
@@ -82,11 +77,11 @@ fn suite_former(dir: &Path, args: &[&str]) -> Ran {
 }
 
 fn suite(dir: &Path, args: &[&str]) -> Ran {
-    let o = Command::new(bin()).args(args).current_dir(dir).output().unwrap();
+    let r = support::Suite::new().program(bin()).args(args).dir(dir).run();
     Ran {
-        code: o.status.code(),
-        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+        code: r.code(),
+        stdout: r.stdout_text(),
+        stderr: r.stderr_text(),
     }
 }
 
@@ -116,7 +111,7 @@ const ORIGIN_KEY: &str = "log_time_origin_ns";
 /// `sockets`, `scopes`, `ptrace`, `seccomp`, `no_privileges`, `memory_limit_mb`,
 /// `widened_reads` and `missing` (`harness::run::isolate::sandbox::Sandbox`). The cases here
 /// run built-in kinds only, whose records have none ([`summary_figures`] checks it); a
-/// foreign run's figures, isolated against in process, are `tests/contained.rs`'s.
+/// foreign run's figures, isolated against in process, are `tests/it/contained.rs`'s.
 const SANDBOX_KEY: &str = "sandbox";
 
 /// SHA-256 over every message (topic, sequence, log and publish time, bytes) and every
@@ -208,7 +203,7 @@ fn record_all(known: Option<&BTreeMap<String, Value>>) -> BTreeMap<String, Value
     let tmp = tempfile::tempdir().unwrap();
     let t = |name: &str| tmp.path().join(name).display().to_string();
     let mut g = BTreeMap::new();
-    let r = root();
+    let r = support::root();
 
     let out = t("compare");
     let ran = suite_former(&r, &["compare", "--out", &out]);
@@ -321,7 +316,7 @@ struct ChangedMessage {
 
 #[test]
 fn every_output_is_what_it_was_before_the_refit() {
-    let golden = root().join("tests/golden/outputs.json");
+    let golden = support::root().join("tests/golden/outputs.json");
     let recording = std::env::var_os("GOLDEN_RECORD").is_some();
     let before: BTreeMap<String, Value> = if recording {
         BTreeMap::new()
@@ -335,7 +330,8 @@ fn every_output_is_what_it_was_before_the_refit() {
         return;
     }
     let changed: Changed =
-        toml::from_str(&std::fs::read_to_string(root().join("tests/golden/changed_messages.toml")).unwrap()).unwrap();
+        toml::from_str(&std::fs::read_to_string(support::root().join("tests/golden/changed_messages.toml")).unwrap())
+            .unwrap();
     let may_change: Vec<&str> = changed.message.iter().map(|m| m.case.as_str()).collect();
     let mut diffs = vec![];
     for (case, was) in &before {

@@ -7,7 +7,7 @@ use harness::measure::crossaxis::CrossAxis;
 use harness::run::runner::RunOptions;
 use harness::run::runner::{self, RunOutcome};
 
-mod support;
+use crate::support;
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")

@@ -4,8 +4,8 @@
 //! alternately, give each its own native run; bad settings and calls are refused with
 //! fmi2Error, a divergence with its time, and the instance is still there to reset.
 //! (fmpy's closed loop, its validation and its log messages: python/fmu_gantry.py;
-//! the memory over 100 instantiate/free cycles: tests/fmu_export_cycles.rs.)
-mod support;
+//! the memory over 100 instantiate/free cycles: tests/it/fmu_export_cycles.rs.)
+use crate::support;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

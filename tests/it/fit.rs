@@ -5,27 +5,13 @@
 //! an interrupted fit exiting 130 with nothing written.
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-mod support;
+use crate::support::{self, Ran, suite};
 
-fn suite(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("gantry-suite runs")
-}
-
-fn ok(dir: &Path, args: &[&str]) -> Output {
-    let o = suite(dir, args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+/// `gantry-suite ARGS` in `dir`, which must exit 0.
+fn ok(dir: &Path, args: &[&str]) -> Ran {
+    suite(args, dir).ok()
 }
 
 /// examples/fit/ copied into a fresh folder (its model path made absolute), with the
@@ -135,37 +121,7 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
     let (_tmp, dir) = recorded();
     let o = ok(&dir, &["fit", "fit.toml", "--out", "fit"]);
     let fit = json(&dir.join("fit/fit.json"));
-    let (mut inside, mut inside_statistical) = (0, 0);
-    for (key, truth, tol) in TRUTH {
-        let p = param(&fit, key);
-        let v = p["value"].as_f64().unwrap();
-        let se = p["std_error"].as_f64().unwrap();
-        let (stat, remaining) = (
-            p["std_error_statistical"].as_f64().unwrap(),
-            p["remaining"].as_f64().unwrap(),
-        );
-        assert_eq!(se, stat.hypot(remaining), "{key}: the standard error counts both");
-        let ci = p["interval_95"].as_array().unwrap();
-        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
-        let err = (v - truth).abs() / truth.abs();
-        let z = (v - truth).abs() / se;
-        println!(
-            "{key:<36} truth {truth:>9} fitted {v:>12.6} error {:>7.4} % interval [{lo:.6}, {hi:.6}] {z:.1} std. errors off",
-            100.0 * err
-        );
-        assert!(
-            err < tol,
-            "{key}: {v} against {truth}: {:.3} % > {:.0} %",
-            100.0 * err,
-            100.0 * tol
-        );
-        if lo <= truth && truth <= hi {
-            inside += 1;
-        }
-        if (v - truth).abs() <= 1.96 * stat {
-            inside_statistical += 1;
-        }
-    }
+    let (inside, inside_statistical) = intervals_holding_the_truth(&fit);
     assert_eq!(param(&fit, "effects.delay")["value"].as_f64(), Some(1.0), "the delay");
     // Why it stopped, consistent with `converged` (this one on a stalled model, its step
     // left in the intervals).
@@ -252,6 +208,51 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
     );
     let quiet = String::from_utf8_lossy(&o.stderr);
     assert!(!quiet.contains("start_bound"), "the example's own fit: {quiet}");
+    written_files_hold_the_fit(&dir, &fit);
+    ok(&dir, &["run", "fit/fitted.toml", "--out", "refit", "--no-mcap"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("converged"), "{out}");
+}
+
+/// Each of [`TRUTH`]'s parameters recovered within its tolerance, printed with its interval:
+/// how many intervals hold the truth (the reported one, and the statistical one alone).
+fn intervals_holding_the_truth(fit: &serde_json::Value) -> (usize, usize) {
+    let (mut inside, mut inside_statistical) = (0, 0);
+    for (key, truth, tol) in TRUTH {
+        let p = param(fit, key);
+        let v = p["value"].as_f64().unwrap();
+        let se = p["std_error"].as_f64().unwrap();
+        let (stat, remaining) = (
+            p["std_error_statistical"].as_f64().unwrap(),
+            p["remaining"].as_f64().unwrap(),
+        );
+        assert_eq!(se, stat.hypot(remaining), "{key}: the standard error counts both");
+        let ci = p["interval_95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        let err = (v - truth).abs() / truth.abs();
+        let z = (v - truth).abs() / se;
+        println!(
+            "{key:<36} truth {truth:>9} fitted {v:>12.6} error {:>7.4} % interval [{lo:.6}, {hi:.6}] {z:.1} std. errors off",
+            100.0 * err
+        );
+        assert!(
+            err < tol,
+            "{key}: {v} against {truth}: {:.3} % > {:.0} %",
+            100.0 * err,
+            100.0 * tol
+        );
+        if lo <= truth && truth <= hi {
+            inside += 1;
+        }
+        if (v - truth).abs() <= 1.96 * stat {
+            inside_statistical += 1;
+        }
+    }
+    (inside, inside_statistical)
+}
+
+/// What a fit writes: its files, the replay's CSV, and fitted.xml to 15 digits.
+fn written_files_hold_the_fit(dir: &Path, fit: &serde_json::Value) {
     // What it wrote, and fitted.toml runs as it is.
     for f in [
         "fit.json",
@@ -274,14 +275,11 @@ fn a_stage_recorded_by_the_suite_is_recovered_and_its_held_out_run_predicted() {
         .unwrap()
         .parse()
         .unwrap();
-    let fitted = param(&fit, "model.joint.y.damping")["value"].as_f64().unwrap();
+    let fitted = param(fit, "model.joint.y.damping")["value"].as_f64().unwrap();
     assert!(
         (written - fitted).abs() <= 1e-13 * fitted,
         "fitted.xml {written}, fit.json {fitted}"
     );
-    ok(&dir, &["run", "fit/fitted.toml", "--out", "refit", "--no-mcap"]);
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("converged"), "{out}");
 }
 
 #[test]
@@ -434,7 +432,7 @@ fn bad_recordings_are_refused_naming_the_file_the_row_and_the_fix() {
         )
         .unwrap();
         let out = dir.join(format!("out_{name}"));
-        let o = suite(dir, &["fit", "fit.toml", "--out", out.to_str().unwrap()]);
+        let o = suite(&["fit", "fit.toml", "--out", out.to_str().unwrap()], dir);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains(&file), "{name}: the file: {err}");
@@ -450,7 +448,7 @@ fn bad_recordings_are_refused_naming_the_file_the_row_and_the_fix() {
         "name = \"bad\"\nbase = \"base.toml\"\n[[recordings]]\nfile = \"good.csv\"\n[params]\n\"model.joint.y.damping\" = [8.0, 30.0]\n[replay]\nsegment = 0.1\nstart_bound = [0.0, 1e-3]\n",
     )
     .unwrap();
-    let o = suite(dir, &["fit", "fit.toml", "--out", "out_bound"]);
+    let o = suite(&["fit", "fit.toml", "--out", "out_bound"], dir);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(

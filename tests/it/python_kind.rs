@@ -13,42 +13,19 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-mod support;
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_gantry-suite")
-}
+use crate::support::{self, text};
 
 fn python() -> Option<String> {
     support::python_importing("gantry_ctrl.cli", "the Python kind's tests")
 }
 
 fn run_with(py: Option<&str>, args: &[&str]) -> Output {
-    let mut c = Command::new(bin());
+    let mut c = Command::new(support::BIN);
     c.args(args);
     if let Some(p) = py {
         c.env("GANTRY_PYTHON", p);
     }
     c.output().unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn runs(out: &Path) -> Vec<Value> {
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    s["runs"].as_array().unwrap().clone()
-}
-
-fn record<'a>(runs: &'a [Value], controller: &str) -> &'a Value {
-    runs.iter()
-        .find(|r| r["controller"] == controller)
-        .unwrap_or_else(|| panic!("no run of {controller}: {runs:?}"))
 }
 
 /// A 2 s scenario in `dir` of PD and the `python` entries `(name, class, params)` of
@@ -134,9 +111,9 @@ fn a_python_class_runs_through_run_check_baseline_and_sweep() {
         ],
     );
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    let r = runs(&first);
+    let r = support::runs(&first);
     // The Python PD is rust-ctrl's PD written out: the same ticks, bit for bit.
-    let (a, b) = (record(&r, "PD-Py"), record(&r, "PD"));
+    let (a, b) = (support::record(&r, "PD-Py"), support::record(&r, "PD"));
     assert_eq!(a["kind"], "python");
     assert_eq!(a["rms_um"], b["rms_um"], "{a}\n{b}");
     assert_eq!(a["max_um"], b["max_um"]);
@@ -290,26 +267,26 @@ fn a_raising_crashing_or_hanging_class_fails_only_its_run_and_is_sandboxed() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(1), "{t}");
     assert!(start.elapsed() < Duration::from_secs(60), "{:?}", start.elapsed());
-    let r = runs(&out);
-    assert_eq!(record(&r, "PD")["status"], "ok");
+    let r = support::runs(&out);
+    assert_eq!(support::record(&r, "PD")["status"], "ok");
     // A class that prints on every tick runs as the PD it is.
-    let chatty = record(&r, "CHATTY");
+    let chatty = support::record(&r, "CHATTY");
     assert_eq!(chatty["status"], "ok", "{chatty}");
-    assert_eq!(chatty["rms_um"], record(&r, "PD")["rms_um"]);
-    let raise = record(&r, "RAISE");
+    assert_eq!(chatty["rms_um"], support::record(&r, "PD")["rms_um"]);
+    let raise = support::record(&r, "RAISE");
     assert_eq!(raise["status"], "error", "{raise}");
     assert_eq!(raise["step"], 2500, "{raise}");
     let m = raise["message"].as_str().unwrap();
     assert!(m.contains("RuntimeError") && m.contains("gave up at t = 0.500"), "{m}");
-    let crash = record(&r, "CRASH");
+    let crash = support::record(&r, "CRASH");
     assert_eq!(crash["status"], "crashed", "{crash}");
     assert_eq!(crash["signal"], 6, "{crash}");
-    assert_eq!(record(&r, "HANG")["status"], "timed_out");
-    // As for an FMU (tests/contained.rs): this machine's kernel (Landlock, seccomp) refuses
+    assert_eq!(support::record(&r, "HANG")["status"], "timed_out");
+    // As for an FMU (tests/it/contained.rs): this machine's kernel (Landlock, seccomp) refuses
     // both; one without them would let the class run on.
     if std::env::var_os("GANTRY_NO_SANDBOX_CHECK").is_none() {
         for name in ["NET", "WRITE"] {
-            let rec = record(&r, name);
+            let rec = support::record(&r, name);
             assert_eq!(rec["status"], "error", "{rec}");
             let m = rec["message"].as_str().unwrap();
             assert!(m.contains("PermissionError"), "{name}: {m}");

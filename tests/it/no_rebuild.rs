@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-include!("../harness/build/git_watch.rs");
+include!("../../harness/build/git_watch.rs");
 
 fn git(dir: &Path, args: &[&str]) {
     let o = Command::new("git")

@@ -1,16 +1,13 @@
 //! The closed loop (sensor, controller, dead-zone, mj_step, checks, trace) allocates nothing
 //! per tick: a 2 s run makes exactly as many allocations as a 1 s run (the trace is
 //! reserved up front, MuJoCo steps in its own arena).
-#![allow(unsafe_code)]
 use harness::plant::model::{Gantry, Substeps};
 use harness::plant::{AxisLoop, LoopSpec};
 use rust_ctrl::{Diarc, DiarcParams};
 
-mod support;
+use crate::support;
 
-#[path = "../rust-ctrl/tests/support/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations_in;
+use crate::counting_alloc::allocations_in;
 
 #[test]
 fn allocations_do_not_grow_with_run_length() {
@@ -37,7 +34,7 @@ fn allocations_do_not_grow_with_run_length() {
 /// more bytes, and its metrics still come from every tick of the window.
 #[test]
 fn a_run_ten_times_longer_allocates_no_more_bytes() {
-    use counting_alloc::allocated_in;
+    use crate::counting_alloc::allocated_in;
     let g = Gantry::load(&support::defaults().model, 2e-4, Substeps::Count(1)).unwrap();
     let mut lp = AxisLoop::new(&g);
     let mut c3 = Diarc::new("C3", DiarcParams::default()).unwrap();

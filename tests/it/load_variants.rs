@@ -5,7 +5,7 @@ use harness::plant::model::{Gantry, Substeps};
 use harness::plant::variant::{PayloadSpec, Variant};
 use harness::run::runner::{self, RunOptions};
 
-mod support;
+use crate::support;
 
 fn with_payload(body: &str, mass: f64, offset: [f64; 3]) -> Variant {
     Variant {

@@ -13,28 +13,11 @@
 //! - On the suite's own models `init` writes what it wrote before this change
 //!   (`tests/golden/init/`, from the binary at b3cb636).
 use std::path::Path;
-use std::process::{Command, Output};
 
-mod support;
-
-fn suite(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use crate::support::{self, Ran, suite, text};
 
 /// `init MODEL --out s [--lock J]...` in `dir`.
-fn init(model: &str, locks: &[&str], dir: &Path) -> Output {
+fn init(model: &str, locks: &[&str], dir: &Path) -> Ran {
     let m = support::repo(model);
     let mut args = vec!["init", m.to_str().unwrap(), "--out", "s"];
     for l in locks {
@@ -44,7 +27,7 @@ fn init(model: &str, locks: &[&str], dir: &Path) -> Output {
 }
 
 /// `check s/spec.toml --out res ARGS` in `dir`: its output and summary.json.
-fn check(dir: &Path, args: &[&str]) -> (Output, serde_json::Value) {
+fn check(dir: &Path, args: &[&str]) -> (Ran, serde_json::Value) {
     let mut all = vec!["check", "s/spec.toml", "--out", "res"];
     all.extend(args);
     let o = suite(&all, dir);

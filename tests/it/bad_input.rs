@@ -2,7 +2,7 @@
 //! code 2 that names the file, key and value; none panics; none leaves a summary behind.
 use std::process::Command;
 
-mod support;
+use crate::support;
 
 #[test]
 fn every_bad_input_is_a_clear_error_with_exit_code_2() {

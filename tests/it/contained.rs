@@ -10,11 +10,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-mod support;
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_gantry-suite")
-}
+use crate::support;
 
 /// A scenario of C3, PD and one misbehaving FMU per `(name, parameter)`, 2 s long.
 fn scenario(dir: &Path, fmus: &[(&str, &str)]) -> PathBuf {
@@ -38,28 +34,17 @@ fn scenario(dir: &Path, fmus: &[(&str, &str)]) -> PathBuf {
     path
 }
 
-fn runs(out: &Path) -> Vec<Value> {
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    s["runs"].as_array().unwrap().clone()
-}
-
-fn record<'a>(runs: &'a [Value], controller: &str) -> &'a Value {
-    runs.iter()
-        .find(|r| r["controller"] == controller)
-        .unwrap_or_else(|| panic!("no run of {controller}: {runs:?}"))
-}
-
 /// C3's and PD's figures are there, as in a run without the FMUs.
 fn healthy_runs_kept(runs: &[Value]) {
     for c in ["C3", "PD"] {
-        let r = record(runs, c);
+        let r = support::record(runs, c);
         assert_eq!(r["status"], "ok", "{r}");
         assert!(r["rms_um"].as_f64().is_some_and(|v| v > 0.0 && v < 500.0), "{r}");
     }
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).output().unwrap()
+    Command::new(support::BIN).args(args).output().unwrap()
 }
 
 #[test]
@@ -83,9 +68,9 @@ fn a_failing_crashing_and_hanging_fmu_fail_their_runs_and_the_others_finish() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    let runs = runs(&out);
+    let runs = support::runs(&out);
     healthy_runs_kept(&runs);
-    let fail = record(&runs, "FAIL");
+    let fail = support::record(&runs, "FAIL");
     assert_eq!(fail["status"], "error");
     assert_eq!(fail["step"], 2500);
     let msg = fail["message"].as_str().unwrap();
@@ -95,11 +80,11 @@ fn a_failing_crashing_and_hanging_fmu_fail_their_runs_and_the_others_finish() {
         "{msg}"
     );
     assert!(!msg.contains("diverged"), "{msg}");
-    let crash = record(&runs, "CRASH");
+    let crash = support::record(&runs, "CRASH");
     assert_eq!(crash["status"], "crashed");
     assert_eq!(crash["signal"], 11);
     assert!(crash["message"].as_str().unwrap().contains("SIGSEGV"), "{crash}");
-    let hang = record(&runs, "HANG");
+    let hang = support::record(&runs, "HANG");
     assert_eq!(hang["status"], "timed_out");
     assert!(wall < 4.0 + 10.0, "the hung run ends at its limit: {wall} s");
     // The failed run's log is finished; the crashed and killed ones are set apart.
@@ -145,9 +130,9 @@ fn check_fails_the_bars_of_a_crashed_controller_and_passes_the_others() {
         "{text}"
     );
     assert!(text.contains("[contained] CRASH CRASHED"), "{text}");
-    let runs = runs(&out);
+    let runs = support::runs(&out);
     healthy_runs_kept(&runs);
-    assert_eq!(record(&runs, "CRASH")["status"], "crashed");
+    assert_eq!(support::record(&runs, "CRASH")["status"], "crashed");
     assert!(
         std::fs::read_to_string(out.join("check.html"))
             .unwrap()
@@ -160,7 +145,7 @@ fn sigterm_ends_a_command_with_a_hung_run_in_the_grace_period() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), &[("HANG", "hang_at")]);
     let out = dir.path().join("run");
-    let mut child = Command::new(bin())
+    let mut child = Command::new(support::BIN)
         .args([
             "run",
             s.to_str().unwrap(),
@@ -182,9 +167,9 @@ fn sigterm_ends_a_command_with_a_hung_run_in_the_grace_period() {
     let took = sent.elapsed().as_secs_f64();
     assert_eq!(status.code(), Some(143), "{status:?}");
     assert!(took < 2.0 + 2.0, "exit {took:.2} s after SIGTERM, grace 2 s");
-    let runs = runs(&out);
+    let runs = support::runs(&out);
     healthy_runs_kept(&runs);
-    assert_eq!(record(&runs, "HANG")["status"], "stopped");
+    assert_eq!(support::record(&runs, "HANG")["status"], "stopped");
     println!("SIGTERM: exit 143 {took:.2} s after the signal (grace 2 s)");
 }
 
@@ -208,14 +193,14 @@ fn a_runaway_allocation_is_out_of_memory_and_the_sandbox_refuses_network_and_wri
         "--no-mcap",
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
-    let runs = runs(&out);
+    let runs = support::runs(&out);
     healthy_runs_kept(&runs);
-    let alloc = record(&runs, "ALLOC");
+    let alloc = support::record(&runs, "ALLOC");
     assert_eq!(alloc["status"], "out_of_memory", "{alloc}");
     // This machine's kernel (Landlock ABI >= 1, seccomp) refuses both; one without them
     // would let the FMU run on (see harness::run::isolate::sandbox).
-    let net = record(&runs, "NET");
-    let write = record(&runs, "WRITE");
+    let net = support::record(&runs, "NET");
+    let write = support::record(&runs, "WRITE");
     println!(
         "ALLOC: {}\nNET: {}\nWRITE: {}",
         alloc["message"], net["message"], write["message"]
@@ -266,7 +251,7 @@ fn an_isolated_fmu_run_gives_the_in_process_figures_bit_for_bit() {
         args.extend(flag);
         let o = run(&args);
         assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-        let runs = runs(&out);
+        let runs = support::runs(&out);
         let keep: Vec<(Value, Value, Value, Value)> = runs
             .iter()
             .map(|r| {

@@ -4,24 +4,15 @@
 //! nothing here loosens or edits them.
 use harness::judge::check::{self, BarResult, Spec};
 use harness::run::runner::RunOptions;
-use harness::setup::experiment::Context;
-use rust_ctrl::{Diarc, DiarcParams, Faults, Registry};
+use rust_ctrl::{DiarcParams, Faults};
 
-mod support;
+use crate::support;
 
 /// The bars C3 with `faults` fails in the spec at `spec` (the default one, or
 /// specs/mechanisms.toml), each checked to be named in the summary.
 fn failed_bars_in(spec: &std::path::Path, faults: Faults) -> Vec<BarResult> {
     // The registry's C3 swapped for a broken copy: the spec and its scenarios as shipped.
-    let mut registry = Registry::builtin();
-    registry.replace("c3", "C3", move |a| {
-        let p = a.overlay(DiarcParams {
-            ts: a.ts,
-            ..DiarcParams::default()
-        })?;
-        Ok(Diarc::new(a.name, p)?.with_faults(faults))
-    });
-    let ctx = Context::new(registry, support::defaults().model);
+    let ctx = support::context_with_faulty_c3(faults);
     let spec = Spec::load(spec, &ctx).unwrap();
     // A broken controller may also make the run diverge: that is a failure too, and the
     // error must say so; here every fault below still runs to the end.

@@ -5,25 +5,8 @@
 //! `models/gantry.xml`, `init` reproduces eq. (37) and its scenario passes its own spec.
 //! Lemma 2 and actuator saturation are reported where they apply.
 use std::path::Path;
-use std::process::Command;
 
-mod support;
-
-fn suite(args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_gantry-suite"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use crate::support::{self, suite, text};
 
 /// `init MODEL --out DIR`, then `check DIR/spec.toml --out DIR/res`: the check's exit code and
 /// its summary.json.
@@ -70,6 +53,8 @@ fn a_single_axis_stage_of_ones_own_passes_the_papers_findings() {
     }
     let rms = |c: &str| run(&s, c)["rms_um"].as_f64().unwrap();
     assert!(rms("C3") < rms("C2") && rms("C2") < rms("C1"));
+    // The own-stage guide quotes these figures.
+    crate::docs_figures::own_stage_guide_agrees(&s);
 }
 
 #[test]
