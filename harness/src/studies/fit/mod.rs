@@ -80,6 +80,18 @@ pub use setup::Fit;
 pub use solve::{FitOptions, FitOutcome};
 pub use stop::Stop;
 
+/// `; did you mean `a` or `b`?`, or nothing without names.
+fn did_you_mean(names: &[String]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => format!("; did you mean `{one}`?"),
+        [first @ .., last] => format!(
+            "; did you mean {} or `{last}`?",
+            first.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
 /// A rule of a fit file beyond [`crate::error::Rule`]'s shapes; each names the way out.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FitRule {
@@ -111,6 +123,17 @@ pub enum FitRule {
     /// The base has no value for the key.
     #[error("the base scenario has no value here: set it there, it is where the fit starts")]
     NoStart,
+    /// A key no scenario has: a typo, with the names the scenario takes there.
+    #[error(
+        "unknown key '{given}': a scenario has none by that name here{}",
+        did_you_mean(nearest)
+    )]
+    UnknownKey {
+        /// The key's last name, as given.
+        given: String,
+        /// The nearest names the scenario takes at that place.
+        nearest: Vec<String>,
+    },
     /// The base's value is not a number.
     #[error("the base's value {found} is not a number")]
     NotANumber {

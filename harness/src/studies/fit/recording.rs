@@ -105,6 +105,21 @@ pub enum RecordingRule {
         /// The unit the file was read in.
         unit: String,
     },
+    /// Positions that move orders of magnitude more or less than the commands drive the
+    /// base's axis: a unit declared wrong (metres declared as mm move 1000× too little).
+    #[error(
+        "the positions move {ratio} than the commands drive the base's Y axis (ẍ + Bẋ + A·S_f(ẋ) − g_a against E·D(v), \
+         each averaged over 20 ms): read as {declared} they look like {likely}; set units.position = \"{likely}\" \
+         (or, if they are in {declared}, check the base's model and dead-zone)"
+    )]
+    Scale {
+        /// How far off, said as "1000× less" or "1000× more".
+        ratio: String,
+        /// The unit declared.
+        declared: String,
+        /// The unit that makes the two agree.
+        likely: &'static str,
+    },
     /// A unit the fit does not know.
     #[error("'{unit}' is not a unit of {what}: one of {known}")]
     Unit {
@@ -140,6 +155,91 @@ pub struct Needs {
     pub segment: f64,
     /// Y's travel (m).
     pub travel: [f64; 2],
+    /// The base's Y axis as (1) has it, for the check that positions and commands agree in
+    /// scale.
+    pub axis: AxisModel,
+}
+
+/// The base's Y axis: `ẍ = −B·ẋ − A·S_f(ẋ) + E·D(v) + g_a`.
+#[derive(Clone, Copy, Debug)]
+pub struct AxisModel {
+    /// B (1/s).
+    pub b: f64,
+    /// A (m/s²).
+    pub a: f64,
+    /// E (m/s²/V).
+    pub e: f64,
+    /// g_a (m/s²).
+    pub g: f64,
+    /// The dead-zone D (V).
+    pub dead_zone: rust_ctrl::DeadZone,
+}
+
+/// How many times the commands' drive exceeds the positions' motion: RMS of `E·D(v)` against
+/// RMS of `ẍ + B·ẋ + A·S_f(ẋ) − g_a`, each averaged over windows of 2·`half` periods (so that
+/// the encoder's steps do not count); `None` when the commands hardly leave the dead-zone.
+pub fn drive_over_motion(positions: &[f64], commands: &[f64], ts: f64, axis: &AxisModel, half: usize) -> Option<f64> {
+    let n = positions.len();
+    let h = half.max(1);
+    if n < 4 * h + 2 {
+        return None;
+    }
+    let span = 2.0 * h as f64 * ts;
+    let drive: Vec<f64> = commands.iter().map(|&v| axis.e * axis.dead_zone.apply(v)).collect();
+    // Prefix sums: a window's mean drive in O(1).
+    let mut sum = vec![0.0; n + 1];
+    for (i, d) in drive.iter().enumerate() {
+        sum[i + 1] = sum[i] + d;
+    }
+    let (mut rhs2, mut lhs2, mut m) = (0.0, 0.0, 0usize);
+    let mut k = 2 * h;
+    while k + 2 * h < n {
+        let v = (positions[k + h] - positions[k - h]) / span;
+        let acc = (positions[k + 2 * h] - 2.0 * positions[k] + positions[k - 2 * h]) / (span * span);
+        let lhs = acc + axis.b * v + axis.a * rust_ctrl::s_f(v) - axis.g;
+        // The drive over the window the second difference weighs (±2h), shifted by one
+        // period: the command of tick k acts over the period after it.
+        let (a, b) = ((k - 2 * h).saturating_sub(1), (k + 2 * h).saturating_sub(1));
+        let rhs = (sum[b] - sum[a]) / (b - a) as f64;
+        rhs2 += rhs * rhs;
+        lhs2 += lhs * lhs;
+        m += 1;
+        k += h;
+    }
+    if m == 0 {
+        return None;
+    }
+    let (rhs, lhs) = ((rhs2 / m as f64).sqrt(), (lhs2 / m as f64).sqrt());
+    // Commands inside the dead-zone (or a stage at rest): nothing to judge the scale by.
+    (rhs > 0.05 * axis.a.max(1e-3) && lhs > 0.0).then_some(rhs / lhs)
+}
+
+/// Positions whose scale disagrees with the commands by more than this factor are refused,
+/// when another unit brings them within [`UNIT_AGREES`]. The example stage's recordings give
+/// 1.21 (PD along the excitation) and 1.28; the same in metres declared as mm, 66 (friction,
+/// a bounded term, keeps it from the full 1000).
+const SCALE_FACTOR: f64 = 10.0;
+
+/// How near 1 another unit must bring the ratio to be named as the likely one.
+const UNIT_AGREES: f64 = 3.0;
+
+/// The position unit that makes `rec` (read in `declared`) agree with its commands, if
+/// another unit does: its positions rescaled to each unit, the one whose drive over motion
+/// is nearest 1, if within [`UNIT_AGREES`].
+fn likely_unit(rec: &Recording, declared: &str, axis: &AxisModel, half: usize) -> Option<&'static str> {
+    let f = unit_factor("position", declared).ok()?;
+    ["m", "mm", "um", "nm"]
+        .into_iter()
+        .filter(|u| *u != declared)
+        .filter_map(|u| {
+            let c = unit_factor("position", u).ok()? / f;
+            let x: Vec<f64> = rec.positions.iter().map(|x| x * c).collect();
+            let r = drive_over_motion(&x, &rec.commands, rec.ts, axis, half)?;
+            Some((u, r.log10().abs()))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .filter(|(_, off)| *off < UNIT_AGREES.log10())
+        .map(|(u, _)| u)
 }
 
 /// Reads `entry` (its file relative to `dir`) and checks it against `needs`; errors name
@@ -243,6 +343,24 @@ pub fn read(entry: &RecordingEntry, dir: &Path, key: &str, needs: &Needs) -> Res
         rec.commands.push(v);
         rec.positions.push(x);
     }
+    let half = ((0.01 / ts).round() as usize).max(1);
+    if let Some(ratio) = drive_over_motion(&rec.positions, &rec.commands, ts, &needs.axis, half)
+        && !(1.0 / SCALE_FACTOR..=SCALE_FACTOR).contains(&ratio)
+    {
+        let declared = entry.units.position.clone();
+        if let Some(likely) = likely_unit(&rec, &declared, &needs.axis, half) {
+            let ratio = if ratio > 1.0 {
+                format!("{ratio:.0}× less")
+            } else {
+                format!("{:.0}× more", 1.0 / ratio)
+            };
+            return Err(bad(RecordingRule::Scale {
+                ratio,
+                declared,
+                likely,
+            }));
+        }
+    }
     if rec.commands.len() < needs.rows {
         return Err(bad(RecordingRule::TooShort {
             rows: rec.commands.len(),
@@ -297,4 +415,55 @@ fn mcap_rows(path: &Path, columns: &[(&'static str, &str); 3]) -> Result<Vec<(us
             (i + 1, [f[pick[0]], f[pick[1]], f[pick[2]]])
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's axis driven open loop by a sine command (semi-implicit Euler at Ts).
+    fn simulated(axis: &AxisModel, ts: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+        let (mut x, mut v) = (0.0, 0.0);
+        let (mut xs, mut us) = (vec![], vec![]);
+        for k in 0..n {
+            let u = 3.0 * (2.0 * std::f64::consts::PI * 2.0 * k as f64 * ts).sin();
+            xs.push(x);
+            us.push(u);
+            let a = -axis.b * v - axis.a * rust_ctrl::s_f(v) + axis.e * axis.dead_zone.apply(u) + axis.g;
+            v += a * ts;
+            x += v * ts;
+        }
+        (xs, us)
+    }
+
+    #[test]
+    fn positions_in_another_unit_than_declared_part_from_their_commands() {
+        let axis = AxisModel {
+            b: 0.8,
+            a: 0.23,
+            e: 1.0,
+            g: 0.0,
+            dead_zone: rust_ctrl::DeadZone::EXP1,
+        };
+        let ts = 2e-4;
+        let (x, u) = simulated(&axis, ts, 20_000);
+        let r = drive_over_motion(&x, &u, ts, &axis, 50).unwrap();
+        assert!((0.8..1.25).contains(&r), "in their own unit: {r}");
+        // Metres read as mm: a thousandth of the motion for the same drive.
+        let milli: Vec<f64> = x.iter().map(|x| x * 1e-3).collect();
+        let r = drive_over_motion(&milli, &u, ts, &axis, 50).unwrap();
+        assert!(r > SCALE_FACTOR, "metres as mm: {r}");
+        let rec = Recording {
+            name: "r".into(),
+            path: "r.csv".into(),
+            first_tick: 0,
+            ts,
+            commands: u.clone(),
+            positions: milli,
+        };
+        assert_eq!(likely_unit(&rec, "mm", &axis, 50), Some("m"));
+        // Commands that never leave the dead-zone say nothing of the scale.
+        let quiet = vec![0.5; u.len()];
+        assert_eq!(drive_over_motion(&x, &quiet, ts, &axis, 50), None);
+    }
 }

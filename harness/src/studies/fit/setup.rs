@@ -182,11 +182,19 @@ impl<'a> Fit<'a> {
         let observe = (r.observe / ts).round() as usize;
         let d_bound = r.start_bound;
         let travel = base.gantry.y.range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        let t = &base.gantry.truth_y;
         let needs = Needs {
             ts,
             rows: warm + seg + 1,
             segment: r.segment,
             travel,
+            axis: recording::AxisModel {
+                b: t.b,
+                a: t.a,
+                e: t.e,
+                g: t.gravity,
+                dead_zone: base.file.dead_zone,
+            },
         };
         let read_all = |entries: &[super::file::RecordingEntry], table: &str| {
             entries
@@ -348,6 +356,64 @@ impl<'a> Fit<'a> {
     }
 }
 
+/// Why the base has no value at `key`: a key no scenario has there (a typo: the nearest
+/// names the schema has at that place), or one it has and the base leaves out. Told apart by
+/// setting the key in a copy of the base and reading it as a scenario, whose tables refuse
+/// unknown keys naming the ones they take.
+fn no_start(key: &str, base: &toml::Table) -> FitRule {
+    let mut t = base.clone();
+    if set_path(&mut t, key, toml::Value::Float(1.0)).is_err() {
+        return FitRule::NoStart;
+    }
+    let Err(e) = toml::Value::Table(t).try_into::<crate::setup::scenario::ScenarioFile>() else {
+        return FitRule::NoStart;
+    };
+    let message = e.to_string();
+    let Some(at) = message.find("unknown field `") else {
+        return FitRule::NoStart;
+    };
+    let rest = &message[at + "unknown field `".len()..];
+    let given = rest.split('`').next().unwrap_or("").to_string();
+    let expected: Vec<String> = rest
+        .split_once("expected")
+        .map(|(_, e)| e.split('`').skip(1).step_by(2).map(String::from).collect())
+        .unwrap_or_default();
+    FitRule::UnknownKey {
+        nearest: nearest(&given, &expected),
+        given,
+    }
+}
+
+/// The names of `names` nearest to `given` (edit distance), at most three, the nearest
+/// first; all of them when none is near.
+fn nearest(given: &str, names: &[String]) -> Vec<String> {
+    let mut d: Vec<(usize, &String)> = names.iter().map(|n| (edit_distance(given, n), n)).collect();
+    d.sort();
+    let near: Vec<String> = d
+        .iter()
+        .filter(|(k, n)| *k <= (n.len() / 3).max(2))
+        .take(3)
+        .map(|(_, n)| (*n).clone())
+        .collect();
+    if near.is_empty() { names.to_vec() } else { near }
+}
+
+/// Levenshtein's distance between `a` and `b` (characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
 /// One parameter's entry checked: bounds ordered, the start (the base's value) inside.
 fn param(key: &str, b: [f64; 2], base: &toml::Table, model: &Path) -> Result<Param, FitRule> {
     let [lo, hi] = b;
@@ -368,7 +434,7 @@ fn param(key: &str, b: [f64; 2], base: &toml::Table, model: &Path) -> Result<Par
                     found: other.to_string(),
                 });
             }
-            None => return Err(FitRule::NoStart),
+            None => return Err(no_start(key, base)),
         }
     };
     if integer && (lo.fract() != 0.0 || hi.fract() != 0.0 || hi - lo > 64.0) {
@@ -428,4 +494,31 @@ pub(crate) fn state_at(x: &[f64], i: usize, w: usize, ts: f64) -> [f64; 2] {
     }
     let c = m.lu().solve(&r).unwrap_or_else(nalgebra::Vector4::zeros);
     [x[i] + c[0], c[1] / (scale * ts)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_typo_is_told_from_a_key_the_base_leaves_out() {
+        assert_eq!(edit_distance("static_rato", "static_ratio"), 1);
+        assert_eq!(edit_distance("", "abc"), 3);
+        let names: Vec<String> = ["shape", "static_ratio", "stribeck_velocity"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(nearest("static_rato", &names), ["static_ratio"]);
+        assert_eq!(nearest("zzzzzzzzzz", &names), names, "none near: all of them");
+        let base: toml::Table =
+            toml::from_str("name = \"b\"\n[effects]\nfriction = { shape = \"lugre\", static_ratio = 1.5 }\n").unwrap();
+        match no_start("effects.friction.static_rato", &base) {
+            FitRule::UnknownKey { given, nearest } => {
+                assert_eq!(given, "static_rato");
+                assert_eq!(nearest, ["static_ratio"]);
+            }
+            other => panic!("{other:?}"),
+        }
+        // A key the schema has that this base leaves out is no typo.
+        assert_eq!(no_start("effects.cogging.amplitude", &base), FitRule::NoStart);
+    }
 }
