@@ -138,7 +138,10 @@ pub enum Command {
     Merge(MergeArgs),
     /// What changed between two result folders (their summary.json: every run's metrics) or
     /// two MCAP logs of a run (the metrics, and where the error traces part, with a figure).
-    /// Exit 0 when nothing differs, 1 when something does, 2 on an error.
+    /// A run is matched by scenario, controller and substeps, or by scenario and controller
+    /// alone where each folder has it once (said, with both substep counts). Exit 0 when
+    /// nothing differs, 1 when a compared figure does, 3 when none does but some runs are in
+    /// one folder only (listed), 2 on an error.
     Diff(DiffArgs),
     /// A long run for its memory and speed: one controller of a scenario (default: C3 of
     /// Experiment I) for `--duration` simulated seconds without logs, printing the resident

@@ -147,6 +147,38 @@ fn diff_shows_what_changed_and_where_the_traces_part() {
     assert!(d.join("other/diff_errors.png").is_file() && d.join("other/diff_errors.svg").is_file());
     let (code, text) = suite(&["diff", "a", "a/short_C3.mcap"], d);
     assert_eq!(code, Some(2), "{text}");
+    // Under another physics step every run is still one run: compared, the two counts said.
+    assert_eq!(
+        suite(&["run", "short.toml", "--out", "two", "--substeps", "2"], d).0,
+        Some(0)
+    );
+    let (code, text) = suite(&["diff", "a", "two"], d);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("short C3: 1 physics substep(s) per period in A, 2 in B: compared as one run")
+            && !text.contains("only in A")
+            && !text.contains("[substeps="),
+        "{text}"
+    );
+    let (code, text) = suite(&["diff", "a/short_C3.mcap", "two/short_C3.mcap", "--out", "steps"], d);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(
+        text.contains("A ran with 1 physics substep(s) per period, B with 2") && !text.contains("[substeps=1]"),
+        "{text}"
+    );
+    // A run in one folder only: nothing of it compared, said, and exit 3.
+    std::fs::write(
+        d.join("c3.toml"),
+        "name = \"short\"\nduration = 1.0\nmetric_period = 0.5\n[[controllers]]\nkind = \"c3\"\n",
+    )
+    .unwrap();
+    assert_eq!(suite(&["run", "c3.toml", "--out", "c3", "--no-mcap"], d).0, Some(0));
+    let (code, text) = suite(&["diff", "a", "c3"], d);
+    assert_eq!(code, Some(3), "{text}");
+    assert!(
+        text.contains("only in A: short C4") && text.contains("1 run(s) are only in A and 0 only in B"),
+        "{text}"
+    );
 }
 
 /// The figures committed in specs/baselines/ hold: every run of both specs is within the

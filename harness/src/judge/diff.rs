@@ -8,13 +8,43 @@
 use std::path::Path;
 
 use crate::error::HarnessError;
-use crate::judge::baseline::{Percent, Recorded, Tolerances};
+use crate::judge::baseline::{Percent, Recorded, Results, Tolerances};
 use crate::measure::metrics::{Metric, Norms, worst_estimate_error};
 use crate::render::plots::{self, PALETTE, Panel, Series};
 use crate::run::mcaplog::LogContents;
 
 /// A log's figures, as its run's summary would record them (the paper's indexes, the
 /// estimate error, a two-axis log's tool-point figures).
+/// Pairs the runs of `a` and `b` that match by scenario and controller but not by substeps,
+/// where each folder has that scenario's controller once (a compare folder against one run
+/// with `--substeps 2`): both records' substeps are cleared, so that they match as one run,
+/// and each pair is returned as (scenario, controller, A's substeps, B's).
+pub fn pair_by_name(a: &mut Results, b: &mut Results) -> Vec<(String, String, usize, usize)> {
+    let mut paired = vec![];
+    let once =
+        |r: &Results, e: &str, c: &str| r.runs.iter().filter(|x| x.experiment == e && x.controller == c).count() == 1;
+    let names: Vec<(String, String, Option<usize>)> = a
+        .runs
+        .iter()
+        .map(|r| (r.experiment.clone(), r.controller.clone(), r.substeps))
+        .collect();
+    for (e, c, sa) in names {
+        if b.find(&e, &c, sa.unwrap_or(0)).is_some() || !once(a, &e, &c) || !once(b, &e, &c) {
+            continue;
+        }
+        let Some(rb) = b.runs.iter_mut().find(|x| x.experiment == e && x.controller == c) else {
+            continue;
+        };
+        let sb = rb.substeps.take();
+        if let Some(ra) = a.runs.iter_mut().find(|x| x.experiment == e && x.controller == c) {
+            ra.substeps = None;
+        }
+        paired.push((e, c, sa.unwrap_or(0), sb.unwrap_or(0)));
+    }
+    paired
+}
+
+/// A log's run as a record: its metrics recomputed from the ticks, its own substeps.
 pub fn recorded(log: &LogContents) -> Recorded {
     let h = &log.header;
     let (t, m) = log.metrics();
