@@ -60,7 +60,10 @@ pub(crate) fn run(args: CheckArgs, env: &Env) -> anyhow::Result<ExitCode> {
     };
     let on_failed = |f: &harness::run::runner::FailedRun| {
         super::failed_line(f);
-        progress.done(&format!("{} {}", f.scenario(), f.controller()));
+        progress.ended(
+            &format!("{} {}", f.scenario(), f.controller()),
+            &f.failure.status.as_str().replace('_', " "),
+        );
     };
     let iso = super::isolation(common)?;
     let opts = RunOptions {

@@ -76,6 +76,6 @@ pub(crate) fn run(args: CompareArgs, env: &Env) -> anyhow::Result<ExitCode> {
         &text,
         &findings,
     )?;
-    wrote(&files, outs, &out, env);
+    wrote(&files, &runs, &out, env);
     Ok(exit_code(&runs))
 }

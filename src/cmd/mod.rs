@@ -226,7 +226,10 @@ pub(crate) fn run_with_progress(
     };
     let on_failed = |f: &FailedRun| {
         failed_line(f);
-        progress.done(&format!("{} {}", f.scenario(), f.controller()));
+        progress.ended(
+            &format!("{} {}", f.scenario(), f.controller()),
+            &f.failure.status.as_str().replace('_', " "),
+        );
     };
     let opts = harness::run::runner::RunOptions {
         logging,
@@ -244,8 +247,15 @@ pub(crate) fn run_with_progress(
 }
 
 /// The last lines of `compare` and `run`: what they wrote.
-pub(crate) fn wrote(files: &[std::path::PathBuf], outs: &[RunOutcome], out: &std::path::Path, env: &Env) {
-    let logs = outs.iter().filter(|o| o.log.is_some()).count();
+pub(crate) fn wrote(files: &[std::path::PathBuf], runs: &Runs, out: &std::path::Path, env: &Env) {
+    // Every log in the folder: the finished runs' and the stopped or failed ones' (a run
+    // that never started has none).
+    let logs = runs.done.iter().filter(|o| o.log.is_some()).count()
+        + runs
+            .failed
+            .iter()
+            .filter(|f| f.log.as_ref().is_some_and(|p| p.exists()))
+            .count();
     say!(
         "wrote {} files and {logs} MCAP logs: {}",
         files.len(),

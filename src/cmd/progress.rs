@@ -31,13 +31,13 @@ struct Shared {
 }
 
 impl Shared {
-    fn line(&self, done: usize, item: &str) {
+    fn line(&self, done: usize, item: &str, how: &str) {
         let t = self.start.elapsed().as_secs_f64();
         let (what, unit, total) = (&self.what, self.unit, self.total);
         if item.is_empty() {
             say_err!("[{what}] {done}/{total} {unit}, {t:.0} s elapsed");
         } else {
-            say_err!("[{what}] {done}/{total} {unit}: {item} done, {t:.1} s elapsed");
+            say_err!("[{what}] {done}/{total} {unit}: {item} {how}, {t:.1} s elapsed");
         }
         if let Ok(mut s) = self.state.lock() {
             s.0 = Instant::now();
@@ -101,7 +101,7 @@ impl Progress {
                     let due = every.saturating_sub(last.elapsed());
                     if due.is_zero() {
                         drop(state);
-                        s.line(s.done.load(Ordering::Relaxed), "");
+                        s.line(s.done.load(Ordering::Relaxed), "", "");
                         state = match s.state.lock() {
                             Ok(g) => g,
                             Err(_) => return,
@@ -124,10 +124,15 @@ impl Progress {
 
     /// One `unit` finished; `item` names it ("exp1 C3", "row 4").
     pub(crate) fn done(&self, item: &str) {
+        self.ended(item, "done");
+    }
+
+    /// One more item ended, `how` (`done`, `stopped`, `not started`, ...).
+    pub(crate) fn ended(&self, item: &str, how: &str) {
         let n = self.shared.done.fetch_add(1, Ordering::Relaxed) + 1;
         match &self.bar {
             Some(b) => b.inc(1),
-            None if self.heartbeat.is_some() => self.shared.line(n, item),
+            None if self.heartbeat.is_some() => self.shared.line(n, item, how),
             None => {}
         }
     }

@@ -164,6 +164,13 @@ pub(crate) fn run(args: ReviewArgs) -> anyhow::Result<ExitCode> {
     let log = read_log_bytes(file, &bytes)?;
     let picked = signals.read(file, &bytes)?;
     drop(bytes);
+    if log.ticks.is_empty() {
+        anyhow::bail!(
+            "{}: no ticks logged, so no figures to recompute: the run ended before its first logged tick (run_end status: {})",
+            file.display(),
+            log.status().unwrap_or("none, the file was cut short")
+        );
+    }
     let h = &log.header;
     let (t, m) = log.metrics();
     let (t, m) = (t.scaled(1e6), m.scaled(1e6));

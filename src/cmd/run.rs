@@ -72,6 +72,6 @@ pub(crate) fn run(args: RunArgs, env: &Env) -> anyhow::Result<ExitCode> {
     let findings = paper::findings(&bars, outs);
     let title = format!("gantry-suite: {}", list[0].name);
     let files = report::write_run_outputs(&out, &title, outs, &runs.failed, false, &text, &findings)?;
-    wrote(&files, outs, &out, env);
+    wrote(&files, &runs, &out, env);
     Ok(exit_code(&runs))
 }

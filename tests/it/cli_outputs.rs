@@ -193,7 +193,7 @@ fn a_reader_that_stops_early_does_not_stop_the_command() {
 #[test]
 fn sigterm_stops_the_runs_finishes_their_logs_and_exits_143() {
     let tmp = tempfile::tempdir().unwrap();
-    let r = support::signal_a_long_run(tmp.path(), "TERM", true);
+    let r = support::signal_a_long_run(tmp.path(), "TERM", true, false);
     let err = String::from_utf8_lossy(&r.output.stderr);
     assert_eq!(r.output.status.code(), Some(143), "{err}");
     assert!(err.contains("SIGTERM") && !err.contains("panicked"), "{err}");

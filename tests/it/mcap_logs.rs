@@ -108,7 +108,7 @@ fn the_same_scenario_gives_byte_identical_logs_and_summaries() {
 #[test]
 fn ctrl_c_finishes_the_logs_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let r = support::signal_a_long_run(dir.path(), "INT", false);
+    let r = support::signal_a_long_run(dir.path(), "INT", false, false);
     let err = String::from_utf8_lossy(&r.output.stderr);
     assert_eq!(r.output.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupt"), "{err}");
@@ -123,6 +123,38 @@ fn ctrl_c_finishes_the_logs_and_says_so() {
         serde_json::from_str(&std::fs::read_to_string(r.out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["runs"][0]["status"], "stopped", "{s}");
     assert!(s["runs"][0].get("rms_um").is_none(), "{s}");
+}
+
+/// Ctrl-C while the first of two runs goes, one at a time: what the command says it wrote is
+/// what the folder holds, the second run is `not_started` with no log (not "done", not
+/// "stopped at step 0"), and `review` refuses a log without ticks, naming why.
+#[test]
+fn a_run_that_never_started_is_not_started_and_the_counts_are_the_folders() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = support::signal_a_long_run(dir.path(), "INT", false, true);
+    let (out, err) = (
+        String::from_utf8_lossy(&r.output.stdout),
+        String::from_utf8_lossy(&r.output.stderr),
+    );
+    assert_eq!(r.output.status.code(), Some(130), "{err}");
+    let logs: Vec<_> = std::fs::read_dir(&r.out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    assert_eq!(logs, [r.log.clone()], "only C3 logged");
+    assert!(out.contains(&format!("and {} MCAP logs", logs.len())), "{out}");
+    assert!(err.contains("C4 NOT_STARTED") && !err.contains("C4 done"), "{err}");
+    let runs = support::runs(&r.out);
+    let c4 = support::record(&runs, "C4");
+    assert_eq!(c4["status"], "not_started", "{c4}");
+    assert!(c4["mcap"].is_null() && c4["step"].is_null(), "{c4}");
+    assert_eq!(support::record(&runs, "C3")["status"], "stopped");
+    // A log cut before its first tick: no figures to recompute, said, exit 2.
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &std::fs::read(&r.log).unwrap()[..30_000]).unwrap();
+    let o = support::Suite::new().arg("review").arg(&cut).run().exits(2);
+    assert!(o.stderr_text().contains("no ticks logged"), "{o}");
 }
 
 /// The official reader. `cargo test` skips this (saying so) when Python or the package is

@@ -23,6 +23,8 @@ pub enum RunStatus {
     EndOfTravel,
     /// A signal (SIGTERM, SIGINT) stopped it.
     Stopped,
+    /// A signal stopped the command before it began: it has no figures and no log.
+    NotStarted,
 }
 
 impl RunStatus {
@@ -36,7 +38,13 @@ impl RunStatus {
             RunStatus::OutOfMemory => "out_of_memory",
             RunStatus::EndOfTravel => "end_of_travel",
             RunStatus::Stopped => "stopped",
+            RunStatus::NotStarted => "not_started",
         }
+    }
+
+    /// Whether a signal ended it (stopped it, or kept it from starting).
+    pub fn by_signal(self) -> bool {
+        matches!(self, RunStatus::Stopped | RunStatus::NotStarted)
     }
 }
 

@@ -57,10 +57,7 @@ impl CheckRun {
 
     /// A run was stopped by a signal (or the front end's stop flag).
     pub fn stopped(&self) -> bool {
-        self.checked
-            .failed
-            .iter()
-            .any(|f| f.failure.status == crate::RunStatus::Stopped)
+        self.checked.failed.iter().any(|f| f.failure.status.by_signal())
     }
 }
 

@@ -200,9 +200,7 @@ pub struct Runs {
 impl Runs {
     /// Whether a signal stopped a run (the command then exits 128 + the signal).
     pub fn stopped(&self) -> bool {
-        self.failed
-            .iter()
-            .any(|f| f.failure.status == crate::error::RunStatus::Stopped)
+        self.failed.iter().any(|f| f.failure.status.by_signal())
     }
 }
 

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::error::{Failure, HarnessError};
+use crate::error::{Failure, HarnessError, RunStatus};
 use crate::run::isolate::sandbox::Sandbox;
 use crate::setup::experiment::Experiment;
 
@@ -47,6 +47,26 @@ pub fn run_all(experiments: &[Arc<Experiment>], opts: &RunOptions) -> Result<Run
     let ran = map(opts, &jobs, |&(ei, ci)| {
         let start = Instant::now();
         let e = &experiments[ei];
+        // A signal before this run began: it does not start (no log, no figures).
+        if opts.stop.load(std::sync::atomic::Ordering::SeqCst) {
+            let f = FailedRun {
+                experiment: e.clone(),
+                index: ci,
+                failure: Failure {
+                    status: RunStatus::NotStarted,
+                    message: "a signal stopped the command before this run began".into(),
+                    step: None,
+                    t: None,
+                    signal: None,
+                },
+                sandbox: None,
+                wall_s: 0.0,
+                log: None,
+                error: HarnessError::Interrupted { step: 0, t: 0.0 },
+            };
+            (opts.on_failed)(&f);
+            return Ok(Err(f));
+        }
         match run_recorded(e, ci, opts) {
             Ok(o) => Ok(Ok(o)),
             Err(failed) => match Failure::of(&failed.0) {

@@ -326,18 +326,25 @@ pub fn bad_inputs() -> (PathBuf, Corpus) {
 
 /// A long run (600 s of C3, logged) started in `dir`, sent `signal` (`"INT"`, `"TERM"`) once
 /// its log has 200 kB, and waited for. With `stale`, its folder first holds a previous
-/// command's summary.json, which must be gone by the time the run logs.
+/// command's summary.json, which must be gone by the time the run logs. With `then_c4`, the
+/// scenario has C4 after C3 and the command runs one at a time (`--jobs 1`), so C4 never
+/// starts.
 pub struct Signalled {
     pub output: std::process::Output,
     pub out: PathBuf,
     pub log: PathBuf,
 }
 
-pub fn signal_a_long_run(dir: &Path, signal: &str, stale: bool) -> Signalled {
+pub fn signal_a_long_run(dir: &Path, signal: &str, stale: bool, then_c4: bool) -> Signalled {
     let f = dir.join("long.toml");
+    let c4 = if then_c4 {
+        "[[controllers]]\nkind = \"c4\"\n"
+    } else {
+        ""
+    };
     std::fs::write(
         &f,
-        "name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n",
+        format!("name = \"long\"\nduration = 600.0\n[[controllers]]\nkind = \"c3\"\n{c4}"),
     )
     .unwrap();
     let out = dir.join("out");
@@ -345,7 +352,14 @@ pub fn signal_a_long_run(dir: &Path, signal: &str, stale: bool) -> Signalled {
         std::fs::create_dir_all(&out).unwrap();
         std::fs::write(out.join("summary.json"), "{\"stale\": true}").unwrap();
     }
-    let child = Suite::new().arg("run").arg(&f).arg("--out").arg(&out).spawn();
+    let jobs: &[&str] = if then_c4 { &["--jobs", "1"] } else { &[] };
+    let child = Suite::new()
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .args(jobs)
+        .spawn();
     let log = out.join("long_C3.mcap");
     let start = std::time::Instant::now();
     while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {

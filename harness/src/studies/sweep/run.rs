@@ -116,7 +116,7 @@ impl Plan {
             }
             Err(e @ HarnessError::Interrupted { .. }) => return Err(e),
             // A worker stopped by the signal: the row is not done (`--resume` reruns it).
-            Err(HarnessError::RunFailed(f)) if f.status == crate::error::RunStatus::Stopped => {
+            Err(HarnessError::RunFailed(f)) if f.status.by_signal() => {
                 return Err(HarnessError::Interrupted {
                     step: f.step.unwrap_or(0),
                     t: f.t.unwrap_or(0.0),
