@@ -142,7 +142,7 @@ fn a_run_that_never_started_is_not_started_and_the_counts_are_the_folders() {
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
         .collect();
-    assert_eq!(logs, [r.log.clone()], "only C3 logged");
+    assert_eq!(logs, std::slice::from_ref(&r.log), "only C3 logged");
     assert!(out.contains(&format!("and {} MCAP logs", logs.len())), "{out}");
     assert!(err.contains("C4 NOT_STARTED") && !err.contains("C4 done"), "{err}");
     let runs = support::runs(&r.out);
