@@ -81,6 +81,19 @@ pub struct Defaults {
     pub profile: PathBuf,
 }
 
+/// What kind of the suite's own files a name on the command line stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shipped {
+    /// A scenario (scenarios/).
+    Scenario,
+    /// A validation spec (specs/).
+    Spec,
+    /// An MJCF model (models/).
+    Model,
+    /// A sweep file (scenarios/sweeps/).
+    Sweep,
+}
+
 /// The default files, built into the binary (models/, scenarios/, specs/ of its checkout).
 mod embedded {
     include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
@@ -151,6 +164,38 @@ impl Defaults {
             }
         }
         Self::under(dir)
+    }
+
+    /// The suite's own file of kind `what` that `name` stands for, where `name` is a bare
+    /// name (no folder; no extension, or the kind's own) of one of them: `exp1` is
+    /// scenarios/exp1.toml, `paper` specs/paper.toml, `stage_1axis` models/stage_1axis.xml,
+    /// `grid_k_s` scenarios/sweeps/grid_k_s.toml, from any folder.
+    pub fn shipped(&self, what: Shipped, name: &std::path::Path) -> Option<PathBuf> {
+        let root = self.scenarios.parent()?;
+        if name.components().count() != 1 {
+            return None;
+        }
+        let (dir, ext) = match what {
+            Shipped::Scenario => ("scenarios", "toml"),
+            Shipped::Spec => ("specs", "toml"),
+            Shipped::Model => ("models", "xml"),
+            Shipped::Sweep => ("scenarios/sweeps", "toml"),
+        };
+        if name.extension().is_some_and(|e| e != ext) {
+            return None;
+        }
+        let stem = name.file_stem()?;
+        let p = root.join(dir).join(stem).with_extension(ext);
+        p.is_file().then_some(p)
+    }
+
+    /// `path` where it is a file; else the suite's own file of that name ([`Defaults::shipped`]),
+    /// if there is one; else `path` (whose error then names it).
+    pub fn resolve(&self, what: Shipped, path: &std::path::Path) -> PathBuf {
+        if path.exists() {
+            return path.to_path_buf();
+        }
+        self.shipped(what, path).unwrap_or_else(|| path.to_path_buf())
     }
 
     /// The paths (in the repository) of the built-in default files.

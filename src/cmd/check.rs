@@ -31,7 +31,10 @@ pub(crate) fn run(args: CheckArgs, env: &Env) -> anyhow::Result<ExitCode> {
     } = args;
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
-    let path = spec.unwrap_or_else(|| env.defaults.spec.clone());
+    let path = spec.map_or_else(
+        || env.defaults.spec.clone(),
+        |s| env.defaults.resolve(crate::Shipped::Spec, &s),
+    );
     let over = Overrides {
         model: None,
         substeps: physics.substeps(),

@@ -15,6 +15,7 @@ pub(crate) fn run(args: ExciteArgs, env: &Env) -> anyhow::Result<ExitCode> {
         ref out,
         duration,
     } = args;
+    let scenario = &env.defaults.resolve(crate::Shipped::Scenario, scenario);
     if !(duration.is_finite() && (5.0..=3600.0).contains(&duration)) {
         return Err(harness::error::SettingError::new("--duration", duration, "must be 5 to 3600 s").into());
     }

@@ -7,6 +7,7 @@ use crate::cli::ExportFmuArgs;
 
 pub(crate) fn run(args: ExportFmuArgs, env: &Env) -> anyhow::Result<ExitCode> {
     let ExportFmuArgs { ref scenario, ref out } = args;
+    let scenario = &env.defaults.resolve(crate::Shipped::Scenario, scenario);
     let exe = std::env::current_exe()?;
     let library = gantry_fmu::export::find_library(&exe).map_err(|m| anyhow::anyhow!("export-fmu: {m}"))?;
     let e = gantry_fmu::export(scenario, &env.ctx, out, &library)?;

@@ -59,6 +59,7 @@ pub(crate) fn run(args: &InitArgs, env: &Env) -> anyhow::Result<ExitCode> {
         name,
         out,
     } = args;
+    let model = &env.defaults.resolve(crate::Shipped::Model, model);
     let (model, payload, out, dz) = (model.as_path(), *payload, out.as_path(), dz.as_deref());
     let (mut y, mut x) = (None, None);
     for a in axes.iter() {
@@ -143,10 +144,11 @@ pub(crate) fn run(args: &InitArgs, env: &Env) -> anyhow::Result<ExitCode> {
     write_atomic(&scenario_path, s.scenario.as_bytes())?;
     write_atomic(&spec_path, s.spec.as_bytes())?;
     say!(
-        "\nwrote {} and {}\nnext: gantry-suite check {}",
+        "\nwrote {} and {}\nnext: gantry-suite check {} --out {}",
         scenario_path.display(),
         spec_path.display(),
-        spec_path.display()
+        spec_path.display(),
+        out.join("res").display()
     );
     Ok(ExitCode::SUCCESS)
 }

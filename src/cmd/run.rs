@@ -20,6 +20,7 @@ pub(crate) fn run(args: RunArgs, env: &Env) -> anyhow::Result<ExitCode> {
         ref physics,
         ref logs,
     } = args;
+    let file = &env.defaults.resolve(crate::Shipped::Scenario, file);
     let out = common.out_or("out");
     let pool = pool(common.jobs)?;
     // The output folder first: an unwritable one stops the command before anything is read.

@@ -66,7 +66,10 @@ pub(crate) fn run(args: SoakArgs, env: &Env) -> anyhow::Result<ExitCode> {
         duration,
         every,
     } = args;
-    let path = scenario_path.unwrap_or_else(|| env.defaults.scenarios.join("exp1.toml"));
+    let path = scenario_path.map_or_else(
+        || env.defaults.scenarios.join("exp1.toml"),
+        |p| env.defaults.resolve(crate::Shipped::Scenario, &p),
+    );
     if !(every.is_finite() && every > 0.0) {
         bail!("--every {every}: must be a positive number of seconds");
     }

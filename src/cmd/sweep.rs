@@ -19,6 +19,7 @@ pub(crate) fn run(args: SweepArgs, env: &Env) -> anyhow::Result<ExitCode> {
         shard,
         resume,
     } = args;
+    let file = &env.defaults.resolve(crate::Shipped::Sweep, file);
     let shard: Option<Shard> = shard
         .map(|s| s.resolve(|k| std::env::var(k).ok()))
         .transpose()

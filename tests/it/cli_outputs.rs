@@ -285,3 +285,26 @@ fn a_two_axis_run_plots_x_and_says_when_y_held_still() {
     let html = std::fs::read_to_string(tmp.path().join("report.html")).unwrap();
     assert!(html.contains("cross_ideal_reverse_C3_x_axis.svg") && html.contains("Y holds still in this scenario"));
 }
+
+/// The suite's own scenarios, specs and models go by name from any folder (`exp1`,
+/// `stage_1axis`), and `init` says the whole next command.
+#[test]
+fn the_suites_own_files_go_by_name_from_any_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = support::suite(&["init", "stage_1axis", "--out", "s"], dir.path()).ok();
+    assert!(
+        o.stdout_text()
+            .contains("next: gantry-suite check s/spec.toml --out s/res"),
+        "{o}"
+    );
+    assert!(dir.path().join("s/stage_1axis.toml").is_file());
+    let o = support::suite(
+        &["soak", "--scenario", "exp1", "--duration", "10", "--every", "10"],
+        dir.path(),
+    )
+    .ok();
+    assert!(o.text().contains("exp1"), "{o}");
+    // A name that is none of them is the missing file it is.
+    let o = support::suite(&["run", "no_such_scenario"], dir.path()).exits(2);
+    assert!(o.stderr_text().contains("no_such_scenario"), "{o}");
+}
