@@ -5,7 +5,7 @@ use crate::ExitCode;
 use std::path::PathBuf;
 
 use harness::render::output::prepare_out_dir;
-use harness::studies::fit::{Fit, FitOptions, Stop, page, write};
+use harness::studies::fit::{Fit, FitOptions, page, write};
 
 use super::{Env, pool, threads};
 use crate::cli::FitArgs;
@@ -41,15 +41,11 @@ pub(crate) fn run(args: FitArgs, env: &Env) -> anyhow::Result<ExitCode> {
         o => o?,
     };
     say!(
-        "{} after {} iterations, {} replays, {:.1} s",
-        match o.stop {
-            Stop::Converged => "converged",
-            Stop::Stalled => "converged on a stalled model (the step it left is the table's `remaining`)",
-            Stop::MaxIterations => "stopped (max_iterations)",
-        },
+        "{} iterations, {} replays, {:.1} s; stop: {}",
         o.iterations,
         o.rollouts,
-        o.wall_s
+        o.wall_s,
+        o.stop.describe()
     );
     say!(
         "{:<36} {:>12} {:>14} {:>11} {:>11} {:>11}  95 % interval",
@@ -60,12 +56,21 @@ pub(crate) fn run(args: FitArgs, env: &Env) -> anyhow::Result<ExitCode> {
         "statistical",
         "remaining"
     );
-    for p in &o.params {
-        let interval = if p.integer {
-            "tried each value".to_string()
-        } else {
-            format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])
-        };
+    for (i, p) in o.params.iter().enumerate() {
+        if p.integer {
+            say!(
+                "{:<36} {:>12.0} {:>14.0} {:>11} {:>11} {:>11}  {}",
+                p.key,
+                p.start,
+                p.value,
+                "-",
+                "-",
+                "-",
+                page::integer_choice(&o, i)
+            );
+            continue;
+        }
+        let interval = format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1]);
         say!(
             "{:<36} {:>12.6} {:>14.6} {:>11.3e} {:>11.3e} {:>+11.3e}  {interval}{}",
             p.key,

@@ -305,7 +305,7 @@ fn a_payloads_mass_is_recovered_and_the_fitted_twin_passes_check() {
     println!("payload: fitted {m:.6} kg against 2.5 kg");
     assert!((m - 2.5).abs() < 0.025, "{m}");
     // The same on one thread as on two, bit for bit (all but the wall time and threads).
-    for k in ["params", "correlation", "recordings", "trace", "iterations", "rollouts"] {
+    for k in ["params", "correlation", "recordings", "trace", "iterations", "replays"] {
         assert_eq!(a[k], b[k], "{k}");
     }
     std::fs::write(

@@ -12,25 +12,56 @@ use crate::render::html::{Cell, Page, escape, meta_line};
 use crate::render::output::write_atomic;
 use crate::render::plots::{self, PALETTE, Panel, Series};
 
+/// What an integer key's row says in place of an interval: the value chosen and those
+/// screened (`chose 1 of 0, 1, 2`).
+pub fn integer_choice(o: &FitOutcome, param: usize) -> String {
+    let j = o.params[..param].iter().filter(|p| p.integer).count();
+    let mut tried: Vec<f64> = o.screening.iter().filter_map(|s| s.values.get(j).copied()).collect();
+    tried.sort_by(f64::total_cmp);
+    tried.dedup();
+    let chosen = o.params[param].value;
+    if tried.len() < 2 {
+        return format!("{chosen:.0}, its one value");
+    }
+    let list: Vec<String> = tried.iter().map(|v| format!("{v:.0}")).collect();
+    format!("chose {chosen:.0} of {}, each screened", list.join(", "))
+}
+
 /// Writes `fit.html` (and its figures) into `out`; returns the files.
 pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>, HarnessError> {
     let mut files = vec![];
     let mut page = Page::new();
     page.p(&format!(
-        "The plant of {} fitted to {} recording(s), checked on {} held out: {} iterations (stop: {}), {} replays, {:.1} s.",
+        "The plant of {} fitted to {} recording(s), checked on {} held out: {} iterations, {} replays, {:.1} s; stop: {}.",
         fit.base_path.display(),
         fit.train.len(),
         fit.held_out.len(),
         o.iterations,
-        o.stop.name(),
         o.rollouts,
-        o.wall_s
+        o.wall_s,
+        o.stop.describe()
     ));
     page.h2("Parameters");
     let rows: Vec<Vec<Cell>> = o
         .params
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
+            if p.integer {
+                // No standard error: each value was tried, the best kept.
+                let dash = || Cell::Num("—".into());
+                return vec![
+                    Cell::Text(p.key.clone()),
+                    Cell::Num(format!("{:.0}", p.start)),
+                    Cell::Num(format!("{:.0}", p.value)),
+                    dash(),
+                    dash(),
+                    dash(),
+                    Cell::Text(integer_choice(o, i)),
+                    Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
+                    Cell::Text("chosen".into()),
+                ];
+            }
             vec![
                 Cell::Text(p.key.clone()),
                 Cell::Num(format!("{:.6}", p.start)),
@@ -38,11 +69,7 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
                 Cell::Num(format!("{:.3e}", p.std_error)),
                 Cell::Num(format!("{:.3e}", p.std_error_statistical)),
                 Cell::Num(format!("{:+.3e}", p.remaining)),
-                Cell::Text(if p.integer {
-                    "tried each value".into()
-                } else {
-                    format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])
-                }),
+                Cell::Text(format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])),
                 Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
                 Cell::Pass(!p.on_bound),
             ]
@@ -93,7 +120,8 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
         page.figure(
             &out.join(format!("{stem}.png")),
             &r.name,
-            "the recorded and replayed positions, a zoom on a reversal, and the residual",
+            "the replayed positions with the recorded ones dashed over them, a zoom on a reversal, and the residual of the \
+             prediction: each segment replayed from the state observed before it (rms_after_observed_um)",
             &format!("{stem}.svg"),
         )?;
         files.extend([out.join(format!("{stem}.png")), out.join(format!("{stem}.svg"))]);
@@ -132,11 +160,27 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
     Ok(files)
 }
 
+/// The recorded positions as the figures draw them: dashed, black, over the replay.
+fn recorded(points: Vec<(f64, f64)>) -> Series {
+    Series {
+        dashed: true,
+        ..Series::line("recorded", points, plots::RGBColor(0, 0, 0))
+    }
+}
+
 /// Overlay, zoom on the first reversal of the recorded motion, residual.
 fn panels(r: &ReplayTrace, i: usize) -> Vec<Panel> {
     let meas: Vec<(f64, f64)> = r.rows.iter().map(|&(t, m, _, _)| (t, m * 1e3)).collect();
     let sim: Vec<(f64, f64)> = r.rows.iter().map(|&(t, _, s, _)| (t, s * 1e3)).collect();
-    let res: Vec<(f64, f64)> = r.rows.iter().map(|&(t, m, s, _)| (t, (s - m) * 1e6)).collect();
+    // The residual of the score that judges the fit: each segment replayed from the state
+    // observed before it (a prediction), not from the estimates, whose error the
+    // segment's start carries into every tick.
+    let res: Vec<(f64, f64)> = r
+        .rows
+        .iter()
+        .zip(&r.observed)
+        .map(|(&(t, m, _, _), o)| (t, (o - m) * 1e6))
+        .collect();
     // A reversal: where the recorded position's 10 ms difference changes sign.
     let step = 50.min(meas.len().saturating_sub(1)).max(1);
     let rev = (2 * step..meas.len())
@@ -161,23 +205,24 @@ fn panels(r: &ReplayTrace, i: usize) -> Vec<Panel> {
         panel(
             "position",
             "x (mm)",
+            // The replay first, the recording dashed over it: both show where they agree.
             vec![
-                Series::line("recorded", meas.clone(), PALETTE[0]),
-                Series::line("replayed (fitted)", sim.clone(), c),
+                Series::line("replayed (fitted, from the estimated starts)", sim.clone(), c),
+                recorded(meas.clone()),
             ],
         ),
         panel(
             &format!("zoom on a reversal at t = {t_rev:.3} s"),
             "x (mm)",
             vec![
-                Series::line("recorded", window(&meas), PALETTE[0]),
-                Series::line("replayed (fitted)", window(&sim), c),
+                Series::line("replayed (fitted, from the estimated starts)", window(&sim), c),
+                recorded(window(&meas)),
             ],
         ),
         panel(
-            "residual",
-            "replayed − recorded (µm)",
-            vec![Series::line("residual", res, c)],
+            "residual of the prediction (rms_after_observed_um)",
+            "prediction − recorded (µm)",
+            vec![Series::line("observed − recorded", res, c)],
         ),
     ]
 }

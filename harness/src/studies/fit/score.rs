@@ -159,6 +159,7 @@ impl Fit<'_> {
                 name: rec.rec.name.clone(),
                 role,
                 rows,
+                observed: o.iter().flatten().copied().collect(),
             });
         }
         Ok((scores, replays))

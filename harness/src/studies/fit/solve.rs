@@ -121,8 +121,12 @@ pub struct ReplayTrace {
     pub name: String,
     /// `fit` or `validate`.
     pub role: &'static str,
-    /// (t, measured, simulated, segment) per replayed row.
+    /// (t, measured, simulated, segment) per replayed row: each segment from its state
+    /// estimated from the recording (`rms_after_um`).
     pub rows: Vec<(f64, f64, f64, usize)>,
+    /// The same rows replayed from the state observed before each segment
+    /// (`rms_after_observed_um`, the prediction score the page's residual shows).
+    pub observed: Vec<f64>,
 }
 
 /// Everything a fit found.

@@ -14,6 +14,19 @@ pub enum Stop {
 }
 
 impl Stop {
+    /// Its name and what it means, as the console and fit.html say it (fit.json has the
+    /// name, as `stop`).
+    pub fn describe(self) -> &'static str {
+        match self {
+            Stop::Converged => "converged: at the model's minimum",
+            Stop::Stalled => {
+                "stalled: converged where the steps stopped approaching the model's minimum; the step left is each \
+                 parameter's `remaining`, counted in its interval"
+            }
+            Stop::MaxIterations => "max_iterations: stopped unconverged at [optimizer] max_iterations",
+        }
+    }
+
     /// Its name in fit.json and fit.html.
     pub fn name(self) -> &'static str {
         match self {

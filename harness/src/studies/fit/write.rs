@@ -26,6 +26,8 @@ struct FitJson<'a> {
     recordings: &'a [Score],
     integer_screening: &'a [Screened],
     iterations: usize,
+    /// The replays the fit made (the word the console and docs use).
+    #[serde(rename = "replays")]
     rollouts: usize,
     converged: bool,
     stop: &'static str,
