@@ -238,6 +238,7 @@ fn init_on_the_suites_own_models_writes_what_it_wrote_before() {
                 .replace("wrote s/", "wrote {OUT}/")
                 .replace(" and s/", " and {OUT}/")
                 .replace("check s/", "check {OUT}/")
+                .replace("--out s/", "--out {OUT}/")
         };
         let golden = support::repo(&format!("tests/golden/init/{model}"));
         for f in [scenario, "spec.toml"] {

@@ -42,39 +42,7 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
         o.stop.describe()
     ));
     page.h2("Parameters");
-    let rows: Vec<Vec<Cell>> = o
-        .params
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            if p.integer {
-                // No standard error: each value was tried, the best kept.
-                let dash = || Cell::Num("—".into());
-                return vec![
-                    Cell::Text(p.key.clone()),
-                    Cell::Num(format!("{:.0}", p.start)),
-                    Cell::Num(format!("{:.0}", p.value)),
-                    dash(),
-                    dash(),
-                    dash(),
-                    Cell::Text(integer_choice(o, i)),
-                    Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
-                    Cell::Text("chosen".into()),
-                ];
-            }
-            vec![
-                Cell::Text(p.key.clone()),
-                Cell::Num(format!("{:.6}", p.start)),
-                Cell::Num(format!("{:.6}", p.value)),
-                Cell::Num(format!("{:.3e}", p.std_error)),
-                Cell::Num(format!("{:.3e}", p.std_error_statistical)),
-                Cell::Num(format!("{:+.3e}", p.remaining)),
-                Cell::Text(format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])),
-                Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
-                Cell::Pass(!p.on_bound),
-            ]
-        })
-        .collect();
+    let rows = param_rows(o);
     page.table(
         "params",
         "Each parameter: where it started (the base), the fitted value, its standard error and 95 % interval: the cluster-robust \
@@ -158,6 +126,42 @@ pub fn write_page(fit: &Fit, o: &FitOutcome, out: &Path) -> Result<Vec<PathBuf>,
     write_atomic(&p, html.as_bytes())?;
     files.push(p);
     Ok(files)
+}
+
+/// The parameter table's rows: a continuous key's figures, an integer key's choice.
+fn param_rows(o: &FitOutcome) -> Vec<Vec<Cell>> {
+    o.params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if p.integer {
+                // No standard error: each value was tried, the best kept.
+                let dash = || Cell::Num("—".into());
+                return vec![
+                    Cell::Text(p.key.clone()),
+                    Cell::Num(format!("{:.0}", p.start)),
+                    Cell::Num(format!("{:.0}", p.value)),
+                    dash(),
+                    dash(),
+                    dash(),
+                    Cell::Text(integer_choice(o, i)),
+                    Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
+                    Cell::Text("chosen".into()),
+                ];
+            }
+            vec![
+                Cell::Text(p.key.clone()),
+                Cell::Num(format!("{:.6}", p.start)),
+                Cell::Num(format!("{:.6}", p.value)),
+                Cell::Num(format!("{:.3e}", p.std_error)),
+                Cell::Num(format!("{:.3e}", p.std_error_statistical)),
+                Cell::Num(format!("{:+.3e}", p.remaining)),
+                Cell::Text(format!("[{:.6}, {:.6}]", p.interval_95[0], p.interval_95[1])),
+                Cell::Text(format!("[{}, {}]", p.bounds[0], p.bounds[1])),
+                Cell::Pass(!p.on_bound),
+            ]
+        })
+        .collect()
 }
 
 /// The recorded positions as the figures draw them: dashed, black, over the replay.

@@ -343,24 +343,7 @@ pub fn read(entry: &RecordingEntry, dir: &Path, key: &str, needs: &Needs) -> Res
         rec.commands.push(v);
         rec.positions.push(x);
     }
-    let half = ((0.01 / ts).round() as usize).max(1);
-    if let Some(ratio) = drive_over_motion(&rec.positions, &rec.commands, ts, &needs.axis, half)
-        && !(1.0 / SCALE_FACTOR..=SCALE_FACTOR).contains(&ratio)
-    {
-        let declared = entry.units.position.clone();
-        if let Some(likely) = likely_unit(&rec, &declared, &needs.axis, half) {
-            let ratio = if ratio > 1.0 {
-                format!("{ratio:.0}× less")
-            } else {
-                format!("{:.0}× more", 1.0 / ratio)
-            };
-            return Err(bad(RecordingRule::Scale {
-                ratio,
-                declared,
-                likely,
-            }));
-        }
-    }
+    scale_agrees(&rec, &entry.units.position, &needs.axis).map_err(bad)?;
     if rec.commands.len() < needs.rows {
         return Err(bad(RecordingRule::TooShort {
             rows: rec.commands.len(),
@@ -369,6 +352,31 @@ pub fn read(entry: &RecordingEntry, dir: &Path, key: &str, needs: &Needs) -> Res
         }));
     }
     Ok(rec)
+}
+
+/// Refuses `rec` (its positions read in `declared`) where they move orders of magnitude more
+/// or less than its commands drive `axis`, and another unit would make them agree.
+fn scale_agrees(rec: &Recording, declared: &str, axis: &AxisModel) -> Result<(), RecordingRule> {
+    let ts = rec.ts;
+    let half = ((0.01 / ts).round() as usize).max(1);
+    if let Some(ratio) = drive_over_motion(&rec.positions, &rec.commands, ts, axis, half)
+        && !(1.0 / SCALE_FACTOR..=SCALE_FACTOR).contains(&ratio)
+    {
+        let declared = declared.to_string();
+        if let Some(likely) = likely_unit(rec, &declared, axis, half) {
+            let ratio = if ratio > 1.0 {
+                format!("{ratio:.0}× less")
+            } else {
+                format!("{:.0}× more", 1.0 / ratio)
+            };
+            return Err(RecordingRule::Scale {
+                ratio,
+                declared,
+                likely,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A CSV's rows: (line, [t, command, position]), every cell a finite number.
