@@ -52,10 +52,10 @@ pub(crate) fn run(args: CheckArgs, env: &Env) -> anyhow::Result<ExitCode> {
         save_baseline,
         ..Outputs::into_dir(&out)
     };
-    say!("{}", header(&path, &spec, base.as_ref()));
     let experiments: Vec<_> = spec.runs.iter().map(|r| r.experiment.clone()).collect();
-    warn(&experiments);
     let n_runs = experiments.iter().map(|e| e.controllers.len()).sum();
+    say!("{}", header(&path, &spec, n_runs, base.as_ref()));
+    warn(&experiments);
     let progress = Progress::new("check", n_runs, "runs", false);
     let on_done = |o: &harness::run::runner::RunOutcome| {
         progress_line(o);
@@ -111,9 +111,8 @@ pub(crate) fn run(args: CheckArgs, env: &Env) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// The first line: what the check runs.
-fn header(path: &std::path::Path, spec: &Spec, base: Option<&Results>) -> String {
-    let n_runs: usize = spec.runs.iter().map(|r| r.experiment.controllers.len()).sum();
+/// The first line: what the check runs (`n_runs` runs).
+fn header(path: &std::path::Path, spec: &Spec, n_runs: usize, base: Option<&Results>) -> String {
     let n_bars: usize = spec
         .runs
         .iter()

@@ -61,23 +61,11 @@ pub(crate) fn readme_agrees_with_compare(summary: &Value) {
 
 /// The own-stage guide's line on `models/stage_1axis.xml`, from its `check`'s summary.json.
 pub(crate) fn own_stage_line(summary: &Value) -> String {
-    let rms = |c: &str| {
-        summary["runs"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["controller"] == c)
-            .unwrap()["rms_um"]
-            .as_f64()
-            .unwrap()
-    };
-    let c3 = summary["runs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["controller"] == "C3")
+    let runs = summary["runs"].as_array().unwrap();
+    let rms = |c: &str| support::record(runs, c)["rms_um"].as_f64().unwrap();
+    let worst = support::record(runs, "C3")["metrics"]["estimate_error_max_pct"]
+        .as_f64()
         .unwrap();
-    let worst = c3["metrics"]["estimate_error_max_pct"].as_f64().unwrap();
     format!(
         "C3 {:.3} µm, C2 {:.3} µm, C1 {:.1} µm, C3's worst estimate {worst:.2} % off",
         rms("C3"),
